@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(fmpc VERSION 0.1.0 DESCRIPTION "Flatness-based MPC for autonomous vehicles" LANGUAGES CXX)
+
+option(FMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FMPC_BUILD_BENCH "Build the Google Benchmark binary fmpc_bench" ON)
+option(FMPC_BUILD_APPS "Build the fmpc command-line tool" ON)
+option(FMPC_WERROR "Treat warnings as errors on fmpc's own targets" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+include(cmake/FmpcHelpers.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+
+# Where the shipped scenarios, vehicles and tracks live (source tree for a
+# build, share/fmpc for an install), and where the shared test data sits.
+set(FMPC_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(FMPC_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Folder holding data/ (test data sets)")
+
+add_subdirectory(src)
+
+if(FMPC_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(FMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FMPC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/FmpcInstall.cmake)

@@ -1,0 +1,15 @@
+find_package(benchmark REQUIRED)
+# One benchmark binary, build/bin/fmpc_bench; every bench/*.cpp is part of it.
+file(GLOB FMPC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(FMPC_BENCH_SOURCES)
+  add_executable(fmpc_bench ${FMPC_BENCH_SOURCES})
+  target_link_libraries(fmpc_bench PRIVATE fmpc::fmpc benchmark::benchmark_main fmpc_warnings)
+  target_compile_definitions(fmpc_bench PRIVATE
+    FMPC_SHARED_DATA_DIR="${FMPC_SHARED_DIR}/data" FMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  find_package(ALGLIB QUIET)
+  if(ALGLIB_FOUND)
+    target_include_directories(fmpc_bench SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
+    target_link_libraries(fmpc_bench PRIVATE ${ALGLIB_LIB})
+    target_compile_definitions(fmpc_bench PRIVATE FMPC_HAVE_ALGLIB=1)
+  endif()
+endif()

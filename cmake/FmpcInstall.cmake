@@ -1,0 +1,22 @@
+# Installed package: find_package(fmpc) gives fmpc::fmpc (all layers) and
+# fmpc::<module> per layer; the shipped scenarios, vehicles and tracks go to
+# share/fmpc so an installed fmpc finds them.
+include(CMakePackageConfigHelpers)
+get_property(fmpc_modules GLOBAL PROPERTY FMPC_MODULES)
+install(TARGETS fmpc ${fmpc_modules} EXPORT fmpcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/fmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY scenarios vehicles tracks DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc OPTIONAL)
+if(TARGET fmpc_cli)
+  install(TARGETS fmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(EXPORT fmpcTargets NAMESPACE fmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fmpc)
+configure_package_config_file(cmake/fmpcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/fmpcConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fmpc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/fmpcConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fmpcConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/fmpcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fmpc)

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every system dependency of fmpc from Debian's archive. Idempotent:
+# packages already present are skipped, and apt-get is not called at all when
+# everything is installed. Usage: scripts/install-deps.sh [--with-browser]
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ make pkg-config   # build
+  libeigen3-dev                           # linear algebra (fixed-size vehicle maths, dense QP)
+  libyaml-cpp-dev                         # scenario and vehicle files
+  libcli11-dev                            # command line of the fmpc tool
+  libgtest-dev libgmock-dev               # unit tests
+  libbenchmark-dev                        # benchmarks (fmpc_bench)
+  libalglib-dev                           # peer QP solver, benchmarks only
+  clang-format clang-tidy                 # formatting and lint checks in CI
+  python3 python3-numpy python3-matplotlib  # figures (Debian's /usr/bin/python3)
+)
+if [[ "${1:-}" == "--with-browser" ]]; then
+  packages+=(chromium)                    # headless screenshot test of report.html
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,3 @@
+fmpc_add_module(NAME common
+  SOURCES error.cpp
+  DEPS Eigen3::Eigen)
