@@ -4,6 +4,9 @@ add_library(fmpc_warnings INTERFACE)
 target_compile_options(fmpc_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
   -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
+  # GCC 12 reports a false -Wrestrict inside libstdc++ string concatenation
+  # at -O3 (GCC bug 105651); it says nothing about our code.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${FMPC_WERROR}>:-Werror>)
 
 # fmpc_add_module(NAME <module> SOURCES <files...> DEPS <targets...>)

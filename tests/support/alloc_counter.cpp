@@ -11,12 +11,11 @@ void Note() noexcept {
   if (g_active) ++g_allocations;
 }
 
-
 void* AllocateAligned(std::size_t size, std::align_val_t align) {
   Note();
-  void* p = std::aligned_alloc(static_cast<std::size_t>(align),
-                               (size + static_cast<std::size_t>(align) - 1) &
-                                   ~(static_cast<std::size_t>(align) - 1));
+  void* p = std::aligned_alloc(
+      static_cast<std::size_t>(align),
+      (size + static_cast<std::size_t>(align) - 1) & ~(static_cast<std::size_t>(align) - 1));
   if (p == nullptr) throw std::bad_alloc();
   return p;
 }

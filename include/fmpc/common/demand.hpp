@@ -12,9 +12,9 @@ namespace fmpc::internal {
 [[noreturn]] void DemandFailed(const char* condition, const char* file, int line) noexcept;
 }  // namespace fmpc::internal
 
-#define FMPC_DEMAND(condition)                                         \
-  do {                                                                 \
-    if (!(condition)) [[unlikely]] {                                   \
-      ::fmpc::internal::DemandFailed(#condition, __FILE__, __LINE__);  \
-    }                                                                  \
+#define FMPC_DEMAND(condition)                                        \
+  do {                                                                \
+    if (!(condition)) [[unlikely]] {                                  \
+      ::fmpc::internal::DemandFailed(#condition, __FILE__, __LINE__); \
+    }                                                                 \
   } while (false)

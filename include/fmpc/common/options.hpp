@@ -51,7 +51,7 @@ struct FieldSpec {
   const char* doc = "";   ///< one-line meaning
   double min = -std::numeric_limits<double>::infinity();  ///< inclusive lower bound
   double max = std::numeric_limits<double>::infinity();   ///< inclusive upper bound
-  bool required = false;  ///< the key must be present in the file
+  bool required = false;                                  ///< the key must be present in the file
 };
 
 /// One named value of an enum option.
@@ -60,7 +60,9 @@ using ChoiceName = std::pair<const char*, E>;
 
 /// An options struct: has `template <class V> void VisitFields(V&)`.
 template <class T>
-concept HasValidate = requires(const T& t) { t.Validate(); };
+concept HasValidate = requires(const T& t) {
+  t.Validate();
+};
 
 /// Calls t.Validate() when T has one.
 template <class T>

@@ -1,0 +1,53 @@
+// Finding shipped data files and writing outputs atomically.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace fmpc::io {
+
+/// The folder holding the shipped scenarios/, vehicles/, tracks/ and python/:
+/// $FMPC_DATA_DIR if set; else <exe>/../share/fmpc for an installed tool;
+/// else the source tree the build came from.
+std::string DataDir();
+
+/// Resolves a file named in a scenario. `name` is tried as given (absolute,
+/// or relative to the current directory), then relative to `base_dir` (the
+/// folder of the file that named it), then as DataDir()/<subdir>/<name> with
+/// and without `extension` (so `vehicle: c_class` finds
+/// vehicles/c_class.yaml). Throws InputError naming `key` and every place
+/// tried when none exists.
+std::string ResolveDataFile(const std::string& name, const std::string& base_dir,
+                            const std::string& subdir, const std::string& extension,
+                            const std::string& key);
+
+/// Folder part of a path ("." when there is none).
+std::string DirName(const std::string& path);
+
+/// A file written under a temporary name in the same folder and renamed to
+/// its final name by Commit(); destroyed uncommitted, the temporary is
+/// removed, so readers never see a half-written file.
+class AtomicFile {
+ public:
+  /// Opens `<path>.tmp-<pid>` for writing; throws std::runtime_error on failure.
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  [[nodiscard]] std::FILE* handle() const { return file_; }
+  void Write(std::string_view text);
+  /// Flushes, closes and renames; throws std::runtime_error on failure.
+  void Commit();
+
+ private:
+  std::string path_;
+  std::string temp_;
+  std::FILE* file_ = nullptr;
+};
+
+/// AtomicFile in one call.
+void WriteFileAtomic(const std::string& path, std::string_view content);
+
+}  // namespace fmpc::io

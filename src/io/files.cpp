@@ -1,0 +1,97 @@
+#include "fmpc/io/files.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+#include "fmpc/common/error.hpp"
+
+namespace fmpc::io {
+
+namespace fs = std::filesystem;
+
+std::string DataDir() {
+  if (const char* env = std::getenv("FMPC_DATA_DIR"); env != nullptr && env[0] != '\0') {
+    return env;
+  }
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "fmpc";
+    if (fs::is_directory(installed / "scenarios", ec)) return installed.string();
+  }
+  return FMPC_SOURCE_DATA_DIR;
+}
+
+std::string DirName(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+
+std::string ResolveDataFile(const std::string& name, const std::string& base_dir,
+                            const std::string& subdir, const std::string& extension,
+                            const std::string& key) {
+  std::error_code ec;
+  std::string tried;
+  auto try_path = [&](const fs::path& p) {
+    tried += (tried.empty() ? "" : ", ") + p.string();
+    return fs::is_regular_file(p, ec);
+  };
+  const fs::path given(name);
+  if (try_path(given)) return given.string();
+  if (given.is_relative()) {
+    if (!base_dir.empty() && try_path(fs::path(base_dir) / given)) {
+      return (fs::path(base_dir) / given).string();
+    }
+    const fs::path shipped = fs::path(DataDir()) / subdir / given;
+    if (try_path(shipped)) return shipped.string();
+    if (!extension.empty()) {
+      fs::path with_ext = shipped;
+      with_ext += extension;
+      if (try_path(with_ext)) return with_ext.string();
+    }
+  }
+  ThrowInputError({"", 0, key}, "an existing file (tried " + tried + ")", "'" + name + "'");
+}
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  temp_ = path_ + ".tmp-" + std::to_string(::getpid());
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (file_ == nullptr) {
+    throw std::runtime_error("cannot write " + temp_ + ": " +
+                             std::system_category().message(errno));
+  }
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    std::remove(temp_.c_str());
+  }
+}
+
+void AtomicFile::Write(std::string_view text) {
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) {
+    throw std::runtime_error("cannot write " + temp_);
+  }
+}
+
+void AtomicFile::Commit() {
+  const bool ok = std::fflush(file_) == 0 && std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok || std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    std::remove(temp_.c_str());
+    throw std::runtime_error("cannot write " + path_);
+  }
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view content) {
+  AtomicFile file(path);
+  file.Write(content);
+  file.Commit();
+}
+
+}  // namespace fmpc::io

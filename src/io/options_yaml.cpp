@@ -1,0 +1,238 @@
+#include "fmpc/io/options_yaml.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace fmpc::io {
+
+namespace {
+
+std::string RangeText(const FieldSpec& spec, const char* kind) {
+  const bool lo = std::isfinite(spec.min);
+  const bool hi = std::isfinite(spec.max);
+  std::string text = kind;
+  if (lo && hi) {
+    text += " in [" + NumberText(spec.min) + ", " + NumberText(spec.max) + "]";
+  } else if (lo) {
+    text += " >= " + NumberText(spec.min);
+  } else if (hi) {
+    text += " <= " + NumberText(spec.max);
+  }
+  if (spec.unit != nullptr && spec.unit[0] != '\0' && std::string(spec.unit) != "-") {
+    text += std::string(" [") + spec.unit + "]";
+  }
+  return text;
+}
+
+// Strict number parse: the whole text must be a finite decimal number.
+bool ParseNumber(const std::string& text, double& out) {
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  const auto res = std::from_chars(first, last, out);
+  return res.ec == std::errc() && res.ptr == last && std::isfinite(out);
+}
+
+}  // namespace
+
+YAML::Node ParseYamlFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) {
+    ThrowInputError({file, 0, ""}, "a readable YAML file", "no such file or no permission");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    YAML::Node root = YAML::Load(text.str());
+    if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+    return root;
+  } catch (const YAML::Exception& e) {
+    ThrowInputError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""}, "valid YAML",
+                    "a syntax error (" + e.msg + ")");
+  }
+}
+
+void ApplyOverride(YAML::Node& root, const std::string& assignment, YamlSource& source) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    ThrowInputError({"--set", 0, ""}, "KEY=VALUE with a dotted KEY such as road.mu=0.6",
+                    "'" + assignment + "'");
+  }
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  // Walk with explicit node handles: yaml-cpp's operator[] on a non-const
+  // node creates missing map entries, which is what an override wants.
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    if (part.empty()) {
+      ThrowInputError({"--set", 0, key}, "a dotted key without empty parts", "'" + key + "'");
+    }
+    const bool last = i + 1 == parts.size();
+    if (node.IsScalar()) {
+      ThrowInputError({"--set", 0, key}, "a path through sections",
+                      "a scalar at '" + parts[i - 1] + "'");
+    }
+    if (node.IsSequence()) {
+      std::size_t index = 0;
+      const auto res = std::from_chars(part.data(), part.data() + part.size(), index);
+      if (res.ec != std::errc() || res.ptr != part.data() + part.size() || index >= node.size()) {
+        ThrowInputError({"--set", 0, key}, "a list index below " + std::to_string(node.size()),
+                        "'" + part + "'");
+      }
+      YAML::Node child = node[index];
+      if (last) {
+        node[index] = value;
+      } else {
+        node.reset(child);
+      }
+      continue;
+    }
+    if (last) {
+      node[part] = value;
+    } else {
+      YAML::Node child = node[part];
+      if (!child.IsDefined() || child.IsNull()) {
+        node[part] = YAML::Node(YAML::NodeType::Map);
+        child = node[part];
+      }
+      node.reset(child);
+    }
+  }
+  source.overridden[key] = value;
+}
+
+namespace internal {
+
+YamlReader::YamlReader(const YAML::Node& map, std::string prefix, const YamlSource& source)
+    : node_(map), prefix_(std::move(prefix)), source_(source) {}
+
+std::string YamlReader::Join(const std::string& key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
+
+std::string YamlReader::Where(const YAML::Node& node, const std::string& dotted) const {
+  if (!dotted.empty()) {
+    const auto it = source_.overridden.find(dotted);
+    if (it != source_.overridden.end()) return "--set " + dotted + "=" + it->second + ": ";
+  }
+  std::string where = source_.file;
+  const int line = node.Mark().line;
+  if (line >= 0) where += ":" + std::to_string(line + 1);
+  return where.empty() ? "" : where + ": ";
+}
+
+void YamlReader::Fail(const std::string& dotted, const YAML::Node& node,
+                      const std::string& expected, const std::string& found) const {
+  throw InputError(Where(node, dotted) + dotted + ": expected " + expected + ", got " + found);
+}
+
+std::string YamlReader::Describe(const YAML::Node& node) {
+  if (!node || node.IsNull()) return "nothing";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a map";
+  return "an unknown node";
+}
+
+YAML::Node YamlReader::Take(const char* key, const FieldSpec& spec) {
+  seen_.insert(key);
+  const YAML::Node& map = node_;
+  YAML::Node child = map[key];
+  if (!child.IsDefined() || child.IsNull()) {
+    if (spec.required) {
+      throw InputError(Where(node_) + Join(key) + ": expected a value (the key is required)" +
+                       ", got nothing");
+    }
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  return child;
+}
+
+std::string YamlReader::ScalarText(const std::string& key, const YAML::Node& node,
+                                   const std::string& expected) const {
+  if (!node.IsScalar()) Fail(Join(key), node, expected, Describe(node));
+  return node.Scalar();
+}
+
+double YamlReader::Number(const std::string& key, const YAML::Node& node,
+                          const FieldSpec& spec) const {
+  const std::string expected = RangeText(spec, "a number");
+  const std::string text = ScalarText(key, node, expected);
+  double value = 0.0;
+  if (!ParseNumber(text, value)) Fail(Join(key), node, expected, "'" + text + "'");
+  if (value < spec.min || value > spec.max) Fail(Join(key), node, expected, text);
+  return value;
+}
+
+void YamlReader::Field(const char* key, double& value, const FieldSpec& spec) {
+  const YAML::Node node = Take(key, spec);
+  if (node) value = Number(key, node, spec);
+}
+
+void YamlReader::Field(const char* key, int& value, const FieldSpec& spec) {
+  const YAML::Node node = Take(key, spec);
+  if (!node) return;
+  const std::string expected = RangeText(spec, "an integer");
+  const double number = Number(key, node, spec);
+  if (number != std::floor(number) || std::abs(number) > std::numeric_limits<int>::max()) {
+    Fail(Join(key), node, expected, "'" + node.Scalar() + "'");
+  }
+  value = static_cast<int>(number);
+}
+
+void YamlReader::Field(const char* key, bool& value, const FieldSpec& spec) {
+  const YAML::Node node = Take(key, spec);
+  if (!node) return;
+  const std::string text = ScalarText(key, node, "true or false");
+  if (text == "true") {
+    value = true;
+  } else if (text == "false") {
+    value = false;
+  } else {
+    Fail(Join(key), node, "true or false", "'" + text + "'");
+  }
+}
+
+void YamlReader::Field(const char* key, std::string& value, const FieldSpec& spec) {
+  const YAML::Node node = Take(key, spec);
+  if (node) value = ScalarText(key, node, "text");
+}
+
+void YamlReader::Field(const char* key, std::vector<double>& value, const FieldSpec& spec) {
+  const YAML::Node node = Take(key, spec);
+  if (!node) return;
+  if (!node.IsSequence()) Fail(Join(key), node, "a list of numbers", Describe(node));
+  std::vector<double> read;
+  read.reserve(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    read.push_back(Number(std::string(key) + "." + std::to_string(i), node[i], spec));
+  }
+  value = std::move(read);
+}
+
+void YamlReader::Finish() const {
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.Scalar();
+    if (seen_.count(key) == 0) {
+      std::string known;
+      for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
+      throw InputError(Where(entry.first, Join(key)) + Join(key) +
+                       ": expected a known key (one of: " + known + "), got unknown key '" + key +
+                       "'");
+    }
+  }
+}
+
+}  // namespace internal
+}  // namespace fmpc::io

@@ -1,0 +1,183 @@
+#include "fmpc/io/options_yaml.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "fmpc/io/json.hpp"
+
+namespace fmpc::io {
+namespace {
+
+using ::testing::HasSubstr;
+
+enum class Mode { kFast, kSlow };
+constexpr ChoiceName<Mode> kModeNames[] = {{"fast", Mode::kFast}, {"slow", Mode::kSlow}};
+
+struct Item {
+  double length = 1.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("length", length, {.unit = "m", .doc = "length", .min = 0.0});
+  }
+};
+
+struct Inner {
+  double mu = 1.0;
+  int count = 3;
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("mu", mu, {.unit = "-", .doc = "friction", .min = 0.05, .max = 2.0});
+    v.Field("count", count, {.doc = "a count", .min = 1, .max = 10});
+  }
+  void Validate() const {
+    if (count == 7) ThrowInputError({"", 0, "count"}, "not 7", "7");
+  }
+};
+
+struct Outer {
+  std::string name = "default";
+  bool flag = false;
+  Mode mode = Mode::kFast;
+  std::vector<double> values{1.0, 2.0};
+  Inner road;
+  std::vector<Item> items;
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("name", name, {.doc = "a name"});
+    v.Field("flag", flag, {.doc = "a flag"});
+    v.Choice("mode", mode, std::span<const ChoiceName<Mode>>(kModeNames), {.doc = "mode"});
+    v.Field("values", values, {.doc = "numbers", .min = 0.0});
+    v.Section("road", road);
+    v.List("items", items, {.doc = "items"});
+  }
+};
+
+Outer Read(const std::string& text, const std::vector<std::string>& sets = {}) {
+  YAML::Node root = YAML::Load(text);
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  YamlSource source{"test.yaml", {}};
+  for (const auto& s : sets) ApplyOverride(root, s, source);
+  Outer out;
+  ReadOptions(root, source, out);
+  return out;
+}
+
+std::string ErrorOf(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    Read(text, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(OptionsYaml, MissingKeysKeepDefaults) {
+  const Outer out = Read("name: x\n");
+  EXPECT_EQ(out.name, "x");
+  EXPECT_EQ(out.road.mu, 1.0);
+  EXPECT_EQ(out.road.count, 3);
+  EXPECT_EQ(out.values, (std::vector<double>{1.0, 2.0}));
+}
+
+TEST(OptionsYaml, ReadsEveryKind) {
+  const Outer out = Read(
+      "name: n\nflag: true\nmode: slow\nvalues: [3, 4.5]\nroad: {mu: 0.6, count: 5}\n"
+      "items:\n  - {length: 2}\n  - {length: 3}\n");
+  EXPECT_TRUE(out.flag);
+  EXPECT_EQ(out.mode, Mode::kSlow);
+  EXPECT_EQ(out.values, (std::vector<double>{3.0, 4.5}));
+  EXPECT_EQ(out.road.mu, 0.6);
+  EXPECT_EQ(out.road.count, 5);
+  ASSERT_EQ(out.items.size(), 2u);
+  EXPECT_EQ(out.items[1].length, 3.0);
+}
+
+TEST(OptionsYaml, UnknownKeyNamesFileLineAndKey) {
+  const std::string msg = ErrorOf("name: x\nroad:\n  mu: 0.5\n  muu: 0.7\n");
+  EXPECT_THAT(msg, HasSubstr("test.yaml:4"));
+  EXPECT_THAT(msg, HasSubstr("road.muu"));
+  EXPECT_THAT(msg, HasSubstr("unknown key 'muu'"));
+  EXPECT_THAT(msg, HasSubstr("mu"));
+}
+
+TEST(OptionsYaml, OutOfRangeNamesExpectedAndFound) {
+  const std::string msg = ErrorOf("road:\n  mu: 3\n");
+  EXPECT_THAT(msg, HasSubstr("test.yaml:2: road.mu: expected a number in [0.05, 2], got 3"));
+}
+
+TEST(OptionsYaml, RejectsNanTextAndFractionalIntegers) {
+  EXPECT_THAT(ErrorOf("road: {mu: .nan}\n"), HasSubstr("road.mu: expected a number"));
+  EXPECT_THAT(ErrorOf("road: {mu: abc}\n"), HasSubstr("got 'abc'"));
+  EXPECT_THAT(ErrorOf("road: {count: 2.5}\n"), HasSubstr("road.count: expected an integer"));
+  EXPECT_THAT(ErrorOf("flag: maybe\n"), HasSubstr("flag: expected true or false, got 'maybe'"));
+  EXPECT_THAT(ErrorOf("mode: medium\n"), HasSubstr("expected one of fast, slow, got 'medium'"));
+  EXPECT_THAT(ErrorOf("values: [1, -1]\n"), HasSubstr("values.1: expected a number >= 0"));
+  EXPECT_THAT(ErrorOf("road: 3\n"), HasSubstr("road: expected a map of options, got '3'"));
+  EXPECT_THAT(ErrorOf("items: [{length: -1}]\n"), HasSubstr("items.0.length"));
+}
+
+TEST(OptionsYaml, ValidateErrorsGetFileAndSection) {
+  const std::string msg = ErrorOf("road:\n  count: 7\n");
+  EXPECT_THAT(msg, HasSubstr("test.yaml"));
+  EXPECT_THAT(msg, HasSubstr("road: count: expected not 7, got 7"));
+}
+
+TEST(OptionsYaml, SetOverridesAndCreatesSections) {
+  const Outer out = Read("road:\n  mu: 0.5\n", {"road.mu=0.8", "road.count=9"});
+  EXPECT_EQ(out.road.mu, 0.8);
+  EXPECT_EQ(out.road.count, 9);
+  // There is no list to index, so the override makes a map where a list belongs.
+  EXPECT_THAT(ErrorOf("", {"items.0.length=5"}), HasSubstr("items: expected a list"));
+}
+
+TEST(OptionsYaml, SetErrorsNameTheAssignment) {
+  EXPECT_THAT(ErrorOf("", {"road.mu=abc"}),
+              HasSubstr("--set road.mu=abc: road.mu: expected a number"));
+  EXPECT_THAT(ErrorOf("", {"road.grip=1"}), HasSubstr("--set road.grip=1: road.grip"));
+  EXPECT_THAT(ErrorOf("", {"nokey"}), HasSubstr("expected KEY=VALUE"));
+  EXPECT_THAT(ErrorOf("name: x\n", {"name.sub=1"}), HasSubstr("a path through sections"));
+  EXPECT_THAT(ErrorOf("items: [{length: 1}]\n", {"items.3.length=1"}),
+              HasSubstr("a list index below 1"));
+}
+
+TEST(OptionsYaml, SetIndexesLists) {
+  const Outer out = Read("items: [{length: 1}, {length: 2}]\n", {"items.1.length=7"});
+  EXPECT_EQ(out.items[1].length, 7.0);
+}
+
+TEST(OptionsYaml, FileErrors) {
+  Outer out;
+  try {
+    LoadOptionsFile("/nonexistent/x.yaml", out);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/x.yaml"));
+  }
+  const std::string path = ::testing::TempDir() + "/bad.yaml";
+  std::ofstream(path) << "name: x\nroad: [unclosed\n";
+  try {
+    LoadOptionsFile(path, out);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bad.yaml:"));
+    EXPECT_THAT(e.what(), HasSubstr("valid YAML"));
+  }
+}
+
+TEST(OptionsYaml, JsonRoundTripOfEffectiveSettings) {
+  Outer out = Read("mode: slow\nitems: [{length: 2}]\n");
+  JsonWriter json;
+  WriteOptionsJson(json, out);
+  const YAML::Node back = YAML::Load(json.str());  // JSON is YAML
+  EXPECT_EQ(back["mode"].as<std::string>(), "slow");
+  EXPECT_EQ(back["road"]["mu"].as<double>(), 1.0);
+  EXPECT_EQ(back["items"][0]["length"].as<double>(), 2.0);
+  EXPECT_EQ(back["values"][1].as<double>(), 2.0);
+}
+
+}  // namespace
+}  // namespace fmpc::io
