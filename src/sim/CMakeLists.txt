@@ -1,0 +1,3 @@
+fmpc_add_module(NAME sim
+  SOURCES metrics.cpp
+  DEPS fmpc::common)

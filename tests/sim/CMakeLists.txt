@@ -1,0 +1,3 @@
+fmpc_add_test(NAME sim_tests
+  SOURCES metrics_test.cpp
+  DEPS fmpc::sim fmpc::io)
