@@ -1,0 +1,129 @@
+// The horizon, condensing and cost code shared by the FMPC and the LTV MPC.
+// They differ only in the prediction model they feed in and the constraint
+// rows they set.
+//
+// Prediction model over the horizon, i = 0 .. Hp−1 (5 states, 3 inputs):
+//
+//   x_{i+1} = A_i x_i + B_i u_i + d_i,    u_i = U_{min(i, Hc−1)}   (input blocking)
+//
+// condensed to x_i = Φ_i x_0 + Γ_i U + D_i. Decision vector z = [U_0 .. U_{Hc−1}, ξ_1 .. ξ_F]
+// (3 Hc inputs, then one non-negative slack per constraint family). Cost:
+//
+//   ½ Σ_{i=1..Hp} Σ_k q_k (x_i[t_k])²  +  ½ Σ_{i∈I} (u_i − u*_i)ᵀ R (u_i − u*_i)  +  Σ_f ρ_f ξ_f
+//
+// where t_k are the three tracked state indices (the errors e, ψ̃, ṽ), and I is
+// i = 0..Hp−1 (every applied input, the default and DESIGN.md (25)) or
+// i = 0..Hc−1 (the free moves only). Soft constraints, i = 1..Hp, family f:
+//
+//   | a_{f,i} x_i + b_{f,i} | ≤ lim_{f,i} + ξ_f
+//
+// become two QP rows each; the slack rows 0 ≤ ξ_f come last. The QP is
+// `min ½ zᵀHz + gᵀz s.t. l ≤ Cz ≤ u`. All storage is sized at construction.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "fmpc/common/options.hpp"
+
+namespace fmpc::control {
+
+using Vector5d = Eigen::Matrix<double, 5, 1>;
+using Matrix5d = Eigen::Matrix<double, 5, 5>;
+using Matrix53d = Eigen::Matrix<double, 5, 3>;
+using RowVector5d = Eigen::Matrix<double, 1, 5>;
+
+enum class InputCostHorizon { kPrediction, kControl };
+inline constexpr ChoiceName<InputCostHorizon> kInputCostHorizonNames[] = {
+    {"prediction", InputCostHorizon::kPrediction}, {"control", InputCostHorizon::kControl}};
+
+struct HorizonOptions {
+  int prediction_steps = 10;  ///< H_p
+  int control_steps = 1;      ///< H_c ≤ H_p; the last move is held to the end
+  double sample_time = 0.05;  ///< T_s [s]
+  InputCostHorizon input_cost = InputCostHorizon::kPrediction;  ///< inputs the R term sums
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("prediction_steps", prediction_steps,
+            {.unit = "-", .doc = "prediction horizon H_p", .min = 1, .max = 200});
+    v.Field("control_steps", control_steps,
+            {.unit = "-", .doc = "control horizon H_c (<= H_p)", .min = 1, .max = 200});
+    v.Field("sample_time", sample_time,
+            {.unit = "s", .doc = "MPC sample time T_s", .min = 1e-3, .max = 1.0});
+    v.Choice("input_cost", input_cost, std::span(kInputCostHorizonNames),
+             {.doc = "input cost over every applied input (prediction) or the free moves"});
+  }
+  void Validate() const;
+};
+
+class Horizon {
+ public:
+  /// `tracked` = the three state indices whose squares the Q weights weigh;
+  /// `families` = number of soft-constraint families (one slack each).
+  Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int families);
+
+  int hp() const { return hp_; }
+  int hc() const { return hc_; }
+  int families() const { return families_; }
+  int num_variables() const { return 3 * hc_ + families_; }
+  int num_rows() const { return 2 * families_ * hp_ + families_; }
+  /// Which block of U input i uses.
+  int Block(int i) const { return i < hc_ ? i : hc_ - 1; }
+
+  /// Sets step i's model (i = 0 .. Hp−1). Call for every i, then Condense().
+  void SetStepModel(int i, const Matrix5d& a, const Matrix53d& b, const Vector5d& d);
+  /// The same model at every step (the FMPC): SetStepModel for all i + Condense().
+  void SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d);
+  /// Φ, Γ, D from the step models.
+  void Condense();
+
+  /// H from Γ, q (3 tracked-state weights) and R = diag(r). Call after
+  /// Condense() when the model changed; it does not depend on x_0.
+  void BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
+
+  /// Free response Φ x_0 + D and the gradient g for x_0, the input references
+  /// u*_i (column i of u_ref, i = 0..Hp−1), q, r and the slack penalties ρ.
+  void BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
+                     const Eigen::Vector3d& q, const Eigen::Vector3d& r,
+                     const Eigen::Ref<const Eigen::VectorXd>& rho);
+
+  /// Constraint family f at step i (1..Hp): |a x_i + b| ≤ limit + ξ_f. Uses the
+  /// free response of the last BuildGradient. A family left unset at some i
+  /// has limit +∞ there (the rows are inactive).
+  void SetConstraint(int f, int i, const RowVector5d& a, double b, double limit);
+  /// Makes every constraint row inactive (call at the start of each step).
+  void ClearConstraints();
+
+  /// The predicted states x_1..x_Hp (columns) for a decision vector z.
+  void Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
+               Eigen::Ref<Eigen::Matrix<double, 5, Eigen::Dynamic>> states) const;
+
+  const Eigen::MatrixXd& H() const { return h_; }
+  const Eigen::VectorXd& g() const { return g_; }
+  const Eigen::MatrixXd& C() const { return c_; }
+  const Eigen::VectorXd& l() const { return l_; }
+  const Eigen::VectorXd& u() const { return u_; }
+  /// Φ_i, Γ_i of step i = 1..Hp (rows 5(i−1) .. 5i−1 of the stacks).
+  const Eigen::MatrixXd& Phi() const { return phi_; }
+  const Eigen::MatrixXd& Gamma() const { return gamma_; }
+  const Eigen::VectorXd& FreeResponse() const { return free_; }
+
+ private:
+  int hp_, hc_, families_;
+  std::array<int, 3> tracked_;
+  InputCostHorizon input_cost_;
+  std::vector<Matrix5d> a_;
+  std::vector<Matrix53d> b_;
+  std::vector<Vector5d> d_;
+  Eigen::MatrixXd phi_;     // 5Hp × 5
+  Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
+  Eigen::VectorXd dstack_;  // 5Hp
+  Eigen::VectorXd free_;    // 5Hp: Φ x0 + D
+  Eigen::MatrixXd h_, c_;
+  Eigen::VectorXd g_, l_, u_;
+  Eigen::VectorXi block_count_;  // per block of U: how many weighted inputs use it
+};
+
+}  // namespace fmpc::control

@@ -1,0 +1,3 @@
+fmpc_add_module(NAME control
+  SOURCES horizon.cpp
+  DEPS fmpc::common Eigen3::Eigen)

@@ -1,0 +1,3 @@
+fmpc_add_test(NAME control_tests
+  SOURCES discretize_test.cpp horizon_test.cpp
+  DEPS fmpc::control)
