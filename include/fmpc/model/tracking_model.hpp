@@ -1,0 +1,66 @@
+// Kinodynamic tracking model, paper (3)-(7) (DESIGN.md §4, docs/theory.md §4.1).
+//
+// With θ = ψ̃ + ψ_pv(s) (heading relative to the path tangent), V = ṽ + v_r(s)
+// (speed along the tangent) and ṡ = V (paper's assumption e ≪ 1/κ):
+//
+//   ė   = v_x sin θ + v_y cos θ                                   (3)
+//   ψ̃̇   = γ − (κ + ψ_pv') V                                       (4)
+//   ṽ̇   = F_x/m cos θ − F_y/m sin θ + κ V ė − v_r' V              (5)
+//   v̇_y = F_y/m − v_x γ                                           (6)
+//   γ̇   = M_z / I_z                                               (7)
+//
+// v_x is either the value consistent with the state, from the reflection
+// identity [ė; V] = [[sin θ, cos θ], [cos θ, −sin θ]] [v_x; v_y] solved for
+// the unknowns (v_x, ė) given (V, v_y):
+//
+//   v_x = (V + v_y sin θ) / cos θ,     ė = (v_y + V sin θ) / cos θ,
+//
+// or a measured constant (the LTV MPC, DESIGN §6). The model is singular at
+// cos θ = 0 (vehicle across the path); |cos θ| is floored at
+// kMinAbsCosHeading there so that the result stays finite.
+//
+// Reference quantities are read from `ref` (sideslip fields as filled by
+// WithSideslip); params.mass and params.yaw_inertia are used. All functions
+// are noexcept and allocation-free.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "fmpc/model/types.hpp"
+
+namespace fmpc::model {
+
+/// Floor on |cos θ| where the model divides by it (θ = ±90°, a vehicle across
+/// its path, is outside the model's domain).
+inline constexpr double kMinAbsCosHeading = 1e-6;
+
+/// v_x [m/s] consistent with the state: (V + v_y sin θ) / cos θ.
+[[nodiscard]] double ConsistentVx(const State& x, const ReferencePoint& ref) noexcept;
+
+/// ṡ = V = ṽ + v_r(s) [m/s].
+[[nodiscard]] double StationRate(const State& x, const ReferencePoint& ref) noexcept;
+
+/// ẋ of (3)-(7) with v_x = ConsistentVx(x, ref) (the full nonlinear model).
+[[nodiscard]] State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
+                               const ModelParams& params) noexcept;
+
+/// ẋ of (3)-(7) with v_x [m/s] given (measured, held constant: the LTV model).
+[[nodiscard]] State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
+                               const ModelParams& params, double vx) noexcept;
+
+/// Jacobians of ẋ = f(x, u) at fixed station s.
+struct ModelJacobians {
+  Eigen::Matrix<double, 5, 5> df_dx;  ///< ∂ẋ/∂x, rows and columns in State order
+  Eigen::Matrix<double, 5, 3> df_du;  ///< ∂ẋ/∂u, rows in State order, columns in Input order
+};
+
+/// Analytic Jacobians with v_x [m/s] held constant (the LTV linearisation).
+[[nodiscard]] ModelJacobians Jacobians(const State& x, const Input& u, const ReferencePoint& ref,
+                                       const ModelParams& params, double vx) noexcept;
+
+/// Analytic Jacobians of the full model, v_x = ConsistentVx(x, ref) varying
+/// with x (chain rule through v_x).
+[[nodiscard]] ModelJacobians Jacobians(const State& x, const Input& u, const ReferencePoint& ref,
+                                       const ModelParams& params) noexcept;
+
+}  // namespace fmpc::model

@@ -1,0 +1,116 @@
+#include "fmpc/model/flat_maps.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "path_frame.hpp"
+
+namespace fmpc::model {
+
+using internal::ConsistentEdot;
+using internal::MakePathFrame;
+using internal::PathFrame;
+
+namespace {
+
+/// The reflection M(θ) = [[sin θ, cos θ], [cos θ, −sin θ]] (its own inverse)
+/// applied to (p, q): it maps body-frame components to (normal, tangential)
+/// ones and back.
+struct Pair {
+  double first;
+  double second;
+};
+Pair Reflect(const PathFrame& f, double p, double q) noexcept {
+  return {f.sin_theta * p + f.cos_theta * q, f.cos_theta * p - f.sin_theta * q};
+}
+
+}  // namespace
+
+double WrapAngle(double angle) noexcept {
+  constexpr double kPi = std::numbers::pi;
+  double r = std::remainder(angle, 2.0 * kPi);  // in [−π, π]
+  if (r <= -kPi) r += 2.0 * kPi;
+  return r;
+}
+
+TrackingStates FromMeasurement(const BodyMeasurement& measurement, const PathProjection& projection,
+                               const ReferencePoint& ref) noexcept {
+  const double psi_tilde = WrapAngle(measurement.psi - projection.psi_p - ref.psi_pv);
+  const PathFrame f = MakePathFrame(psi_tilde, 0.0, ref);
+  const Pair normal_tangential = Reflect(f, measurement.vx, measurement.vy);  // (ė, V)
+  const double e_dot = normal_tangential.first;
+  const double speed = normal_tangential.second;
+  const double v_tilde = speed - ref.v;
+  TrackingStates out;
+  out.x << projection.e, psi_tilde, v_tilde, measurement.vy, measurement.yaw_rate;
+  out.xp << projection.e, e_dot, psi_tilde,
+      measurement.yaw_rate - (ref.kappa + ref.dpsi_pv) * speed, v_tilde;
+  return out;
+}
+
+FlatState StateToFlat(const State& x, const ReferencePoint& ref) noexcept {
+  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
+  FlatState xp;
+  xp << x[kE], ConsistentEdot(f, x[kVy]), x[kPsi], x[kGamma] - (ref.kappa + ref.dpsi_pv) * f.speed,
+      x[kV];
+  return xp;
+}
+
+State FlatToState(const FlatState& xp, const ReferencePoint& ref) noexcept {
+  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  State x;
+  x << xp[kFlatE], xp[kFlatPsi], xp[kFlatV],
+      xp[kFlatDe] * f.cos_theta - f.speed * f.sin_theta,    // (12)
+      xp[kFlatDpsi] + (ref.kappa + ref.dpsi_pv) * f.speed;  // (11)
+  return x;
+}
+
+FlatInput InputToFlat(const FlatState& xp, const Input& u, const ReferencePoint& ref,
+                      const ModelParams& params) noexcept {
+  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const double v = f.speed;
+  const double e_dot = xp[kFlatDe];
+  // a = ë + κ V², b = ṽ̇ − κ V ė + v_r' V: the accelerations (normal, tangential).
+  const Pair ab = Reflect(f, u[kFx] / params.mass, u[kFy] / params.mass);
+  const double e_ddot = ab.first - ref.kappa * v * v;                         // (13)
+  const double v_tilde_dot = ab.second + ref.kappa * v * e_dot - ref.dv * v;  // (5)
+  const double psi_ddot = u[kMz] / params.yaw_inertia - (ref.dkappa + ref.ddpsi_pv) * v * v -
+                          (ref.kappa + ref.dpsi_pv) * (v_tilde_dot + ref.dv * v);  // (14)
+  return FlatInput(e_ddot, psi_ddot, v_tilde_dot);
+}
+
+Input FlatToInput(const FlatState& xp, const FlatInput& nu, const ReferencePoint& ref,
+                  const ModelParams& params) noexcept {
+  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const double v = f.speed;
+  const double a = nu[kNuE] + ref.kappa * v * v;
+  const double b = nu[kNuV] - ref.kappa * v * xp[kFlatDe] + ref.dv * v;
+  const Pair force_per_mass = Reflect(f, a, b);  // (15), (16)
+  const double mz =
+      params.yaw_inertia * (nu[kNuPsi] + (ref.dkappa + ref.ddpsi_pv) * v * v +
+                            (ref.kappa + ref.dpsi_pv) * (nu[kNuV] + ref.dv * v));  // (17)
+  return Input(params.mass * force_per_mass.first, params.mass * force_per_mass.second, mz);
+}
+
+Input ReferenceInput(const ReferencePoint& ref, const ModelParams& params) noexcept {
+  return FlatToInput(FlatState::Zero(), FlatInput::Zero(), ref, params);
+}
+
+FlatRow LateralVelocityRow(const FlatState& xp, const ReferencePoint& ref) noexcept {
+  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const double e_dot = xp[kFlatDe];
+  FlatRow row;
+  row.value = e_dot * f.cos_theta - f.speed * f.sin_theta;
+  row.gradient << 0.0, f.cos_theta, -e_dot * f.sin_theta - f.speed * f.cos_theta, 0.0, -f.sin_theta;
+  return row;
+}
+
+FlatRow YawRateRow(const FlatState& xp, const ReferencePoint& ref) noexcept {
+  const double k = ref.kappa + ref.dpsi_pv;
+  FlatRow row;
+  row.value = xp[kFlatDpsi] + k * (xp[kFlatV] + ref.v);
+  row.gradient << 0.0, 0.0, 0.0, 1.0, k;
+  return row;
+}
+
+}  // namespace fmpc::model

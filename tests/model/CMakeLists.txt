@@ -1,0 +1,3 @@
+fmpc_add_test(NAME model_tests
+  SOURCES sideslip_test.cpp tracking_model_test.cpp flat_maps_test.cpp exactness_test.cpp
+  DEPS fmpc::model)
