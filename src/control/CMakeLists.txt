@@ -1,3 +1,3 @@
 fmpc_add_module(NAME control
-  SOURCES horizon.cpp
-  DEPS fmpc::common Eigen3::Eigen)
+  SOURCES horizon.cpp controller.cpp mpc.cpp
+  DEPS fmpc::common fmpc::model fmpc::qp fmpc::vehicle Eigen3::Eigen)
