@@ -1,0 +1,232 @@
+// Options of the reference path and speed profile (the VisitFields contract
+// of fmpc/common/options.hpp) and the factories that build them.
+//
+//   path:                     # PathOptions
+//     type: segments          # segments | waypoints | track
+//     psi0_deg: 0
+//     segments:
+//       - {type: line, length: 50}
+//       - {type: clothoid, length: 20, kappa_start: 0, kappa_end: 0.02}
+//       - {type: arc, radius: 50, angle_deg: 90}
+//   speed:                    # SpeedOptions
+//     type: ramp_time
+//     v0: 10
+//     v1: 20
+//     accel: 1.0
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fmpc/common/options.hpp"
+#include "fmpc/geometry/builders.hpp"
+#include "fmpc/geometry/path.hpp"
+#include "fmpc/geometry/speed_profile.hpp"
+
+namespace fmpc::geometry {
+
+enum class SegmentType { kLine, kArc, kClothoid };
+inline constexpr ChoiceName<SegmentType> kSegmentTypeNames[] = {
+    {"line", SegmentType::kLine}, {"arc", SegmentType::kArc}, {"clothoid", SegmentType::kClothoid}};
+
+/// One segment of a `segments` path. Fields that do not belong to the type
+/// must stay 0 (Validate names them).
+struct SegmentOptions {
+  SegmentType type = SegmentType::kLine;
+  double length = 0.0;       ///< [m] line, clothoid; arc (or angle_deg)
+  double radius = 0.0;       ///< [m] arc radius, signed + left (or curvature)
+  double curvature = 0.0;    ///< [1/m] arc curvature, signed + left (or radius)
+  double angle_deg = 0.0;    ///< [deg] arc turning angle magnitude (or length)
+  double kappa_start = 0.0;  ///< [1/m] clothoid start curvature
+  double kappa_end = 0.0;    ///< [1/m] clothoid end curvature
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Choice("type", type, std::span<const ChoiceName<SegmentType>>(kSegmentTypeNames),
+             {.doc = "line | arc | clothoid", .required = true});
+    v.Field("length", length, {.unit = "m", .doc = "arc length (arc: or angle_deg)", .min = 0.0});
+    v.Field("radius", radius,
+            {.unit = "m", .doc = "arc radius, signed, + turns left (or curvature)"});
+    v.Field("curvature", curvature,
+            {.unit = "1/m", .doc = "arc curvature, signed, + turns left (or radius)"});
+    v.Field("angle_deg", angle_deg,
+            {.unit = "deg",
+             .doc = "arc turning angle magnitude (or length)",
+             .min = 0.0,
+             .max = 3600.0});
+    v.Field("kappa_start", kappa_start, {.unit = "1/m", .doc = "clothoid start curvature, + left"});
+    v.Field("kappa_end", kappa_end, {.unit = "1/m", .doc = "clothoid end curvature, + left"});
+  }
+  /// Throws InputError naming the field: a line/clothoid needs length > 0; an
+  /// arc exactly one of radius/curvature (non-zero) and exactly one of
+  /// length/angle_deg (> 0); fields of other types must be 0.
+  void Validate() const;
+  /// The segment this describes (call Validate() first).
+  [[nodiscard]] Segment ToSegment() const;
+};
+
+enum class PathType { kSegments, kWaypoints, kTrack };
+inline constexpr ChoiceName<PathType> kPathTypeNames[] = {{"segments", PathType::kSegments},
+                                                          {"waypoints", PathType::kWaypoints},
+                                                          {"track", PathType::kTrack}};
+
+struct PathOptions {
+  PathType type = PathType::kSegments;
+  double x0 = 0.0;        ///< [m] start x (segments)
+  double y0 = 0.0;        ///< [m] start y (segments)
+  double psi0_deg = 0.0;  ///< [deg] start heading, counter-clockwise from world x (segments)
+  std::vector<SegmentOptions> segments;  ///< segments, in driving order
+  std::vector<double> x;                 ///< [m] waypoint x (waypoints)
+  std::vector<double> y;                 ///< [m] waypoint y (waypoints)
+  bool closed = false;     ///< segments/waypoints: closed loop (tracks are always closed)
+  double smoothing = 0.0;  ///< [m] smoothing length ℓ (waypoints, track); track 0: default
+  std::string file;        ///< track CSV (track), used as given
+  double sample_spacing = kDefaultSpacing;  ///< [m] node spacing of the path table
+  double projection_window = 5.0;           ///< [m] half-width of the local projection search
+  double width_left = 0.0;   ///< [m] corridor to the left (segments/waypoints); 0: unbounded
+  double width_right = 0.0;  ///< [m] corridor to the right (segments/waypoints); 0: unbounded
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Choice("type", type, std::span<const ChoiceName<PathType>>(kPathTypeNames),
+             {.doc = "segments | waypoints | track"});
+    v.Field("x0", x0, {.unit = "m", .doc = "start x (segments)"});
+    v.Field("y0", y0, {.unit = "m", .doc = "start y (segments)"});
+    v.Field("psi0_deg", psi0_deg,
+            {.unit = "deg",
+             .doc = "start heading, counter-clockwise from x (segments)",
+             .min = -360.0,
+             .max = 360.0});
+    v.List("segments", segments, {.doc = "line/arc/clothoid pieces in driving order (segments)"});
+    v.Field("x", x, {.unit = "m", .doc = "waypoint x coordinates (waypoints)"});
+    v.Field("y", y, {.unit = "m", .doc = "waypoint y coordinates (waypoints)"});
+    v.Field("closed", closed, {.doc = "closed loop (segments, waypoints; tracks always are)"});
+    v.Field("smoothing", smoothing,
+            {.unit = "m",
+             .doc = "smoothing length of the waypoint/track spline; track 0: default",
+             .min = 0.0,
+             .max = 1000.0});
+    v.Field("file", file, {.doc = "race-track CSV file (track)"});
+    v.Field("sample_spacing", sample_spacing,
+            {.unit = "m", .doc = "node spacing of the path table", .min = 0.001, .max = 10.0});
+    v.Field(
+        "projection_window", projection_window,
+        {.unit = "m", .doc = "half-width of the local projection search", .min = 0.01, .max = 1e6});
+    v.Field("width_left", width_left,
+            {.unit = "m",
+             .doc = "corridor half-width to the left (segments, waypoints); 0: none",
+             .min = 0.0});
+    v.Field("width_right", width_right,
+            {.unit = "m",
+             .doc = "corridor half-width to the right (segments, waypoints); 0: none",
+             .min = 0.0});
+  }
+  /// Cross-checks (InputError naming the field): the fields of the chosen
+  /// type are present and consistent, fields of other types are left unset.
+  void Validate() const;
+};
+
+/// Validates `options` and builds the path (LoadTrackCsv opens options.file
+/// as given). Throws InputError.
+[[nodiscard]] Path BuildPath(const PathOptions& options);
+
+enum class SpeedType { kConstant, kRamp, kRampTime, kSine, kTable, kCurvature };
+inline constexpr ChoiceName<SpeedType> kSpeedTypeNames[] = {
+    {"constant", SpeedType::kConstant},  {"ramp", SpeedType::kRamp},
+    {"ramp_time", SpeedType::kRampTime}, {"sine", SpeedType::kSine},
+    {"table", SpeedType::kTable},        {"curvature", SpeedType::kCurvature}};
+
+/// Reference speed v_r(s). Per type:
+///   constant   v = v0
+///   ramp       v0 → v1 over s ∈ [s0, s1], quintic smoothstep (C², v'' = 0 at both ends)
+///   ramp_time  v(t) = v0 until t0, then v0 + accel·(t − t0) until v1, as a function
+///              of s: v² = v0² + 2·accel·(s − v0·t0); corners blended over `blend` [m]
+///              (C³ in v²/2, so the end speed stays exactly v1)
+///   sine       v = v0 + amplitude·sin(2π s / wavelength + phase)
+///   table      C² cubic spline through (table_s, table_v): v' = 0 at both ends (open),
+///              periodic on a closed path
+///   curvature  largest v with v ≤ v_max, v²|κ| ≤ ay_max, ax_min ≤ v v' ≤ ax_max
+///              (forward–backward pass in v²/2), smoothed over ±smoothing [m]
+///              without leaving those limits
+/// Closed paths: the profile is periodic with the lap; ramps are rejected;
+/// a sine's wavelength is rounded so a whole number of periods fits a lap.
+struct SpeedOptions {
+  SpeedType type = SpeedType::kConstant;
+  double v0 = 10.0;             ///< [m/s] constant speed; ramp start speed; sine mean
+  double v1 = 10.0;             ///< [m/s] ramp end speed
+  double s0 = 0.0;              ///< [m] ramp start station
+  double s1 = 100.0;            ///< [m] ramp end station
+  double accel = 1.0;           ///< [m/s²] ramp_time acceleration (< 0: deceleration)
+  double t0 = 0.0;              ///< [s] ramp_time start time
+  double blend = 5.0;           ///< [m] ramp_time corner blend length
+  double amplitude = 0.0;       ///< [m/s] sine amplitude
+  double wavelength = 100.0;    ///< [m] sine wavelength
+  double phase_deg = 0.0;       ///< [deg] sine phase
+  std::vector<double> table_s;  ///< [m] table stations, strictly increasing
+  std::vector<double> table_v;  ///< [m/s] table speeds
+  double ay_max = 6.0;          ///< [m/s²] curvature: lateral acceleration limit
+  double ax_max = 3.0;          ///< [m/s²] curvature: acceleration limit
+  double ax_min = -6.0;         ///< [m/s²] curvature: braking limit (negative)
+  double v_max = 30.0;          ///< [m/s] curvature: speed cap
+  double smoothing = 10.0;      ///< [m] curvature: smoothing half-width
+  double sample_spacing = 0.5;  ///< [m] node spacing of the speed table
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Choice("type", type, std::span<const ChoiceName<SpeedType>>(kSpeedTypeNames),
+             {.doc = "constant | ramp | ramp_time | sine | table | curvature"});
+    v.Field("v0", v0,
+            {.unit = "m/s",
+             .doc = "constant speed; ramp start speed; sine mean",
+             .min = 0.0,
+             .max = 200.0});
+    v.Field("v1", v1, {.unit = "m/s", .doc = "ramp end speed", .min = 0.0, .max = 200.0});
+    v.Field("s0", s0, {.unit = "m", .doc = "ramp start station"});
+    v.Field("s1", s1, {.unit = "m", .doc = "ramp end station"});
+    v.Field("accel", accel,
+            {.unit = "m/s^2",
+             .doc = "ramp_time acceleration (negative: deceleration)",
+             .min = -50.0,
+             .max = 50.0});
+    v.Field("t0", t0, {.unit = "s", .doc = "ramp_time start time", .min = 0.0});
+    v.Field("blend", blend,
+            {.unit = "m", .doc = "ramp_time corner blend length", .min = 0.01, .max = 1e4});
+    v.Field("amplitude", amplitude, {.unit = "m/s", .doc = "sine amplitude", .min = 0.0});
+    v.Field("wavelength", wavelength,
+            {.unit = "m", .doc = "sine wavelength", .min = 0.1, .max = 1e6});
+    v.Field("phase_deg", phase_deg,
+            {.unit = "deg", .doc = "sine phase", .min = -360.0, .max = 360.0});
+    v.Field("table_s", table_s, {.unit = "m", .doc = "table stations, strictly increasing"});
+    v.Field("table_v", table_v, {.unit = "m/s", .doc = "table speeds", .min = 0.0});
+    v.Field("ay_max", ay_max,
+            {.unit = "m/s^2",
+             .doc = "curvature: lateral acceleration limit",
+             .min = 0.01,
+             .max = 100.0});
+    v.Field("ax_max", ax_max,
+            {.unit = "m/s^2",
+             .doc = "curvature: longitudinal acceleration limit",
+             .min = 0.01,
+             .max = 100.0});
+    v.Field("ax_min", ax_min,
+            {.unit = "m/s^2",
+             .doc = "curvature: braking limit (negative)",
+             .min = -100.0,
+             .max = -0.01});
+    v.Field("v_max", v_max,
+            {.unit = "m/s", .doc = "curvature: speed cap", .min = 0.1, .max = 200.0});
+    v.Field("smoothing", smoothing,
+            {.unit = "m", .doc = "curvature: smoothing half-width", .min = 0.0, .max = 1e4});
+    v.Field("sample_spacing", sample_spacing,
+            {.unit = "m", .doc = "node spacing of the speed table", .min = 0.01, .max = 100.0});
+  }
+  /// Cross-checks of the chosen type (InputError naming the field).
+  void Validate() const;
+};
+
+/// Validates `options` and builds the profile over `path` (periodic with
+/// the lap on a closed path). Throws InputError.
+[[nodiscard]] SpeedProfile BuildSpeedProfile(const SpeedOptions& options, const Path& path);
+
+}  // namespace fmpc::geometry

@@ -1,0 +1,4 @@
+fmpc_add_module(NAME geometry
+  SOURCES interval_index.cpp path.cpp segments.cpp smoothing_spline.cpp waypoints.cpp track.cpp
+          speed_profile.cpp speed_builders.cpp options.cpp
+  DEPS fmpc::common Eigen3::Eigen)

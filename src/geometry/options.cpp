@@ -1,0 +1,294 @@
+// Validation of the geometry options and the BuildPath factory.
+#include "fmpc/geometry/options.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "fmpc/common/error.hpp"
+#include "spacing.hpp"
+
+namespace fmpc::geometry {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+void RequireFinite(const std::string& key, double value) {
+  if (!std::isfinite(value)) ThrowInputError({"", 0, key}, "a finite number", NumberText(value));
+}
+
+void RequirePositive(const std::string& key, double value, const char* what) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    ThrowInputError({"", 0, key}, std::string("a finite ") + what + " > 0", NumberText(value));
+  }
+}
+
+/// A field that does not belong to the chosen type must keep its default 0.
+void RequireUnset(const std::string& key, double value, const char* type_name) {
+  if (value != 0.0) {
+    ThrowInputError({"", 0, key}, std::string("0 (not used by type '") + type_name + "')",
+                    NumberText(value));
+  }
+}
+
+const char* Name(SegmentType t) {
+  return ChoiceToName(t, std::span<const ChoiceName<SegmentType>>(kSegmentTypeNames));
+}
+const char* Name(PathType t) {
+  return ChoiceToName(t, std::span<const ChoiceName<PathType>>(kPathTypeNames));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------- SegmentOptions
+
+namespace {
+
+/// SegmentOptions::Validate with keys prefixed by `at` (e.g. "segments.2.").
+void ValidateSegment(const SegmentOptions& o, const std::string& at) {
+  for (const auto& [key, value] :
+       {std::pair{"length", o.length}, std::pair{"radius", o.radius},
+        std::pair{"curvature", o.curvature}, std::pair{"angle_deg", o.angle_deg},
+        std::pair{"kappa_start", o.kappa_start}, std::pair{"kappa_end", o.kappa_end}}) {
+    RequireFinite(at + key, value);
+  }
+  const char* name = Name(o.type);
+  switch (o.type) {
+    case SegmentType::kLine:
+      RequirePositive(at + "length", o.length, "length [m]");
+      RequireUnset(at + "radius", o.radius, name);
+      RequireUnset(at + "curvature", o.curvature, name);
+      RequireUnset(at + "angle_deg", o.angle_deg, name);
+      RequireUnset(at + "kappa_start", o.kappa_start, name);
+      RequireUnset(at + "kappa_end", o.kappa_end, name);
+      return;
+    case SegmentType::kArc:
+      if ((o.radius != 0.0) == (o.curvature != 0.0)) {
+        ThrowInputError({"", 0, at + (o.radius != 0.0 ? "curvature" : "radius")},
+                        "exactly one of radius and curvature (non-zero) for an arc",
+                        o.radius != 0.0 ? "both" : "neither");
+      }
+      if (o.angle_deg < 0.0) {
+        ThrowInputError({"", 0, at + "angle_deg"},
+                        "a turning angle magnitude >= 0 (the sign of radius/curvature gives "
+                        "the direction)",
+                        NumberText(o.angle_deg));
+      }
+      if ((o.length > 0.0) == (o.angle_deg > 0.0)) {
+        ThrowInputError({"", 0, at + (o.length > 0.0 ? "angle_deg" : "length")},
+                        "exactly one of length and angle_deg (> 0) for an arc",
+                        o.length > 0.0 ? "both" : "neither");
+      }
+      RequireUnset(at + "kappa_start", o.kappa_start, name);
+      RequireUnset(at + "kappa_end", o.kappa_end, name);
+      return;
+    case SegmentType::kClothoid:
+      RequirePositive(at + "length", o.length, "length [m]");
+      RequireUnset(at + "radius", o.radius, name);
+      RequireUnset(at + "curvature", o.curvature, name);
+      RequireUnset(at + "angle_deg", o.angle_deg, name);
+      return;
+  }
+}
+
+}  // namespace
+
+void SegmentOptions::Validate() const { ValidateSegment(*this, ""); }
+
+Segment SegmentOptions::ToSegment() const {
+  switch (type) {
+    case SegmentType::kLine:
+      return Line(length);
+    case SegmentType::kArc: {
+      const double kappa = curvature != 0.0 ? curvature : 1.0 / radius;
+      return length > 0.0 ? Arc(kappa, length) : ArcByAngle(kappa, angle_deg * kDegToRad);
+    }
+    case SegmentType::kClothoid:
+      return Clothoid(length, kappa_start, kappa_end);
+  }
+  return Line(length);
+}
+
+// ------------------------------------------------------------- PathOptions
+
+void PathOptions::Validate() const {
+  for (const auto& [key, value] :
+       {std::pair{"x0", x0}, std::pair{"y0", y0}, std::pair{"psi0_deg", psi0_deg}}) {
+    RequireFinite(key, value);
+  }
+  internal::CheckSpacing(sample_spacing);
+  RequirePositive("projection_window", projection_window, "window [m]");
+  if (!(smoothing >= 0.0) || !std::isfinite(smoothing)) {
+    ThrowInputError({"", 0, "smoothing"}, "a finite smoothing length >= 0 m",
+                    NumberText(smoothing));
+  }
+  for (const auto& [key, value] :
+       {std::pair{"width_left", width_left}, std::pair{"width_right", width_right}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      ThrowInputError({"", 0, key}, "a finite corridor width >= 0 m (0: unbounded)",
+                      NumberText(value));
+    }
+  }
+  const char* name = Name(type);
+  const auto no_list = [&](const char* key, std::size_t size, const char* what) {
+    if (size != 0) {
+      ThrowInputError({"", 0, key}, std::string("no ") + what + " for type '" + name + "'",
+                      std::to_string(size));
+    }
+  };
+  if (type != PathType::kSegments) {
+    no_list("segments", segments.size(), "segments");
+    RequireUnset("x0", x0, name);
+    RequireUnset("y0", y0, name);
+    RequireUnset("psi0_deg", psi0_deg, name);
+  }
+  if (type != PathType::kWaypoints) {
+    no_list("x", x.size(), "waypoints");
+    no_list("y", y.size(), "waypoints");
+  }
+  if (type != PathType::kTrack && !file.empty()) {
+    ThrowInputError({"", 0, "file"}, std::string("no file for type '") + name + "'",
+                    "'" + file + "'");
+  }
+  switch (type) {
+    case PathType::kSegments:
+      if (segments.empty()) {
+        ThrowInputError({"", 0, "segments"}, "at least one segment for type 'segments'", "none");
+      }
+      for (std::size_t i = 0; i < segments.size(); ++i) {
+        ValidateSegment(segments[i], "segments." + std::to_string(i) + ".");
+      }
+      RequireUnset("smoothing", smoothing, name);
+      return;
+    case PathType::kWaypoints: {
+      if (y.size() != x.size()) {
+        ThrowInputError({"", 0, "y"}, std::to_string(x.size()) + " values (as many as x)",
+                        std::to_string(y.size()));
+      }
+      const std::size_t min_points = closed ? 3 : 2;
+      if (x.size() < min_points) {
+        ThrowInputError({"", 0, "x"},
+                        "at least " + std::to_string(min_points) + " waypoints" +
+                            (closed ? " for a closed path" : ""),
+                        std::to_string(x.size()));
+      }
+      return;
+    }
+    case PathType::kTrack:
+      if (file.empty())
+        ThrowInputError({"", 0, "file"}, "a track CSV file for type 'track'", "none");
+      RequireUnset("width_left", width_left, name);
+      RequireUnset("width_right", width_right, name);
+      return;
+  }
+}
+
+Path BuildPath(const PathOptions& options) {
+  options.Validate();
+  Path path = [&] {
+    switch (options.type) {
+      case PathType::kSegments: {
+        std::vector<Segment> segments;
+        for (const SegmentOptions& s : options.segments) segments.push_back(s.ToSegment());
+        return BuildSegmentPath({options.x0, options.y0, options.psi0_deg * kDegToRad}, segments,
+                                options.closed, options.sample_spacing);
+      }
+      case PathType::kWaypoints:
+        return BuildWaypointPath(options.x, options.y, options.closed, options.smoothing,
+                                 options.sample_spacing);
+      case PathType::kTrack:
+        break;
+    }
+    return LoadTrackCsv(options.file, {options.smoothing, options.sample_spacing});
+  }();
+  if (options.type != PathType::kTrack) {
+    path.set_corridor(Corridor::Constant(options.width_left, options.width_right));
+  }
+  return path;
+}
+
+// ------------------------------------------------------------ SpeedOptions
+
+void SpeedOptions::Validate() const {
+  for (const auto& [key, value] :
+       {std::pair{"v0", v0}, std::pair{"v1", v1}, std::pair{"s0", s0}, std::pair{"s1", s1},
+        std::pair{"accel", accel}, std::pair{"t0", t0}, std::pair{"blend", blend},
+        std::pair{"amplitude", amplitude}, std::pair{"wavelength", wavelength},
+        std::pair{"phase_deg", phase_deg}, std::pair{"ay_max", ay_max}, std::pair{"ax_max", ax_max},
+        std::pair{"ax_min", ax_min}, std::pair{"v_max", v_max}, std::pair{"smoothing", smoothing},
+        std::pair{"sample_spacing", sample_spacing}}) {
+    RequireFinite(key, value);
+  }
+  if (!(sample_spacing >= 0.01 && sample_spacing <= 100.0)) {
+    ThrowInputError({"", 0, "sample_spacing"}, "a node spacing in [0.01, 100] m",
+                    NumberText(sample_spacing));
+  }
+  if (v0 < 0.0) ThrowInputError({"", 0, "v0"}, "a speed >= 0 m/s", NumberText(v0));
+  if (v1 < 0.0) ThrowInputError({"", 0, "v1"}, "a speed >= 0 m/s", NumberText(v1));
+  switch (type) {
+    case SpeedType::kConstant:
+      return;
+    case SpeedType::kRamp:
+      if (!(s1 > s0)) {
+        ThrowInputError({"", 0, "s1"}, "a ramp end station > s0 = " + NumberText(s0) + " m",
+                        NumberText(s1));
+      }
+      return;
+    case SpeedType::kRampTime:
+      RequirePositive("v0", v0, "start speed [m/s] (v(s) = sqrt(v0² + 2 a s))");
+      RequirePositive("v1", v1, "end speed [m/s]");
+      RequirePositive("blend", blend, "blend length [m]");
+      if (t0 < 0.0) ThrowInputError({"", 0, "t0"}, "a start time >= 0 s", NumberText(t0));
+      if (v1 != v0 && !(accel * (v1 - v0) > 0.0)) {
+        ThrowInputError({"", 0, "accel"},
+                        std::string("an acceleration ") + (v1 > v0 ? "> 0" : "< 0") +
+                            " (from v0 = " + NumberText(v0) + " to v1 = " + NumberText(v1) + ")",
+                        NumberText(accel));
+      }
+      return;
+    case SpeedType::kSine:
+      RequirePositive("wavelength", wavelength, "wavelength [m]");
+      if (!(amplitude >= 0.0 && amplitude <= v0)) {
+        ThrowInputError({"", 0, "amplitude"},
+                        "an amplitude in [0, v0 = " + NumberText(v0) + "] m/s (v stays >= 0)",
+                        NumberText(amplitude));
+      }
+      return;
+    case SpeedType::kTable:
+      if (table_s.size() < 2) {
+        ThrowInputError({"", 0, "table_s"}, "at least 2 stations", std::to_string(table_s.size()));
+      }
+      if (table_v.size() != table_s.size()) {
+        ThrowInputError({"", 0, "table_v"},
+                        std::to_string(table_s.size()) + " speeds (as many as table_s)",
+                        std::to_string(table_v.size()));
+      }
+      for (std::size_t i = 0; i < table_s.size(); ++i) {
+        const std::string idx = "[" + std::to_string(i) + "]";
+        if (!std::isfinite(table_s[i]) || (i > 0 && !(table_s[i] > table_s[i - 1]))) {
+          ThrowInputError({"", 0, "table_s" + idx}, "finite, strictly increasing stations",
+                          NumberText(table_s[i]));
+        }
+        if (!(table_v[i] >= 0.0) || !std::isfinite(table_v[i])) {
+          ThrowInputError({"", 0, "table_v" + idx}, "a finite speed >= 0 m/s",
+                          NumberText(table_v[i]));
+        }
+      }
+      return;
+    case SpeedType::kCurvature:
+      RequirePositive("ay_max", ay_max, "lateral acceleration limit [m/s²]");
+      RequirePositive("ax_max", ax_max, "acceleration limit [m/s²]");
+      if (!(ax_min < 0.0)) {
+        ThrowInputError({"", 0, "ax_min"}, "a braking limit < 0 m/s²", NumberText(ax_min));
+      }
+      RequirePositive("v_max", v_max, "speed cap [m/s]");
+      if (smoothing < 0.0) {
+        ThrowInputError({"", 0, "smoothing"}, "a smoothing half-width >= 0 m",
+                        NumberText(smoothing));
+      }
+      return;
+  }
+}
+
+}  // namespace fmpc::geometry
