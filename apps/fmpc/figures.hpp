@@ -1,0 +1,31 @@
+// Figures and report.html of a results folder, drawn by python/fmpc_report.py
+// (Debian's /usr/bin/python3 with python3-matplotlib; see docs/figures.md).
+// `fmpc run` and `fmpc compare` call WriteFigures after writing the CSVs and
+// summary.json; `fmpc plot DIR` calls it on an existing folder.
+#pragma once
+
+#include <string>
+
+namespace fmpc::cli {
+
+/// Return values of WriteFigures, equal to the exit statuses of the script.
+inline constexpr int kFiguresOk = 0;
+inline constexpr int kFiguresFailed = 1;    ///< script not found, crashed, or could not write
+inline constexpr int kFiguresBadInput = 2;  ///< results folder unusable (message names file:line)
+inline constexpr int kFiguresMissingDeps = 3;  ///< no python3 interpreter or no matplotlib/numpy
+
+/// Path of python/fmpc_report.py, or "" when not found. Looked for under, in
+/// this order (first hit wins): $FMPC_DATA_DIR, <exe dir>/../share/fmpc (an
+/// installed fmpc), <exe dir>/../.. (build/bin -> source tree).
+std::string FindReportScript();
+
+/// Runs `<python> <script> <results_dir> --quiet [--verbose]`, where <python> is
+/// /usr/bin/python3 unless $FMPC_PYTHON names another interpreter. The script
+/// writes results_dir/figures/*.png, *.svg and results_dir/report.html (each
+/// under a temporary name, renamed when complete) and never touches the CSV
+/// files or summary.json. On success prints "report: <absolute path>" on
+/// stdout; on failure the reason and the fix (e.g. `apt-get install
+/// python3-matplotlib` or `make deps`) on stderr. Never throws.
+int WriteFigures(const std::string& results_dir, bool verbose);
+
+}  // namespace fmpc::cli

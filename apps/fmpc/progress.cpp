@@ -1,0 +1,85 @@
+#include "progress.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+
+namespace fmpc::cli {
+namespace {
+constexpr int kLineCapacity = 256;  // label is truncated to fit
+constexpr int kMaxWidth = 120;
+}  // namespace
+
+ProgressBar::ProgressBar(std::string label, double total)
+    : ProgressBar(std::move(label), total, Options{}) {}
+
+ProgressBar::ProgressBar(std::string label, double total, Options options)
+    : label_(std::move(label)),
+      total_(total),
+      options_(options),
+      enabled_(options.stream != nullptr &&
+               (!options.only_on_terminal || ::isatty(::fileno(options.stream)) == 1)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {
+  options_.width = std::clamp(options_.width, 1, kMaxWidth);
+}
+
+ProgressBar::~ProgressBar() { Finish(); }
+
+void ProgressBar::Update(double done) noexcept {
+  if (!enabled_ || finished_) return;
+  done_ = done;
+  const auto now = std::chrono::steady_clock::now();
+  const double since_start = std::chrono::duration<double>(now - start_).count();
+  const double since_draw = std::chrono::duration<double>(now - last_draw_).count();
+  if (since_start < options_.delay_s || (drawn_ && since_draw < options_.interval_s)) return;
+  last_draw_ = now;
+  Draw();
+}
+
+void ProgressBar::Finish() noexcept {
+  if (finished_) return;
+  finished_ = true;
+  if (!enabled_ || !drawn_) return;
+  Draw();
+  std::fputc('\n', options_.stream);
+  std::fflush(options_.stream);
+}
+
+std::string ProgressBar::Line(double done) const {
+  std::array<char, kLineCapacity> buffer{};
+  const int n = Format(buffer.data(), kLineCapacity, done);
+  return std::string(buffer.data(), static_cast<std::size_t>(std::max(n, 0)));
+}
+
+void ProgressBar::Draw() noexcept {
+  std::array<char, kLineCapacity> buffer{};
+  buffer[0] = '\r';
+  const int n = Format(buffer.data() + 1, kLineCapacity - 1, done_);
+  if (n <= 0) return;
+  std::fwrite(buffer.data(), 1, static_cast<std::size_t>(n) + 1, options_.stream);
+  std::fflush(options_.stream);
+  drawn_ = true;
+}
+
+int ProgressBar::Format(char* buffer, int size, double done) const noexcept {
+  const double d = std::isfinite(done) ? done : 0.0;
+  const double fraction =
+      total_ > 0.0 && std::isfinite(total_) ? std::clamp(d / total_, 0.0, 1.0) : 1.0;
+  const int width = options_.width;
+  const int filled = static_cast<int>(fraction * width);
+  std::array<char, kMaxWidth + 1> bar{};
+  for (int i = 0; i < width; ++i) {
+    bar[static_cast<std::size_t>(i)] = i < filled ? '=' : (i == filled ? '>' : ' ');
+  }
+  bar[static_cast<std::size_t>(width)] = '\0';
+  const int n =
+      std::snprintf(buffer, static_cast<std::size_t>(size), " %.80s [%s] %3d%% t=%.1f/%.1f s",
+                    label_.c_str(), bar.data(), static_cast<int>(fraction * 100.0), d, total_);
+  return std::min(n, size - 1);
+}
+
+}  // namespace fmpc::cli

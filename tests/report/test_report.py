@@ -1,0 +1,581 @@
+#!/usr/bin/python3
+"""Tests of python/fmpc_report.py (figures + report.html) on synthetic results
+folders written by make_fixture.py (docs/outputs.md contract).
+
+    test_report.py [unittest args]      e.g.  test_report.py ReaderTest
+
+ReaderTest, EnvelopeTest and BestValueTest run in-process and are fast;
+FiguresTest and ScriptTest run the script as fmpc does (a subprocess of
+/usr/bin/python3) on fixture folders.
+"""
+
+import csv
+import hashlib
+import html.parser
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+sys.dont_write_bytecode = True
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+SCRIPT = os.path.join(ROOT, "python", "fmpc_report.py")
+FIXTURE = os.path.join(HERE, "make_fixture.py")
+PYTHON = "/usr/bin/python3"
+sys.path.insert(0, os.path.join(ROOT, "python"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.image  # noqa: E402
+import numpy as np  # noqa: E402
+
+import fmpc_figures  # noqa: E402
+import fmpc_html  # noqa: E402
+import fmpc_results  # noqa: E402
+
+ALL_FIGURES = [stem for stem, _, _ in fmpc_figures.FIGURES]
+
+
+def make_fixture(out, *args):
+    subprocess.run([PYTHON, FIXTURE, out, *args], check=True)
+
+
+def run_script(directory, *args, env=None):
+    return subprocess.run([PYTHON, SCRIPT, directory, *args], capture_output=True, text=True,
+                          env=env, timeout=300)
+
+
+def read_column(path, name):
+    """Independent reader (csv module) of one numeric column."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    k = rows[0].index(name)
+    return np.array([float(r[k]) for r in rows[1:]])
+
+
+def distinct_colours(image):
+    rgb = (image[..., :3] * 255.0 + 0.5).astype(np.uint32).reshape(-1, 3)
+    return len(np.unique((rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]))
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+class Page(html.parser.HTMLParser):
+    """Collects what the report tests look at: img/a/link/script attributes and
+    the metrics table cells (row key -> [(text, classes)])."""
+
+    def __init__(self):
+        super().__init__()
+        self.images, self.refs, self.scripts = [], [], 0
+        self.metric_headers, self.metric_rows = [], {}
+        self._in_metrics = self._in_head = False
+        self._row = None
+        self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.images.append(a.get("src", ""))
+        for key in ("src", "href"):
+            if key in a:
+                self.refs.append(a[key])
+        if tag == "script":
+            self.scripts += 1
+        if tag == "table" and a.get("id") == "metrics":
+            self._in_metrics = True
+        if not self._in_metrics:
+            return
+        if tag == "thead":
+            self._in_head = True
+        if tag == "tr" and "data-key" in a:
+            self._row = a["data-key"]
+            self.metric_rows[self._row] = []
+        if tag == "td" and self._row is not None:
+            self._cell = ["", a.get("class", "").split()]
+        if tag == "th" and self._in_head:
+            self._cell = ["", []]
+
+    def handle_endtag(self, tag):
+        if tag == "table":
+            self._in_metrics = False
+        if tag == "thead":
+            self._in_head = False
+        if tag == "td" and self._cell is not None and self._row is not None:
+            if "unit" not in self._cell[1]:
+                self.metric_rows[self._row].append((self._cell[0].strip(), self._cell[1]))
+            self._cell = None
+        if tag == "th" and self._cell is not None and self._in_head:
+            self.metric_headers.append(self._cell[0].strip())
+            self._cell = None
+        if tag == "tr":
+            self._row = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell[0] += data
+
+
+def parse_page(path):
+    page = Page()
+    with open(path, encoding="utf-8") as f:
+        page.feed(f.read())
+    return page
+
+
+class EnvelopeTest(unittest.TestCase):
+    def test_keeps_spikes_and_bounds_the_point_count(self):
+        n = 90001
+        t = np.linspace(0.0, 90.0, n)
+        y = np.sin(t)
+        y[45678] = 50.0  # one-sample spikes a stride decimation would miss
+        y[12345] = -40.0
+        idx = fmpc_figures.envelope_indices(y, 1000)
+        self.assertLessEqual(len(idx), 2 * 1000 + 2)
+        self.assertEqual(idx[0], 0)
+        self.assertEqual(idx[-1], n - 1)
+        self.assertTrue(np.all(np.diff(idx) > 0))
+        self.assertIn(45678, idx)
+        self.assertIn(12345, idx)
+        self.assertEqual(y[idx].max(), 50.0)
+        self.assertEqual(y[idx].min(), -40.0)
+
+    def test_short_signals_are_kept_whole(self):
+        np.testing.assert_array_equal(fmpc_figures.envelope_indices(np.arange(10.0), 1000),
+                                      np.arange(10))
+
+    def test_nan_gap_survives(self):
+        y = np.ones(20000)
+        y[5000:7000] = np.nan
+        idx = fmpc_figures.envelope_indices(y, 100)
+        self.assertTrue(np.isnan(y[idx]).any())
+        self.assertTrue(np.isfinite(y[idx]).any())
+
+
+class BestValueTest(unittest.TestCase):
+    class FakeRun:
+        def __init__(self, metrics, open_loop=False):
+            self.metrics, self.open_loop = metrics, open_loop
+
+    def test_lower_is_better_for_errors(self):
+        runs = [self.FakeRun({}), self.FakeRun({})]
+        self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.2, 0.1], runs), [1])
+        self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.1, 0.1], runs), [])
+
+    def test_completed_true_wins_and_unclear_rows_are_not_highlighted(self):
+        runs = [self.FakeRun({}), self.FakeRun({})]
+        self.assertEqual(fmpc_html.best_runs("completed", [False, True], runs), [1])
+        self.assertEqual(fmpc_html.best_runs("distance_m", [10.0, 20.0], runs), [])
+        self.assertEqual(fmpc_html.best_runs("some_new_metric_m", [1.0, 2.0], runs), [])
+
+    def test_incomplete_and_open_loop_runs_are_not_compared(self):
+        runs = [self.FakeRun({"completed": False}), self.FakeRun({}), self.FakeRun({})]
+        self.assertEqual(fmpc_html.best_runs("max_lateral_error_m", [0.01, 0.5, 0.3], runs), [2])
+        runs = [self.FakeRun({}, open_loop=True), self.FakeRun({}), self.FakeRun({})]
+        self.assertEqual(fmpc_html.best_runs("solve_time_us.p99", [0.0, 50.0, 20.0], runs), [2])
+        self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.0, 50.0, 20.0], runs), [0])
+
+
+class ReaderTest(unittest.TestCase):
+    """Bad folders give ResultsError naming file, line and column."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="fmpc_report_reader_")
+        cls.good = os.path.join(cls.tmp, "good")
+        make_fixture(cls.good, "--duration", "1")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def copy(self, name):
+        d = os.path.join(self.tmp, name)
+        shutil.copytree(self.good, d)
+        return d
+
+    def edit_lines(self, path, edit):
+        with open(path, newline="") as f:
+            lines = f.read().split("\n")
+        edit(lines)
+        with open(path, "w", newline="") as f:
+            f.write("\n".join(lines))
+
+    def assertError(self, directory, *fragments):
+        with self.assertRaises(fmpc_results.ResultsError) as ctx:
+            fmpc_results.load(directory)
+        for fragment in fragments:
+            self.assertIn(fragment, str(ctx.exception))
+        return str(ctx.exception)
+
+    def test_good_folder_matches_an_independent_reader(self):
+        results = fmpc_results.load(self.good)
+        self.assertEqual([r.controller for r in results.runs], ["fmpc", "ltv"])
+        for run in results.runs:
+            self.assertEqual(run.table.rows, 1001)
+            for name in ("t", "e", "delta_fl", "solve_time_us", "mpc_step"):
+                np.testing.assert_array_equal(
+                    run[name], read_column(os.path.join(self.good, run.controller + ".csv"), name))
+        self.assertEqual(results.runs[0].label, "FMPC (continuous flat feedforward)")
+        self.assertTrue(np.all(np.isfinite(results.reference["width_left"])))
+
+    def test_missing_column(self):
+        d = self.copy("missing_column")
+        path = os.path.join(d, "fmpc.csv")
+
+        def drop(lines):
+            k = lines[0].split(",").index("vy_limit")
+            for i, line in enumerate(lines[:-1]):
+                fields = line.split(",")
+                del fields[k]
+                lines[i] = ",".join(fields)
+        self.edit_lines(path, drop)
+        self.assertError(d, f"{path}:1: missing column 'vy_limit'")
+
+    def test_short_row(self):
+        d = self.copy("short_row")
+        path = os.path.join(d, "ltv.csv")
+
+        def cut(lines):
+            lines[499] = lines[499].rsplit(",", 1)[0]
+        self.edit_lines(path, cut)
+        self.assertError(d, f"{path}:500: expected 50 fields as in the header, got 49")
+
+    def test_non_number(self):
+        d = self.copy("non_number")
+        path = os.path.join(d, "fmpc.csv")
+
+        def spoil(lines):
+            fields = lines[122].split(",")
+            fields[10] = "abc"  # column e
+            lines[122] = ",".join(fields)
+        self.edit_lines(path, spoil)
+        self.assertError(d, f"{path}:123: column 'e' (field 11): expected a number, got 'abc'")
+
+    def test_empty_field(self):
+        d = self.copy("empty_field")
+        path = os.path.join(d, "fmpc.csv")
+
+        def spoil(lines):
+            fields = lines[9].split(",")
+            fields[1] = ""
+            lines[9] = ",".join(fields)
+        self.edit_lines(path, spoil)
+        self.assertError(d, f"{path}:10: column 'x' (field 2): expected a number, got an empty field")
+
+    def test_truncated_file(self):
+        d = self.copy("truncated")
+        path = os.path.join(d, "ltv.csv")
+        with open(path, "rb") as f:
+            data = f.read()
+        with open(path, "wb") as f:
+            f.write(data[: len(data) // 2])  # cut in the middle of a line
+        self.assertError(d, path, "last line has no line end: the file looks truncated")
+
+    def test_empty_line(self):
+        d = self.copy("empty_line")
+        path = os.path.join(d, "fmpc.csv")
+        self.edit_lines(path, lambda lines: lines.insert(20, ""))
+        self.assertError(d, f"{path}:21: empty line")
+
+    def test_unknown_status_and_bad_flag(self):
+        d = self.copy("bad_status")
+        path = os.path.join(d, "fmpc.csv")
+        self.edit_lines(path, lambda lines: lines.__setitem__(
+            30, lines[30].replace(",solved,", ",sol,")))
+        self.assertError(d, f"{path}:31: column 'status'", "got 'sol'")
+        d = self.copy("bad_flag")
+        path = os.path.join(d, "fmpc.csv")
+
+        def flag(lines):
+            fields = lines[7].split(",")
+            fields[-3] = "2"  # mpc_step
+            lines[7] = ",".join(fields)
+        self.edit_lines(path, flag)
+        self.assertError(d, f"{path}:8: column 'mpc_step'", "expected 0 or 1")
+
+    def test_time_must_increase(self):
+        d = self.copy("time")
+        path = os.path.join(d, "fmpc.csv")
+
+        def swap(lines):
+            lines[50], lines[51] = lines[51], lines[50]
+        self.edit_lines(path, swap)
+        self.assertError(d, f"{path}:52: column 't': expected time to increase")
+
+    def test_empty_and_header_only_files(self):
+        d = self.copy("empty")
+        path = os.path.join(d, "fmpc.csv")
+        open(path, "w").close()
+        self.assertError(d, f"{path}: empty file")
+        with open(path, "w") as f:
+            f.write(",".join(fmpc_results.RUN_COLUMNS) + "\n")
+        self.assertError(d, f"{path}: no data rows")
+
+    def test_reference_csv(self):
+        d = self.copy("reference")
+        path = os.path.join(d, "reference.csv")
+
+        def spoil(lines):
+            fields = lines[3].split(",")
+            fields[2] = "1.2.3"
+            lines[3] = ",".join(fields)
+        self.edit_lines(path, spoil)
+        self.assertError(d, f"{path}:4: column 'y' (field 3): expected a number, got '1.2.3'")
+
+    def test_summary_json(self):
+        d = self.copy("summary")
+        path = os.path.join(d, "summary.json")
+        with open(path, "w") as f:
+            f.write('{\n  "scenario": "paper",\n  "runs": [\n    {"controller": fmpc}\n  ]\n}\n')
+        self.assertError(d, f"{path}:4:20: invalid JSON")
+        with open(path, "w") as f:
+            f.write('{"scenario": "paper", "runs": [{"controller": "fmpc", "csv": "nope.csv"}]}\n')
+        self.assertError(d, os.path.join(d, "nope.csv") + ": file not found")
+        with open(path, "w") as f:
+            f.write('{"scenario": "paper", "runs": [{"label": "x"}]}\n')
+        self.assertError(d, f"{path}: runs[0].controller: expected a controller name")
+
+    def test_not_a_results_folder(self):
+        self.assertError(os.path.join(self.tmp, "does_not_exist"), "no such directory")
+        empty = os.path.join(self.tmp, "nothing")
+        os.makedirs(empty)
+        self.assertError(empty, "not a results folder")
+
+    def test_nan_values_are_numbers(self):
+        d = self.copy("nan")
+        path = os.path.join(d, "fmpc.csv")
+
+        def diverge(lines):  # a diverged run still plots (NaN = gap)
+            for i in range(900, 1002):
+                fields = lines[i].split(",")
+                fields[1] = "nan"
+                lines[i] = ",".join(fields)
+        self.edit_lines(path, diverge)
+        x = fmpc_results.load(d).runs[0]["x"]
+        self.assertTrue(np.isnan(x[-1]))
+        self.assertTrue(np.isfinite(x[0]))
+
+
+class FiguresTest(unittest.TestCase):
+    """The full figure set and report of the 10 s paper fixture."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="fmpc_report_figures_")
+        cls.dir = os.path.join(cls.tmp, "paper")
+        make_fixture(cls.dir)
+        cls.inputs = {n: digest(os.path.join(cls.dir, n)) for n in os.listdir(cls.dir)}
+        cls.proc = run_script(cls.dir)
+        cls.results = fmpc_results.load(cls.dir)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def test_script_succeeds_and_prints_the_report(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        self.assertEqual(self.proc.stdout.strip(),
+                         "report: " + os.path.join(os.path.abspath(self.dir), "report.html"))
+
+    def test_every_figure_as_png_and_svg(self):
+        figures = os.path.join(self.dir, "figures")
+        self.assertEqual(sorted(os.listdir(figures)),
+                         sorted(f"{s}.{e}" for s in ALL_FIGURES for e in ("png", "svg")))
+        for stem in ALL_FIGURES:
+            image = matplotlib.image.imread(os.path.join(figures, stem + ".png"))
+            self.assertGreater(image.shape[0], 300, stem)
+            self.assertGreater(image.shape[1], 600, stem)
+            self.assertGreater(distinct_colours(image), 100, stem)
+            root = ET.parse(os.path.join(figures, stem + ".svg")).getroot()
+            self.assertEqual(root.tag, "{http://www.w3.org/2000/svg}svg", stem)
+            with open(os.path.join(figures, stem + ".svg"), encoding="utf-8") as f:
+                text = f.read()
+            self.assertNotIn("<image", text)  # vector only, no raster or external files
+            self.assertNotIn("font-family", text)  # glyphs are paths: no font needed
+
+    def test_inputs_untouched_and_no_temporary_files(self):
+        for name, value in self.inputs.items():
+            self.assertEqual(digest(os.path.join(self.dir, name)), value, name)
+        for _, _, files in os.walk(self.dir):
+            self.assertFalse([f for f in files if f.endswith(".tmp")])
+
+    def test_report_has_metrics_side_by_side_and_every_figure(self):
+        page = parse_page(os.path.join(self.dir, "report.html"))
+        self.assertEqual(sorted(page.images), sorted(f"figures/{s}.png" for s in ALL_FIGURES))
+        for ref in page.refs:  # opens from disk: nothing from the network
+            self.assertFalse(ref.startswith(("http:", "https:", "//")), ref)
+            self.assertTrue(os.path.exists(os.path.join(self.dir, ref)), ref)
+        self.assertEqual(page.scripts, 0)
+        labels = [r.label for r in self.results.runs]
+        self.assertEqual(len(page.metric_headers), 2 + len(labels))
+        for header, label in zip(page.metric_headers[2:], labels):
+            self.assertTrue(header.startswith(label), header)
+        summary_runs = self.results.summary["runs"]
+        for key, _ in fmpc_html.flatten(summary_runs[0]["metrics"]):
+            self.assertIn(key, page.metric_rows)
+            self.assertEqual(len(page.metric_rows[key]), len(labels), key)
+        # the better (lower) lateral error is highlighted, computed here from the CSVs
+        rms = [math.sqrt(np.mean(read_column(os.path.join(self.dir, r["csv"]), "e") ** 2))
+               for r in summary_runs]
+        cells = page.metric_rows["rms_lateral_error_m"]
+        best = [i for i, (_, classes) in enumerate(cells) if "best" in classes]
+        self.assertEqual(best, [int(np.argmin(rms))])
+        self.assertEqual(float(cells[0][0]), float(f"{rms[0]:.4g}"))
+        self.assertFalse([c for c in page.metric_rows["distance_m"] if "best" in c[1]])
+
+    def test_axes_have_units_and_limits_are_drawn(self):
+        for stem, _, build in fmpc_figures.FIGURES:
+            fig = build(self.results)
+            try:
+                for ax in fig.axes:
+                    self.assertRegex(ax.get_ylabel(), r"\[.+\]", stem)
+                    lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 1]
+                    self.assertTrue(lines, stem)
+                self.assertTrue(any("[" in ax.get_xlabel() for ax in fig.axes), stem)
+            finally:
+                fmpc_figures.plt.close(fig)
+
+    def test_vy_and_yaw_rate_limits(self):
+        fig = fmpc_figures.fig_vy_yaw_rate(self.results)
+        try:
+            for ax, column in zip(fig.axes, ("vy_limit", "yaw_rate_limit")):
+                tops = [ln.get_ydata().max() for ln in ax.get_lines() if len(ln.get_ydata())]
+                bottoms = [ln.get_ydata().min() for ln in ax.get_lines() if len(ln.get_ydata())]
+                for run in self.results.runs:
+                    limit = read_column(os.path.join(self.dir, run.controller + ".csv"), column)
+                    self.assertIn(limit.max(), tops)
+                    self.assertIn(-limit.max(), bottoms)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_steering_in_degrees_per_wheel(self):
+        fig = fmpc_figures.fig_steering(self.results)
+        try:
+            self.assertEqual([ax.get_title() for ax in fig.axes],
+                             ["front left (FL)", "front right (FR)", "rear left (RL)", "rear right (RR)"])
+            for ax, wheel in zip(fig.axes, ("fl", "fr", "rl", "rr")):
+                self.assertIn("[deg]", ax.get_ylabel())
+                peaks = sorted(ln.get_ydata().max() for ln in ax.get_lines())
+                want = sorted(np.degrees(read_column(os.path.join(self.dir, r.controller + ".csv"),
+                                                     "delta_" + wheel)).max() for r in self.results.runs)
+                np.testing.assert_allclose(peaks, want, rtol=1e-12)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_solve_time_percentiles_from_mpc_steps(self):
+        fig = fmpc_figures.fig_solve_time(self.results)
+        try:
+            cdf_axes = fig.axes[1]
+            vlines = sorted(ln.get_xdata()[0] for ln in cdf_axes.get_lines()
+                            if len(ln.get_xdata()) == 2 and ln.get_xdata()[0] == ln.get_xdata()[1])
+            want = []
+            for run in self.results.runs:
+                path = os.path.join(self.dir, run.controller + ".csv")
+                steps = read_column(path, "mpc_step") == 1
+                us = read_column(path, "solve_time_us")[steps]
+                self.assertEqual(steps.sum(), 201)  # 10 s at T_s = 50 ms
+                want += [np.percentile(us, 50), np.percentile(us, 99)]
+            np.testing.assert_allclose(vlines, sorted(want), rtol=1e-12)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+
+class ScriptTest(unittest.TestCase):
+    """The script as fmpc runs it: copies, missing summary, open loop, bad input."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="fmpc_report_script_")
+        cls.base = os.path.join(cls.tmp, "base")
+        make_fixture(cls.base, "--duration", "3", "--no-corridor")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def test_folder_copied_elsewhere_without_summary_still_plots(self):
+        d = os.path.join(self.tmp, "elsewhere", "copy")
+        os.makedirs(os.path.dirname(d))
+        shutil.copytree(self.base, d)
+        os.remove(os.path.join(d, "summary.json"))
+        proc = run_script(d, "--formats", "png")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(sorted(os.listdir(os.path.join(d, "figures"))),
+                         sorted(s + ".png" for s in ALL_FIGURES))
+        with open(os.path.join(d, "report.html"), encoding="utf-8") as f:
+            self.assertIn("summary.json not found", f.read())
+
+    def test_no_corridor_draws_no_corridor(self):
+        results = fmpc_results.load(self.base)
+        fig = fmpc_figures.fig_path(results)
+        try:
+            labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+            self.assertNotIn("road corridor", labels)
+            self.assertIn("reference path", labels)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_open_loop_has_no_solve_time_figure(self):
+        d = os.path.join(self.tmp, "open_loop")
+        make_fixture(d, "--duration", "2", "--controllers", "open_loop")
+        os.makedirs(os.path.join(d, "figures"))
+        stale = os.path.join(d, "figures", "solve_time.png")
+        open(stale, "w").close()
+        proc = run_script(d, "--formats", "png")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertFalse(os.path.exists(stale))
+        self.assertEqual(sorted(os.listdir(os.path.join(d, "figures"))),
+                         sorted(s + ".png" for s in ALL_FIGURES if s != "solve_time"))
+        page = parse_page(os.path.join(d, "report.html"))
+        self.assertNotIn("figures/solve_time.png", page.images)
+        # solver metrics of an open-loop run exist but are never highlighted
+        self.assertFalse(any("best" in c for _, c in page.metric_rows["solve_time_us.p50"]))
+
+    def test_bad_input_exits_2_naming_file_and_line(self):
+        d = os.path.join(self.tmp, "bad")
+        shutil.copytree(self.base, d)
+        path = os.path.join(d, "ltv.csv")
+        with open(path) as f:
+            lines = f.read().split("\n")
+        fields = lines[41].split(",")
+        fields[5] = "1.0x"
+        lines[41] = ",".join(fields)
+        with open(path, "w") as f:
+            f.write("\n".join(lines))
+        proc = run_script(d)
+        self.assertEqual(proc.returncode, 2)
+        self.assertEqual(proc.stderr.strip(),
+                         f"fmpc: {path}:42: column 'vy' (field 6): expected a number, got '1.0x'")
+        self.assertNotIn("Traceback", proc.stderr)
+        self.assertFalse(os.path.exists(os.path.join(d, "report.html")))
+        self.assertFalse(os.path.exists(os.path.join(d, "figures")))
+
+    def test_missing_matplotlib_says_how_to_install(self):
+        fake = os.path.join(self.tmp, "no_matplotlib")
+        os.makedirs(os.path.join(fake, "matplotlib"))
+        with open(os.path.join(fake, "matplotlib", "__init__.py"), "w") as f:
+            f.write("raise ImportError('No module named matplotlib', name='matplotlib')\n")
+        env = dict(os.environ, PYTHONPATH=fake)
+        proc = run_script(self.base, env=env)
+        self.assertEqual(proc.returncode, 3)
+        self.assertIn("apt-get install python3-matplotlib", proc.stderr)
+        self.assertIn("make deps", proc.stderr)
+        self.assertNotIn("Traceback", proc.stderr)
+
+    def test_usage_errors(self):
+        proc = run_script(self.base, "--formats", "gif")
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("--formats", proc.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
