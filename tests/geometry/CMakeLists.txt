@@ -1,0 +1,3 @@
+fmpc_add_test(NAME geometry_tests
+  SOURCES segments_test.cpp spline_test.cpp projection_test.cpp track_test.cpp
+  DEPS fmpc::geometry)

@@ -1,0 +1,90 @@
+// Shared checks for the geometry tests.
+#pragma once
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "fmpc/common/error.hpp"
+#include "fmpc/geometry/builders.hpp"
+#include "fmpc/geometry/path.hpp"
+#include "fmpc/geometry/speed_profile.hpp"
+#include "support/test_paths.hpp"
+
+namespace fmpc::geometry::testing {
+
+inline constexpr double kPi = std::numbers::pi;
+
+/// Tolerances of the finite-difference consistency check (central
+/// differences with step `h` [m]). Each is absolute, in the unit of the
+/// derivative compared.
+struct ConsistencyTolerances {
+  double h = 1e-3;             ///< FD step [m]
+  double unit_tangent = 1e-7;  ///< |dx/ds − cos ψ|, |dy/ds − sin ψ| [-]
+  double heading = 1e-7;       ///< |atan2(dy, dx) − ψ| (mod 2π) [rad]
+  double kappa = 1e-8;         ///< |dψ/ds − κ| [1/m]
+  double dkappa = 1e-7;        ///< |dκ/ds − κ'| [1/m²]
+  double ddkappa = 1e-6;       ///< |dκ'/ds − κ''| [1/m³]
+};
+
+/// At stations s = begin, begin + step, ... < end: the path's derivatives
+/// agree with central differences of the path itself.
+inline void ExpectSelfConsistent(const Path& path, double begin, double end, double step,
+                                 const ConsistencyTolerances& tol = {}) {
+  double worst[5] = {0, 0, 0, 0, 0};
+  for (double s = begin; s < end; s += step) {
+    const PathSample p = path.Sample(s);
+    const PathSample a = path.Sample(s - tol.h);
+    const PathSample b = path.Sample(s + tol.h);
+    const double dx = (b.x - a.x) / (2 * tol.h), dy = (b.y - a.y) / (2 * tol.h);
+    const double e[5] = {std::max(std::abs(dx - std::cos(p.psi)), std::abs(dy - std::sin(p.psi))),
+                         std::abs(std::remainder(std::atan2(dy, dx) - p.psi, 2 * kPi)),
+                         std::abs((b.psi - a.psi) / (2 * tol.h) - p.kappa),
+                         std::abs((b.kappa - a.kappa) / (2 * tol.h) - p.dkappa),
+                         std::abs((b.dkappa - a.dkappa) / (2 * tol.h) - p.ddkappa)};
+    for (int k = 0; k < 5; ++k) worst[k] = std::max(worst[k], e[k]);
+  }
+  EXPECT_LE(worst[0], tol.unit_tangent) << "dx/ds vs cos psi";
+  EXPECT_LE(worst[1], tol.heading) << "heading of (dx, dy) vs psi";
+  EXPECT_LE(worst[2], tol.kappa) << "dpsi/ds vs kappa";
+  EXPECT_LE(worst[3], tol.dkappa) << "dkappa/ds vs dkappa";
+  EXPECT_LE(worst[4], tol.ddkappa) << "ddkappa FD vs ddkappa";
+}
+
+/// The message of the InputError `f` throws ("no error" if none).
+inline std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+/// A shipped track, loaded once per test binary with the default options.
+inline const Path& Track(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Path>> cache;
+  auto& slot = cache[name];
+  if (!slot) {
+    slot =
+        std::make_unique<Path>(LoadTrackCsv(fmpc::testing::SourceFile("tracks/" + name + ".csv")));
+  }
+  return *slot;
+}
+
+/// Writes `text` to a file in the test's temporary directory; returns its path.
+inline std::string WriteTempFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "fmpc_geometry_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace fmpc::geometry::testing
