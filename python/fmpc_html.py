@@ -60,7 +60,7 @@ td.unit { color: #555; } .note { color: #777; font-size: 0.85em; } .warn { color
 figure { margin: 0; border: 1px solid #ddd; padding: 6px; } figure img { width: 100%; height: auto; }
 figcaption { font-size: 0.85em; color: #444; }
 .settings { columns: 2 560px; } .settings table { break-inside: avoid; margin-bottom: 0.8em; width: 100%; }
-code { font-size: 0.95em; }
+code { font-size: 0.95em; } .settings td { overflow-wrap: anywhere; }
 """
 
 
@@ -232,6 +232,9 @@ def write_report(results, figures, colours):
         f"<title>{html.escape(str(title))}</title><style>{CSS}</style></head><body>",
         f"<h1>{html.escape(str(title))}</h1>",
     ]
+    parts.append('<p class="note"><a href="#runs">Runs</a> \u00b7 <a href="#metrics">Metrics</a> \u00b7 '
+                 '<a href="#figures">Figures</a> \u00b7 <a href="#settings">Settings</a> '
+                 "(scenario, vehicle, controllers)</p>")
     if summary.get("description"):
         parts.append(f'<p class="description">{html.escape(str(summary["description"]))}</p>')
     if results.summary is None:
@@ -239,9 +242,9 @@ def write_report(results, figures, colours):
                      "the figures come from the CSV files.</p>")
     if results.reference is None:
         parts.append('<p class="note">reference.csv not found: the path figure has no reference.</p>')
-    parts.append("<h2>Runs</h2>")
+    parts.append('<h2 id="runs-title">Runs</h2>')
     parts.append(runs_section(results, colours))
-    parts.append("<h2>Metrics</h2>")
+    parts.append('<h2 id="metrics-title">Metrics</h2>')
     if any(run.metrics for run in results.runs):
         parts.append(metrics_table(results.runs, colours))
         parts.append('<p class="note">Highlighted: the better value of a row (lower errors, ratios, '
@@ -250,14 +253,14 @@ def write_report(results, figures, colours):
                      "(limit exceeded) in red.</p>")
     else:
         parts.append('<p class="note">No metrics (summary.json missing or without metrics).</p>')
-    parts.append('<h2>Figures</h2><div class="figures">')
+    parts.append('<h2 id="figures">Figures</h2><div class="figures">')
     for stem, caption in figures:
         png, svg = f"figures/{stem}.png", f"figures/{stem}.svg"
         link = f' <a href="{svg}">SVG</a>' if os.path.exists(os.path.join(results.directory, svg)) else ""
         parts.append(f'<figure id="fig-{stem}"><a href="{png}"><img src="{png}" alt="{html.escape(caption)}">'
                      f"</a><figcaption>{html.escape(caption)}{link}</figcaption></figure>")
     parts.append("</div>")
-    parts.append("<h2>Settings</h2>")
+    parts.append('<h2 id="settings">Settings</h2>')
     parts.append(settings_section(summary.get("settings")))
     parts.append('<p class="note">Written by python/fmpc_report.py from the files of this folder '
                  "(regenerate with <code>fmpc plot DIR</code>).</p></body></html>")

@@ -218,6 +218,10 @@ def read_run_csv(path):
         if status not in STATUS_VALUES:
             raise ResultsError(
                 f"{path}:{k + 2}: column 'status': expected one of {', '.join(STATUS_VALUES)}, got '{status}'")
+    for name in RUN_COLUMNS:  # a diverged run: +-inf is drawn like nan, as a gap
+        values = table.columns[name]
+        if name not in RUN_TEXT_COLUMNS and name != "t" and np.isinf(values).any():
+            table.columns[name] = np.where(np.isinf(values), np.nan, values)
     t = table["t"]
     steps = np.diff(t)
     bad = np.flatnonzero(~np.isfinite(t))

@@ -152,7 +152,8 @@ def main(argv):
               "one <img> per figure: " + ", ".join(sorted(dom.images)))
         external = [r for r in dom.refs if r.startswith(("http:", "https:", "//"))]
         check(not external, f"no network references {external}")
-        missing = [r for r in dom.refs if not os.path.exists(os.path.join(directory, r))]
+        missing = [r for r in dom.refs if not r.startswith("#")
+                   and not os.path.exists(os.path.join(directory, r))]
         check(not missing, f"every referenced file exists {missing}")
         with open(os.path.join(directory, "summary.json"), encoding="utf-8") as f:
             summary = json.load(f)

@@ -75,7 +75,7 @@ class Page(html.parser.HTMLParser):
 
     def __init__(self):
         super().__init__()
-        self.images, self.refs, self.scripts = [], [], 0
+        self.images, self.refs, self.ids, self.scripts = [], [], set(), 0
         self.metric_headers, self.metric_rows = [], {}
         self._in_metrics = self._in_head = False
         self._row = None
@@ -83,6 +83,8 @@ class Page(html.parser.HTMLParser):
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
+        if "id" in a:
+            self.ids.add(a["id"])
         if tag == "img":
             self.images.append(a.get("src", ""))
         for key in ("src", "href"):
@@ -413,7 +415,10 @@ class FiguresTest(unittest.TestCase):
         self.assertEqual(sorted(page.images), sorted(f"figures/{s}.png" for s in ALL_FIGURES))
         for ref in page.refs:  # opens from disk: nothing from the network
             self.assertFalse(ref.startswith(("http:", "https:", "//")), ref)
-            self.assertTrue(os.path.exists(os.path.join(self.dir, ref)), ref)
+            if ref.startswith("#"):
+                self.assertIn(ref[1:], page.ids)
+            else:
+                self.assertTrue(os.path.exists(os.path.join(self.dir, ref)), ref)
         self.assertEqual(page.scripts, 0)
         labels = [r.label for r in self.results.runs]
         self.assertEqual(len(page.metric_headers), 2 + len(labels))
@@ -513,6 +518,25 @@ class ScriptTest(unittest.TestCase):
                          sorted(s + ".png" for s in ALL_FIGURES))
         with open(os.path.join(d, "report.html"), encoding="utf-8") as f:
             self.assertIn("summary.json not found", f.read())
+
+    def test_diverged_run_still_plots(self):
+        d = os.path.join(self.tmp, "diverged")
+        shutil.copytree(self.base, d)
+        path = os.path.join(d, "ltv.csv")
+        with open(path) as f:
+            lines = f.read().split("\n")
+        header = lines[0].split(",")
+        for i in range(1500, len(lines) - 1):  # the run blew up at t = 1.5 s
+            fields = lines[i].split(",")
+            for name in ("x", "y", "e", "vy", "yaw_rate", "fx", "torque_fl", "solve_time_us"):
+                fields[header.index(name)] = "nan"
+            fields[header.index("delta_fl")] = "inf" if i % 2 else "-inf"
+            lines[i] = ",".join(fields)
+        with open(path, "w") as f:
+            f.write("\n".join(lines))
+        proc = run_script(d, "--formats", "png")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertEqual(len(os.listdir(os.path.join(d, "figures"))), len(ALL_FIGURES))
 
     def test_no_corridor_draws_no_corridor(self):
         results = fmpc_results.load(self.base)
