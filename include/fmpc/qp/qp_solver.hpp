@@ -1,0 +1,196 @@
+// Dense convex QP solver (no vehicle knowledge), called by both MPCs every step.
+//
+//   minimise   ½ xᵀ H x + gᵀ x
+//   subject to l ≤ A x ≤ u          (rows with l_i = u_i are equalities,
+//                                    l_i = -inf / u_i = +inf allowed)
+//
+// x ∈ Rⁿ, H ∈ Rⁿˣⁿ symmetric positive semidefinite, A ∈ Rᵐˣⁿ. Multipliers y ∈ Rᵐ
+// follow the convention  H x + g + Aᵀ y = 0,  y_i > 0 only where row i sits at
+// u_i, y_i < 0 only where it sits at l_i.
+//
+// Two solvers behind one settings choice (see docs/qp.md for the maths):
+//  - active_set (default): Goldfarb–Idnani dual active-set method on the cached
+//    factor of H, warm-started from the previous active set; a singular H is
+//    handled by partial proximal outer iterations (exact optimum, no drift).
+//  - interior_point: Mehrotra predictor–corrector, for cross-checks and for
+//    problems with many active constraints.
+//
+// Usage (FMPC: constant H, a few rows of A change per step):
+//   QpSolver qp(n, m, settings);      // allocates everything
+//   qp.SetHessian(H);                 // factorises once
+//   qp.SetConstraints(A);
+//   every step: qp.SetConstraintRow(i, a_i) for the changed rows;
+//               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
+// LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
+// SetConstraints(A) every step before Solve.
+//
+// Errors: the constructor and every Set*/WarmStart call validate their input
+// and throw fmpc::InputError naming the argument and index; none of them
+// allocates after construction. Solve never throws, never allocates and never
+// returns NaN; the outcome is the status of the returned summary.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "fmpc/common/options.hpp"
+
+namespace fmpc::qp {
+
+/// |bound| ≥ kInfiniteBound (or ±inf) means no bound: the 1e20 sentinel of the
+/// problem files, tolerant of decimal round-off (files hold 9.999999999999998e19).
+inline constexpr double kInfiniteBound = 0.999999999e20;
+
+/// Outcome of a solve.
+enum class QpStatus {
+  kSolved,            ///< KKT residuals meet the tolerances of QpSettings
+  kMaxIterations,     ///< iteration cap reached before the tolerances were met
+  kPrimalInfeasible,  ///< no x satisfies l ≤ Ax ≤ u (y() holds a Farkas certificate)
+  kDualInfeasible,    ///< objective unbounded below (x() holds a recession direction)
+  kNonConvex,         ///< H has a clearly negative eigenvalue
+  kNumericalFailure,  ///< breakdown (non-finite data or iterates, lost accuracy)
+};
+
+/// "solved", "max_iterations", "primal_infeasible", "dual_infeasible",
+/// "non_convex", "numerical_failure".
+[[nodiscard]] const char* ToString(QpStatus status) noexcept;
+
+enum class QpSolverKind { kActiveSet, kInteriorPoint };
+
+/// Solver options. Termination (both solvers) requires, with ‖·‖ = ∞-norm,
+///   primal:  ‖Ax − Π[l,u](Ax)‖ ≤ eps_abs + eps_rel·max(‖Ax‖, ‖Π[l,u](Ax)‖)
+///   dual:    ‖Hx + g + Aᵀy‖   ≤ eps_abs + eps_rel·max(‖Hx‖, ‖g‖, ‖Aᵀy‖)
+///   sign and complementarity, per row i:
+///            y_i⁺·|u_i − a_iᵀx| + y_i⁻·|a_iᵀx − l_i| ≤ eps_abs + eps_rel·max(‖y‖, ‖Ax‖)
+///            (y⁺ = max(y,0), y⁻ = max(−y,0); a multiplier on an infinite bound fails).
+struct QpSettings {
+  QpSolverKind solver = QpSolverKind::kActiveSet;  ///< algorithm
+  double eps_abs = 1e-9;                           ///< absolute KKT tolerance [-]
+  double eps_rel = 1e-9;                           ///< relative KKT tolerance [-]
+  int max_iterations = 10000;       ///< cap on active-set changes / IPM Newton steps per Solve
+  int max_outer_iterations = 1000;  ///< cap on proximal outer iterations per Solve (singular H)
+  double prox_sigma = 1e-6;         ///< proximal weight, relative to max_i H_ii (1 if H = 0) [-]
+  double nonconvex_tol = 1e-4;  ///< eigenvalue below −nonconvex_tol·max_i H_ii => non-convex [-]
+  double symmetry_tol = 1e-10;  ///< accepted |H_ij − H_ji| relative to max |H| [-]
+  double infeasibility_tol = 1e-9;  ///< relative tolerance of the infeasibility certificates [-]
+  bool warm_start = true;           ///< start each Solve from the previous active set / solution
+
+  static constexpr ChoiceName<QpSolverKind> kSolverNames[] = {
+      {"active_set", QpSolverKind::kActiveSet}, {"interior_point", QpSolverKind::kInteriorPoint}};
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Choice("solver", solver, std::span(kSolverNames),
+             {.doc = "QP algorithm: active_set | interior_point"});
+    v.Field("eps_abs", eps_abs,
+            {.unit = "-", .doc = "absolute KKT tolerance", .min = 1e-15, .max = 1});
+    v.Field("eps_rel", eps_rel, {.unit = "-", .doc = "relative KKT tolerance", .min = 0, .max = 1});
+    v.Field("max_iterations", max_iterations,
+            {.doc = "cap on active-set changes or IPM iterations per solve", .min = 1, .max = 1e8});
+    v.Field("max_outer_iterations", max_outer_iterations,
+            {.doc = "cap on proximal outer iterations per solve", .min = 1, .max = 1e8});
+    v.Field("prox_sigma", prox_sigma,
+            {.unit = "-", .doc = "proximal weight relative to max H_ii", .min = 1e-14, .max = 1});
+    v.Field("nonconvex_tol", nonconvex_tol,
+            {.unit = "-",
+             .doc = "relative negative curvature reported as non-convex",
+             .min = 1e-12,
+             .max = 1});
+    v.Field("symmetry_tol", symmetry_tol,
+            {.unit = "-", .doc = "accepted relative asymmetry of H", .min = 0, .max = 1});
+    v.Field("infeasibility_tol", infeasibility_tol,
+            {.unit = "-",
+             .doc = "relative tolerance of infeasibility certificates",
+             .min = 1e-15,
+             .max = 1});
+    v.Field("warm_start", warm_start, {.doc = "warm-start from the previous solve"});
+  }
+  /// Throws InputError naming the field when a value is out of range.
+  void Validate() const;
+};
+
+/// Result of one Solve (copyable, no heap).
+struct QpSummary {
+  QpStatus status = QpStatus::kNumericalFailure;
+  int iterations = 0;            ///< active-set changes (all outer iterations) or IPM Newton steps
+  int outer_iterations = 0;      ///< proximal outer iterations (1 when H is positive definite)
+  int active_constraints = 0;    ///< rows at a bound in the returned solution
+  double objective = 0.0;        ///< ½xᵀHx + gᵀx at the returned x
+  double primal_residual = 0.0;  ///< ‖Ax − Π[l,u](Ax)‖∞
+  double dual_residual = 0.0;    ///< ‖Hx + g + Aᵀy‖∞
+  double complementarity = 0.0;  ///< max_i y_i⁺|u_i − a_iᵀx| + y_i⁻|a_iᵀx − l_i|
+  double solve_time_us = 0.0;    ///< wall time inside Solve (steady_clock) [µs]
+};
+
+class QpSolver {
+ public:
+  /// Setup: n ≥ 1 variables, m ≥ 0 constraint rows. Allocates all workspace.
+  /// H starts as 0 and A as 0 (set them before solving). Throws InputError on
+  /// bad sizes or settings.
+  QpSolver(int n, int m, const QpSettings& settings = {});
+  ~QpSolver();
+  QpSolver(QpSolver&&) noexcept;
+  QpSolver& operator=(QpSolver&&) noexcept;
+  QpSolver(const QpSolver&) = delete;
+  QpSolver& operator=(const QpSolver&) = delete;
+
+  /// H: n×n, finite, symmetric within symmetry_tol (the lower triangle is used).
+  /// Factorises (into preallocated storage); a clearly indefinite H makes the
+  /// next Solve return kNonConvex. Throws InputError (argument "H", index).
+  void SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H);
+
+  /// A: m×n, finite. Throws InputError (argument "A", index).
+  void SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A);
+
+  /// Replaces row i (0 ≤ i < m) of A by a (n entries, finite); H is not
+  /// refactorised. Throws InputError (argument "a" / "i").
+  void SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a);
+
+  /// g: n, finite. Throws InputError (argument "g", index).
+  void SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g);
+
+  /// l, u: m each, not NaN, l ≤ u (|v| ≥ kInfiniteBound or ±inf means no bound).
+  /// Throws InputError (argument "l"/"u", index).
+  void SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
+                 const Eigen::Ref<const Eigen::VectorXd>& u);
+
+  /// Solves with the stored H, A, g, l, u.
+  QpSummary Solve() noexcept;
+
+  /// Stores g, l, u (sizes n, m, m are a precondition) and solves. Does not
+  /// throw: non-finite g or NaN bounds give kNumericalFailure, l_i > u_i gives
+  /// kPrimalInfeasible (use SetGradient/SetBounds for a descriptive InputError).
+  QpSummary Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                  const Eigen::Ref<const Eigen::VectorXd>& l,
+                  const Eigen::Ref<const Eigen::VectorXd>& u) noexcept;
+
+  /// Next Solve starts from this primal-dual guess: x (n) is the proximal centre /
+  /// IPM start, the active set is {i : y_i ≠ 0} (y_i > 0 upper, y_i < 0 lower).
+  /// Throws InputError on wrong sizes or non-finite values.
+  void WarmStart(const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& y);
+
+  /// Next Solve starts from this active set: active_set[i] = −1 (l_i active),
+  /// +1 (u_i active) or 0, m entries. Throws InputError on other values.
+  void WarmStart(std::span<const std::int8_t> active_set);
+
+  /// Next Solve starts cold (the previous active set and solution are forgotten).
+  void ResetWarmStart() noexcept;
+
+  [[nodiscard]] const Eigen::VectorXd& x() const noexcept;  ///< primal solution, n
+  [[nodiscard]] const Eigen::VectorXd& y() const noexcept;  ///< multipliers, m
+  /// Active set of the last solution (m entries, −1 lower / +1 upper / 0).
+  [[nodiscard]] std::span<const std::int8_t> active_set() const noexcept;
+  [[nodiscard]] int num_variables() const noexcept;
+  [[nodiscard]] int num_constraints() const noexcept;
+  [[nodiscard]] const QpSettings& settings() const noexcept;
+
+  struct Workspace;  // defined in src/qp (all storage, sized once)
+
+ private:
+  std::unique_ptr<Workspace> ws_;
+};
+
+}  // namespace fmpc::qp

@@ -1,0 +1,338 @@
+// QpSolver: setup, input validation, dispatch to the two algorithms.
+#include "fmpc/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "fmpc/common/demand.hpp"
+#include "fmpc/common/error.hpp"
+#include "workspace.hpp"
+
+namespace fmpc::qp {
+namespace {
+
+// Largest problem the dense solver accepts (memory grows with (n+m)²).
+constexpr int kMaxDimension = 100000;
+
+InputLocation At(std::string key) {
+  InputLocation where;
+  where.key = std::move(key);
+  return where;
+}
+
+std::string Index1(const char* name, Eigen::Index i) {
+  return std::string(name) + "(" + std::to_string(i) + ")";
+}
+std::string Index2(const char* name, Eigen::Index i, Eigen::Index j) {
+  return std::string(name) + "(" + std::to_string(i) + "," + std::to_string(j) + ")";
+}
+std::string SizeText(Eigen::Index rows, Eigen::Index cols) {
+  return std::to_string(rows) + "x" + std::to_string(cols);
+}
+
+void RequireSize(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows,
+                 Eigen::Index want_cols) {
+  if (rows != want_rows || cols != want_cols) {
+    ThrowInputError(At(name), "a " + SizeText(want_rows, want_cols) + " matrix",
+                    SizeText(rows, cols));
+  }
+}
+
+void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& a) {
+  for (Eigen::Index j = 0; j < a.cols(); ++j) {
+    for (Eigen::Index i = 0; i < a.rows(); ++i) {
+      if (!std::isfinite(a(i, j))) {
+        ThrowInputError(At(Index2(name, i, j)), "a finite number", NumberText(a(i, j)));
+      }
+    }
+  }
+}
+
+void RequireFiniteVector(const char* name, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v(i))) {
+      ThrowInputError(At(Index1(name, i)), "a finite number", NumberText(v(i)));
+    }
+  }
+}
+
+double LowerBound(double v) { return v <= -kInfiniteBound ? -kInf : v; }
+double UpperBound(double v) { return v >= kInfiniteBound ? kInf : v; }
+
+}  // namespace
+
+const char* ToString(QpStatus status) noexcept {
+  switch (status) {
+    case QpStatus::kSolved:
+      return "solved";
+    case QpStatus::kMaxIterations:
+      return "max_iterations";
+    case QpStatus::kPrimalInfeasible:
+      return "primal_infeasible";
+    case QpStatus::kDualInfeasible:
+      return "dual_infeasible";
+    case QpStatus::kNonConvex:
+      return "non_convex";
+    case QpStatus::kNumericalFailure:
+      return "numerical_failure";
+  }
+  return "numerical_failure";
+}
+
+void QpSettings::Validate() const {
+  auto check = [](const char* key, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi)) {
+      ThrowInputError(At(key), "a number in [" + NumberText(lo) + ", " + NumberText(hi) + "]",
+                      NumberText(value));
+    }
+  };
+  check("eps_abs", eps_abs, 1e-15, 1.0);
+  check("eps_rel", eps_rel, 0.0, 1.0);
+  check("max_iterations", max_iterations, 1, 1e8);
+  check("max_outer_iterations", max_outer_iterations, 1, 1e8);
+  check("prox_sigma", prox_sigma, 1e-14, 1.0);
+  check("nonconvex_tol", nonconvex_tol, 1e-12, 1.0);
+  check("symmetry_tol", symmetry_tol, 0.0, 1.0);
+  check("infeasibility_tol", infeasibility_tol, 1e-15, 1.0);
+  if (solver != QpSolverKind::kActiveSet && solver != QpSolverKind::kInteriorPoint) {
+    ThrowInputError(At("solver"), "active_set or interior_point",
+                    std::to_string(static_cast<int>(solver)));
+  }
+}
+
+QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
+    : n(n_in), m(m_in), settings(s) {
+  h.setZero(n, n);
+  at.setZero(n, m);
+  row_norm.setZero(m);
+  g.setZero(n);
+  l.setConstant(m, -kInf);
+  u.setConstant(m, kInf);
+  factor.Resize(n);
+  j.setZero(n, n);
+  r.setZero(n, n);
+  w_row.assign(n, 0);
+  w_side.assign(n, 0);
+  w_u.setZero(n);
+  slot_of_row.assign(m, -1);
+  redundant.assign(m, 0);
+  for (Eigen::VectorXd* vec : {&gi_x, &d, &z, &rv, &v, &c, &geff, &xc, &dx, &hx, &aty, &x}) {
+    vec->setZero(n);
+  }
+  ax.setZero(m);
+  y.setZero(m);
+  active.assign(m, 0);
+  if (settings.solver == QpSolverKind::kInteriorPoint) {
+    kkt.setZero(n + m, n + m);
+    for (Eigen::VectorXd* vec :
+         {&ip_ye, &ip_sl, &ip_su, &ip_zl, &ip_zu, &ip_ytot, &ip_dytot, &ip_w, &ip_ad}) {
+      vec->setZero(m);
+    }
+    ip_x.setZero(n);
+    for (IpmVectors* vec : {&ip_dir, &ip_corr, &ip_rhs, &ip_res}) vec->Resize(n, m);
+    ip_kr.setZero(n + m);
+    eq_rows.assign(m, 0);
+    eq_index.assign(m, -1);
+    nz.assign(n, 0);
+    has_l.assign(m, 0);
+    has_u.assign(m, 0);
+  }
+  factor.Factorize(h, settings);
+}
+
+void QpSolver::Workspace::IpmVectors::Resize(int n_in, int m_in) {
+  x.setZero(n_in);
+  for (Eigen::VectorXd* vec : {&ye, &sl, &su, &zl, &zu}) vec->setZero(m_in);
+}
+
+QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
+  if (n < 1 || n > kMaxDimension) {
+    ThrowInputError(At("n"), "a number of variables in [1, 100000]", std::to_string(n));
+  }
+  if (m < 0 || m > kMaxDimension) {
+    ThrowInputError(At("m"), "a number of constraints in [0, 100000]", std::to_string(m));
+  }
+  settings.Validate();
+  ws_ = std::make_unique<Workspace>(n, m, settings);
+}
+
+QpSolver::~QpSolver() = default;
+QpSolver::QpSolver(QpSolver&&) noexcept = default;
+QpSolver& QpSolver::operator=(QpSolver&&) noexcept = default;
+
+void QpSolver::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
+  Workspace& ws = *ws_;
+  RequireSize("H", H.rows(), H.cols(), ws.n, ws.n);
+  RequireFiniteMatrix("H", H);
+  const double scale = H.cwiseAbs().maxCoeff();
+  const double tol = ws.settings.symmetry_tol * scale;
+  for (Eigen::Index j = 0; j < ws.n; ++j) {
+    for (Eigen::Index i = j + 1; i < ws.n; ++i) {
+      if (std::abs(H(i, j) - H(j, i)) > tol) {
+        ThrowInputError(At(Index2("H", i, j)),
+                        "a symmetric matrix (H(" + std::to_string(i) + "," + std::to_string(j) +
+                            ") = H(" + std::to_string(j) + "," + std::to_string(i) + ") within " +
+                            NumberText(tol) + ")",
+                        NumberText(H(i, j)) + " vs " + NumberText(H(j, i)));
+      }
+    }
+  }
+  ws.h.triangularView<Eigen::Lower>() = H;
+  ws.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  ws.factor.Factorize(ws.h, ws.settings);
+  ws.jr_valid = false;
+}
+
+void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  Workspace& ws = *ws_;
+  RequireSize("A", A.rows(), A.cols(), ws.m, ws.n);
+  RequireFiniteMatrix("A", A);
+  ws.at = A.transpose();
+  for (int i = 0; i < ws.m; ++i) ws.row_norm(i) = ws.at.col(i).norm();
+  ws.jr_valid = false;
+}
+
+void QpSolver::SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a) {
+  Workspace& ws = *ws_;
+  if (i < 0 || i >= ws.m) {
+    ThrowInputError(At("i"), "a row index in [0, " + std::to_string(ws.m - 1) + "]",
+                    std::to_string(i));
+  }
+  RequireSize("a", a.rows(), a.cols(), ws.n, 1);
+  RequireFiniteVector("a", a);
+  ws.at.col(i) = a;
+  ws.row_norm(i) = a.norm();
+  if (ws.slot_of_row[i] >= 0) ws.jr_valid = false;
+}
+
+void QpSolver::SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g) {
+  Workspace& ws = *ws_;
+  RequireSize("g", g.rows(), g.cols(), ws.n, 1);
+  RequireFiniteVector("g", g);
+  ws.g = g;
+  ws.data_finite = true;
+}
+
+void QpSolver::SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
+                         const Eigen::Ref<const Eigen::VectorXd>& u) {
+  Workspace& ws = *ws_;
+  RequireSize("l", l.rows(), l.cols(), ws.m, 1);
+  RequireSize("u", u.rows(), u.cols(), ws.m, 1);
+  for (int i = 0; i < ws.m; ++i) {
+    if (std::isnan(l(i))) ThrowInputError(At(Index1("l", i)), "a number", "nan");
+    if (std::isnan(u(i))) ThrowInputError(At(Index1("u", i)), "a number", "nan");
+    if (l(i) > u(i)) {
+      ThrowInputError(
+          At(Index1("l", i)),
+          "l(" + std::to_string(i) + ") <= u(" + std::to_string(i) + ") = " + NumberText(u(i)),
+          NumberText(l(i)));
+    }
+  }
+  for (int i = 0; i < ws.m; ++i) {
+    ws.l(i) = LowerBound(l(i));
+    ws.u(i) = UpperBound(u(i));
+  }
+  ws.bounds_crossed = false;
+}
+
+QpSummary QpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                          const Eigen::Ref<const Eigen::VectorXd>& l,
+                          const Eigen::Ref<const Eigen::VectorXd>& u) noexcept {
+  Workspace& ws = *ws_;
+  FMPC_DEMAND(g.size() == ws.n && l.size() == ws.m && u.size() == ws.m);
+  ws.g = g;
+  ws.data_finite = g.allFinite();
+  ws.bounds_crossed = false;
+  for (int i = 0; i < ws.m; ++i) {
+    if (std::isnan(l(i)) || std::isnan(u(i))) ws.data_finite = false;
+    if (l(i) > u(i)) ws.bounds_crossed = true;
+    ws.l(i) = LowerBound(l(i));
+    ws.u(i) = UpperBound(u(i));
+  }
+  return Solve();
+}
+
+QpSummary QpSolver::Solve() noexcept {
+  const auto start = std::chrono::steady_clock::now();
+  Workspace& ws = *ws_;
+  QpSummary summary;
+  if (!ws.data_finite) {
+    summary.status = QpStatus::kNumericalFailure;
+  } else if (ws.bounds_crossed) {
+    summary.status = QpStatus::kPrimalInfeasible;
+  } else if (ws.factor.nonconvex) {
+    summary.status = QpStatus::kNonConvex;
+  } else if (ws.settings.solver == QpSolverKind::kInteriorPoint) {
+    summary = internal::SolveInteriorPoint(ws);
+  } else {
+    summary = internal::SolveActiveSet(ws);
+  }
+  if (summary.status == QpStatus::kNonConvex || !ws.data_finite || ws.bounds_crossed) {
+    ws.x.setZero();
+    ws.y.setZero();
+    std::fill(ws.active.begin(), ws.active.end(), std::int8_t{0});
+  }
+  const auto stop = std::chrono::steady_clock::now();
+  summary.solve_time_us = std::chrono::duration<double, std::micro>(stop - start).count();
+  return summary;
+}
+
+void QpSolver::WarmStart(const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& y) {
+  Workspace& ws = *ws_;
+  RequireSize("x", x.rows(), x.cols(), ws.n, 1);
+  RequireSize("y", y.rows(), y.cols(), ws.m, 1);
+  RequireFiniteVector("x", x);
+  RequireFiniteVector("y", y);
+  internal::ClearActiveSet(ws);
+  for (int i = 0; i < ws.m && ws.q < ws.n; ++i) {
+    if (y(i) == 0.0) continue;
+    ws.w_row[ws.q] = i;
+    ws.w_side[ws.q] = y(i) > 0.0 ? 1 : -1;
+    ws.slot_of_row[i] = ws.q;
+    ++ws.q;
+  }
+  ws.x = x;
+  ws.y = y;
+  ws.have_solution = true;
+  ws.warm_pending = true;
+}
+
+void QpSolver::WarmStart(std::span<const std::int8_t> active_set) {
+  Workspace& ws = *ws_;
+  if (static_cast<int>(active_set.size()) != ws.m) {
+    ThrowInputError(At("active_set"), std::to_string(ws.m) + " entries",
+                    std::to_string(active_set.size()));
+  }
+  for (int i = 0; i < ws.m; ++i) {
+    if (active_set[i] < -1 || active_set[i] > 1) {
+      ThrowInputError(At(Index1("active_set", i)), "-1, 0 or 1", std::to_string(active_set[i]));
+    }
+  }
+  internal::ClearActiveSet(ws);
+  for (int i = 0; i < ws.m && ws.q < ws.n; ++i) {
+    if (active_set[i] == 0) continue;
+    ws.w_row[ws.q] = i;
+    ws.w_side[ws.q] = active_set[i];
+    ws.slot_of_row[i] = ws.q;
+    ++ws.q;
+  }
+  ws.warm_pending = true;
+}
+
+void QpSolver::ResetWarmStart() noexcept {
+  internal::ClearActiveSet(*ws_);
+  ws_->have_solution = false;
+  ws_->warm_pending = false;
+}
+
+const Eigen::VectorXd& QpSolver::x() const noexcept { return ws_->x; }
+const Eigen::VectorXd& QpSolver::y() const noexcept { return ws_->y; }
+std::span<const std::int8_t> QpSolver::active_set() const noexcept { return ws_->active; }
+int QpSolver::num_variables() const noexcept { return ws_->n; }
+int QpSolver::num_constraints() const noexcept { return ws_->m; }
+const QpSettings& QpSolver::settings() const noexcept { return ws_->settings; }
+
+}  // namespace fmpc::qp
