@@ -27,12 +27,14 @@ inline constexpr double kPi = std::numbers::pi;
 /// differences with step `h` [m]). Each is absolute, in the unit of the
 /// derivative compared.
 struct ConsistencyTolerances {
+  // Measured worst cases (h = 1e-3 m) on the test paths are ~5x below these:
+  // FD truncation (third derivative x h^2/6) and rounding (1e-16 |f| / h) dominate.
   double h = 1e-3;             ///< FD step [m]
-  double unit_tangent = 1e-7;  ///< |dx/ds − cos ψ|, |dy/ds − sin ψ| [-]
-  double heading = 1e-7;       ///< |atan2(dy, dx) − ψ| (mod 2π) [rad]
-  double kappa = 1e-8;         ///< |dψ/ds − κ| [1/m]
-  double dkappa = 1e-7;        ///< |dκ/ds − κ'| [1/m²]
-  double ddkappa = 1e-6;       ///< |dκ'/ds − κ''| [1/m³]
+  double unit_tangent = 1e-8;  ///< |dx/ds - cos psi|, |dy/ds - sin psi| [-]
+  double heading = 1e-8;       ///< |atan2(dy, dx) - psi| (mod 2 pi) [rad]
+  double kappa = 5e-9;         ///< |dpsi/ds - kappa| [1/m]
+  double dkappa = 1e-9;        ///< |dkappa/ds - kappa'| [1/m^2]
+  double ddkappa = 2e-8;       ///< |dkappa'/ds - kappa''| [1/m^3]
 };
 
 /// At stations s = begin, begin + step, ... < end: the path's derivatives

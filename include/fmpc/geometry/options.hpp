@@ -76,12 +76,12 @@ struct PathOptions {
   double x0 = 0.0;        ///< [m] start x (segments)
   double y0 = 0.0;        ///< [m] start y (segments)
   double psi0_deg = 0.0;  ///< [deg] start heading, counter-clockwise from world x (segments)
-  std::vector<SegmentOptions> segments;  ///< segments, in driving order
-  std::vector<double> x;                 ///< [m] waypoint x (waypoints)
-  std::vector<double> y;                 ///< [m] waypoint y (waypoints)
+  std::vector<SegmentOptions> segments{};  ///< segments, in driving order
+  std::vector<double> x{};                 ///< [m] waypoint x (waypoints)
+  std::vector<double> y{};                 ///< [m] waypoint y (waypoints)
   bool closed = false;     ///< segments/waypoints: closed loop (tracks are always closed)
   double smoothing = 0.0;  ///< [m] smoothing length ℓ (waypoints, track); track 0: default
-  std::string file;        ///< track CSV (track), used as given
+  std::string file{};      ///< track CSV (track), used as given
   double sample_spacing = kDefaultSpacing;  ///< [m] node spacing of the path table
   double projection_window = 5.0;           ///< [m] half-width of the local projection search
   double width_left = 0.0;   ///< [m] corridor to the left (segments/waypoints); 0: unbounded
@@ -153,24 +153,24 @@ inline constexpr ChoiceName<SpeedType> kSpeedTypeNames[] = {
 /// a sine's wavelength is rounded so a whole number of periods fits a lap.
 struct SpeedOptions {
   SpeedType type = SpeedType::kConstant;
-  double v0 = 10.0;             ///< [m/s] constant speed; ramp start speed; sine mean
-  double v1 = 10.0;             ///< [m/s] ramp end speed
-  double s0 = 0.0;              ///< [m] ramp start station
-  double s1 = 100.0;            ///< [m] ramp end station
-  double accel = 1.0;           ///< [m/s²] ramp_time acceleration (< 0: deceleration)
-  double t0 = 0.0;              ///< [s] ramp_time start time
-  double blend = 5.0;           ///< [m] ramp_time corner blend length
-  double amplitude = 0.0;       ///< [m/s] sine amplitude
-  double wavelength = 100.0;    ///< [m] sine wavelength
-  double phase_deg = 0.0;       ///< [deg] sine phase
-  std::vector<double> table_s;  ///< [m] table stations, strictly increasing
-  std::vector<double> table_v;  ///< [m/s] table speeds
-  double ay_max = 6.0;          ///< [m/s²] curvature: lateral acceleration limit
-  double ax_max = 3.0;          ///< [m/s²] curvature: acceleration limit
-  double ax_min = -6.0;         ///< [m/s²] curvature: braking limit (negative)
-  double v_max = 30.0;          ///< [m/s] curvature: speed cap
-  double smoothing = 10.0;      ///< [m] curvature: smoothing half-width
-  double sample_spacing = 0.5;  ///< [m] node spacing of the speed table
+  double v0 = 10.0;               ///< [m/s] constant speed; ramp start speed; sine mean
+  double v1 = 10.0;               ///< [m/s] ramp end speed
+  double s0 = 0.0;                ///< [m] ramp start station
+  double s1 = 100.0;              ///< [m] ramp end station
+  double accel = 1.0;             ///< [m/s²] ramp_time acceleration (< 0: deceleration)
+  double t0 = 0.0;                ///< [s] ramp_time start time
+  double blend = 5.0;             ///< [m] ramp_time corner blend length
+  double amplitude = 0.0;         ///< [m/s] sine amplitude
+  double wavelength = 100.0;      ///< [m] sine wavelength
+  double phase_deg = 0.0;         ///< [deg] sine phase
+  std::vector<double> table_s{};  ///< [m] table stations, strictly increasing
+  std::vector<double> table_v{};  ///< [m/s] table speeds
+  double ay_max = 6.0;            ///< [m/s²] curvature: lateral acceleration limit
+  double ax_max = 3.0;            ///< [m/s²] curvature: acceleration limit
+  double ax_min = -6.0;           ///< [m/s²] curvature: braking limit (negative)
+  double v_max = 30.0;            ///< [m/s] curvature: speed cap
+  double smoothing = 10.0;        ///< [m] curvature: smoothing half-width
+  double sample_spacing = 0.5;    ///< [m] node spacing of the speed table
 
   template <class V>
   void VisitFields(V& v) {
