@@ -13,9 +13,9 @@ struct Jet3 {
   double f, d1, d2, d3;  ///< value and the first three derivatives
 };
 
-/// Quintic Hermite: matches f, f', f'' at both ends.
-inline Jet2 Hermite5(const Jet2& a, const Jet2& b, double h, double u) noexcept {
-  const double t = u / h;
+/// Quintic Hermite: matches f, f', f'' at both ends; inv_h = 1/h.
+inline Jet2 Hermite5(const Jet2& a, const Jet2& b, double h, double inv_h, double u) noexcept {
+  const double t = u * inv_h;
   const double a0 = a.f, a1 = a.d1 * h, a2 = 0.5 * a.d2 * h * h;
   const double r0 = b.f - (a0 + a1 + a2);
   const double r1 = b.d1 * h - (a1 + 2.0 * a2);
@@ -26,13 +26,12 @@ inline Jet2 Hermite5(const Jet2& a, const Jet2& b, double h, double u) noexcept 
   const double p = a0 + t * (a1 + t * (a2 + t * (c3 + t * (c4 + t * c5))));
   const double dp = a1 + t * (2.0 * a2 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)));
   const double ddp = 2.0 * a2 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5));
-  const double inv_h = 1.0 / h;
   return {p, dp * inv_h, ddp * inv_h * inv_h};
 }
 
-/// Septic Hermite: matches f, f', f'', f''' at both ends.
-inline Jet3 Hermite7(const Jet3& a, const Jet3& b, double h, double u) noexcept {
-  const double t = u / h;
+/// Septic Hermite: matches f, f', f'', f''' at both ends; inv_h = 1/h.
+inline Jet3 Hermite7(const Jet3& a, const Jet3& b, double h, double inv_h, double u) noexcept {
+  const double t = u * inv_h;
   const double h2 = h * h, h3 = h2 * h;
   const double a0 = a.f, a1 = a.d1 * h, a2 = 0.5 * a.d2 * h2, a3 = a.d3 * h3 / 6.0;
   const double r0 = b.f - (a0 + a1 + a2 + a3);
@@ -52,7 +51,6 @@ inline Jet3 Hermite7(const Jet3& a, const Jet3& b, double h, double u) noexcept 
       t * (6.0 * a3 + t * (12.0 * c4 + t * (20.0 * c5 + t * (30.0 * c6 + t * 42.0 * c7))));
   const double dddp =
       6.0 * a3 + t * (24.0 * c4 + t * (60.0 * c5 + t * (120.0 * c6 + t * 210.0 * c7)));
-  const double inv_h = 1.0 / h;
   return {p, dp * inv_h, ddp * inv_h * inv_h, dddp * inv_h * inv_h * inv_h};
 }
 

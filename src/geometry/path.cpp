@@ -23,6 +23,10 @@ constexpr double kClosureHeading = 1e-6;
 constexpr double kProjectMaxStep = 1.0;
 /// Smallest walk step [m]: below it the bracket is closed by Newton anyway.
 constexpr double kProjectMinStep = 1e-3;
+/// Fast-path Newton of the projection: iterations, and the step [m] below
+/// which it has converged.
+constexpr int kProjectFastIterations = 6;
+constexpr double kProjectFastTolerance = 1e-10;
 /// Newton iteration limits of the projection.
 constexpr int kProjectMaxWalk = 100000;
 constexpr int kProjectMaxNewton = 60;
@@ -163,16 +167,19 @@ Path::Path(std::vector<PathSample> nodes, bool closed, Corridor corridor)
   nodes_.reserve(nodes.size());
   std::vector<double> knots;
   knots.reserve(nodes.size());
-  for (const PathSample& p : nodes) {
-    nodes_.push_back({p, std::cos(p.psi), std::sin(p.psi)});
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const PathSample& p = nodes[i];
+    const double h = i + 1 < nodes.size() ? nodes[i + 1].s - p.s : 0.0;
+    nodes_.push_back({p, std::cos(p.psi), std::sin(p.psi), h > 0.0 ? 1.0 / h : 0.0});
     knots.push_back(p.s);
   }
+  inv_length_ = 1.0 / length_;
   index_ = internal::IntervalIndex(std::move(knots));
 }
 
 double Path::Wrap(double s) const noexcept {
   if (!closed_) return s;
-  double w = s - length_ * std::floor(s / length_);
+  double w = s - length_ * std::floor(s * inv_length_);
   if (w >= length_) w -= length_;  // s just below a multiple of L
   if (w < 0.0) w = 0.0;
   return w;
@@ -189,7 +196,7 @@ PathSample Path::Sample(double s) const noexcept {
   double q = s;
   double psi_offset = 0.0;
   if (closed_) {
-    const double laps = std::floor(s / length_);
+    const double laps = std::floor(s * inv_length_);
     q = s - laps * length_;
     double lap_count = laps;
     if (q >= length_) {
@@ -210,11 +217,13 @@ PathSample Path::Sample(double s) const noexcept {
   const double u = q - a.p.s;
   const internal::Jet3 psi =
       internal::Hermite7({a.p.psi, a.p.kappa, a.p.dkappa, a.p.ddkappa},
-                         {b.p.psi, b.p.kappa, b.p.dkappa, b.p.ddkappa}, h, u);
-  const internal::Jet2 x = internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
-                                              {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, u);
-  const internal::Jet2 y = internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
-                                              {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, u);
+                         {b.p.psi, b.p.kappa, b.p.dkappa, b.p.ddkappa}, h, a.inv_h, u);
+  const internal::Jet2 x =
+      internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
+                         {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, a.inv_h, u);
+  const internal::Jet2 y =
+      internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
+                         {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, a.inv_h, u);
   return {s, x.f, y.f, psi.f + psi_offset, psi.d1, psi.d2, psi.d3};
 }
 
@@ -231,10 +240,12 @@ Path::PointJet Path::EvalPoint(double s) const noexcept {
   const Node& b = nodes_[i + 1];
   const double h = b.p.s - a.p.s;
   const double u = q - a.p.s;
-  const internal::Jet2 x = internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
-                                              {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, u);
-  const internal::Jet2 y = internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
-                                              {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, u);
+  const internal::Jet2 x =
+      internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
+                         {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, a.inv_h, u);
+  const internal::Jet2 y =
+      internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
+                         {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, a.inv_h, u);
   return {x.f, y.f, x.d1, y.d1, x.d2, y.d2};
 }
 
@@ -257,6 +268,29 @@ Projection Path::Project(double x, double y, double s_guess, double window) cons
     const double dx = p.x - x, dy = p.y - y;
     return Slope{dx * p.dx + dy * p.dy, p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy};
   };
+  // Fast path: plain Newton from the guess. Accepted only if every step is
+  // short (<= kProjectMaxStep), f'' > 0 (a minimum, not a maximum), inside the
+  // window, and it converges within kProjectFastIterations; otherwise the
+  // robust downhill walk below decides. From a guess a few cm off (the 1 kHz
+  // case) it converges in 2-3 steps.
+  {
+    double t = s_guess;
+    for (int k = 0; k < kProjectFastIterations; ++k) {
+      const PointJet p = EvalPoint(t);
+      const double dx = p.x - x, dy = p.y - y;
+      const double f1 = dx * p.dx + dy * p.dy;
+      const double f2 = p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy;
+      if (!(f2 > 0.0)) break;
+      const double step = -f1 / f2;
+      if (!(std::abs(step) <= kProjectMaxStep) || t + step < lo || t + step > hi) break;
+      if (std::abs(step) <= kProjectFastTolerance) {  // e at t: de/ds = 0 at the foot
+        const double e = ((y - p.y) * p.dx - (x - p.x) * p.dy) / std::hypot(p.dx, p.dy);
+        const double s_out = Wrap(t + step);
+        return {s_out, e, Sample(s_out)};
+      }
+      t += step;
+    }
+  }
   double s = s_guess;
   Slope g = slope(s);
   double a = s, b = s;  // bracket of the minimum: f'(a) <= 0 <= f'(b)

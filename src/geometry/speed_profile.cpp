@@ -76,8 +76,8 @@ SpeedSample SpeedProfile::Sample(double s) const noexcept {
   const std::size_t i = index_.Find(s);
   const SpeedNode& a = nodes_[i];
   const SpeedNode& b = nodes_[i + 1];
-  const internal::Jet2 v =
-      internal::Hermite5({a.v, a.dv, a.ddv}, {b.v, b.dv, b.ddv}, b.s - a.s, s - a.s);
+  const internal::Jet2 v = internal::Hermite5({a.v, a.dv, a.ddv}, {b.v, b.dv, b.ddv}, b.s - a.s,
+                                              1.0 / (b.s - a.s), s - a.s);
   return {v.f, v.d1, v.d2};
 }
 

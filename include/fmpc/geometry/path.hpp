@@ -128,6 +128,7 @@ class Path {
   struct Node {
     PathSample p;
     double cos_psi, sin_psi;  ///< of p.psi, cached for the position Hermite
+    double inv_h;             ///< 1 / (distance to the next node); 0 for the last
   };
   struct PointJet {  ///< position and its first two s-derivatives
     double x, y, dx, dy, ddx, ddy;
@@ -139,6 +140,7 @@ class Path {
   internal::IntervalIndex index_;
   bool closed_ = false;
   double length_ = 0.0;
+  double inv_length_ = 0.0;
   int winding_ = 0;
   Corridor corridor_;
 };
