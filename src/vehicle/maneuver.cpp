@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
+#include "range_check.hpp"
 
 namespace fmpc::vehicle {
 
@@ -72,6 +73,7 @@ void ManeuverOptions::Validate() const {
 }
 
 Maneuver::Maneuver(const ManeuverOptions& options) {
+  internal::CheckRanges(options);
   options.Validate();
   const ChannelOptions* channels[] = {&options.steer, &options.torque};
   for (const ChannelOptions* c : channels) {

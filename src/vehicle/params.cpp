@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
+#include "range_check.hpp"
 
 namespace fmpc::vehicle {
 
@@ -30,6 +31,7 @@ void MagicFormulaParams::Validate() const {
 }
 
 void VehicleParams::Validate() const {
+  internal::CheckRanges(*this);  // the FieldSpec ranges, also for structs built in C++
   if (!(lf + lr > 0.1)) {
     ThrowInputError({"", 0, "lr"}, "a wheelbase lf + lr > 0.1 m", NumberText(lf + lr));
   }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <string>
 #include <vector>
@@ -75,6 +76,23 @@ TEST(VehicleParams, DefaultsAreTheCClassHatchback) {
   EXPECT_EQ(p.WheelX(kRL), -1.85);
   EXPECT_EQ(p.tyre.magic_formula.r_vy1, 0.0);  // mirror-symmetric tyre
   EXPECT_EQ(p.tyre.magic_formula.p_ky1, -21.92);
+}
+
+TEST(VehicleParams, ValidateChecksTheFieldRangesOfStructsBuiltInCode) {
+  VehicleParams p;
+  p.tyre.mu_nominal = 0.0;
+  try {
+    p.Validate();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tyre.mu_nominal"), std::string::npos) << e.what();
+  }
+  p = VehicleParams{};
+  p.steer_rear.time_constant = std::nan("");
+  EXPECT_THROW(p.Validate(), InputError);
+  ManeuverOptions m;
+  m.torque.rl.t0 = -1.0;
+  EXPECT_THROW(Maneuver{m}, InputError);
 }
 
 TEST(VehicleParams, ValidateRejectsBadCombinedShift) {

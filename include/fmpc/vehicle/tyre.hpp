@@ -79,7 +79,7 @@ class BrushTyre {
                                           double mu) const noexcept {
     return Evaluate(fz, kappa, alpha, mu);
   }
-  /// Slip stiffnesses at load fz: {C_x [N], C_y [N/rad]}.
+  /// Slip stiffnesses at load fz: C_x(F_z) [N], C_y(F_z) [N/rad].
   [[nodiscard]] double LongitudinalStiffness(double fz) const noexcept;
   [[nodiscard]] double CorneringStiffness(double fz) const noexcept;
 
