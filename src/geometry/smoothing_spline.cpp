@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "fmpc/common/error.hpp"
+#include "hermite.hpp"
 #include "quadrature.hpp"
 #include "spacing.hpp"
 
@@ -23,8 +24,6 @@ constexpr double kArcPiece = 1.0;
 /// Smallest |dP/dt| accepted (the chord parameter gives |dP/dt| ≈ 1): below
 /// it the smoothed curve has a cusp and its curvature is meaningless.
 constexpr double kCuspSpeed = 0.01;
-/// Newton tolerance of the arc-length inversion [m].
-constexpr double kArcTolerance = 1e-12;
 
 /// Derivatives 0..order of the kP + 1 B-spline basis functions that are
 /// non-zero on knot span `span` at t (The NURBS Book, algorithm A2.3):
@@ -199,16 +198,31 @@ std::vector<PathSample> ResampleByArcLength(const QuinticCurve& curve, double sp
     curve.Eval(t, 1, d);
     return d[1].norm();
   };
-  // Arc length at parameter pieces of <= kArcPiece.
+  // The inverse t(s) on pieces of <= kArcPiece of the parameter: arc length
+  // by Gauss–Legendre, and t, dt/ds = 1/|P'|, d²t/ds² = −(P'·P'')/|P'|⁴ at the
+  // piece ends, interpolated by a quintic Hermite in s (t(s) is smooth inside
+  // a knot interval; the error is far below 1e-9 m).
   const std::vector<double> knots = curve.DomainKnots();
-  std::vector<double> u{knots.front()}, arc{0.0};
+  std::vector<Jet2> inverse;  // t(s) jets at the piece ends
+  std::vector<double> arc{0.0};
+  const auto jet = [&](double t) {
+    curve.Eval(t, 2, d);
+    const double q = d[1].squaredNorm();
+    if (!(q >= kCuspSpeed * kCuspSpeed)) {
+      ThrowInputError({"", 0, "smoothing"}, "a smoothed curve without cusps",
+                      "a cusp near s = " + NumberText(std::round(arc.back())) +
+                          " m (use less smoothing or more evenly spaced waypoints)");
+    }
+    return Jet2{t, 1.0 / std::sqrt(q), -d[1].dot(d[2]) / (q * q)};
+  };
+  inverse.push_back(jet(knots.front()));
   for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
     const std::size_t m = IntervalCount(knots[i + 1] - knots[i], kArcPiece);
     for (std::size_t j = 1; j <= m; ++j) {
       const double next =
           j == m ? knots[i + 1] : knots[i] + (knots[i + 1] - knots[i]) * static_cast<double>(j) / m;
-      arc.push_back(arc.back() + IntegrateGl8(speed, u.back(), next));
-      u.push_back(next);
+      arc.push_back(arc.back() + IntegrateGl8(speed, inverse.back().f, next));
+      inverse.push_back(jet(next));
     }
   }
   const double length = arc.back();
@@ -219,18 +233,10 @@ std::vector<PathSample> ResampleByArcLength(const QuinticCurve& curve, double sp
   for (std::size_t k = 0; k <= count; ++k) {
     const double s = k == count ? length : length * static_cast<double>(k) / count;
     while (piece + 2 < arc.size() && arc[piece + 1] < s) ++piece;
-    const double ua = u[piece], ub = u[piece + 1];
-    double t = ua + (ub - ua) * (s - arc[piece]) / (arc[piece + 1] - arc[piece]);
-    if (k == count) {
-      t = ub;
-    } else {
-      for (int it = 0; it < 30; ++it) {  // Newton on arc(t) − s = 0
-        const double f = arc[piece] + IntegrateGl8(speed, ua, t) - s;
-        const double step = f / speed(t);
-        t = std::clamp(t - step, ua, ub);
-        if (std::abs(f) < kArcTolerance) break;
-      }
-    }
+    const double h = arc[piece + 1] - arc[piece];
+    const double t =
+        k == count ? inverse.back().f
+                   : Hermite5(inverse[piece], inverse[piece + 1], h, 1.0 / h, s - arc[piece]).f;
     curve.Eval(t, 4, d);
     const Eigen::Vector2d &a = d[1], &b = d[2], &c = d[3], &e = d[4];
     const double q = a.squaredNorm();
