@@ -8,7 +8,8 @@ install(TARGETS fmpc ${fmpc_modules} EXPORT fmpcTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/fmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY scenarios vehicles tracks DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc OPTIONAL)
+install(DIRECTORY scenarios vehicles tracks python DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc
+        OPTIONAL PATTERN __pycache__ EXCLUDE)
 if(TARGET fmpc_cli)
   install(TARGETS fmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every system dependency of fmpc from Debian's archive. Idempotent:
 # packages already present are skipped, and apt-get is not called at all when
-# everything is installed. Usage: scripts/install-deps.sh [--with-browser]
+# everything is installed. Usage: scripts/install-deps.sh
 set -euo pipefail
 
 packages=(
@@ -14,10 +14,8 @@ packages=(
   libalglib-dev                           # peer QP solver, benchmarks only
   clang-format clang-tidy                 # formatting and lint checks in CI
   python3 python3-numpy python3-matplotlib  # figures (Debian's /usr/bin/python3)
+  chromium                                # headless screenshot test of report.html
 )
-if [[ "${1:-}" == "--with-browser" ]]; then
-  packages+=(chromium)                    # headless screenshot test of report.html
-fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -35,9 +35,8 @@ constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-
 }  // namespace
 
 MpcController::MpcController(std::string name, const ControllerOptions& options,
-                             model::Reference reference, double road_mu,
-                             std::array<int, 3> tracked, const Eigen::Vector3d& q,
-                             const Eigen::Vector3d& r, bool flat)
+                             model::Reference reference, double road_mu, std::array<int, 3> tracked,
+                             const Eigen::Vector3d& q, const Eigen::Vector3d& r, bool flat)
     : options_(options),
       reference_(std::move(reference)),
       mu_(road_mu),
@@ -65,10 +64,14 @@ MpcController::MpcController(std::string name, const ControllerOptions& options,
   ubar_.setZero();
 }
 
+std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu, double vx) noexcept {
+  const double v = std::max(std::abs(vx), limits.min_speed);
+  const double mug = mu * kGravity;
+  return {limits.vy_factor * v * mug, limits.yaw_rate_factor * mug / v};
+}
+
 std::array<double, 2> MpcController::Limits(double vx) const noexcept {
-  const double v = std::max(std::abs(vx), options_.limits.min_speed);
-  const double mug = mu_ * kGravity;
-  return {options_.limits.vy_factor * v * mug, options_.limits.yaw_rate_factor * mug / v};
+  return SoftLimits(options_.limits, mu_, vx);
 }
 
 void MpcController::Reset(const Measurement& m) noexcept {
@@ -166,7 +169,8 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
   } else if (have_prev_) {
     // The previous solution shifted by one sample, the last move held.
     const int hc = horizon_.hc();
-    for (int j = 0; j < hc; ++j) z_.segment<3>(3 * j) = z_prev_.segment<3>(3 * std::min(j + 1, hc - 1));
+    for (int j = 0; j < hc; ++j)
+      z_.segment<3>(3 * j) = z_prev_.segment<3>(3 * std::min(j + 1, hc - 1));
     z_.tail(horizon_.families()).setZero();
   } else {
     z_.setZero();
@@ -177,7 +181,8 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
 
   if (ok) {
     horizon_.Predict(z_, predicted_);
-    for (int i = 0; i < horizon_.hp(); ++i) stations_next_(i) = refs_[static_cast<std::size_t>(i + 1)].s;
+    for (int i = 0; i < horizon_.hp(); ++i)
+      stations_next_(i) = refs_[static_cast<std::size_t>(i + 1)].s;
   }
   have_prev_ = ok && predicted_.allFinite() && z_.allFinite();
   z_prev_ = z_;
@@ -208,8 +213,8 @@ std::size_t MpcController::workspace_bytes() const noexcept {
   bytes += static_cast<std::size_t>(horizon_.hp()) *
            (sizeof(Matrix5d) + sizeof(Matrix53d) + sizeof(Vector5d));
   bytes += Bytes(xbar_) + Bytes(ubar_) + refs_.size() * sizeof(model::ReferencePoint) +
-           Bytes(u_ref_) + Bytes(z_) + Bytes(z_prev_) + Bytes(predicted_) +
-           Bytes(stations_next_) + Bytes(rho_) + families_.size() * sizeof(Family);
+           Bytes(u_ref_) + Bytes(z_) + Bytes(z_prev_) + Bytes(predicted_) + Bytes(stations_next_) +
+           Bytes(rho_) + families_.size() * sizeof(Family);
   return bytes;  // + the QP solver workspace (added when qp exposes it)
 }
 
@@ -288,12 +293,12 @@ model::Input FmpcController::Force(const Measurement& m) noexcept {
 
 LtvController::LtvController(const ControllerOptions& options, model::Reference reference,
                              double road_mu)
-    : MpcController("ltv", options, std::move(reference), road_mu,
-                    {static_cast<int>(model::kE), static_cast<int>(model::kPsi),
-                     static_cast<int>(model::kV)},
-                    Eigen::Vector3d(options.ltv.q_e, options.ltv.q_psi, options.ltv.q_v),
-                    Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz),
-                    /*flat=*/false) {}
+    : MpcController(
+          "ltv", options, std::move(reference), road_mu,
+          {static_cast<int>(model::kE), static_cast<int>(model::kPsi), static_cast<int>(model::kV)},
+          Eigen::Vector3d(options.ltv.q_e, options.ltv.q_psi, options.ltv.q_v),
+          Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz),
+          /*flat=*/false) {}
 
 Vector5d LtvController::PredictionState(const model::Location& loc) const noexcept {
   return loc.states.x;

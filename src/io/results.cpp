@@ -1,6 +1,8 @@
 #include "fmpc/io/results.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string_view>
 
 #include "fmpc/io/files.hpp"
@@ -96,6 +98,66 @@ void WriteMetricsJson(JsonWriter& json, const sim::Metrics& m) {
       .Field("sim_time_s", m.sim_time_s)
       .Field("wall_time_s", m.wall_time_s)
       .EndObject();
+}
+
+void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows) {
+  std::string text = "s,x,y,psi,kappa,v_ref,width_left,width_right\n";
+  char buf[64];
+  auto put = [&](double v, bool last) {
+    if (std::isfinite(v)) {
+      const int n = std::snprintf(buf, sizeof(buf), "%.9g", v);
+      text.append(buf, static_cast<std::size_t>(n));
+    }
+    text += last ? '\n' : ',';
+  };
+  for (const sim::ReferenceRow& r : rows) {
+    put(r.s, false);
+    put(r.x, false);
+    put(r.y, false);
+    put(r.psi, false);
+    put(r.kappa, false);
+    put(r.v_ref, false);
+    put(r.width_left, false);
+    put(r.width_right, true);
+  }
+  WriteFileAtomic(path, text);
+}
+
+void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
+                      std::span<const sim::RunOutput> runs) {
+  JsonWriter json;
+  json.BeginObject();
+  json.Field("scenario", scenario.name).Field("description", scenario.description);
+  json.Field("vehicle_file", scenario.vehicle_file);
+  json.Key("vehicle");
+  WriteOptionsJson(json, scenario.vehicle);
+  json.Key("settings");
+  WriteOptionsJson(json, scenario);
+  json.Key("runs").BeginArray();
+  for (const sim::RunOutput& run : runs) {
+    json.BeginObject()
+        .Field("controller", run.controller)
+        .Field("label", run.label)
+        .Field("csv", run.controller + ".csv")
+        .Field("workspace_bytes", run.workspace_bytes);
+    json.Key("metrics");
+    WriteMetricsJson(json, run.metrics);
+    json.EndObject();
+  }
+  json.EndArray();
+  json.EndObject();
+  WriteFileAtomic(path, json.str());
+}
+
+void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
+                  std::span<const sim::RunOutput> runs) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
+  for (const sim::RunOutput& run : runs) WriteRunCsv(dir + "/" + run.controller + ".csv", run.rows);
+  WriteReferenceCsv(dir + "/reference.csv", runner.ReferenceTable());
+  // summary.json last: its presence says the folder is complete.
+  WriteSummaryJson(dir + "/summary.json", runner.scenario(), runs);
 }
 
 }  // namespace fmpc::io

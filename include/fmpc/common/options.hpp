@@ -71,8 +71,8 @@ void ValidateIfPresent(const T& t) {
 }
 
 /// Name of an enum value from the same table the options use; "?" if absent.
-template <class E>
-const char* ChoiceToName(E value, std::span<const ChoiceName<E>> names) {
+template <class E, std::size_t N>
+const char* ChoiceToName(E value, std::span<const ChoiceName<E>, N> names) {
   for (const auto& [name, e] : names) {
     if (e == value) return name;
   }

@@ -28,15 +28,15 @@ struct Measurement {
 };
 
 struct StepResult {
-  model::Input force = model::Input::Zero();            ///< u to apply now [N, N, N m]
+  model::Input force = model::Input::Zero();               ///< u to apply now [N, N, N m]
   model::FlatInput flat_input = model::FlatInput::Zero();  ///< ν_0 (FMPC); zeros for the LTV MPC
-  model::Input reference_force = model::Input::Zero();  ///< u* at the current station
-  model::Location location;          ///< the measurement on the reference (s, e, x, x_p)
-  double vx = 0.0;                   ///< v_x used for the limits [m/s]
-  double vy_limit = 0.0;             ///< v_y,max at this sample [m/s]
-  double yaw_rate_limit = 0.0;       ///< γ_max at this sample [rad/s]
-  qp::QpSummary qp;                  ///< the QP solve of this sample
-  bool fallback = false;             ///< the force is the fallback, not this QP's answer
+  model::Input reference_force = model::Input::Zero();     ///< u* at the current station
+  model::Location location;     ///< the measurement on the reference (s, e, x, x_p)
+  double vx = 0.0;              ///< v_x used for the limits [m/s]
+  double vy_limit = 0.0;        ///< v_y,max at this sample [m/s]
+  double yaw_rate_limit = 0.0;  ///< γ_max at this sample [rad/s]
+  qp::QpSummary qp;             ///< the QP solve of this sample
+  bool fallback = false;        ///< the force is the fallback, not this QP's answer
 };
 
 class Controller {
@@ -60,7 +60,8 @@ class Controller {
 
   /// Predicted trajectory of the last Step: column i = the state after i+1
   /// samples (FMPC: flat states x_p; LTV: tracking states x), and its stations.
-  [[nodiscard]] virtual const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted() const noexcept = 0;
+  [[nodiscard]] virtual const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted()
+      const noexcept = 0;
   [[nodiscard]] virtual const Eigen::VectorXd& predicted_stations() const noexcept = 0;
 
   /// Heap bytes of the controller's workspace (the QP's included).

@@ -42,7 +42,8 @@ struct HorizonOptions {
   int prediction_steps = 10;  ///< H_p
   int control_steps = 1;      ///< H_c ≤ H_p; the last move is held to the end
   double sample_time = 0.05;  ///< T_s [s]
-  InputCostHorizon input_cost = InputCostHorizon::kPrediction;  ///< inputs the R term sums
+  InputCostHorizon input_cost =
+      InputCostHorizon::kControl;  ///< inputs the R term sums (docs/theory.md)
 
   template <class V>
   void VisitFields(V& v) {

@@ -33,6 +33,11 @@ namespace fmpc::control {
 /// Gravitational acceleration used by the limits [m/s²].
 inline constexpr double kGravity = 9.81;
 
+/// The soft limits {v_y,max [m/s], γ_max [rad/s]} for measured v_x [m/s] on
+/// road friction mu: vy_factor·v·μg and yaw_rate_factor·μg/v, v = max(|v_x|, min_speed).
+[[nodiscard]] std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu,
+                                               double vx) noexcept;
+
 /// Soft-constraint families in the order of their slacks.
 enum class Family { kLateralVelocity, kYawRate, kLateralError, kHeadingError, kSpeedError };
 
@@ -46,7 +51,8 @@ class MpcController : public Controller {
  public:
   void Reset(const Measurement& m) noexcept override;
   const StepResult& Step(const Measurement& m) noexcept override;
-  [[nodiscard]] const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted() const noexcept override {
+  [[nodiscard]] const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted()
+      const noexcept override {
     return predicted_;
   }
   [[nodiscard]] const Eigen::VectorXd& predicted_stations() const noexcept override {

@@ -79,12 +79,12 @@ struct FmpcOptions {
 };
 
 struct LtvOptions {
-  double q_e = 10225.0;   ///< [1/m²]
-  double q_psi = 28846.0; ///< [1/rad²]
-  double q_v = 12220.0;   ///< [s²/m²]
-  double r_fx = 3.41e-4;  ///< weight on (F_x − F_x*)² [1/N²]
-  double r_fy = 2.13e-4;  ///< [1/N²]
-  double r_mz = 4.5e-3;   ///< [1/(N m)²]
+  double q_e = 10225.0;    ///< [1/m²]
+  double q_psi = 28846.0;  ///< [1/rad²]
+  double q_v = 12220.0;    ///< [s²/m²]
+  double r_fx = 3.41e-4;   ///< weight on (F_x − F_x*)² [1/N²]
+  double r_fy = 2.13e-4;   ///< [1/N²]
+  double r_mz = 4.5e-3;    ///< [1/(N m)²]
   Discretization discretization = Discretization::kExact;
 
   template <class V>

@@ -59,8 +59,8 @@ class OptionsJsonWriter {
     for (double x : v) json_.Value(x);
     json_.EndArray();
   }
-  template <class E>
-  void Choice(const char* key, E& v, std::span<const ChoiceName<E>> names, const FieldSpec&) {
+  template <class E, std::size_t N>
+  void Choice(const char* key, E& v, std::span<const ChoiceName<E>, N> names, const FieldSpec&) {
     json_.Field(key, ChoiceToName(v, names));
   }
   template <class T>

@@ -53,8 +53,8 @@ class YamlReader {
   void Field(const char* key, std::string& value, const FieldSpec& spec);
   void Field(const char* key, std::vector<double>& value, const FieldSpec& spec);
 
-  template <class E>
-  void Choice(const char* key, E& value, std::span<const ChoiceName<E>> names,
+  template <class E, std::size_t N>
+  void Choice(const char* key, E& value, std::span<const ChoiceName<E>, N> names,
               const FieldSpec& spec) {
     const YAML::Node node = Take(key, spec);
     if (!node) return;
@@ -124,8 +124,8 @@ class YamlReader {
   [[noreturn]] void Fail(const std::string& dotted, const YAML::Node& node,
                          const std::string& expected, const std::string& found) const;
   static std::string Describe(const YAML::Node& node);
-  template <class E>
-  static std::string NameList(std::span<const ChoiceName<E>> names) {
+  template <class E, std::size_t N>
+  static std::string NameList(std::span<const ChoiceName<E>, N> names) {
     std::string list;
     for (const auto& [name, e] : names) {
       if (!list.empty()) list += ", ";

@@ -8,6 +8,8 @@
 #include "fmpc/io/json.hpp"
 #include "fmpc/sim/log.hpp"
 #include "fmpc/sim/metrics.hpp"
+#include "fmpc/sim/runner.hpp"
+#include "fmpc/sim/scenario.hpp"
 
 namespace fmpc::io {
 
@@ -21,5 +23,19 @@ std::string RunCsvHeader();
 
 /// Writes the metrics object with the keys of DESIGN.md §11.
 void WriteMetricsJson(JsonWriter& json, const sim::Metrics& metrics);
+
+/// reference.csv (docs/outputs.md), atomically.
+void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows);
+
+/// summary.json (docs/outputs.md): scenario, effective settings (vehicle
+/// included) and the metrics of each run, atomically.
+void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
+                      std::span<const sim::RunOutput> runs);
+
+/// Writes a whole results folder: <controller>.csv per run, reference.csv,
+/// summary.json. Creates `dir` if needed; throws std::runtime_error if it
+/// cannot write.
+void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
+                  std::span<const sim::RunOutput> runs);
 
 }  // namespace fmpc::io

@@ -1,0 +1,182 @@
+// fmpc run, fmpc compare, fmpc scenarios (DESIGN.md §11, docs/cli.md).
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "figures.hpp"
+#include "fmpc/common/error.hpp"
+#include "fmpc/io/results.hpp"
+#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/sim/runner.hpp"
+#include "progress.hpp"
+
+namespace fmpc::cli {
+namespace {
+
+struct RunArgs {
+  std::string scenario = "paper";
+  std::string controller = "fmpc";
+  std::string controllers = "fmpc,fmpc_held,ltv";
+  std::string out;
+  std::vector<std::string> sets;
+  bool no_figures = false;
+  bool quiet = false;
+};
+
+sim::ControllerKind ParseKind(std::string name) {
+  std::replace(name.begin(), name.end(), '-', '_');
+  for (const auto& [key, kind] : sim::kControllerKindNames) {
+    if (name == key) return kind;
+  }
+  ThrowInputError({"", 0, "--controller"}, "one of fmpc, fmpc_held, ltv, open-loop",
+                  "'" + name + "'");
+}
+
+std::vector<sim::ControllerKind> ParseKinds(const std::string& list) {
+  std::vector<sim::ControllerKind> kinds;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string name = list.substr(start, comma - start);
+    if (!name.empty()) {
+      const sim::ControllerKind kind = ParseKind(name);
+      if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
+    }
+    start = comma + 1;
+  }
+  if (kinds.empty()) {
+    ThrowInputError({"", 0, "--controllers"}, "a comma-separated list of controllers",
+                    "'" + list + "'");
+  }
+  return kinds;
+}
+
+// Metrics table: one row per metric, one column per run.
+void PrintTable(const std::vector<sim::RunOutput>& runs) {
+  struct Row {
+    const char* name;
+    double (*get)(const sim::Metrics&);
+    int digits;
+  };
+  static const Row kRows[] = {
+      {"rms_lateral_error_m", [](const sim::Metrics& m) { return m.rms_lateral_error_m; }, 4},
+      {"max_lateral_error_m", [](const sim::Metrics& m) { return m.max_lateral_error_m; }, 4},
+      {"rms_heading_error_rad", [](const sim::Metrics& m) { return m.rms_heading_error_rad; }, 5},
+      {"max_heading_error_rad", [](const sim::Metrics& m) { return m.max_heading_error_rad; }, 5},
+      {"rms_speed_error_mps", [](const sim::Metrics& m) { return m.rms_speed_error_mps; }, 4},
+      {"max_speed_error_mps", [](const sim::Metrics& m) { return m.max_speed_error_mps; }, 4},
+      {"peak_vy_ratio", [](const sim::Metrics& m) { return m.peak_vy_ratio; }, 3},
+      {"peak_yaw_rate_ratio", [](const sim::Metrics& m) { return m.peak_yaw_rate_ratio; }, 3},
+      {"rms_steer_rate_radps", [](const sim::Metrics& m) { return m.rms_steer_rate_radps; }, 4},
+      {"rms_torque_rate_nmps", [](const sim::Metrics& m) { return m.rms_torque_rate_nmps; }, 1},
+      {"solve_time_us.p50", [](const sim::Metrics& m) { return m.solve_time_us.p50; }, 2},
+      {"solve_time_us.p99", [](const sim::Metrics& m) { return m.solve_time_us.p99; }, 2},
+      {"solve_time_us.max", [](const sim::Metrics& m) { return m.solve_time_us.max; }, 2},
+      {"qp_iterations.mean", [](const sim::Metrics& m) { return m.qp_iterations_mean; }, 2},
+      {"qp_failures", [](const sim::Metrics& m) { return double(m.qp_failures); }, 0},
+      {"fallbacks", [](const sim::Metrics& m) { return double(m.fallbacks); }, 0},
+      {"distance_m", [](const sim::Metrics& m) { return m.distance_m; }, 1},
+      {"sim_time_s", [](const sim::Metrics& m) { return m.sim_time_s; }, 3},
+      {"wall_time_s", [](const sim::Metrics& m) { return m.wall_time_s; }, 3},
+  };
+  std::printf("%-24s", "metric");
+  for (const auto& run : runs) std::printf(" %14s", run.controller.c_str());
+  std::printf("\n");
+  for (const Row& row : kRows) {
+    std::printf("%-24s", row.name);
+    for (const auto& run : runs) {
+      char cell[32];
+      std::snprintf(cell, sizeof(cell), "%.*f", row.digits, row.get(run.metrics));
+      std::printf(" %14s", cell);
+    }
+    std::printf("\n");
+  }
+  std::printf("%-24s", "completed");
+  for (const auto& run : runs) {
+    std::printf(" %14s", run.metrics.completed ? "yes" : run.metrics.termination.c_str());
+  }
+  std::printf("\n");
+}
+
+int Execute(const RunArgs& args, const std::vector<sim::ControllerKind>& kinds) {
+  const sim::Scenario scenario = io::LoadScenario(args.scenario, args.sets);
+  const sim::ScenarioRunner runner(scenario);
+  const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
+  std::vector<sim::RunOutput> runs;
+  for (const sim::ControllerKind kind : kinds) {
+    ProgressBar bar(scenario.name + " " + ChoiceToName(kind, std::span(sim::kControllerKindNames)),
+                    scenario.sim.duration);
+    runs.push_back(runner.Run(kind, [&bar](double t, double) { bar.Update(t); }));
+    bar.Finish();
+  }
+  io::WriteResults(dir, runner, runs);
+  if (!args.quiet) {
+    std::printf("scenario: %s  (%s)\n", scenario.name.c_str(), scenario.description.c_str());
+    PrintTable(runs);
+    std::printf("results: %s\n", dir.c_str());
+  }
+  if (!args.no_figures) WriteFigures(dir, false);
+  return 0;
+}
+
+void AddCommon(CLI::App& sub, RunArgs& args) {
+  sub.add_option("scenario", args.scenario, "scenario YAML file or shipped scenario name")
+      ->capture_default_str();
+  sub.add_option("--out", args.out, "results folder (default out/<scenario>)");
+  sub.add_option("--set", args.sets, "override a scenario value by its dotted key: KEY=VALUE")
+      ->allow_extra_args(false);
+  sub.add_flag("--no-figures", args.no_figures, "write CSVs and summary.json only");
+  sub.add_flag("--quiet", args.quiet, "print nothing but errors");
+}
+
+const CommandRegistrar kRun({
+    .name = "run",
+    .setup =
+        [](CLI::App& sub) {
+          auto args = std::make_shared<RunArgs>();
+          AddCommon(sub, *args);
+          sub.add_option("--controller", args->controller, "fmpc | fmpc_held | ltv | open-loop")
+              ->capture_default_str();
+          return std::function<int()>(
+              [args] { return Execute(*args, {ParseKind(args->controller)}); });
+        },
+    .help = "run one controller (or the open-loop manoeuvre) on a scenario",
+    .order = 10,
+});
+
+const CommandRegistrar kCompare({
+    .name = "compare",
+    .setup =
+        [](CLI::App& sub) {
+          auto args = std::make_shared<RunArgs>();
+          AddCommon(sub, *args);
+          sub.add_option("--controllers", args->controllers,
+                         "comma-separated list of fmpc, fmpc_held, ltv, open-loop")
+              ->capture_default_str();
+          return std::function<int()>(
+              [args] { return Execute(*args, ParseKinds(args->controllers)); });
+        },
+    .help = "run several controllers on one scenario and compare their metrics",
+    .order = 20,
+});
+
+const CommandRegistrar kScenarios({
+    .name = "scenarios",
+    .setup =
+        [](CLI::App&) {
+          return std::function<int()>([] {
+            for (const auto& info : io::ListScenarios()) {
+              std::printf("%-18s %s\n", info.name.c_str(), info.description.c_str());
+            }
+            return 0;
+          });
+        },
+    .help = "list the shipped scenarios",
+    .order = 30,
+});
+
+}  // namespace
+}  // namespace fmpc::cli

@@ -1,0 +1,68 @@
+// The model-exact plant: integrates the kinodynamic tracking model (3)-(7)
+// itself, together with ṡ = V, driven by the global forces directly (no
+// tyres, no allocation). For model-exact tests of the controllers: with this
+// plant the FMPC's exact linearisation holds up to the integrator's error.
+//
+// State: station s and x = [e, ψ̃, ṽ, v_y, γ]. The pose it reports is the
+// point e along the path normal at s, heading ψ_p + ψ_pv + ψ̃, and body
+// velocities v_x (consistent with x), v_y, γ, so that projecting that pose
+// back gives s and x again (exactly while |e| < 1/|κ|).
+//
+// Step integrates with classical RK4 over dt, calling the force law at every
+// stage: a controller's Force(measurement) makes the input a continuous
+// function of the state (continuous flat feedforward), a held force makes it
+// zero-order hold.
+#pragma once
+
+#include "fmpc/control/controller.hpp"
+#include "fmpc/model/reference.hpp"
+#include "fmpc/model/types.hpp"
+
+namespace fmpc::sim {
+
+class KinodynamicPlant {
+ public:
+  explicit KinodynamicPlant(const model::Reference& reference) noexcept : reference_(reference) {}
+
+  /// State at station s [m] with tracking state x.
+  void Reset(double s, const model::State& x) noexcept;
+
+  /// One RK4 step of dt [s]; force_law(const control::Measurement&) → model::Input
+  /// is evaluated at each stage (time and the stage's pose).
+  template <class ForceLaw>
+  void Step(ForceLaw&& force_law, double dt) noexcept {
+    const Vec6 y0 = y_;
+    const double t0 = time_;
+    Vec6 k1, k2, k3, k4;
+    Derivative(y0, force_law(MeasurementOf(y0, t0)), k1);
+    const Vec6 y1 = y0 + 0.5 * dt * k1;
+    Derivative(y1, force_law(MeasurementOf(y1, t0 + 0.5 * dt)), k2);
+    const Vec6 y2 = y0 + 0.5 * dt * k2;
+    Derivative(y2, force_law(MeasurementOf(y2, t0 + 0.5 * dt)), k3);
+    const Vec6 y3 = y0 + dt * k3;
+    Derivative(y3, force_law(MeasurementOf(y3, t0 + dt)), k4);
+    y_ = y0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    time_ = t0 + dt;
+  }
+
+  [[nodiscard]] double s() const noexcept { return y_(0); }
+  [[nodiscard]] model::State x() const noexcept { return y_.tail<5>(); }
+  [[nodiscard]] double time() const noexcept { return time_; }
+  /// The pose and body velocities of the current state.
+  [[nodiscard]] control::Measurement measurement() const noexcept {
+    return MeasurementOf(y_, time_);
+  }
+  /// Accelerometer at the CG for force u: [F_x/m, F_y/m] [m/s²].
+  [[nodiscard]] Eigen::Vector2d Accelerometer(const model::Input& u) const noexcept;
+
+ private:
+  using Vec6 = Eigen::Matrix<double, 6, 1>;  // [s, x]
+  [[nodiscard]] control::Measurement MeasurementOf(const Vec6& y, double t) const noexcept;
+  void Derivative(const Vec6& y, const model::Input& u, Vec6& dy) const noexcept;
+
+  const model::Reference& reference_;
+  Vec6 y_ = Vec6::Zero();
+  double time_ = 0.0;
+};
+
+}  // namespace fmpc::sim

@@ -1,0 +1,179 @@
+// A scenario: everything one closed-loop (or open-loop) run is built from.
+// Loaded from YAML by fmpc::io::LoadScenario; each section is the options
+// struct of the component it configures (docs/scenarios.md lists the keys).
+//
+//   name, description
+//   vehicle:    file (a vehicles/*.yaml name or path) + any VehicleParams key as an override
+//   road:       RoadOptions
+//   path:       geometry::PathOptions       speed: geometry::SpeedOptions
+//   reference:  ReferenceOptions (sideslip amendment)
+//   initial:    InitialOptions
+//   controller: control::ControllerOptions  allocation: control::AllocationOptions
+//   sim:        SimOptions                  maneuver: vehicle::ManeuverOptions (open loop)
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "fmpc/common/options.hpp"
+#include "fmpc/control/allocation.hpp"
+#include "fmpc/control/options.hpp"
+#include "fmpc/geometry/options.hpp"
+#include "fmpc/vehicle/maneuver.hpp"
+#include "fmpc/vehicle/params.hpp"
+
+namespace fmpc::sim {
+
+struct RoadOptions {
+  double mu = 1.0;  ///< tyre-road friction coefficient, uniform [-]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("mu", mu,
+            {.unit = "-", .doc = "tyre-road friction coefficient", .min = 0.05, .max = 2.0});
+  }
+};
+
+struct ReferenceOptions {
+  bool sideslip_amendment = true;  ///< desired yaw includes ψ_pv of paper (9)
+  /// C_y of (9), one tyre [N/rad]; 0: from the vehicle's tyre model (half the
+  /// rear axle's cornering stiffness at static load).
+  double cornering_stiffness = 0.0;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("sideslip_amendment", sideslip_amendment,
+            {.doc = "desired yaw includes the steady-state sideslip psi_pv (paper eq. 9)"});
+    v.Field("cornering_stiffness", cornering_stiffness,
+            {.unit = "N/rad", .doc = "C_y of eq. 9 (0: from the tyre model)", .min = 0.0});
+  }
+};
+
+/// Initial state, relative to the reference.
+struct InitialOptions {
+  double s = 0.0;              ///< station [m]
+  double e = 0.0;              ///< lateral offset, + left [m]
+  double heading_error = 0.0;  ///< ψ − ψ_p(s) [rad]
+  double vx = -1.0;            ///< body longitudinal speed [m/s]; < 0: v_r(s)
+  double vy = 0.0;             ///< [m/s]
+  double yaw_rate = 0.0;       ///< [rad/s]
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("s", s, {.unit = "m", .doc = "initial station", .min = 0.0});
+    v.Field("e", e,
+            {.unit = "m", .doc = "initial lateral offset (+ left)", .min = -50.0, .max = 50.0});
+    v.Field("heading_error", heading_error,
+            {.unit = "rad", .doc = "initial yaw minus path heading", .min = -3.2, .max = 3.2});
+    v.Field("vx", vx,
+            {.unit = "m/s",
+             .doc = "initial speed (negative: the reference speed)",
+             .min = -1.0,
+             .max = 100.0});
+    v.Field("vy", vy,
+            {.unit = "m/s", .doc = "initial lateral velocity", .min = -20.0, .max = 20.0});
+    v.Field("yaw_rate", yaw_rate,
+            {.unit = "rad/s", .doc = "initial yaw rate", .min = -5.0, .max = 5.0});
+  }
+};
+
+enum class PlantKind {
+  kTwinTrack,    ///< the twin-track 4WIS-4WIA plant with tyres and the allocation
+  kKinodynamic,  ///< model (3)-(7) itself, driven by the global forces (model-exact)
+};
+inline constexpr ChoiceName<PlantKind> kPlantKindNames[] = {
+    {"twin_track", PlantKind::kTwinTrack}, {"kinodynamic", PlantKind::kKinodynamic}};
+
+/// Gaussian measurement noise (standard deviations; 0 = none), seeded.
+struct NoiseOptions {
+  double position = 0.0;  ///< on X and Y [m]
+  double heading = 0.0;   ///< on ψ [rad]
+  double velocity = 0.0;  ///< on v_x and v_y [m/s]
+  double yaw_rate = 0.0;  ///< on γ [rad/s]
+  int seed = 1;           ///< random seed (the same seed gives the same run)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("position", position,
+            {.unit = "m", .doc = "std of X, Y noise", .min = 0.0, .max = 10.0});
+    v.Field("heading", heading, {.unit = "rad", .doc = "std of yaw noise", .min = 0.0, .max = 1.0});
+    v.Field("velocity", velocity,
+            {.unit = "m/s", .doc = "std of v_x, v_y noise", .min = 0.0, .max = 10.0});
+    v.Field("yaw_rate", yaw_rate,
+            {.unit = "rad/s", .doc = "std of yaw-rate noise", .min = 0.0, .max = 1.0});
+    v.Field("seed", seed, {.doc = "random seed", .min = 0, .max = 2147483647});
+  }
+  [[nodiscard]] bool enabled() const noexcept {
+    return position > 0 || heading > 0 || velocity > 0 || yaw_rate > 0;
+  }
+};
+
+struct SimOptions {
+  double duration = 10.0;            ///< simulated time [s] (open paths also end at their end)
+  double dt = 0.001;                 ///< plant integration step [s]
+  double allocation_period = 0.001;  ///< allocation (and continuous flat map) period [s]
+  PlantKind plant = PlantKind::kTwinTrack;
+  bool computation_delay = false;  ///< the MPC uses the measurement of one sample earlier
+  double max_lateral_error = 5.0;  ///< |e| beyond this ends the run as diverged [m]
+  double laps = 0.0;               ///< closed paths: end after this many laps (0: at duration)
+  NoiseOptions noise;
+
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("duration", duration,
+            {.unit = "s", .doc = "simulated time", .min = 0.001, .max = 3600.0});
+    v.Field("dt", dt, {.unit = "s", .doc = "plant integration step", .min = 1e-5, .max = 0.01});
+    v.Field("allocation_period", allocation_period,
+            {.unit = "s", .doc = "allocation period (a multiple of dt)", .min = 1e-5, .max = 0.1});
+    v.Choice("plant", plant, std::span(kPlantKindNames),
+             {.doc = "twin_track (tyres, allocation) or kinodynamic (model-exact)"});
+    v.Field("computation_delay", computation_delay,
+            {.doc = "MPC computes from the measurement one sample old"});
+    v.Field("max_lateral_error", max_lateral_error,
+            {.unit = "m", .doc = "|e| that ends the run as diverged", .min = 0.01});
+    v.Field("laps", laps,
+            {.unit = "-",
+             .doc = "closed paths: laps after which the run ends (0: duration only)",
+             .min = 0.0,
+             .max = 1000.0});
+    v.Section("noise", noise);
+  }
+  void Validate() const;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string vehicle_file = "c_class";  ///< as written; resolved by io
+  vehicle::VehicleParams vehicle;        ///< loaded from vehicle_file, then overridden
+  RoadOptions road;
+  geometry::PathOptions path;
+  geometry::SpeedOptions speed;
+  ReferenceOptions reference;
+  InitialOptions initial;
+  control::ControllerOptions controller;
+  control::AllocationOptions allocation;
+  SimOptions sim;
+  vehicle::ManeuverOptions maneuver;
+
+  /// Every section but `vehicle` (which io reads from its file first).
+  template <class V>
+  void VisitFields(V& v) {
+    v.Field("name", name, {.doc = "scenario name"});
+    v.Field("description", description, {.doc = "one-line description"});
+    v.Section("road", road);
+    v.Section("path", path);
+    v.Section("speed", speed);
+    v.Section("reference", reference);
+    v.Section("initial", initial);
+    v.Section("controller", controller);
+    v.Section("allocation", allocation);
+    v.Section("sim", sim);
+    v.Section("maneuver", maneuver);
+  }
+  /// Cross-section checks (MPC sample a multiple of the allocation period,
+  /// allocation period a multiple of dt); throws InputError naming the key.
+  void Validate() const;
+};
+
+}  // namespace fmpc::sim

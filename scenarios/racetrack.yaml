@@ -1,0 +1,21 @@
+# One lap of a race-track centre line with a curvature-based speed profile.
+# Any track in the TUMFTM racetrack-database format can be driven:
+#   fmpc compare racetrack --set path.file=tracks/Spa.csv --set speed.ay_max=5
+name: racetrack
+description: one lap of Monza's centre line, speed from curvature (ay_max 6 m/s^2)
+vehicle: c_class
+road:
+  mu: 1.0
+path:
+  type: track
+  file: tracks/Monza.csv
+speed:
+  type: curvature
+  ay_max: 6.0
+  ax_max: 3.0
+  ax_min: -6.0
+  v_max: 30.0
+  smoothing: 20.0
+sim:
+  duration: 300
+  laps: 1

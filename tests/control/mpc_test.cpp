@@ -1,0 +1,316 @@
+// Tests of the FMPC and the LTV MPC: a contract suite both must pass, the
+// FMPC's unconstrained closed form, and the LTV's linearisation.
+#include "fmpc/control/mpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "fmpc/geometry/builders.hpp"
+#include "fmpc/geometry/options.hpp"
+#include "fmpc/model/flat_maps.hpp"
+#include "fmpc/model/tracking_model.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace fmpc::control {
+namespace {
+
+constexpr double kSpeed = 15.0;
+
+model::Reference MakeReference(double curvature, double speed = kSpeed) {
+  const std::vector<geometry::Segment> segments = {geometry::Line(40.0),
+                                                   geometry::Arc(curvature, 300.0)};
+  auto path =
+      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.1));
+  geometry::SpeedOptions so;
+  so.type = geometry::SpeedType::kConstant;
+  so.v0 = speed;
+  auto profile =
+      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
+  return model::Reference(path, profile, model::ModelParams{});
+}
+
+// A measurement at station s with tracking state x (pose on the path normal).
+Measurement At(const model::Reference& ref, double s, const model::State& x) {
+  const model::ReferencePoint r = ref.At(s);
+  Measurement m;
+  m.body.x = r.x - x(model::kE) * std::sin(r.psi_p);
+  m.body.y = r.y + x(model::kE) * std::cos(r.psi_p);
+  m.body.psi = r.psi_p + r.psi_pv + x(model::kPsi);
+  m.body.vx = model::ConsistentVx(x, r);
+  m.body.vy = x(model::kVy);
+  m.body.yaw_rate = x(model::kGamma);
+  return m;
+}
+
+std::unique_ptr<MpcController> Make(const std::string& kind, const ControllerOptions& o,
+                                    model::Reference ref, double mu = 1.0) {
+  if (kind == "ltv") return std::make_unique<LtvController>(o, std::move(ref), mu);
+  return std::make_unique<FmpcController>(o, std::move(ref), mu);
+}
+
+class ContractTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ContractTest, ZeroErrorStaysZeroOnAStraightLine) {
+  const model::Reference ref = MakeReference(0.0);
+  ControllerOptions o;
+  auto c = Make(GetParam(), o, ref);
+  model::State x = model::State::Zero();
+  const Measurement m = At(ref, 5.0, x);
+  c->Reset(m);
+  for (int k = 0; k < 3; ++k) {
+    const StepResult& r = c->Step(m);
+    EXPECT_EQ(r.qp.status, qp::QpStatus::kSolved);
+    EXPECT_FALSE(r.fallback);
+    EXPECT_LT(r.force.norm(), 1e-6) << r.force.transpose();
+    EXPECT_LT(c->predicted().cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST_P(ContractTest, MirroredPathGivesMirroredCommands) {
+  ControllerOptions o;
+  model::State x;
+  x << 0.3, 0.02, -0.4, 0.1, 0.05;
+  auto left = Make(GetParam(), o, MakeReference(0.02));
+  auto right = Make(GetParam(), o, MakeReference(-0.02));
+  model::State xm = x;
+  xm(model::kE) = -x(model::kE);
+  xm(model::kPsi) = -x(model::kPsi);
+  xm(model::kVy) = -x(model::kVy);
+  xm(model::kGamma) = -x(model::kGamma);
+  const Measurement ml = At(left->reference(), 60.0, x);
+  const Measurement mr = At(right->reference(), 60.0, xm);
+  left->Reset(ml);
+  right->Reset(mr);
+  for (int k = 0; k < 3; ++k) {
+    const model::Input ul = left->Step(ml).force;
+    const model::Input ur = right->Step(mr).force;
+    EXPECT_NEAR(ul(0), ur(0), 1e-6 * (1 + std::abs(ul(0))));
+    EXPECT_NEAR(ul(1), -ur(1), 1e-6 * (1 + std::abs(ul(1))));
+    EXPECT_NEAR(ul(2), -ur(2), 1e-6 * (1 + std::abs(ul(2))));
+  }
+}
+
+// A large initial lateral error on an arc: tight limits. Whenever the limits
+// can be met (slack 0 is feasible), the predicted v_y and γ respect them.
+TEST_P(ContractTest, SoftConstraintsRespectedWhenFeasible) {
+  ControllerOptions o;
+  o.limits.vy_factor = 0.004;  // v_y,max = 0.6 m/s at 15 m/s
+  const model::Reference ref = MakeReference(0.02);
+  auto c = Make(GetParam(), o, ref);
+  model::State x = model::State::Zero();
+  x(model::kE) = 1.0;
+  const Measurement m = At(ref, 80.0, x);
+  c->Reset(m);
+  for (int k = 0; k < 4; ++k) {
+    const StepResult& r = c->Step(m);
+    ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
+    const int n = c->horizon().num_variables();
+    const Eigen::VectorXd& z = c->qp().x();
+    const double slack_vy = z(n - 2), slack_gamma = z(n - 1);
+    if (slack_vy < 1e-9 && slack_gamma < 1e-9) {
+      // Check the QP's own rows: C z within [l, u].
+      const Eigen::VectorXd cz = c->horizon().C() * z;
+      for (int i = 0; i < cz.size(); ++i) {
+        EXPECT_LE(cz(i), c->horizon().u()(i) + 1e-6);
+        EXPECT_GE(cz(i), c->horizon().l()(i) - 1e-6);
+      }
+    }
+    EXPECT_LE(slack_vy, 1e-6);  // this case is feasible
+  }
+}
+
+TEST_P(ContractTest, StepDoesNotAllocateAfterWarmUp) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  auto c = Make(GetParam(), o, ref);
+  model::State x = model::State::Zero();
+  x(model::kE) = 0.2;
+  x(model::kV) = -0.5;
+  Measurement m = At(ref, 60.0, x);
+  c->Reset(m);
+  c->Step(m);
+  fmpc::testing::AllocationCounter counter;
+  for (int k = 0; k < 5; ++k) {
+    m.t += 0.05;
+    const StepResult& r = c->Step(m);
+    const model::Input u = c->Force(m);
+    EXPECT_TRUE(u.allFinite());
+    EXPECT_TRUE(r.force.allFinite());
+  }
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+TEST_P(ContractTest, RepeatedRunsAreIdentical) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  model::State x;
+  x << 0.4, -0.03, 0.6, 0.2, 0.1;
+  auto run = [&] {
+    auto c = Make(GetParam(), o, ref);
+    const Measurement m = At(ref, 70.0, x);
+    c->Reset(m);
+    model::Input sum = model::Input::Zero();
+    for (int k = 0; k < 5; ++k) sum += c->Step(m).force;
+    return sum;
+  };
+  const model::Input a = run(), b = run();
+  EXPECT_EQ(a, b);
+}
+
+TEST_P(ContractTest, NonFiniteMeasurementGivesAFiniteFallback) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  auto c = Make(GetParam(), o, ref);
+  Measurement m = At(ref, 60.0, model::State::Zero());
+  c->Reset(m);
+  c->Step(m);
+  m.body.vy = std::nan("");
+  const StepResult& r = c->Step(m);
+  EXPECT_TRUE(r.force.allFinite());
+  EXPECT_TRUE(r.fallback);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothControllers, ContractTest, ::testing::Values("fmpc", "ltv"));
+
+// Unconstrained FMPC with H_c = H_p is finite-horizon LQR on each integrator
+// chain: ν_0 = −K_0 x with K_0 from the backward Riccati recursion (computed
+// here independently of the condensing code).
+TEST(Fmpc, UnconstrainedEqualsFiniteHorizonRiccati) {
+  ControllerOptions o;
+  o.horizon.prediction_steps = 12;
+  o.horizon.control_steps = 12;
+  o.limits.lateral_velocity = false;
+  o.limits.yaw_rate = false;
+  o.qp.eps_abs = 1e-12;
+  o.qp.eps_rel = 1e-12;
+  const model::Reference ref = MakeReference(0.0);
+  FmpcController c(o, ref, 1.0);
+  const double T = o.horizon.sample_time;
+  // Double integrator (e or ψ̃) and single integrator (ṽ).
+  auto gain = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double q_weight,
+                  double r_weight, const Eigen::MatrixXd& q) {
+    Eigen::MatrixXd p = q_weight * q;  // P_Hp = Q
+    for (int i = o.horizon.prediction_steps - 1; i >= 1; --i) {
+      const Eigen::MatrixXd s = r_weight * Eigen::MatrixXd::Identity(1, 1) + b.transpose() * p * b;
+      const Eigen::MatrixXd k = s.inverse() * b.transpose() * p * a;
+      p = q_weight * q + a.transpose() * p * (a - b * k);
+    }
+    const Eigen::MatrixXd s = r_weight * Eigen::MatrixXd::Identity(1, 1) + b.transpose() * p * b;
+    return Eigen::MatrixXd(s.inverse() * b.transpose() * p * a);
+  };
+  Eigen::MatrixXd a2(2, 2), b2(2, 1), q2 = Eigen::MatrixXd::Zero(2, 2);
+  a2 << 1, T, 0, 1;
+  b2 << T * T / 2, T;
+  q2(0, 0) = 1;
+  const Eigen::MatrixXd a1 = Eigen::MatrixXd::Identity(1, 1),
+                        b1 = T * Eigen::MatrixXd::Identity(1, 1),
+                        q1 = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::MatrixXd ke = gain(a2, b2, o.fmpc.q_e, o.fmpc.r_e, q2);
+  const Eigen::MatrixXd kpsi = gain(a2, b2, o.fmpc.q_psi, o.fmpc.r_psi, q2);
+  const Eigen::MatrixXd kv = gain(a1, b1, o.fmpc.q_v, o.fmpc.r_v, q1);
+
+  model::State x;
+  x << 0.5, 0.05, -0.8, 0.0, 0.0;
+  const Measurement m = At(ref, 5.0, x);
+  c.Reset(m);
+  const StepResult& r = c.Step(m);
+  ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
+  const model::FlatState xp = r.location.states.xp;
+  const double nu_e = -(ke * xp.segment<2>(model::kFlatE))(0);
+  const double nu_psi = -(kpsi * xp.segment<2>(model::kFlatPsi))(0);
+  const double nu_v = -(kv(0, 0) * xp(model::kFlatV));
+  EXPECT_NEAR(r.flat_input(0), nu_e, 1e-9 * (1 + std::abs(nu_e)));
+  EXPECT_NEAR(r.flat_input(1), nu_psi, 1e-9 * (1 + std::abs(nu_psi)));
+  EXPECT_NEAR(r.flat_input(2), nu_v, 1e-9 * (1 + std::abs(nu_v)));
+}
+
+// The flat input maps back to forces by (15)-(17) at the current state.
+TEST(Fmpc, ForceIsTheFlatMapOfTheFirstMove) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  FmpcController c(o, ref, 1.0);
+  model::State x;
+  x << 0.2, 0.01, 0.3, 0.05, 0.02;
+  const Measurement m = At(ref, 60.0, x);
+  c.Reset(m);
+  const StepResult& r = c.Step(m);
+  const model::Input expect =
+      model::FlatToInput(r.location.states.xp, r.flat_input, r.location.ref, ref.params());
+  EXPECT_LT((r.force - expect).norm(), 1e-9 * expect.norm());
+  // Continuous mode re-evaluates at a new state; held mode does not.
+  Measurement m2 = m;
+  m2.body.vy += 0.1;
+  EXPECT_GT((c.Force(m2) - r.force).norm(), 1.0);
+  o.fmpc.application = FlatApplication::kHeld;
+  FmpcController held(o, ref, 1.0);
+  EXPECT_EQ(held.name(), "fmpc_held");
+  held.Reset(m);
+  held.Step(m);
+  EXPECT_EQ(held.Force(m2), held.last().force);
+}
+
+// The FMPC prediction model is the exact ZOH of the integrator chains.
+TEST(Fmpc, BrunovskyModelIsTheExactZoh) {
+  const double T = 0.05;
+  const auto d = FmpcController::BrunovskyModel(T);
+  Matrix5d a = Matrix5d::Identity();
+  a(0, 1) = T;
+  a(2, 3) = T;
+  Matrix53d b = Matrix53d::Zero();
+  b(0, 0) = b(2, 1) = T * T / 2;
+  b(1, 0) = b(3, 1) = b(4, 2) = T;
+  EXPECT_LT((d.A - a).norm(), 1e-15);
+  EXPECT_LT((d.B - b).norm(), 1e-16);
+}
+
+// LTV: each step model is the exact discretisation of the model linearised
+// at the linearisation point: one step of it equals a fine RK4 integration of
+// that linear model, and at the point itself the nonlinear model's one-step
+// flow to second order.
+TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  LtvController c(o, ref, 1.0);
+  model::State x;
+  x << 0.2, 0.01, 0.3, 0.05, 0.02;
+  const Measurement m = At(ref, 60.0, x);
+  c.Reset(m);
+  const StepResult& r = c.Step(m);
+  ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
+  // The first predicted state from the condensed model vs a fine RK4 of the
+  // nonlinear model with v_x held at the measured value and u_0 applied.
+  const model::ReferencePoint r0 = ref.At(r.location.projection.s);
+  const model::Input u0 = c.qp().x().head<3>();
+  model::State xs = r.location.states.x;
+  const int steps = 2000;
+  const double h = o.horizon.sample_time / steps;
+  for (int k = 0; k < steps; ++k) {
+    auto f = [&](const model::State& s) {
+      return model::Derivative(s, u0, r0, ref.params(), r.vx);
+    };
+    const model::State k1 = f(xs), k2 = f(xs + 0.5 * h * k1), k3 = f(xs + 0.5 * h * k2),
+                       k4 = f(xs + h * k3);
+    xs += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  // Cold start: linearised along the u* roll-out, not at u_0, so they agree to
+  // the linearisation error (second order in u_0 − u*), here well under 1 mm.
+  EXPECT_LT((c.predicted().col(0) - xs).norm(), 1e-3);
+}
+
+TEST(Mpc, LimitsFollowThePaper) {
+  ControllerOptions o;
+  FmpcController c(o, MakeReference(0.0), 0.8);
+  const auto [vy, gamma] = c.Limits(20.0);
+  EXPECT_NEAR(vy, 0.02 * 20.0 * 0.8 * 9.81, 1e-12);
+  EXPECT_NEAR(gamma, 0.85 * 0.8 * 9.81 / 20.0, 1e-12);
+  const auto [vy0, gamma0] = c.Limits(0.0);  // floored at min_speed
+  EXPECT_TRUE(std::isfinite(gamma0));
+  EXPECT_GT(vy0, 0.0);
+}
+
+}  // namespace
+}  // namespace fmpc::control
