@@ -150,7 +150,8 @@ void ComputePrimalDual(Ws& ws) {
   ws.c.noalias() = ws.j.transpose() * ws.geff;
   for (int k = 0; k < q; ++k) ws.v(k) = -ws.w_side[k] * BoundOf(ws, ws.w_row[k], ws.w_side[k]);
   SolveUpperTransposed(ws.r, q, ws.v);
-  ws.gi_x.noalias() = -(ws.j.rightCols(n - q) * ws.c.tail(n - q));
+  ws.gi_x.setZero();  // (a negated product would evaluate into a temporary)
+  ws.gi_x.noalias() -= ws.j.rightCols(n - q) * ws.c.tail(n - q);
   if (q > 0) ws.gi_x.noalias() += ws.j.leftCols(q) * ws.v.head(q);
   ws.w_u.head(q) = ws.v.head(q) + ws.c.head(q);
   SolveUpper(ws.r, q, ws.w_u);

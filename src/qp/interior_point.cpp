@@ -215,9 +215,9 @@ double Complementarity(const Ws& ws, double alpha) {
 void ResidualRhs(Ws& ws) {
   Vectors& p = ws.ip_rhs;
   Composite(ws, ws.ip_ye, ws.ip_zl, ws.ip_zu, ws.ip_ytot);
-  p.x.noalias() = -(ws.h * ws.ip_x);
+  p.x = -ws.g;  // (a negated product would evaluate into a temporary)
+  p.x.noalias() -= ws.h * ws.ip_x;
   p.x.noalias() -= ws.at * ws.ip_ytot;
-  p.x -= ws.g;
   ws.ip_ad.noalias() = ws.at.transpose() * ws.ip_x;
   for (int i = 0; i < ws.m; ++i) {
     const double a_x = ws.ip_ad(i);
@@ -260,11 +260,13 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   const int n = ws.n, m = ws.m;
   Sizes sz{n, m, 0, 0};
   // Zero rows hold or fail regardless of x: they leave no interior, so they
-  // are left out (or certify infeasibility at once).
+  // are left out (or certify infeasibility at once when violated by more than
+  // the primal tolerance).
   int violated_zero_row = -1;
   for (int i = 0; i < m; ++i) {
     const bool zero = ws.row_norm(i) == 0.0;
-    if (zero && (ws.l(i) > 0.0 || ws.u(i) < 0.0)) violated_zero_row = i;
+    const double tol = ws.settings.eps_abs;
+    if (zero && (ws.l(i) > tol || ws.u(i) < -tol)) violated_zero_row = i;
     const bool eq = !zero && ws.l(i) == ws.u(i);
     ws.eq_index[i] = eq ? sz.me : -1;
     if (eq) ws.eq_rows[sz.me++] = i;

@@ -194,14 +194,18 @@ void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   ws.jr_valid = false;
 }
 
-void QpSolver::SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a) {
+void QpSolver::SetConstraintRow(
+    int i, const Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>& a) {
   Workspace& ws = *ws_;
   if (i < 0 || i >= ws.m) {
     ThrowInputError(At("i"), "a row index in [0, " + std::to_string(ws.m - 1) + "]",
                     std::to_string(i));
   }
   RequireSize("a", a.rows(), a.cols(), ws.n, 1);
-  RequireFiniteVector("a", a);
+  for (Eigen::Index k = 0; k < a.size(); ++k) {
+    if (!std::isfinite(a(k)))
+      ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
+  }
   ws.at.col(i) = a;
   ws.row_norm(i) = a.norm();
   if (ws.slot_of_row[i] >= 0) ws.jr_valid = false;

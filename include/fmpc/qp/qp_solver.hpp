@@ -144,9 +144,10 @@ class QpSolver {
   /// A: m×n, finite. Throws InputError (argument "A", index).
   void SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A);
 
-  /// Replaces row i (0 ≤ i < m) of A by a (n entries, finite); H is not
-  /// refactorised. Throws InputError (argument "a" / "i").
-  void SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a);
+  /// Replaces row i (0 ≤ i < m) of A by a (n entries, finite; a row of a
+  /// column-major matrix binds without a copy); H is not refactorised.
+  /// Throws InputError (argument "a" / "i").
+  void SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>& a);
 
   /// g: n, finite. Throws InputError (argument "g", index).
   void SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g);

@@ -1,0 +1,83 @@
+// All 38 small Maros–Mészáros problems (data/maros_meszaros/txt), both
+// solvers, cold: status solved, objective (with the constant r) against the
+// BPMPD reference of 00readme.qp, KKT residuals below the stated tolerances.
+//
+// FMPC_QP_TEST_MAX_N=<n> (environment) restricts the set to problems with at
+// most n variables, for slow instrumented builds; unset runs all 38.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <tuple>
+
+#include "qp_test_util.hpp"
+
+namespace fmpc::qp::testing {
+namespace {
+
+// The 38 problems of the data folder (n ≤ 203).
+const std::string kProblems[] = {
+    "CVXQP1_S", "CVXQP2_S", "CVXQP3_S", "DPKLO1",   "DUAL1",    "DUAL2",   "DUAL3",   "DUAL4",
+    "DUALC1",   "DUALC2",   "DUALC5",   "DUALC8",   "GENHS28",  "HS118",   "HS21",    "HS268",
+    "HS35",     "HS35MOD",  "HS51",     "HS52",     "HS53",     "HS76",    "KSIP",    "LOTSCHD",
+    "QADLITTL", "QAFIRO",   "QISRAEL",  "QPCBLEND", "QPCBOEI2", "QPTEST",  "QRECIPE", "QSC205",
+    "QSCAGR7",  "QSHARE2B", "S268",     "TAME",     "VALUES",   "ZECEVIC2"};
+
+// Reference optima that are 0 up to round-off: compared absolutely (README).
+bool AbsoluteReference(const std::string& name) {
+  return name == "HS268" || name == "S268" || name == "HS51" || name == "TAME";
+}
+
+using Param = std::tuple<std::string, QpSolverKind>;
+
+class MarosMeszaros : public ::testing::TestWithParam<Param> {};
+
+TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
+  const auto& [name, kind] = GetParam();
+  const QpProblem p = LoadMarosMeszaros(name);
+  if (const char* max_n = std::getenv("FMPC_QP_TEST_MAX_N"); max_n && p.n() > std::atoi(max_n)) {
+    GTEST_SKIP() << name << " has n = " << p.n() << " > FMPC_QP_TEST_MAX_N";
+  }
+  static const auto reference =
+      ReadColumn(fmpc::testing::SharedData("maros_meszaros/reference_objectives.csv"),
+                 "opt_obj_BPMPD_00readme");
+  ASSERT_EQ(reference.count(name), 1u);
+  const double f_ref = reference.at(name);
+
+  const QpSettings settings = SettingsFor(kind);
+  const QpProblemSolution sol = SolveQpProblem(p, settings);
+  ASSERT_EQ(sol.summary.status, QpStatus::kSolved) << name << " " << SolverName(kind);
+
+  const double tol = AbsoluteReference(name) ? 1e-5 : 1e-5 * std::abs(f_ref);
+  EXPECT_NEAR(sol.objective, f_ref, tol) << name;
+
+  const KktResult k = CheckKkt(p.H, p.g, p.A, p.l, p.u, sol.x, sol.y, settings);
+  EXPECT_LE(k.primal, k.primal_tol) << name;
+  EXPECT_LE(k.dual, k.dual_tol) << name;
+  EXPECT_LE(k.comp, k.comp_tol) << name;
+  // The summary reports the same residuals and objective as the check.
+  EXPECT_NEAR(sol.summary.primal_residual, k.primal, 1e-12 * (1 + k.primal_tol));
+  EXPECT_NEAR(sol.summary.objective + p.r, 0.5 * sol.x.dot(p.H * sol.x) + p.g.dot(sol.x) + p.r,
+              1e-9 * (1 + std::abs(f_ref)));
+}
+
+TEST(MarosMeszarosData, ListMatchesReferenceTable) {
+  const auto reference =
+      ReadColumn(fmpc::testing::SharedData("maros_meszaros/reference_objectives.csv"),
+                 "opt_obj_BPMPD_00readme");
+  EXPECT_EQ(reference.size(), std::size(kProblems));
+  for (const std::string& name : kProblems) EXPECT_EQ(reference.count(name), 1u) << name;
+}
+
+std::string ParamName(const ::testing::TestParamInfo<Param>& p) {
+  return std::get<0>(p.param) + "_" + SolverName(std::get<1>(p.param));
+}
+
+INSTANTIATE_TEST_SUITE_P(Qp, MarosMeszaros,
+                         ::testing::Combine(::testing::ValuesIn(kProblems),
+                                            ::testing::Values(QpSolverKind::kActiveSet,
+                                                              QpSolverKind::kInteriorPoint)),
+                         ParamName);
+
+}  // namespace
+}  // namespace fmpc::qp::testing

@@ -1,0 +1,98 @@
+// The MPC sequences of data/mpc_qpbenchmark (H and A constant, g and bounds
+// change per step) solved warm-started from one problem to the next, the way
+// the FMPC calls the solver; objectives against computed_objectives.csv.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "qp_test_util.hpp"
+
+namespace fmpc::qp::testing {
+namespace {
+
+using Param = std::tuple<std::string, QpSolverKind>;
+
+class MpcSequence : public ::testing::TestWithParam<Param> {};
+
+TEST_P(MpcSequence, WarmStartedSequenceMatchesReference) {
+  const auto& [family, kind] = GetParam();
+  const auto reference = ReadColumn(
+      fmpc::testing::SharedData("mpc_qpbenchmark/computed_objectives.csv"), "obj_cvxopt");
+  const QpProblem first = LoadMpcBenchmark(family + "0");
+  const QpSettings settings = SettingsFor(kind);
+  QpSolver warm(first.n(), first.m(), settings);
+  warm.SetHessian(first.H);
+  warm.SetConstraints(first.A);
+  QpSettings cold_settings = settings;
+  cold_settings.warm_start = false;
+  QpSolver cold(first.n(), first.m(), cold_settings);
+  cold.SetHessian(first.H);
+  cold.SetConstraints(first.A);
+
+  // Explicit warm start from the previous active set shifted by one horizon
+  // stage (LIPMWALK: 2 rows per stage), as an MPC with a receding horizon can
+  // supply it through WarmStart(active_set).
+  const int shift = family == "LIPMWALK" ? 2 : 0;
+  QpSolver shifted(first.n(), first.m(), settings);
+  shifted.SetHessian(first.H);
+  shifted.SetConstraints(first.A);
+
+  int warm_iterations = 0, cold_iterations = 0, shifted_iterations = 0;
+  std::vector<std::int8_t> guess(first.m());
+  for (int k = 0; k < 30; ++k) {
+    const std::string name = family + std::to_string(k);
+    const QpProblem p = LoadMpcBenchmark(name);
+    ASSERT_TRUE(p.H == first.H && p.A == first.A) << "H and A are constant along " << family;
+    ASSERT_EQ(reference.count(name), 1u) << name;
+    const double f_ref = reference.at(name);
+
+    const QpSummary s = warm.Solve(p.g, p.l, p.u);
+    ASSERT_EQ(s.status, QpStatus::kSolved) << name;
+    EXPECT_NEAR(s.objective, f_ref, 1e-6 * std::abs(f_ref)) << name;
+    const KktResult kkt = CheckKkt(p.H, p.g, p.A, p.l, p.u, warm.x(), warm.y(), settings);
+    EXPECT_TRUE(kkt.Ok()) << name << " primal " << kkt.primal << " dual " << kkt.dual << " comp "
+                          << kkt.comp;
+
+    const QpSummary c = cold.Solve(p.g, p.l, p.u);
+    ASSERT_EQ(c.status, QpStatus::kSolved) << name;
+    EXPECT_NEAR(c.objective, s.objective, 1e-8 * std::abs(f_ref)) << name;
+
+    const auto previous = shifted.active_set();
+    for (int i = 0; i < p.m(); ++i) guess[i] = i + shift < p.m() ? previous[i + shift] : 0;
+    shifted.WarmStart(guess);
+    const QpSummary h = shifted.Solve(p.g, p.l, p.u);
+    ASSERT_EQ(h.status, QpStatus::kSolved) << name;
+    EXPECT_NEAR(h.objective, s.objective, 1e-8 * std::abs(f_ref)) << name;
+
+    warm_iterations += s.iterations;
+    cold_iterations += c.iterations;
+    shifted_iterations += h.iterations;
+  }
+  if (kind == QpSolverKind::kActiveSet) {
+    // A good guess of the active set saves active-set changes. WHLIPBAL's
+    // active set persists from step to step; LIPMWALK's moves by one stage, so
+    // there only the shifted guess helps (the unshifted one costs ~2x, see
+    // docs/qp.md).
+    if (shift == 0) {
+      EXPECT_LE(warm_iterations, cold_iterations) << family;
+    } else {
+      EXPECT_LT(3 * shifted_iterations, cold_iterations) << family;
+    }
+  }
+}
+
+std::string ParamName(const ::testing::TestParamInfo<Param>& p) {
+  return std::get<0>(p.param) + "_" + SolverName(std::get<1>(p.param));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Qp, MpcSequence,
+    ::testing::Combine(::testing::Values(std::string("LIPMWALK"), std::string("WHLIPBAL")),
+                       ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint)),
+    ParamName);
+
+}  // namespace
+}  // namespace fmpc::qp::testing

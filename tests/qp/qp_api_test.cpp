@@ -1,0 +1,267 @@
+// The solver's contract: input validation with descriptive errors, the status
+// strings, warm-start API, no heap allocation in Solve (constant H and new H
+// per solve), bitwise-identical repeated runs, row updates without
+// refactorisation.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "fmpc/common/error.hpp"
+#include "qp_test_util.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace fmpc::qp::testing {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+// Expects InputError whose message contains every fragment.
+template <class F>
+void ExpectInputError(F&& f, std::initializer_list<const char*> fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const fmpc::InputError& e) {
+    for (const char* fragment : fragments) EXPECT_THAT(e.what(), HasSubstr(fragment));
+  }
+}
+
+TEST(QpStatusNames, AreTheDocumentedStrings) {
+  EXPECT_STREQ(ToString(QpStatus::kSolved), "solved");
+  EXPECT_STREQ(ToString(QpStatus::kMaxIterations), "max_iterations");
+  EXPECT_STREQ(ToString(QpStatus::kPrimalInfeasible), "primal_infeasible");
+  EXPECT_STREQ(ToString(QpStatus::kDualInfeasible), "dual_infeasible");
+  EXPECT_STREQ(ToString(QpStatus::kNonConvex), "non_convex");
+  EXPECT_STREQ(ToString(QpStatus::kNumericalFailure), "numerical_failure");
+}
+
+TEST(QpInput, BadSizesAndSettingsAreRejectedAtSetup) {
+  ExpectInputError([] { QpSolver(0, 1); }, {"n", "got 0"});
+  ExpectInputError([] { QpSolver(2, -1); }, {"m", "got -1"});
+  QpSettings s;
+  s.eps_abs = -1;
+  ExpectInputError([&] { QpSolver(2, 1, s); }, {"eps_abs", "got -1"});
+  s = {};
+  s.max_iterations = 0;
+  ExpectInputError([&] { QpSolver(2, 1, s); }, {"max_iterations"});
+}
+
+TEST(QpInput, BadDataIsRejectedNamingArgumentAndIndex) {
+  QpSolver qp(3, 2);
+  ExpectInputError([&] { qp.SetHessian(Eigen::MatrixXd::Identity(2, 2)); }, {"H", "3x3", "2x2"});
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);
+  H(2, 1) = std::nan("");
+  ExpectInputError([&] { qp.SetHessian(H); }, {"H(2,1)", "finite", "nan"});
+  H = Eigen::MatrixXd::Identity(3, 3);
+  H(2, 0) = 0.5;
+  ExpectInputError([&] { qp.SetHessian(H); }, {"H(2,0)", "symmetric", "0.5 vs 0"});
+  Eigen::MatrixXd A = Eigen::MatrixXd::Ones(2, 3);
+  A(1, 2) = kInf;
+  ExpectInputError([&] { qp.SetConstraints(A); }, {"A(1,2)", "finite", "inf"});
+  ExpectInputError([&] { qp.SetConstraints(Eigen::MatrixXd::Ones(3, 3)); }, {"A", "2x3", "3x3"});
+  ExpectInputError([&] { qp.SetConstraintRow(2, Eigen::VectorXd::Ones(3)); }, {"i", "got 2"});
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(3);
+  a(1) = std::nan("");
+  ExpectInputError([&] { qp.SetConstraintRow(0, a); }, {"a(1)", "nan"});
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(3);
+  g(0) = -kInf;
+  ExpectInputError([&] { qp.SetGradient(g); }, {"g(0)", "finite", "-inf"});
+  ExpectInputError([&] { qp.SetGradient(Eigen::VectorXd::Zero(4)); }, {"g", "3x1", "4x1"});
+  ExpectInputError([&] { qp.SetBounds(Eigen::Vector2d(0, 2), Eigen::Vector2d(1, 1)); },
+                   {"l(1)", "<= u(1) = 1", "got 2"});
+  ExpectInputError([&] { qp.SetBounds(Eigen::Vector2d(0, std::nan("")), Eigen::Vector2d(1, 1)); },
+                   {"l(1)", "nan"});
+  ExpectInputError(
+      [&] {
+        qp.WarmStart(std::vector<std::int8_t>{0, 2});
+      },
+      {"active_set(1)", "got 2"});
+  ExpectInputError([&] { qp.WarmStart(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)); },
+                   {"y", "2x1", "3x1"});
+}
+
+TEST(QpInput, SolveWithBadVectorsReturnsAStatus) {
+  QpSolver qp(2, 1);
+  qp.SetHessian(Eigen::MatrixXd::Identity(2, 2));
+  qp.SetConstraints(Eigen::MatrixXd::Ones(1, 2));
+  const Eigen::Vector2d bad_g(std::nan(""), 0);
+  EXPECT_EQ(qp.Solve(bad_g, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1)).status,
+            QpStatus::kNumericalFailure);
+  EXPECT_TRUE(qp.x().allFinite());
+  EXPECT_EQ(
+      qp.Solve(Eigen::Vector2d(1, 1), Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1)).status,
+      QpStatus::kPrimalInfeasible);
+  // Good data again: solved (x = (0.5, 0.5) on the row x1 + x2 ≥ 1).
+  const QpSummary s =
+      qp.Solve(Eigen::Vector2d(0, 0), Eigen::VectorXd::Ones(1), Eigen::VectorXd::Constant(1, 2));
+  ASSERT_EQ(s.status, QpStatus::kSolved);
+  EXPECT_NEAR(qp.x()(0), 0.5, 1e-12);
+}
+
+// LIPMWALK sequence data, loaded once.
+struct Sequence {
+  std::vector<QpProblem> steps;
+  Sequence() {
+    for (int k = 0; k < 30; ++k) steps.push_back(LoadMpcBenchmark("LIPMWALK" + std::to_string(k)));
+  }
+};
+const Sequence& Lipmwalk() {
+  static const Sequence seq;
+  return seq;
+}
+
+class QpContract : public ::testing::TestWithParam<QpSolverKind> {};
+
+TEST_P(QpContract, SolveDoesNotAllocateWithConstantHessian) {
+  const auto& seq = Lipmwalk().steps;
+  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
+  qp.SetHessian(seq[0].H);
+  qp.SetConstraints(seq[0].A);
+  qp.Solve(seq[0].g, seq[0].l, seq[0].u);  // first solve outside the count
+  fmpc::testing::AllocationCounter counter;
+  int solved = 0;
+  for (const QpProblem& p : seq) {
+    qp.SetConstraintRow(5, p.A.row(5));  // the FMPC updates a few rows (no copy)
+    solved += qp.Solve(p.g, p.l, p.u).status == QpStatus::kSolved;
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(solved, 30);
+}
+
+TEST_P(QpContract, SolveDoesNotAllocateWithNewHessianEachSolve) {
+  // LTV MPC: new H and A every step (scaled copies so the factor changes).
+  const auto& seq = Lipmwalk().steps;
+  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
+  std::vector<Eigen::MatrixXd> hessians;
+  for (int k = 0; k < 30; ++k) hessians.push_back((1.0 + 0.01 * k) * seq[k].H);
+  qp.SetHessian(hessians[0]);
+  qp.SetConstraints(seq[0].A);
+  qp.Solve(seq[0].g, seq[0].l, seq[0].u);
+  fmpc::testing::AllocationCounter counter;
+  int solved = 0;
+  for (int k = 0; k < 30; ++k) {
+    qp.SetHessian(hessians[k]);
+    qp.SetConstraints(seq[k].A);
+    solved += qp.Solve(seq[k].g, seq[k].l, seq[k].u).status == QpStatus::kSolved;
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(solved, 30);
+}
+
+TEST_P(QpContract, SingularHessianSolveDoesNotAllocate) {
+  // Proximal outer iterations (QAFIRO: LP-like) reuse the same storage.
+  const QpProblem p = LoadMarosMeszaros("QAFIRO");
+  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  qp.Solve(p.g, p.l, p.u);
+  qp.ResetWarmStart();
+  fmpc::testing::AllocationCounter counter;
+  const QpSummary s = qp.Solve(p.g, p.l, p.u);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(s.status, QpStatus::kSolved);
+}
+
+TEST_P(QpContract, RepeatedRunsAreBitwiseIdentical) {
+  const auto& seq = Lipmwalk().steps;
+  auto run = [&](std::vector<double>& out) {
+    QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
+    qp.SetHessian(seq[0].H);
+    qp.SetConstraints(seq[0].A);
+    for (const QpProblem& p : seq) {
+      const QpSummary s = qp.Solve(p.g, p.l, p.u);
+      out.push_back(s.objective);
+      out.insert(out.end(), qp.x().data(), qp.x().data() + qp.x().size());
+      out.insert(out.end(), qp.y().data(), qp.y().data() + qp.y().size());
+    }
+  };
+  std::vector<double> first, second;
+  run(first);
+  run(second);
+  ASSERT_EQ(first.size(), second.size());
+  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(double)), 0);
+}
+
+TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
+  const QpProblem p = Lipmwalk().steps[3];
+  QpSolver warm(p.n(), p.m(), SettingsFor(GetParam()));
+  warm.SetHessian(p.H);
+  warm.SetConstraints(p.A);
+  ASSERT_EQ(warm.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  int row = -1;
+  for (int i = 0; i < p.m() && row < 0; ++i) {
+    if (warm.active_set()[i] != 0) row = i;
+  }
+  ASSERT_GE(row, 0);
+  Eigen::MatrixXd A = p.A;
+  A.row(row) *= 1.5;  // tilts an active constraint
+  warm.SetConstraintRow(row, A.row(row));
+  ASSERT_EQ(warm.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  QpProblem changed = p;
+  changed.A = A;
+  const QpProblemSolution cold = SolveQpProblem(changed, SettingsFor(GetParam()));
+  ASSERT_EQ(cold.summary.status, QpStatus::kSolved);
+  // Active set: exact; IPM: both stop at the 1e-9 KKT tolerances on a
+  // degenerate problem (LIPMWALK has a duplicated row).
+  const double tol = GetParam() == QpSolverKind::kActiveSet ? 1e-9 : 1e-6;
+  EXPECT_LE((warm.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
+}
+
+INSTANTIATE_TEST_SUITE_P(Qp, QpContract,
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint),
+                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
+                           return std::string(SolverName(p.param));
+                         });
+
+TEST(QpWarmStart, FromTheOptimalActiveSetNeedsNoIteration) {
+  const QpProblem p = LoadMarosMeszaros("HS118");
+  const QpProblemSolution cold = SolveQpProblem(p);
+  ASSERT_EQ(cold.summary.status, QpStatus::kSolved);
+  ASSERT_GT(cold.summary.iterations, 10);
+
+  QpSolver qp(p.n(), p.m());
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  qp.SetGradient(p.g);
+  qp.SetBounds(p.l, p.u);
+  qp.WarmStart(cold.x, cold.y);  // primal-dual guess
+  QpSummary s = qp.Solve();
+  ASSERT_EQ(s.status, QpStatus::kSolved);
+  EXPECT_EQ(s.iterations, 0);
+  EXPECT_NEAR(s.objective + p.r, cold.objective, 1e-9 * std::abs(cold.objective));
+
+  const std::vector<std::int8_t> active(qp.active_set().begin(), qp.active_set().end());
+  qp.ResetWarmStart();
+  s = qp.Solve();  // cold again
+  EXPECT_EQ(s.iterations, cold.summary.iterations);
+  qp.WarmStart(active);  // active-set guess
+  s = qp.Solve();
+  EXPECT_EQ(s.status, QpStatus::kSolved);
+  EXPECT_EQ(s.iterations, 0);
+  // Consecutive solves warm-start by default: the same problem again is free.
+  s = qp.Solve();
+  EXPECT_EQ(s.iterations, 0);
+}
+
+TEST(QpWarmStart, ConsecutiveLtvSolvesMatchColdSolves) {
+  // New H every step with the warm start on: same optimum as a fresh solver.
+  const auto& seq = Lipmwalk().steps;
+  QpSolver qp(seq[0].n(), seq[0].m());
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::MatrixXd H = (1.0 + 0.05 * (k % 7)) * seq[k].H;
+    qp.SetHessian(H);
+    qp.SetConstraints(seq[k].A);
+    ASSERT_EQ(qp.Solve(seq[k].g, seq[k].l, seq[k].u).status, QpStatus::kSolved);
+    QpProblem fresh = seq[k];
+    fresh.H = H;
+    const QpProblemSolution cold = SolveQpProblem(fresh);
+    EXPECT_LE((qp.x() - cold.x).lpNorm<Eigen::Infinity>(), 1e-9) << k;
+  }
+}
+
+}  // namespace
+}  // namespace fmpc::qp::testing
