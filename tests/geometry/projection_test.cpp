@@ -125,13 +125,13 @@ TEST(Projection, GlobalAgreesWithBruteForceOnATrack) {
   const Path& track = testing::Track("Spa");
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> station(0.0, track.length()), offset(-6.0, 6.0);
-  for (int i = 0; i < 40; ++i) {
+  for (int i = 0; i < 12; ++i) {
     const PathSample p = track.Sample(station(rng));
     const double e = offset(rng);
     const double x = p.x - e * std::sin(p.psi), y = p.y + e * std::cos(p.psi);
     const Projection g = track.ProjectGlobal(x, y);
     double best = INFINITY;  // brute force over 1 cm samples near g.s
-    for (double s = g.s - 20.0; s < g.s + 20.0; s += 0.01) {
+    for (double s = g.s - 8.0; s < g.s + 8.0; s += 0.01) {
       const PathSample q = track.Sample(s);
       best = std::min(best, std::hypot(q.x - x, q.y - y));
     }

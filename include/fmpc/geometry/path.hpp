@@ -101,14 +101,16 @@ class Path {
   /// Closed: s wrapped into [0, L); open: s unchanged.
   [[nodiscard]] double Wrap(double s) const noexcept;
 
-  /// Closest point to (x, y) [m, world] searched locally: starting at s_guess
-  /// [m] it walks downhill in distance (steps <= 1 m) to the nearest local
-  /// minimum, never further than `window` [m] from s_guess (closed paths wrap;
+  /// Closest point to (x, y) [m, world] searched locally around s_guess [m]:
+  /// Newton from s_guess (steps <= 1 m, f'' > 0, 2–3 steps from a guess a
+  /// few cm off); if that does not converge cleanly, a walk downhill in
+  /// distance (steps <= 1 m) to the nearest local minimum, then a bracketed
+  /// Newton. Never further than `window` [m] from s_guess (closed paths wrap;
   /// the window is capped at L/2). So a hairpin whose legs are closer than the
   /// window does not jump legs, and the result is continuous across the seam.
-  /// Exact for the interpolated curve (Newton to 1e-12 m); if no minimum lies
-  /// inside the window the window end is returned (e then is the signed
-  /// distance along the normal there, not the distance to the path).
+  /// Exact for the interpolated curve (to ~1e-10 m); if no minimum lies inside
+  /// the window the window end is returned (e then is the signed distance
+  /// along the normal there, not the distance to the path).
   [[nodiscard]] Projection Project(double x, double y, double s_guess,
                                    double window) const noexcept;
 
