@@ -113,6 +113,7 @@ double Corridor::Interpolate(const std::vector<double>& w, double s) const noexc
   if (s <= s_.front()) return w.front();
   if (s >= s_.back()) return w.back();
   const std::size_t i = index_.Find(s);
+  if (w[i] == w[i + 1]) return w[i];  // constant piece; an unbounded (+inf) side stays +inf
   const double t = (s - s_[i]) / (s_[i + 1] - s_[i]);
   return w[i] + t * (w[i + 1] - w[i]);
 }

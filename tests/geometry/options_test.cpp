@@ -91,7 +91,11 @@ TEST(GeometryOptions, BuildsSegmentPaths) {
   EXPECT_EQ(path.corridor().width_left(7.0), 3.0);
   EXPECT_EQ(path.corridor().width_right(70.0), 2.5);
   o.width_left = 0.0;  // 0: unbounded on that side
-  EXPECT_TRUE(std::isinf(BuildPath(o).corridor().width_left(7.0)));
+  const Path one_sided = BuildPath(o);
+  for (const double s : {-1.0, 0.0, 0.3, 7.0, 70.0}) {
+    EXPECT_EQ(one_sided.corridor().width_left(s), INFINITY) << s;
+    EXPECT_EQ(one_sided.corridor().width_right(s), 2.5) << s;
+  }
   o.width_right = 0.0;
   EXPECT_FALSE(BuildPath(o).corridor().bounded());
 }
