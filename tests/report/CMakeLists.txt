@@ -12,14 +12,20 @@ add_test(NAME report_figures COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_re
 add_test(NAME report_script COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py ScriptTest)
 set_tests_properties(report_reader report_figures report_script PROPERTIES ENVIRONMENT "${report_env}")
 
-# The results folder of the `paper` comparison that the browser test renders.
-# Synthetic until the closed loop exists; then replace the COMMAND of this one
-# test by:   $<TARGET_FILE:fmpc_cli> compare paper --out ${report_paper_dir}
+# The results folder of the real `paper` comparison (fmpc compare paper, with
+# figures), which the browser test renders. Without the CLI: the synthetic
+# fixture of make_fixture.py.
 set(report_paper_dir ${CMAKE_CURRENT_BINARY_DIR}/paper)
-add_test(NAME report_paper_results
-         COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/make_fixture.py ${report_paper_dir} --plot)
+if(TARGET fmpc_cli)
+  add_test(NAME report_paper_results
+           COMMAND $<TARGET_FILE:fmpc_cli> compare paper --quiet --out ${report_paper_dir})
+else()
+  add_test(NAME report_paper_results
+           COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/make_fixture.py ${report_paper_dir} --plot)
+endif()
 add_test(NAME report_browser COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_browser.py ${report_paper_dir})
-set_tests_properties(report_paper_results PROPERTIES FIXTURES_SETUP report_paper ENVIRONMENT "${report_env}")
+set_tests_properties(report_paper_results PROPERTIES FIXTURES_SETUP report_paper
+                     ENVIRONMENT "${report_env};FMPC_DATA_DIR=${PROJECT_SOURCE_DIR}")
 set_tests_properties(report_browser PROPERTIES FIXTURES_REQUIRED report_paper SKIP_RETURN_CODE 77
                      ENVIRONMENT "${report_env}" TIMEOUT 300)
 

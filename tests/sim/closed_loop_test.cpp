@@ -1,0 +1,198 @@
+// Closed-loop behaviour: the exact linearisation demonstrated on the
+// model-exact plant, the shipped scenarios, termination and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "fmpc/control/mpc.hpp"
+#include "fmpc/geometry/builders.hpp"
+#include "fmpc/geometry/options.hpp"
+#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/model/flat_maps.hpp"
+#include "fmpc/sim/kinodynamic_plant.hpp"
+#include "fmpc/sim/runner.hpp"
+
+namespace fmpc::sim {
+namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// A curved reference with a clothoid (κ' ≠ 0) and a varying speed (v' ≠ 0).
+model::Reference CurvedReference() {
+  const std::vector<geometry::Segment> segments = {
+      geometry::Line(10.0), geometry::Clothoid(30.0, 0.0, 0.03), geometry::Arc(0.03, 100.0)};
+  auto path =
+      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.05));
+  geometry::SpeedOptions so;
+  so.type = geometry::SpeedType::kSine;
+  so.v0 = 14.0;
+  so.amplitude = 1.5;
+  so.wavelength = 60.0;
+  auto speed =
+      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
+  return model::Reference(path, speed, model::ModelParams{});
+}
+
+struct ExactnessGap {
+  double max_error = 0.0;  // max over the horizon of ‖x_p,realised − x_p,predicted‖∞
+};
+
+// One FMPC solve, then the plan applied open loop to the model-exact plant:
+// continuous = (15)-(17) re-evaluated at every RK4 stage with the planned ν_i;
+// held = the force of (15)-(17) at each sample instant, held for T_s.
+ExactnessGap PlanVersusRealised(bool continuous) {
+  const model::Reference ref = CurvedReference();
+  control::ControllerOptions o;
+  o.horizon.prediction_steps = 10;
+  o.horizon.control_steps = 10;  // a varying ν over the horizon
+  o.limits.lateral_velocity = false;
+  o.limits.yaw_rate = false;
+  control::FmpcController fmpc(o, ref, 1.0);
+  KinodynamicPlant plant(ref);
+  model::State x0;
+  x0 << 0.4, -0.05, -0.6, 0.3, 0.05;
+  plant.Reset(15.0, x0);
+  fmpc.Reset(plant.measurement());
+  const control::StepResult& r = fmpc.Step(plant.measurement());
+  EXPECT_EQ(r.qp.status, qp::QpStatus::kSolved);
+  const Eigen::VectorXd plan = fmpc.qp().x();
+  const Eigen::MatrixXd predicted = fmpc.predicted();
+
+  const double ts = o.horizon.sample_time, dt = 1e-3;
+  const int substeps = static_cast<int>(std::lround(ts / dt));
+  double s_guess = 15.0;
+  auto locate = [&](const control::Measurement& m) {
+    const model::Location loc = ref.Locate(m.body, s_guess);
+    s_guess = loc.projection.s;
+    return loc;
+  };
+  ExactnessGap gap;
+  for (int i = 0; i < o.horizon.prediction_steps; ++i) {
+    const Eigen::Vector3d nu = plan.segment<3>(3 * i);
+    const model::Location at_sample = locate(plant.measurement());
+    const model::Input held =
+        model::FlatToInput(at_sample.states.xp, nu, at_sample.ref, ref.params());
+    for (int k = 0; k < substeps; ++k) {
+      plant.Step(
+          [&](const control::Measurement& m) {
+            if (!continuous) return held;
+            const model::Location loc = ref.Locate(m.body, s_guess);
+            return model::FlatToInput(loc.states.xp, nu, loc.ref, ref.params());
+          },
+          dt);
+    }
+    const model::FlatState realised = locate(plant.measurement()).states.xp;
+    gap.max_error = std::max(gap.max_error, (realised - predicted.col(i)).cwiseAbs().maxCoeff());
+  }
+  return gap;
+}
+
+// The exact linearisation: with (15)-(17) evaluated continuously, the
+// nonlinear model follows the FMPC's linear prediction to integration accuracy.
+TEST(Exactness, ContinuousFlatFeedforwardFollowsThePrediction) {
+  const ExactnessGap gap = PlanVersusRealised(/*continuous=*/true);
+  EXPECT_LT(gap.max_error, 1e-6);
+  std::printf("exactness: continuous flat feedforward, max |x_p - predicted| = %.3g\n",
+              gap.max_error);
+}
+
+// With the forces held for T_s (the paper) the exactness is lost between
+// samples: the gap is measured (recorded in docs/results.md).
+TEST(Exactness, HeldForcesLeaveAMeasuredGap) {
+  const ExactnessGap gap = PlanVersusRealised(/*continuous=*/false);
+  std::printf("exactness: forces held for T_s, max |x_p - predicted| = %.3g\n", gap.max_error);
+  EXPECT_GT(gap.max_error, 1e-4);  // far from exact ...
+  EXPECT_LT(gap.max_error, 0.5);   // ... but the same trajectory
+}
+
+class ShippedScenarioTest
+    : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
+
+// Every shipped scenario completes with both controllers.
+TEST_P(ShippedScenarioTest, Completes) {
+  const auto [name, kind] = GetParam();
+  std::vector<std::string> sets;
+  // The lap is 4-5 min of simulated time: under the sanitizers only its start.
+  if (kSanitized && name == "racetrack") sets.push_back("sim.laps=0.15");
+  const Scenario sc = io::LoadScenario(name, sets);
+  const ScenarioRunner runner(sc);
+  const RunOutput out = runner.Run(kind);
+  EXPECT_TRUE(out.metrics.completed) << name << ": " << out.metrics.termination;
+  EXPECT_EQ(out.metrics.qp_failures, 0) << name;
+  EXPECT_GT(out.metrics.distance_m, 10.0);
+  for (const LogRow& row : out.rows) {
+    ASSERT_TRUE(std::isfinite(row.e) && std::isfinite(row.fx_cmd) && std::isfinite(row.delta[0]))
+        << name << " t=" << row.t;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, ShippedScenarioTest,
+    ::testing::Combine(::testing::Values("paper", "paper_clothoid", "double_lane_change",
+                                         "low_mu_curve", "racetrack"),
+                       ::testing::Values(ControllerKind::kFmpc, ControllerKind::kLtv)),
+    [](const auto& param_info) {
+      return std::get<0>(param_info.param) + "_" +
+             ChoiceToName(std::get<1>(param_info.param), std::span(kControllerKindNames));
+    });
+
+TEST(ClosedLoop, OpenLoopStepSteerRuns) {
+  const ScenarioRunner runner(io::LoadScenario("step_steer", {"maneuver.steer_deg=2"}));
+  const RunOutput out = runner.Run(ControllerKind::kOpenLoop);
+  EXPECT_TRUE(out.metrics.completed) << out.metrics.termination;
+  EXPECT_NEAR(out.rows.back().delta[0], 2.0 * M_PI / 180.0, 1e-3);
+  EXPECT_NEAR(out.rows.back().delta[2], 0.0, 1e-12);
+  EXPECT_GT(out.rows.back().yaw_rate, 0.1);  // steady left turn
+  EXPECT_EQ(out.metrics.mpc_steps, 0);
+}
+
+TEST(ClosedLoop, DivergedRunIsReportedNotCompleted) {
+  // A far too low friction for the curve: the car leaves the road.
+  const ScenarioRunner runner(io::LoadScenario("paper", {"road.mu=0.1"}));
+  const RunOutput out = runner.Run(ControllerKind::kLtv);
+  EXPECT_FALSE(out.metrics.completed);
+  EXPECT_NE(out.metrics.termination, "finished");
+  EXPECT_FALSE(out.rows.empty());
+}
+
+TEST(ClosedLoop, RunsAreDeterministicWithNoiseAndDelay) {
+  const std::vector<std::string> sets = {"sim.noise.position=0.01", "sim.noise.yaw_rate=0.002",
+                                         "sim.computation_delay=true", "sim.duration=4"};
+  const ScenarioRunner runner(io::LoadScenario("paper", sets));
+  const RunOutput a = runner.Run(ControllerKind::kFmpc);
+  const RunOutput b = runner.Run(ControllerKind::kFmpc);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    ASSERT_EQ(a.rows[k].e, b.rows[k].e) << k;
+    ASSERT_EQ(a.rows[k].delta[1], b.rows[k].delta[1]) << k;
+  }
+  EXPECT_TRUE(a.metrics.completed);
+}
+
+// Mirrored scenario (the curve to the right) gives the mirrored run.
+TEST(ClosedLoop, MirroredScenarioGivesMirroredRun) {
+  const ScenarioRunner left(io::LoadScenario("paper_clothoid", {"sim.duration=5"}));
+  const ScenarioRunner right(io::LoadScenario(
+      "paper_clothoid",
+      {"sim.duration=5", "path.segments.1.kappa_end=-0.0166666667", "path.segments.2.radius=-60"}));
+  for (ControllerKind kind : {ControllerKind::kFmpc, ControllerKind::kLtv}) {
+    const RunOutput a = left.Run(kind), b = right.Run(kind);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    double worst = 0;
+    for (std::size_t k = 0; k < a.rows.size(); ++k) {
+      worst =
+          std::max({worst, std::abs(a.rows[k].e + b.rows[k].e), std::abs(a.rows[k].y + b.rows[k].y),
+                    std::abs(a.rows[k].delta[0] + b.rows[k].delta[1])});
+    }
+    EXPECT_LT(worst, 1e-6) << ChoiceToName(kind, std::span(kControllerKindNames));
+  }
+}
+
+}  // namespace
+}  // namespace fmpc::sim
