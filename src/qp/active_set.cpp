@@ -25,6 +25,9 @@ constexpr double kViolationFraction = 0.1;
 constexpr double kDependenceTol = 1e-11;
 // Entries of r = R⁻¹J1ᵀn up to this fraction of ‖r‖∞ do not block a step.
 constexpr double kBlockingTol = 1e-13;
+// J and R are rebuilt from J0 after this many Givens updates (warm starts
+// carry them over solves; round-off in the rotations accumulates otherwise).
+constexpr int kRefreshUpdates = 200;
 
 enum class GiResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
 
@@ -97,6 +100,7 @@ void Append(Ws& ws, int row, int side, double u_value) {
   ws.w_u(q) = u_value;
   ws.slot_of_row[row] = q;
   ws.q = q + 1;
+  ++ws.updates;
 }
 
 // Removes slot k, restoring R to triangular form by Givens rotations.
@@ -124,6 +128,7 @@ void Drop(Ws& ws, int k) {
     ws.slot_of_row[ws.w_row[c]] = c;
   }
   ws.q = q - 1;
+  ++ws.updates;
 }
 
 // J = J0 and the active set re-added in order (dependent or unbounded sides skipped).
@@ -141,6 +146,7 @@ void RebuildFactor(Ws& ws) {
     Append(ws, row, side, 0.0);
   }
   ws.jr_valid = true;
+  ws.updates = 0;
 }
 
 // Solution of min ½xᵀ(H+E)x + geffᵀx s.t. the active sides hold with equality:
@@ -309,40 +315,13 @@ void ActiveSetToY(Ws& ws) {
   for (int k = 0; k < ws.q; ++k) ws.y(ws.w_row[k]) = ws.w_side[k] * ws.w_u(k);
 }
 
-}  // namespace
-
-void ClearActiveSet(Ws& ws) noexcept {
-  for (int k = 0; k < ws.q; ++k) ws.slot_of_row[ws.w_row[k]] = -1;
-  ws.q = 0;
-  ws.jr_valid = false;
-}
-
-QpSummary SolveActiveSet(Ws& ws) noexcept {
-  QpSummary summary;
+// Proximal outer iterations (one when E = 0) of GI solves from the current
+// active set; returns the status, with ws.gi_x, ws.y the last iterate.
+QpStatus RunOuter(Ws& ws, int& iterations, int& outer_iterations, KktCheck& kkt, bool& diverged) {
   const HessianFactor& f = ws.factor;
-  FMPC_DEMAND(f.valid && !f.nonconvex);
-  if (!ws.settings.warm_start && !ws.warm_pending) ClearActiveSet(ws);
-  const bool warm_x = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
-  ws.warm_pending = false;
-  if (!ws.jr_valid) {
-    RebuildFactor(ws);
-  } else {
-    for (int k = ws.q - 1; k >= 0; --k) {  // sides whose bound was removed
-      if (!std::isfinite(BoundOf(ws, ws.w_row[k], ws.w_side[k]))) Drop(ws, k);
-    }
-  }
-  if (warm_x) {
-    ws.xc = ws.x;
-  } else {
-    ws.xc.setZero();
-  }
-
-  int iterations = 0;
-  KktCheck kkt;
   QpStatus status = QpStatus::kNumericalFailure;
-  bool diverged = false;
   for (int outer = 1;; ++outer) {
-    summary.outer_iterations = outer;
+    outer_iterations = outer;
     ws.geff = ws.g;
     if (f.has_prox) ws.geff -= f.e.cwiseProduct(ws.xc);
     const GiResult res = RunGi(ws, iterations);
@@ -380,6 +359,50 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
       break;
     }
     ws.xc = ws.gi_x;
+  }
+
+  return status;
+}
+
+}  // namespace
+
+void ClearActiveSet(Ws& ws) noexcept {
+  for (int k = 0; k < ws.q; ++k) ws.slot_of_row[ws.w_row[k]] = -1;
+  ws.q = 0;
+  ws.jr_valid = false;
+}
+
+QpSummary SolveActiveSet(Ws& ws) noexcept {
+  QpSummary summary;
+  const HessianFactor& f = ws.factor;
+  FMPC_DEMAND(f.valid && !f.nonconvex);
+  if (!ws.settings.warm_start && !ws.warm_pending) ClearActiveSet(ws);
+  const bool warm_x = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
+  ws.warm_pending = false;
+  if (ws.updates > kRefreshUpdates) ws.jr_valid = false;
+  int iterations = 0;
+  KktCheck kkt;
+  QpStatus status = QpStatus::kNumericalFailure;
+  bool diverged = false;
+  // A second attempt from freshly rebuilt factors when the first ends without
+  // meeting the tolerances on factors carried over from earlier solves.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const bool fresh = !ws.jr_valid;
+    if (fresh) {
+      RebuildFactor(ws);
+    } else {
+      for (int k = ws.q - 1; k >= 0; --k) {  // sides whose bound was removed
+        if (!std::isfinite(BoundOf(ws, ws.w_row[k], ws.w_side[k]))) Drop(ws, k);
+      }
+    }
+    if (warm_x) {
+      ws.xc = ws.x;
+    } else {
+      ws.xc.setZero();
+    }
+    status = RunOuter(ws, iterations, summary.outer_iterations, kkt, diverged);
+    if (status != QpStatus::kNumericalFailure || fresh) break;
+    ws.jr_valid = false;
   }
 
   summary.status = status;

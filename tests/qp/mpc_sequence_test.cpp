@@ -96,3 +96,32 @@ INSTANTIATE_TEST_SUITE_P(
 
 }  // namespace
 }  // namespace fmpc::qp::testing
+
+namespace fmpc::qp::testing {
+namespace {
+
+// A warm-started solver runs for a long time in a controller: the Givens
+// updates of its factors must not accumulate into lost accuracy (this failed
+// at the ~600th solve before the factors were refreshed from J0).
+TEST(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
+  std::vector<QpProblem> steps;
+  for (int k = 0; k < 30; ++k) steps.push_back(LoadMpcBenchmark("WHLIPBAL" + std::to_string(k)));
+  QpSolver qp(steps[0].n(), steps[0].m());
+  qp.SetHessian(steps[0].H);
+  qp.SetConstraints(steps[0].A);
+  int solved = 0, total = 0;
+  double worst_dual = 0;
+  for (int rep = 0; rep < 60; ++rep) {
+    for (const QpProblem& p : steps) {
+      const QpSummary s = qp.Solve(p.g, p.l, p.u);
+      solved += s.status == QpStatus::kSolved;
+      worst_dual = std::max(worst_dual, s.dual_residual);
+      ++total;
+    }
+  }
+  EXPECT_EQ(solved, total);
+  EXPECT_LT(worst_dual, 1e-6);
+}
+
+}  // namespace
+}  // namespace fmpc::qp::testing
