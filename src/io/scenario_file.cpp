@@ -30,7 +30,9 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
   const std::string base_dir = DirName(file);
 
   // The vehicle: a name/file, or {file, overrides...}.
-  YAML::Node vehicle_node = YAML::Clone(root["vehicle"]);
+  // (Nodes are taken out of the parsed tree rather than cloned: clones lose
+  // the line marks the messages need.)
+  YAML::Node vehicle_node = root["vehicle"];
   YAML::Node vehicle_overrides(YAML::NodeType::Map);
   if (vehicle_node.IsScalar()) {
     scenario.vehicle_file = vehicle_node.Scalar();
@@ -53,9 +55,8 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
   LoadOptionsFile(vehicle_file, scenario.vehicle);
   ReadOptions(vehicle_overrides, source, scenario.vehicle, "vehicle");
 
-  YAML::Node rest = YAML::Clone(root);
-  rest.remove("vehicle");
-  ReadOptions(rest, source, scenario);
+  root.remove("vehicle");
+  ReadOptions(root, source, scenario);
 
   if (scenario.path.type == geometry::PathType::kTrack && !scenario.path.file.empty()) {
     scenario.path.file =

@@ -1,0 +1,5 @@
+if(TARGET fmpc_cli)
+  fmpc_add_test(NAME cli_tests SOURCES cli_test.cpp DEPS fmpc::io)
+  target_compile_definitions(cli_tests PRIVATE FMPC_CLI="$<TARGET_FILE:fmpc_cli>")
+  add_dependencies(cli_tests fmpc_cli)
+endif()
