@@ -178,5 +178,18 @@ const CommandRegistrar kScenarios({
     .order = 30,
 });
 
+const CommandRegistrar kKeys({
+    .name = "keys",
+    .setup =
+        [](CLI::App&) {
+          return std::function<int()>([] {
+            std::fputs(io::ScenarioKeysMarkdown().c_str(), stdout);
+            return 0;
+          });
+        },
+    .help = "print the reference of every scenario key (Markdown)",
+    .order = 40,
+});
+
 }  // namespace
 }  // namespace fmpc::cli

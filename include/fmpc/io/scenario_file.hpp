@@ -32,4 +32,8 @@ struct ScenarioInfo {
 };
 std::vector<ScenarioInfo> ListScenarios();
 
+/// Markdown reference of every scenario key (docs/scenario_keys.md is this
+/// text; a test keeps it current): generated from the VisitFields listings.
+std::string ScenarioKeysMarkdown();
+
 }  // namespace fmpc::io

@@ -1,0 +1,121 @@
+// One control step of each MPC (reference sampling, flat maps, constraint
+// linearisation, QP, mapping back), and the paper scenario end to end.
+//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_PaperScenario/<controller>
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+
+#include "fmpc/control/mpc.hpp"
+#include "fmpc/geometry/builders.hpp"
+#include "fmpc/geometry/options.hpp"
+#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/model/tracking_model.hpp"
+#include "fmpc/sim/runner.hpp"
+
+namespace {
+
+using namespace fmpc;
+
+model::Reference BenchReference() {
+  const std::vector<geometry::Segment> segments = {geometry::Line(30.0),
+                                                   geometry::Clothoid(20.0, 0.0, 1.0 / 60),
+                                                   geometry::Arc(1.0 / 60, 400.0)};
+  auto path = std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments));
+  geometry::SpeedOptions so;
+  so.type = geometry::SpeedType::kSine;
+  so.v0 = 15.0;
+  so.amplitude = 2.0;
+  so.wavelength = 80.0;
+  auto speed =
+      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
+  return model::Reference(path, speed, model::ModelParams{});
+}
+
+// Measurements along a slightly perturbed trajectory on the curve, cycled.
+std::vector<control::Measurement> Measurements(const model::Reference& ref) {
+  std::vector<control::Measurement> ms;
+  for (int k = 0; k < 64; ++k) {
+    const double s = 60.0 + 0.75 * k;
+    const model::ReferencePoint r = ref.At(s);
+    model::State x;
+    x << 0.1 * std::sin(0.3 * k), 0.02 * std::cos(0.2 * k), -0.2 + 0.05 * std::sin(0.1 * k), 0.1,
+        r.v * r.kappa;
+    control::Measurement m;
+    m.t = 0.05 * k;
+    m.body.x = r.x - x(0) * std::sin(r.psi_p);
+    m.body.y = r.y + x(0) * std::cos(r.psi_p);
+    m.body.psi = r.psi_p + r.psi_pv + x(1);
+    m.body.vx = model::ConsistentVx(x, r);
+    m.body.vy = x(3);
+    m.body.yaw_rate = x(4);
+    ms.push_back(m);
+  }
+  return ms;
+}
+
+template <class Controller>
+void StepBenchmark(benchmark::State& state) {
+  control::ControllerOptions o;
+  o.horizon.prediction_steps = static_cast<int>(state.range(0));
+  o.horizon.control_steps = static_cast<int>(state.range(1));
+  const model::Reference ref = BenchReference();
+  Controller c(o, ref, 1.0);
+  const auto ms = Measurements(ref);
+  c.Reset(ms[0]);
+  std::size_t k = 0;
+  for (int warm = 0; warm < 64; ++warm) c.Step(ms[k++ % ms.size()]);
+  for (auto _ : state) {
+    const control::StepResult& r = c.Step(ms[k++ % ms.size()]);
+    benchmark::DoNotOptimize(r.force.data());
+  }
+  state.counters["workspace_bytes"] = static_cast<double>(c.workspace_bytes());
+  state.counters["qp_iterations"] = c.last().qp.iterations;
+}
+
+void BM_FmpcStep(benchmark::State& state) { StepBenchmark<control::FmpcController>(state); }
+void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController>(state); }
+
+BENCHMARK(BM_FmpcStep)
+    ->Args({10, 1})
+    ->Args({10, 10})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
+
+// The FMPC's continuous flat feedforward at the allocation rate (projection +
+// (15)-(17)), the per-millisecond cost between MPC samples.
+void BM_FmpcFeedforward(benchmark::State& state) {
+  control::ControllerOptions o;
+  const model::Reference ref = BenchReference();
+  control::FmpcController c(o, ref, 1.0);
+  const auto ms = Measurements(ref);
+  c.Reset(ms[0]);
+  c.Step(ms[0]);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const model::Input u = c.Force(ms[k++ % 4]);
+    benchmark::DoNotOptimize(u.data());
+  }
+}
+BENCHMARK(BM_FmpcFeedforward);
+
+// The paper scenario end to end: 10 s at 1 ms (plant, allocation, MPC every
+// 50 ms, logging), one controller per run.
+void BM_PaperScenario(benchmark::State& state) {
+  static const sim::ScenarioRunner runner(io::LoadScenario("paper"));
+  const auto kind = static_cast<sim::ControllerKind>(state.range(0));
+  for (auto _ : state) {
+    const sim::RunOutput out = runner.Run(kind);
+    benchmark::DoNotOptimize(out.rows.data());
+  }
+  state.SetLabel(ChoiceToName(kind, std::span(sim::kControllerKindNames)));
+}
+BENCHMARK(BM_PaperScenario)
+    ->Arg(static_cast<int>(sim::ControllerKind::kFmpc))
+    ->Arg(static_cast<int>(sim::ControllerKind::kFmpcHeld))
+    ->Arg(static_cast<int>(sim::ControllerKind::kLtv))
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+}  // namespace
