@@ -20,3 +20,12 @@ foreach(layer common geometry qp vehicle model control sim io apps report)
     add_subdirectory(${layer})
   endif()
 endforeach()
+
+# The installed package works for a consumer project (find_package(fmpc)).
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+                 "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

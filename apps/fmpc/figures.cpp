@@ -77,6 +77,7 @@ int WriteFigures(const std::string& results_dir, bool verbose) {
   std::vector<std::string> args = {python, script, results_dir, "--quiet"};
   if (verbose) args.emplace_back("--verbose");
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 

@@ -181,8 +181,9 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
 
   if (ok) {
     horizon_.Predict(z_, predicted_);
-    for (int i = 0; i < horizon_.hp(); ++i)
-      stations_next_(i) = refs_[static_cast<std::size_t>(i + 1)].s;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(horizon_.hp()); ++i) {
+      stations_next_(static_cast<Eigen::Index>(i)) = refs_[i + 1].s;
+    }
   }
   have_prev_ = ok && predicted_.allFinite() && z_.allFinite();
   z_prev_ = z_;
