@@ -1,9 +1,11 @@
 // QP solver speed (docs/qp.md §6), with ALGLIB's dense QP solvers side by side.
 //
-//   BM_Qp/<LIPMWALK|WHLIPBAL>/<solver>[_cold|_shifted]   the 30-step MPC sequences,
-//       one solve per iteration (warm-started from the previous step unless
-//       _cold; _shifted: explicit warm start from the previous active set
-//       moved by one horizon stage). Counters p50_us / p90_us are the
+//   BM_Qp/<LIPMWALK|WHLIPBAL>/<solver>[_cold|_shifted|_new_hessian]   the 30-step
+//       MPC sequences, one solve per iteration (warm-started from the previous
+//       step unless _cold; _shifted: explicit warm start from the previous
+//       active set moved by one horizon stage; _new_hessian: SetHessian +
+//       SetConstraints + Solve per step, the LTV case, all inside the timed
+//       loop, p50/p90 cover Solve only). Counters p50_us / p90_us are the
 //       distribution of QpSummary::solve_time_us.
 //   BM_Qp/<Maros–Mészáros name>/<solver>   cold solve incl. SetHessian (factorisation).
 //   BM_AlglibQp/<problem>/<denseaul|bleic|denseipm>   the same problems through
@@ -133,7 +135,7 @@ class TimeSamples {
   std::size_t count_ = 0;
 };
 
-enum class Warm { kPrevious, kShifted, kCold };
+enum class Warm { kPrevious, kShifted, kCold, kNewHessian };
 
 void QpSequence(benchmark::State& state, const std::string& family, QpSolverKind kind, Warm warm) {
   const auto& steps = Sequence(family);
@@ -151,6 +153,10 @@ void QpSequence(benchmark::State& state, const std::string& family, QpSolverKind
       const auto previous = qp.active_set();
       for (int i = 0; i < p.m(); ++i) guess[i] = i + shift < p.m() ? previous[i + shift] : 0;
       qp.WarmStart(guess);
+    }
+    if (warm == Warm::kNewHessian) {  // LTV MPC: refactorise every step (timed by the loop)
+      qp.SetHessian(p.H);
+      qp.SetConstraints(p.A);
     }
     return qp.Solve(p.g, p.l, p.u);
   };
@@ -335,13 +341,15 @@ const char* SolverName(QpSolverKind kind) {
 [[maybe_unused]] const bool kRegistered = [] {
   for (const std::string family : {"LIPMWALK", "WHLIPBAL"}) {
     for (const QpSolverKind kind : {QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint}) {
-      for (const Warm warm : {Warm::kPrevious, Warm::kShifted, Warm::kCold}) {
+      for (const Warm warm : {Warm::kPrevious, Warm::kShifted, Warm::kCold, Warm::kNewHessian}) {
         if (warm == Warm::kShifted && (family != "LIPMWALK" || kind != QpSolverKind::kActiveSet)) {
           continue;
         }
-        const std::string suffix = warm == Warm::kCold      ? "_cold"
-                                   : warm == Warm::kShifted ? "_shifted"
-                                                            : "";
+        if (warm == Warm::kNewHessian && kind != QpSolverKind::kActiveSet) continue;
+        const std::string suffix = warm == Warm::kCold         ? "_cold"
+                                   : warm == Warm::kShifted    ? "_shifted"
+                                   : warm == Warm::kNewHessian ? "_new_hessian"
+                                                               : "";
         benchmark::RegisterBenchmark(("BM_Qp/" + family + "/" + SolverName(kind) + suffix).c_str(),
                                      QpSequence, family, kind, warm)
             ->Unit(benchmark::kMicrosecond);

@@ -364,6 +364,25 @@ QpStatus RunOuter(Ws& ws, int& iterations, int& outer_iterations, KktCheck& kkt,
   return status;
 }
 
+// True when the active set carried over from the previous solve is mostly
+// wrong for the new data: more than half of its inequalities have negative
+// multipliers at the new gradient and bounds (e.g. a receding horizon moved
+// the constraints). Dropping them one by one would cost more than starting
+// from the empty set, which is free: any J = L⁻ᵀQ serves q = 0.
+bool CarriedSetIsPoor(Ws& ws) {
+  if (ws.q == 0) return false;
+  ws.geff = ws.g;
+  if (ws.factor.has_prox) ws.geff -= ws.factor.e.cwiseProduct(ws.xc);
+  ComputePrimalDual(ws);
+  int inequalities = 0, negative = 0;
+  for (int k = 0; k < ws.q; ++k) {
+    if (IsEquality(ws, ws.w_row[k])) continue;
+    ++inequalities;
+    negative += ws.w_u(k) < 0.0;
+  }
+  return 2 * negative > inequalities;
+}
+
 }  // namespace
 
 void ClearActiveSet(Ws& ws) noexcept {
@@ -378,6 +397,7 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   FMPC_DEMAND(f.valid && !f.nonconvex);
   if (!ws.settings.warm_start && !ws.warm_pending) ClearActiveSet(ws);
   const bool warm_x = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
+  const bool carried = !ws.warm_pending;  // the active set of the previous solve
   ws.warm_pending = false;
   if (ws.updates > kRefreshUpdates) ws.jr_valid = false;
   int iterations = 0;
@@ -399,6 +419,10 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
       ws.xc = ws.x;
     } else {
       ws.xc.setZero();
+    }
+    if (attempt == 0 && carried && CarriedSetIsPoor(ws)) {
+      for (int k = 0; k < ws.q; ++k) ws.slot_of_row[ws.w_row[k]] = -1;
+      ws.q = 0;
     }
     status = RunOuter(ws, iterations, summary.outer_iterations, kkt, diverged);
     if (status != QpStatus::kNumericalFailure || fresh) break;

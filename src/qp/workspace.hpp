@@ -76,7 +76,7 @@ struct QpSolver::Workspace {
   std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
   int q = 0;                           ///< active-set size
   bool jr_valid = false;               ///< J, R match W, the factor and A
-  int updates = 0;                   ///< Givens add/drop updates since J was rebuilt from J0
+  int updates = 0;                     ///< Givens add/drop updates since J was rebuilt from J0
 
   // ---- vectors of the active-set method (n or m) ----------------------------
   Eigen::VectorXd gi_x, d, z, rv, v, c, geff, xc, dx;

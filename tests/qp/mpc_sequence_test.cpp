@@ -73,12 +73,11 @@ TEST_P(MpcSequence, WarmStartedSequenceMatchesReference) {
   }
   if (kind == QpSolverKind::kActiveSet) {
     // A good guess of the active set saves active-set changes. WHLIPBAL's
-    // active set persists from step to step; LIPMWALK's moves by one stage, so
-    // there only the shifted guess helps (the unshifted one costs ~2x, see
-    // docs/qp.md).
-    if (shift == 0) {
-      EXPECT_LE(warm_iterations, cold_iterations) << family;
-    } else {
+    // active set persists from step to step; LIPMWALK's moves by one stage:
+    // there the carried-over set is discarded (never worse than cold) and the
+    // shifted guess saves most changes (docs/qp.md §3, §6).
+    EXPECT_LE(warm_iterations, cold_iterations) << family;
+    if (shift > 0) {
       EXPECT_LT(3 * shifted_iterations, cold_iterations) << family;
     }
   }

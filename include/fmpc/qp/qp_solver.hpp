@@ -23,6 +23,9 @@
 //               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
 // LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
 // SetConstraints(A) every step before Solve.
+// Receding horizon: the active set moves by one stage per step; passing the
+// previous active_set() shifted by the rows of one stage to WarmStart(span)
+// saves most active-set changes (docs/qp.md §6).
 //
 // Errors: the constructor and every Set*/WarmStart call validate their input
 // and throw fmpc::InputError naming the argument and index; none of them
@@ -59,12 +62,14 @@ enum class QpStatus {
 
 enum class QpSolverKind { kActiveSet, kInteriorPoint };
 
-/// Solver options. Termination (both solvers) requires, with ‖·‖ = ∞-norm,
+/// Solver options. kSolved requires (both solvers), with ‖·‖ = ∞-norm:
 ///   primal:  ‖Ax − Π[l,u](Ax)‖ ≤ eps_abs + eps_rel·max(‖Ax‖, ‖Π[l,u](Ax)‖)
 ///   dual:    ‖Hx + g + Aᵀy‖   ≤ eps_abs + eps_rel·max(‖Hx‖, ‖g‖, ‖Aᵀy‖)
-///   sign and complementarity, per row i:
-///            y_i⁺·|u_i − a_iᵀx| + y_i⁻·|a_iᵀx − l_i| ≤ eps_abs + eps_rel·max(‖y‖, ‖Ax‖)
+///   sign and complementarity:
+///            max_i y_i⁺|u_i − a_iᵀx| + y_i⁻|a_iᵀx − l_i|
+///                 ≤ eps_abs + eps_rel·max(|xᵀHx|, |gᵀx|, Σ_i |y_i a_iᵀx|)
 ///            (y⁺ = max(y,0), y⁻ = max(−y,0); a multiplier on an infinite bound fails).
+/// See docs/qp.md for the algorithms and the internal constants.
 struct QpSettings {
   QpSolverKind solver = QpSolverKind::kActiveSet;  ///< algorithm
   double eps_abs = 1e-9;                           ///< absolute KKT tolerance [-]
