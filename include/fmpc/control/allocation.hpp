@@ -70,8 +70,8 @@ struct AllocationOptions {
   double load_scaling = 2.0;
   bool redistribute = true;  ///< re-allocate around longitudinal forces beyond the torque limits
   SteerLaw steer_law = SteerLaw::kIntegral;
-  double k1 = 2.0e-4;           ///< K_1 [rad/(N s)]: 1/(τ C_ref), τ = 0.05 s, C_ref = 1e5 N/rad
-  double k2 = 8.0e-4;           ///< K_2 [rad/(N s²)]: K_1 ω_z, loop zero ω_z = 4 rad/s
+  double k1 = 5.0e-4;           ///< K_1 [rad/(N s)]: 1/(τ C_ref), τ = 0.02 s, C_ref = 1e5 N/rad
+  double k2 = 2.0e-3;           ///< K_2 [rad/(N s²)]: K_1 ω_z, loop zero ω_z = 4 rad/s
   double peak_fraction = 0.95;  ///< lateral targets capped at this share of the peak force [-]
   double fade_speed = 1.0;  ///< integral law: rate fades linearly to 0 below this wheel speed [m/s]
 
