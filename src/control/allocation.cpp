@@ -296,7 +296,9 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
     if (options_.steer_law == SteerLaw::kIntegral) {
       // The error fades out at low wheel speed (slip angles ill-defined there).
       const double fade = std::hypot(m.u, m.v) / options_.fade_speed;
-      r.steer_limited[i] = laws_[i].Step(target - r.estimated[FyIndex(i)], fade);
+      const double fy_hat =
+          options_.force_feedback == ForceFeedback::kMeasured ? m.fy : r.estimated[FyIndex(i)];
+      r.steer_limited[i] = laws_[i].Step(target - fy_hat, fade);
       r.command.steer[i] = laws_[i].delta();
     } else {
       const double alpha =

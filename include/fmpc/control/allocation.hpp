@@ -59,6 +59,14 @@ enum class SteerLaw {
 inline constexpr ChoiceName<SteerLaw> kSteerLawNames[] = {{"integral", SteerLaw::kIntegral},
                                                           {"inverse_tyre", SteerLaw::kInverseTyre}};
 
+/// F̂_y of the integral steering law (33).
+enum class ForceFeedback {
+  kEstimated,  ///< the brush model at the measured slip and load (DESIGN.md §7, the default)
+  kMeasured,   ///< the tyre's actual lateral force, as a tyre-force observer would give it
+};
+inline constexpr ChoiceName<ForceFeedback> kForceFeedbackNames[] = {
+    {"estimated", ForceFeedback::kEstimated}, {"measured", ForceFeedback::kMeasured}};
+
 /// Options of the allocator. Defaults: tuned for the C-class car
 /// (vehicle::VehicleParams defaults) at 1 kHz; derivations in docs/allocation.md.
 struct AllocationOptions {
@@ -70,6 +78,7 @@ struct AllocationOptions {
   double load_scaling = 2.0;
   bool redistribute = true;  ///< re-allocate around longitudinal forces beyond the torque limits
   SteerLaw steer_law = SteerLaw::kIntegral;
+  ForceFeedback force_feedback = ForceFeedback::kEstimated;  ///< F̂_y of the integral law
   double k1 = 5.0e-4;           ///< K_1 [rad/(N s)]: 1/(τ C_ref), τ = 0.02 s, C_ref = 1e5 N/rad
   double k2 = 2.0e-3;           ///< K_2 [rad/(N s²)]: K_1 ω_z, loop zero ω_z = 4 rad/s
   double peak_fraction = 0.95;  ///< lateral targets capped at this share of the peak force [-]
@@ -98,6 +107,8 @@ struct AllocationOptions {
             {.doc = "re-allocate around longitudinal forces beyond the torque limits"});
     v.Choice("steer_law", steer_law, std::span<const ChoiceName<SteerLaw>>(kSteerLawNames),
              {.doc = "steering law: integral (paper) or inverse_tyre"});
+    v.Choice("force_feedback", force_feedback, std::span(kForceFeedbackNames),
+             {.doc = "integral law's lateral force: estimated (brush model) or measured"});
     v.Field("k1", k1,
             {.unit = "rad/(N s)", .doc = "integral law gain K_1", .min = 1e-12, .max = 1.0});
     v.Field("k2", k2,
