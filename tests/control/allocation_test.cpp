@@ -724,6 +724,14 @@ TEST(AllocationClosedLoop, RealisesTheDemandOnThePlant) {
   EXPECT_LT(mi.rms, 0.15 * u.norm());  // + brush vs MF shape (MF up to 9% above in F_y)
   EXPECT_LT(bv.rms, 0.30 * u.norm());  // static law: actuator lag on a ramp
   EXPECT_LT(bi.max_steer, 0.2);
+  // With the measured tyre force as F̂_y the law is as exact on the MF plant
+  // as the estimate is on the brush plant: the model mismatch is gone.
+  AllocationOptions measured;
+  measured.force_feedback = ForceFeedback::kMeasured;
+  const LoopStats mm = RunLoop(mf, measured, u, kSpeed);
+  std::printf("closed loop, MF plant, measured force feedback: %.0f N\n", mm.rms);
+  EXPECT_LT(mm.rms, 0.5 * mi.rms);
+  EXPECT_LT(mm.rms, 0.03 * u.norm());
 }
 
 // Steady turn at 20 m/s under a simple outer loop standing in for the MPC:
