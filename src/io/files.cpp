@@ -46,6 +46,10 @@ std::string ResolveDataFile(const std::string& name, const std::string& base_dir
     if (!base_dir.empty() && try_path(fs::path(base_dir) / given)) {
       return (fs::path(base_dir) / given).string();
     }
+    // In the shipped data: as named from the data folder (tracks/Monza.csv),
+    // then inside the kind's subfolder (Monza.csv, c_class).
+    const fs::path from_data = fs::path(DataDir()) / given;
+    if (try_path(from_data)) return from_data.string();
     const fs::path shipped = fs::path(DataDir()) / subdir / given;
     if (try_path(shipped)) return shipped.string();
     if (!extension.empty()) {

@@ -14,9 +14,10 @@ std::string DataDir();
 
 /// Resolves a file named in a scenario. `name` is tried as given (absolute,
 /// or relative to the current directory), then relative to `base_dir` (the
-/// folder of the file that named it), then as DataDir()/<subdir>/<name> with
-/// and without `extension` (so `vehicle: c_class` finds
-/// vehicles/c_class.yaml). Throws InputError naming `key` and every place
+/// folder of the file that named it), then as DataDir()/<name>, then as
+/// DataDir()/<subdir>/<name> with and without `extension` (so
+/// `path.file: tracks/Monza.csv` and `vehicle: c_class` find the shipped files
+/// from any folder). Throws InputError naming `key` and every place
 /// tried when none exists.
 std::string ResolveDataFile(const std::string& name, const std::string& base_dir,
                             const std::string& subdir, const std::string& extension,
