@@ -10,7 +10,7 @@
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
 #include "fmpc/io/scenario_file.hpp"
-#include "fmpc/model/tracking_model.hpp"
+#include "fmpc/model/flat_maps.hpp"
 #include "fmpc/sim/runner.hpp"
 
 namespace {
@@ -41,15 +41,7 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
     model::State x;
     x << 0.1 * std::sin(0.3 * k), 0.02 * std::cos(0.2 * k), -0.2 + 0.05 * std::sin(0.1 * k), 0.1,
         r.v * r.kappa;
-    control::Measurement m;
-    m.t = 0.05 * k;
-    m.body.x = r.x - x(0) * std::sin(r.psi_p);
-    m.body.y = r.y + x(0) * std::cos(r.psi_p);
-    m.body.psi = r.psi_p + r.psi_pv + x(1);
-    m.body.vx = model::ConsistentVx(x, r);
-    m.body.vy = x(3);
-    m.body.yaw_rate = x(4);
-    ms.push_back(m);
+    ms.push_back({0.05 * k, model::MeasurementFromState(x, r)});
   }
   return ms;
 }

@@ -33,6 +33,17 @@ double WrapAngle(double angle) noexcept {
   return r;
 }
 
+BodyMeasurement MeasurementFromState(const State& x, const ReferencePoint& ref) noexcept {
+  BodyMeasurement m;
+  m.x = ref.x - x(kE) * std::sin(ref.psi_p);
+  m.y = ref.y + x(kE) * std::cos(ref.psi_p);
+  m.psi = ref.psi_p + ref.psi_pv + x(kPsi);
+  m.vx = ConsistentVx(x, ref);
+  m.vy = x(kVy);
+  m.yaw_rate = x(kGamma);
+  return m;
+}
+
 TrackingStates FromMeasurement(const BodyMeasurement& measurement, const PathProjection& projection,
                                const ReferencePoint& ref) noexcept {
   const double psi_tilde = WrapAngle(measurement.psi - projection.psi_p - ref.psi_pv);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "fmpc/model/flat_maps.hpp"
 #include "fmpc/model/tracking_model.hpp"
 
 namespace fmpc::sim {
@@ -13,17 +14,7 @@ void KinodynamicPlant::Reset(double s, const model::State& x) noexcept {
 }
 
 control::Measurement KinodynamicPlant::MeasurementOf(const Vec6& y, double t) const noexcept {
-  const model::ReferencePoint ref = reference_.At(y(0));
-  const model::State x = y.tail<5>();
-  control::Measurement m;
-  m.t = t;
-  m.body.x = ref.x - x(model::kE) * std::sin(ref.psi_p);
-  m.body.y = ref.y + x(model::kE) * std::cos(ref.psi_p);
-  m.body.psi = ref.psi_p + ref.psi_pv + x(model::kPsi);
-  m.body.vx = model::ConsistentVx(x, ref);
-  m.body.vy = x(model::kVy);
-  m.body.yaw_rate = x(model::kGamma);
-  return m;
+  return {t, model::MeasurementFromState(y.tail<5>(), reference_.At(y(0)))};
 }
 
 void KinodynamicPlant::Derivative(const Vec6& y, const model::Input& u, Vec6& dy) const noexcept {

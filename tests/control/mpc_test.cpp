@@ -35,15 +35,7 @@ model::Reference MakeReference(double curvature, double speed = kSpeed) {
 
 // A measurement at station s with tracking state x (pose on the path normal).
 Measurement At(const model::Reference& ref, double s, const model::State& x) {
-  const model::ReferencePoint r = ref.At(s);
-  Measurement m;
-  m.body.x = r.x - x(model::kE) * std::sin(r.psi_p);
-  m.body.y = r.y + x(model::kE) * std::cos(r.psi_p);
-  m.body.psi = r.psi_p + r.psi_pv + x(model::kPsi);
-  m.body.vx = model::ConsistentVx(x, r);
-  m.body.vy = x(model::kVy);
-  m.body.yaw_rate = x(model::kGamma);
-  return m;
+  return {0.0, model::MeasurementFromState(x, ref.At(s))};
 }
 
 std::unique_ptr<MpcController> Make(const std::string& kind, const ControllerOptions& o,

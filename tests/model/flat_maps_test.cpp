@@ -105,6 +105,21 @@ TEST(FlatMaps, StateRoundTrips) {
   }
 }
 
+// MeasurementFromState is the inverse of FromMeasurement for a CG on the normal.
+TEST(FromMeasurement, InvertsMeasurementFromState) {
+  std::mt19937 rng(11);
+  const ModelParams params;
+  for (int k = 0; k < 1000; ++k) {
+    const ReferencePoint ref = RandomReference(rng, params);
+    const State x = RandomState(rng);
+    const BodyMeasurement m = MeasurementFromState(x, ref);
+    const TrackingStates back = FromMeasurement(m, PathProjection{ref.s, x(kE), ref.psi_p}, ref);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_NEAR(back.x(i), x(i), 1e-12 * (1.0 + std::abs(x(i)))) << "k=" << k << " i=" << i;
+    }
+  }
+}
+
 TEST(FlatMaps, InputRoundTrips) {
   std::mt19937 rng(4);
   for (const bool sideslip : {false, true}) {

@@ -46,6 +46,12 @@ struct TrackingStates {
                                              const PathProjection& projection,
                                              const ReferencePoint& ref) noexcept;
 
+/// The inverse of FromMeasurement for a CG on the path normal: the pose at
+/// lateral offset e from the path point of `ref`, yaw ψ_p + ψ_pv + ψ̃, and the
+/// body velocities v_x = ConsistentVx(x, ref), v_y, γ of the state x.
+[[nodiscard]] BodyMeasurement MeasurementFromState(const State& x,
+                                                   const ReferencePoint& ref) noexcept;
+
 /// x → x_p: ė = (v_y + V sin θ)/cos θ (from (3) with the consistent v_x) and
 /// ψ̃̇ from (4). |cos θ| floored at kMinAbsCosHeading.
 [[nodiscard]] FlatState StateToFlat(const State& x, const ReferencePoint& ref) noexcept;
