@@ -139,6 +139,7 @@ void RebuildFactor(Ws& ws) {
   ws.q = 0;
   for (int k = 0; k < old_q; ++k) {
     const int row = ws.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
     const int side = ws.w_side[k];
     if (!std::isfinite(BoundOf(ws, row, side)) || ws.q >= ws.n) continue;
     NormalProduct(ws, row, side);
