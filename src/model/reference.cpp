@@ -5,8 +5,7 @@
 namespace fmpc::model {
 
 Reference::Reference(std::shared_ptr<const geometry::Path> path,
-                     std::shared_ptr<const geometry::SpeedProfile> speed,
-                     const ModelParams& params)
+                     std::shared_ptr<const geometry::SpeedProfile> speed, const ModelParams& params)
     : path_(std::move(path)), speed_(std::move(speed)), params_(params) {
   FMPC_DEMAND(path_ != nullptr && speed_ != nullptr);
   params_.Validate();
@@ -38,8 +37,7 @@ Location Reference::FromProjection(const BodyMeasurement& m,
   return loc;
 }
 
-Location Reference::Locate(const BodyMeasurement& m, double s_guess,
-                           double window) const noexcept {
+Location Reference::Locate(const BodyMeasurement& m, double s_guess, double window) const noexcept {
   return FromProjection(m, path_->Project(m.x, m.y, s_guess, window > 0 ? window : window_));
 }
 

@@ -31,9 +31,9 @@ std::string Slurp(const fs::path& p) {
 // Runs `fmpc ARGS` (no figures unless asked) and captures stdout and stderr.
 Result Fmpc(const std::string& args) {
   // One folder per test: ctest runs the tests of this file in parallel.
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       (std::string("cli_") +
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const fs::path dir =
+      fs::path(::testing::TempDir()) /
+      (std::string("cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::create_directories(dir);
   const fs::path out = dir / "stdout", err = dir / "stderr";
   const std::string cmd =
