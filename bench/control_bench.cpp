@@ -2,6 +2,7 @@
 // linearisation, QP, mapping back), and the paper scenario end to end.
 //   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_PaperScenario/<controller>
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <cmath>
 #include <memory>
@@ -52,7 +53,11 @@ void StepBenchmark(benchmark::State& state) {
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
   const model::Reference ref = BenchReference();
+  // Heap held by the controller (workspace, QP and condensed matrices included),
+  // measured by the allocator itself rather than counted by hand.
+  const std::size_t heap_before = mallinfo2().uordblks;
   Controller c(o, ref, 1.0);
+  const std::size_t heap_bytes = mallinfo2().uordblks - heap_before;
   const auto ms = Measurements(ref);
   c.Reset(ms[0]);
   std::size_t k = 0;
@@ -61,7 +66,7 @@ void StepBenchmark(benchmark::State& state) {
     const control::StepResult& r = c.Step(ms[k++ % ms.size()]);
     benchmark::DoNotOptimize(r.force.data());
   }
-  state.counters["workspace_bytes"] = static_cast<double>(c.workspace_bytes());
+  state.counters["heap_bytes"] = static_cast<double>(heap_bytes);
   state.counters["qp_iterations"] = c.last().qp.iterations;
 }
 

@@ -206,19 +206,6 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
   return res;
 }
 
-std::size_t MpcController::workspace_bytes() const noexcept {
-  std::size_t bytes = Bytes(horizon_.Phi()) + Bytes(horizon_.Gamma()) +
-                      Bytes(horizon_.FreeResponse()) * 2 + Bytes(horizon_.H()) +
-                      Bytes(horizon_.C()) + Bytes(horizon_.g()) + Bytes(horizon_.l()) +
-                      Bytes(horizon_.u());
-  bytes += static_cast<std::size_t>(horizon_.hp()) *
-           (sizeof(Matrix5d) + sizeof(Matrix53d) + sizeof(Vector5d));
-  bytes += Bytes(xbar_) + Bytes(ubar_) + refs_.size() * sizeof(model::ReferencePoint) +
-           Bytes(u_ref_) + Bytes(z_) + Bytes(z_prev_) + Bytes(predicted_) + Bytes(stations_next_) +
-           Bytes(rho_) + families_.size() * sizeof(Family);
-  return bytes;  // + the QP solver workspace (added when qp exposes it)
-}
-
 // ---------------------------------------------------------------- FMPC
 
 DiscreteAffine<5, 3> FmpcController::BrunovskyModel(double sample_time) noexcept {

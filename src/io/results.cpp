@@ -138,8 +138,7 @@ void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
     json.BeginObject()
         .Field("controller", run.controller)
         .Field("label", run.label)
-        .Field("csv", run.controller + ".csv")
-        .Field("workspace_bytes", run.workspace_bytes);
+        .Field("csv", run.controller + ".csv");
     json.Key("metrics");
     WriteMetricsJson(json, run.metrics);
     json.EndObject();

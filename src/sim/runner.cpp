@@ -341,7 +341,6 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
   out.metrics.completed = completed;
   out.metrics.termination = termination;
   out.metrics.wall_time_s = wall;
-  out.workspace_bytes = controller ? controller->workspace_bytes() : 0;
   return out;
 }
 

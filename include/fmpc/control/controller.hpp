@@ -64,9 +64,6 @@ class Controller {
       const noexcept = 0;
   [[nodiscard]] virtual const Eigen::VectorXd& predicted_stations() const noexcept = 0;
 
-  /// Heap bytes of the controller's workspace (the QP's included).
-  [[nodiscard]] virtual std::size_t workspace_bytes() const noexcept = 0;
-
  protected:
   StepResult result_;
 };

@@ -58,7 +58,6 @@ class MpcController : public Controller {
   [[nodiscard]] const Eigen::VectorXd& predicted_stations() const noexcept override {
     return stations_next_;
   }
-  [[nodiscard]] std::size_t workspace_bytes() const noexcept override;
   [[nodiscard]] std::string_view name() const noexcept override { return name_; }
 
   [[nodiscard]] const Horizon& horizon() const noexcept { return horizon_; }

@@ -45,7 +45,6 @@ struct RunOutput {
   std::string label;         ///< ControllerLabel
   std::vector<LogRow> rows;  ///< one per allocation step
   Metrics metrics;
-  std::size_t workspace_bytes = 0;  ///< controller workspace (0 for open loop)
 };
 
 /// One row of reference.csv.
