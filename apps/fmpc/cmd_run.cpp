@@ -106,12 +106,15 @@ int Execute(const RunArgs& args, const std::vector<sim::ControllerKind>& kinds) 
   const sim::ScenarioRunner runner(scenario);
   const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
   std::vector<sim::RunOutput> runs;
+  // One bar over all runs (shown only on a terminal and once the command has
+  // taken a couple of seconds): simulated time done out of duration x runs.
+  const double duration = scenario.sim.duration;
+  ProgressBar bar(scenario.name, duration * static_cast<double>(kinds.size()));
   for (const sim::ControllerKind kind : kinds) {
-    ProgressBar bar(scenario.name + " " + ChoiceToName(kind, std::span(sim::kControllerKindNames)),
-                    scenario.sim.duration);
-    runs.push_back(runner.Run(kind, [&bar](double t, double) { bar.Update(t); }));
-    bar.Finish();
+    const double offset = duration * static_cast<double>(runs.size());
+    runs.push_back(runner.Run(kind, [&bar, offset](double t, double) { bar.Update(offset + t); }));
   }
+  bar.Finish();
   io::WriteResults(dir, runner, runs);
   if (!args.quiet) {
     std::printf("scenario: %s  (%s)\n", scenario.name.c_str(), scenario.description.c_str());
