@@ -153,13 +153,11 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
     }
     horizon_.BuildGradient(x0, u_ref_, q_, r_, rho_);
     SetConstraintRows();
-    ok = horizon_.g().allFinite() && horizon_.C().allFinite() && !horizon_.l().hasNaN() &&
-         !horizon_.u().hasNaN();
+    ok = qp_.UpdateConstraints(horizon_.C());  // false (solver unchanged) if not finite
   }
   qp::QpSummary summary;
   if (ok) {
-    qp_.SetConstraints(horizon_.C());
-    summary = qp_.Solve(horizon_.g(), horizon_.l(), horizon_.u());
+    summary = qp_.Solve(horizon_.g(), horizon_.l(), horizon_.u());  // non-finite g, l, u: a status
   } else {
     summary.status = qp::QpStatus::kNumericalFailure;
   }
@@ -326,9 +324,7 @@ bool LtvController::UpdateModel() noexcept {
   }
   horizon_.Condense();
   horizon_.BuildHessian(q_, r_);
-  if (!horizon_.H().allFinite()) return false;
-  qp_.SetHessian(horizon_.H());
-  return true;
+  return qp_.UpdateHessian(horizon_.H());  // false (solver unchanged) if not finite/symmetric
 }
 
 StateRow LtvController::LimitRow(Family family, const Vector5d&,

@@ -17,7 +17,6 @@
 //   (5) z_lΔs_l + s_lΔz_l   = p5_i    (6) z_uΔs_u + s_uΔz_u = p6_i
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "workspace.hpp"
 
@@ -132,10 +131,15 @@ void SolveNewton(Ws& ws, const Sizes& sz, const Vectors& p, Vectors& d) {
   }
 }
 
-// ytot(i) = ye_i on equality rows, zu_i − zl_i elsewhere (of an iterate or direction).
+// ytot(i) = ye_i on equality rows, zu_i − zl_i elsewhere (of an iterate or direction);
+// a side without a bound contributes nothing (its entries are never written,
+// so they may hold values of an earlier solve).
 void Composite(const Ws& ws, const Eigen::VectorXd& ye, const Eigen::VectorXd& zl,
                const Eigen::VectorXd& zu, Eigen::VectorXd& ytot) {
-  for (int i = 0; i < ws.m; ++i) ytot(i) = ws.eq_index[i] >= 0 ? ye(i) : zu(i) - zl(i);
+  for (int i = 0; i < ws.m; ++i) {
+    ytot(i) =
+        ws.eq_index[i] >= 0 ? ye(i) : (ws.has_u[i] ? zu(i) : 0.0) - (ws.has_l[i] ? zl(i) : 0.0);
+  }
 }
 
 // r = p − M·d for the Newton matrix M of rows 1–6.
@@ -276,6 +280,9 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   }
   const bool warm = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
   ws.warm_pending = false;
+  // Direction buffers start clean: rows may have changed kind since the last
+  // solve (bound added or removed, equality or not).
+  for (Vectors* v : {&ws.ip_dir, &ws.ip_corr, &ws.ip_rhs, &ws.ip_res}) v->SetZero();
   if (violated_zero_row >= 0) {
     ws.x.setZero();
     ws.y.setZero();
@@ -385,13 +392,6 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
       status = QpStatus::kNumericalFailure;
       break;
     }
-#ifdef FMPC_QP_DEBUG
-    std::fprintf(
-        stderr,
-        "ipm %3d mu=%.3e sigma=%.2e alpha=%.3e prim=%.3e/%.1e dual=%.3e/%.1e comp=%.3e/%.1e\n",
-        iter, mu, sigma, alpha, kkt.primal, kkt.primal_tol, kkt.dual, kkt.dual_tol,
-        kkt.complementarity, kkt.complementarity_tol);
-#endif
     const Vectors& d = ws.ip_dir;
     ws.ip_x += alpha * d.x;
     for (int i = 0; i < m; ++i) {

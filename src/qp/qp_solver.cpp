@@ -162,36 +162,89 @@ QpSolver::~QpSolver() = default;
 QpSolver::QpSolver(QpSolver&&) noexcept = default;
 QpSolver& QpSolver::operator=(QpSolver&&) noexcept = default;
 
-void QpSolver::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
-  Workspace& ws = *ws_;
-  RequireSize("H", H.rows(), H.cols(), ws.n, ws.n);
-  RequireFiniteMatrix("H", H);
-  const double scale = H.cwiseAbs().maxCoeff();
-  const double tol = ws.settings.symmetry_tol * scale;
-  for (Eigen::Index j = 0; j < ws.n; ++j) {
-    for (Eigen::Index i = j + 1; i < ws.n; ++i) {
-      if (std::abs(H(i, j) - H(j, i)) > tol) {
-        ThrowInputError(At(Index2("H", i, j)),
-                        "a symmetric matrix (H(" + std::to_string(i) + "," + std::to_string(j) +
-                            ") = H(" + std::to_string(j) + "," + std::to_string(i) + ") within " +
-                            NumberText(tol) + ")",
-                        NumberText(H(i, j)) + " vs " + NumberText(H(j, i)));
+namespace {
+
+// The first entry of H that is not finite or breaks symmetry beyond tol (both
+// checks in one place for SetHessian and UpdateHessian); row < 0 if none.
+struct MatrixDefect {
+  Eigen::Index row = -1, col = -1;
+  bool asymmetric = false;
+  double tol = 0.0;
+};
+
+MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
+                               double symmetry_tol) noexcept {
+  MatrixDefect d;
+  for (Eigen::Index j = 0; j < h.cols(); ++j) {
+    for (Eigen::Index i = 0; i < h.rows(); ++i) {
+      if (!std::isfinite(h(i, j))) {
+        d.row = i;
+        d.col = j;
+        return d;
       }
     }
   }
+  d.tol = symmetry_tol * h.cwiseAbs().maxCoeff();
+  for (Eigen::Index j = 0; j < h.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < h.rows(); ++i) {
+      if (std::abs(h(i, j) - h(j, i)) > d.tol) {
+        d.row = i;
+        d.col = j;
+        d.asymmetric = true;
+        return d;
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+void QpSolver::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
+  Workspace& ws = *ws_;
+  RequireSize("H", H.rows(), H.cols(), ws.n, ws.n);
+  const MatrixDefect d = FindHessianDefect(H, ws.settings.symmetry_tol);
+  if (d.row >= 0 && !d.asymmetric) {
+    ThrowInputError(At(Index2("H", d.row, d.col)), "a finite number", NumberText(H(d.row, d.col)));
+  }
+  if (d.row >= 0) {
+    const std::string i = std::to_string(d.row), j = std::to_string(d.col);
+    ThrowInputError(At(Index2("H", d.row, d.col)),
+                    "a symmetric matrix (H(" + i + "," + j + ") = H(" + j + "," + i + ") within " +
+                        NumberText(d.tol) + ")",
+                    NumberText(H(d.row, d.col)) + " vs " + NumberText(H(d.col, d.row)));
+  }
+  const bool ok = UpdateHessian(H);
+  FMPC_DEMAND(ok);
+}
+
+bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
+  Workspace& ws = *ws_;
+  FMPC_DEMAND(H.rows() == ws.n && H.cols() == ws.n);
+  if (FindHessianDefect(H, ws.settings.symmetry_tol).row >= 0) return false;
   ws.h.triangularView<Eigen::Lower>() = H;
   ws.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
   ws.factor.Factorize(ws.h, ws.settings);
   ws.jr_valid = false;
+  return true;
 }
 
 void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   Workspace& ws = *ws_;
   RequireSize("A", A.rows(), A.cols(), ws.m, ws.n);
   RequireFiniteMatrix("A", A);
+  const bool ok = UpdateConstraints(A);
+  FMPC_DEMAND(ok);
+}
+
+bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
+  Workspace& ws = *ws_;
+  FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
+  if (!A.allFinite()) return false;
   ws.at = A.transpose();
   for (int i = 0; i < ws.m; ++i) ws.row_norm(i) = ws.at.col(i).norm();
   ws.jr_valid = false;
+  return true;
 }
 
 void QpSolver::SetConstraintRow(
@@ -233,6 +286,9 @@ void QpSolver::SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
           "l(" + std::to_string(i) + ") <= u(" + std::to_string(i) + ") = " + NumberText(u(i)),
           NumberText(l(i)));
     }
+    // A lower bound of +inf (or an upper bound of -inf) admits no x at all.
+    if (l(i) >= kInfiniteBound) ThrowInputError(At(Index1("l", i)), "l < +inf", NumberText(l(i)));
+    if (u(i) <= -kInfiniteBound) ThrowInputError(At(Index1("u", i)), "u > -inf", NumberText(u(i)));
   }
   for (int i = 0; i < ws.m; ++i) {
     ws.l(i) = LowerBound(l(i));
@@ -251,7 +307,9 @@ QpSummary QpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
   ws.bounds_crossed = false;
   for (int i = 0; i < ws.m; ++i) {
     if (std::isnan(l(i)) || std::isnan(u(i))) ws.data_finite = false;
-    if (l(i) > u(i)) ws.bounds_crossed = true;
+    if (l(i) > u(i) || l(i) >= kInfiniteBound || u(i) <= -kInfiniteBound) {
+      ws.bounds_crossed = true;  // no x satisfies this row
+    }
     ws.l(i) = LowerBound(l(i));
     ws.u(i) = UpperBound(u(i));
   }

@@ -89,6 +89,14 @@ struct QpSolver::Workspace {
     Eigen::VectorXd ye;              ///< m (Δye, or p2 of the equality rows)
     Eigen::VectorXd sl, su, zl, zu;  ///< m (Δs, Δz, or p3..p6)
     void Resize(int n_in, int m_in);
+    void SetZero() noexcept {
+      x.setZero();
+      ye.setZero();
+      sl.setZero();
+      su.setZero();
+      zl.setZero();
+      zu.setZero();
+    }
   };
   Eigen::MatrixXd kkt;  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
   Eigen::VectorXd ip_x, ip_ye, ip_sl, ip_su, ip_zl, ip_zu;  ///< iterate (n, m, m...)

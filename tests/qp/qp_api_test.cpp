@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,22 @@ TEST(QpInput, BadDataIsRejectedNamingArgumentAndIndex) {
       {"active_set(1)", "got 2"});
   ExpectInputError([&] { qp.WarmStart(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)); },
                    {"y", "2x1", "3x1"});
+}
+
+TEST(QpInput, InfiniteLowerOrMinusInfiniteUpperBoundAdmitsNoX) {
+  QpSolver qp(1, 1);
+  qp.SetHessian(Eigen::MatrixXd::Identity(1, 1));
+  qp.SetConstraints(Eigen::MatrixXd::Identity(1, 1));
+  const double inf = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(1);
+  EXPECT_THROW(qp.SetBounds(Eigen::VectorXd::Constant(1, inf), Eigen::VectorXd::Constant(1, inf)),
+               InputError);
+  EXPECT_THROW(
+      qp.SetBounds(Eigen::VectorXd::Constant(1, -1e20), Eigen::VectorXd::Constant(1, -1e20)),
+      InputError);
+  EXPECT_EQ(
+      qp.Solve(g, Eigen::VectorXd::Constant(1, inf), Eigen::VectorXd::Constant(1, inf)).status,
+      QpStatus::kPrimalInfeasible);
 }
 
 TEST(QpInput, SolveWithBadVectorsReturnsAStatus) {
@@ -209,6 +226,46 @@ TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
   // degenerate problem (LIPMWALK has a duplicated row).
   const double tol = GetParam() == QpSolverKind::kActiveSet ? 1e-9 : 1e-6;
   EXPECT_LE((warm.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
+}
+
+// One solver object over a sequence whose rows change kind from solve to solve
+// (finite bound, no bound, equality, infeasible in between) gives the same
+// answers as a fresh solver for each problem: no state of one solve leaks
+// into the next.
+TEST_P(QpContract, RowsChangingKindBetweenSolvesMatchFreshSolvers) {
+  const double inf = std::numeric_limits<double>::infinity();
+  QpSettings settings;
+  settings.solver = GetParam();
+  Eigen::MatrixXd h(3, 3);
+  h << 4, 1, 0, 1, 3, 0.5, 0, 0.5, 2;
+  Eigen::MatrixXd a(4, 3);
+  a << 1, 0, 0, 1, 0, 0, 0, 1, 1, 1, -1, 0;
+  const Eigen::Vector3d g(-2, -3, 1);
+  struct Bounds {
+    Eigen::Vector4d l, u;
+  };
+  const std::vector<Bounds> sequence = {
+      {{3, -inf, -1, -inf}, {inf, 1, 1, inf}},       // infeasible: x1 >= 3 and x1 <= 1
+      {{-inf, -inf, -1, -inf}, {5, 1, 0.5, inf}},    // row 0 loses its lower bound
+      {{0.2, -inf, 0.3, -0.5}, {0.2, 1, 0.3, 0.5}},  // rows 0 and 2 become equalities
+      {{-inf, -inf, -inf, 0.1}, {inf, inf, inf, 0.1}}, {{-1, -2, -inf, -inf}, {1, 2, inf, inf}},
+  };
+  QpSolver reused(3, 4, settings);
+  reused.SetHessian(h);
+  reused.SetConstraints(a);
+  for (std::size_t k = 0; k < sequence.size(); ++k) {
+    const QpSummary s = reused.Solve(g, sequence[k].l, sequence[k].u);
+    QpSolver fresh(3, 4, settings);
+    fresh.SetHessian(h);
+    fresh.SetConstraints(a);
+    const QpSummary f = fresh.Solve(g, sequence[k].l, sequence[k].u);
+    EXPECT_EQ(s.status, f.status) << "problem " << k;
+    if (f.status == QpStatus::kSolved) {
+      EXPECT_LT((reused.x() - fresh.x()).cwiseAbs().maxCoeff(), 1e-7) << "problem " << k;
+      EXPECT_NEAR(s.objective, f.objective, 1e-8 * (1 + std::abs(f.objective)));
+    }
+  }
+  EXPECT_EQ(reused.Solve(g, sequence[0].l, sequence[0].u).status, QpStatus::kPrimalInfeasible);
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, QpContract,

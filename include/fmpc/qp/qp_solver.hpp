@@ -149,6 +149,13 @@ class QpSolver {
   /// A: m×n, finite. Throws InputError (argument "A", index).
   void SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A);
 
+  /// Control-loop forms of SetHessian / SetConstraints: noexcept, no
+  /// allocation. The sizes are a precondition; data that SetHessian /
+  /// SetConstraints would reject (non-finite, asymmetric) leaves the solver
+  /// unchanged and returns false.
+  [[nodiscard]] bool UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept;
+  [[nodiscard]] bool UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept;
+
   /// Replaces row i (0 ≤ i < m) of A by a (n entries, finite; a row of a
   /// column-major matrix binds without a copy); H is not refactorised.
   /// Throws InputError (argument "a" / "i").
