@@ -28,6 +28,10 @@ METRICS = {
     "solve_time_us.p50": ("QP solve time, p50", "\u00b5s", "lower"),
     "solve_time_us.p99": ("QP solve time, p99", "\u00b5s", "lower"),
     "solve_time_us.max": ("QP solve time, max", "\u00b5s", "lower"),
+    "step_time_us.mean": ("MPC step time, mean", "\u00b5s", "lower"),
+    "step_time_us.p50": ("MPC step time, p50", "\u00b5s", "lower"),
+    "step_time_us.p99": ("MPC step time, p99", "\u00b5s", "lower"),
+    "step_time_us.max": ("MPC step time, max", "\u00b5s", "lower"),
     "qp_iterations.mean": ("QP iterations, mean", "\u2013", "lower"),
     "qp_iterations.max": ("QP iterations, max", "\u2013", "lower"),
     "mpc_steps": ("MPC steps", "count", None),
@@ -40,7 +44,7 @@ METRICS = {
     "wall_time_s": ("wall time", "s", "lower"),
 }
 # Metrics that mean nothing for an open-loop run: shown, never compared.
-CONTROLLER_METRICS = ("solve_time_us", "qp_iterations", "mpc_steps", "qp_failures", "fallbacks")
+CONTROLLER_METRICS = ("solve_time_us", "step_time_us", "qp_iterations", "mpc_steps", "qp_failures", "fallbacks")
 SUFFIX_UNITS = (("_radps", "rad/s"), ("_nmps", "N m/s"), ("_mps", "m/s"), ("_rad", "rad"),
                 ("_us", "\u00b5s"), ("_nm", "N m"), ("_ratio", "\u2013"), ("_m", "m"), ("_s", "s"),
                 ("_n", "N"))

@@ -1,5 +1,6 @@
 // fmpc run, fmpc compare, fmpc scenarios (DESIGN.md §11, docs/cli.md).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -31,7 +32,10 @@ sim::ControllerKind ParseKind(std::string name) {
   for (const auto& [key, kind] : sim::kControllerKindNames) {
     if (name == key) return kind;
   }
-  ThrowInputError({"", 0, "--controller"}, "one of fmpc, fmpc_held, ltv, open-loop",
+  std::string names;
+  for (const auto& [key, kind] : sim::kControllerKindNames)
+    names += (names.empty() ? "" : ", ") + std::string(key);
+  ThrowInputError({"", 0, "--controller"}, "one of " + names + " (open-loop also accepted)",
                   "'" + name + "'");
 }
 
@@ -54,56 +58,46 @@ std::vector<sim::ControllerKind> ParseKinds(const std::string& list) {
   return kinds;
 }
 
+std::string Cell(double v) {
+  char buf[32];
+  const double a = std::abs(v);
+  std::snprintf(buf, sizeof(buf), "%.*f", a >= 100 ? 1 : (a >= 1 ? 3 : 5), v);
+  return buf;
+}
+
+// Collects one run's metrics as (name, text) rows in Metrics::Visit order;
+// statistics as p50, p99 and max.
+struct MetricRows {
+  std::vector<std::pair<std::string, std::string>> rows;
+  void operator()(const char* key, const sim::Statistics& s) {
+    rows.emplace_back(std::string(key) + ".p50", Cell(s.p50));
+    rows.emplace_back(std::string(key) + ".p99", Cell(s.p99));
+    rows.emplace_back(std::string(key) + ".max", Cell(s.max));
+  }
+  void operator()(const char* key, const std::string& v) { rows.emplace_back(key, v); }
+  void operator()(const char* key, bool v) { rows.emplace_back(key, v ? "yes" : "no"); }
+  void operator()(const char* key, int v) { rows.emplace_back(key, std::to_string(v)); }
+  void operator()(const char* key, double v) { rows.emplace_back(key, Cell(v)); }
+};
+
 // Metrics table: one row per metric, one column per run.
 void PrintTable(const std::vector<sim::RunOutput>& runs) {
-  struct Row {
-    const char* name;
-    double (*get)(const sim::Metrics&);
-    int digits;
-  };
-  static const Row kRows[] = {
-      {"rms_lateral_error_m", [](const sim::Metrics& m) { return m.rms_lateral_error_m; }, 4},
-      {"max_lateral_error_m", [](const sim::Metrics& m) { return m.max_lateral_error_m; }, 4},
-      {"rms_heading_error_rad", [](const sim::Metrics& m) { return m.rms_heading_error_rad; }, 5},
-      {"max_heading_error_rad", [](const sim::Metrics& m) { return m.max_heading_error_rad; }, 5},
-      {"rms_speed_error_mps", [](const sim::Metrics& m) { return m.rms_speed_error_mps; }, 4},
-      {"max_speed_error_mps", [](const sim::Metrics& m) { return m.max_speed_error_mps; }, 4},
-      {"peak_vy_ratio", [](const sim::Metrics& m) { return m.peak_vy_ratio; }, 3},
-      {"peak_yaw_rate_ratio", [](const sim::Metrics& m) { return m.peak_yaw_rate_ratio; }, 3},
-      {"rms_steer_rate_radps", [](const sim::Metrics& m) { return m.rms_steer_rate_radps; }, 4},
-      {"rms_torque_rate_nmps", [](const sim::Metrics& m) { return m.rms_torque_rate_nmps; }, 1},
-      {"solve_time_us.p50", [](const sim::Metrics& m) { return m.solve_time_us.p50; }, 2},
-      {"solve_time_us.p99", [](const sim::Metrics& m) { return m.solve_time_us.p99; }, 2},
-      {"solve_time_us.max", [](const sim::Metrics& m) { return m.solve_time_us.max; }, 2},
-      {"qp_iterations.mean", [](const sim::Metrics& m) { return m.qp_iterations_mean; }, 2},
-      {"qp_failures", [](const sim::Metrics& m) { return double(m.qp_failures); }, 0},
-      {"fallbacks", [](const sim::Metrics& m) { return double(m.fallbacks); }, 0},
-      {"distance_m", [](const sim::Metrics& m) { return m.distance_m; }, 1},
-      {"sim_time_s", [](const sim::Metrics& m) { return m.sim_time_s; }, 3},
-      {"wall_time_s", [](const sim::Metrics& m) { return m.wall_time_s; }, 3},
-  };
+  std::vector<MetricRows> columns(runs.size());
+  for (std::size_t r = 0; r < runs.size(); ++r) runs[r].metrics.Visit(columns[r]);
   std::printf("%-24s", "metric");
   for (const auto& run : runs) std::printf(" %14s", run.controller.c_str());
   std::printf("\n");
-  for (const Row& row : kRows) {
-    std::printf("%-24s", row.name);
-    for (const auto& run : runs) {
-      char cell[32];
-      std::snprintf(cell, sizeof(cell), "%.*f", row.digits, row.get(run.metrics));
-      std::printf(" %14s", cell);
-    }
+  for (std::size_t i = 0; !columns.empty() && i < columns[0].rows.size(); ++i) {
+    std::printf("%-24s", columns[0].rows[i].first.c_str());
+    for (const MetricRows& c : columns) std::printf(" %14s", c.rows[i].second.c_str());
     std::printf("\n");
   }
-  std::printf("%-24s", "completed");
-  for (const auto& run : runs) {
-    std::printf(" %14s", run.metrics.completed ? "yes" : run.metrics.termination.c_str());
-  }
-  std::printf("\n");
 }
 
 int Execute(const RunArgs& args, const std::vector<sim::ControllerKind>& kinds) {
   const sim::Scenario scenario = io::LoadScenario(args.scenario, args.sets);
   const sim::ScenarioRunner runner(scenario);
+  for (const sim::ControllerKind kind : kinds) runner.Check(kind);  // all before any run
   const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
   std::vector<sim::RunOutput> runs;
   // One bar over all runs (shown only on a terminal and once the command has
@@ -121,7 +115,7 @@ int Execute(const RunArgs& args, const std::vector<sim::ControllerKind>& kinds) 
     PrintTable(runs);
     std::printf("results: %s\n", dir.c_str());
   }
-  if (!args.no_figures) WriteFigures(dir, false);
+  if (!args.no_figures) WriteFigures(dir, false, !args.quiet);
   return 0;
 }
 

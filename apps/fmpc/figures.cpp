@@ -13,6 +13,8 @@
 #include <system_error>
 #include <vector>
 
+#include "fmpc/io/files.hpp"
+
 extern char** environ;
 
 namespace fmpc::cli {
@@ -48,6 +50,7 @@ std::string FindReportScript() {
     roots.push_back(exe_dir / ".." / "share" / "fmpc");
     roots.push_back(exe_dir / ".." / "..");
   }
+  roots.emplace_back(io::DataDir());  // the source tree the build came from (any build folder)
   for (const fs::path& root : roots) {
     const fs::path candidate = (root / kScript).lexically_normal();
     if (IsFile(candidate)) return candidate.string();
@@ -55,7 +58,7 @@ std::string FindReportScript() {
   return {};
 }
 
-int WriteFigures(const std::string& results_dir, bool verbose) {
+int WriteFigures(const std::string& results_dir, bool verbose, bool print_report) {
   const std::string script = FindReportScript();
   if (script.empty()) {
     std::fprintf(stderr,
@@ -110,8 +113,10 @@ int WriteFigures(const std::string& results_dir, bool verbose) {
     case kFiguresOk: {
       std::error_code ec;
       fs::path report = fs::absolute(fs::path(results_dir) / "report.html", ec).lexically_normal();
-      std::printf("report: %s\n", report.string().c_str());
-      std::fflush(stdout);
+      if (print_report) {
+        std::printf("report: %s\n", report.string().c_str());
+        std::fflush(stdout);
+      }
       return kFiguresOk;
     }
     case kFiguresBadInput:

@@ -16,7 +16,8 @@ inline constexpr int kFiguresMissingDeps = 3;  ///< no python3 interpreter or no
 
 /// Path of python/fmpc_report.py, or "" when not found. Looked for under, in
 /// this order (first hit wins): $FMPC_DATA_DIR, <exe dir>/../share/fmpc (an
-/// installed fmpc), <exe dir>/../.. (build/bin -> source tree).
+/// installed fmpc), <exe dir>/../.. (build/bin -> source tree), then
+/// io::DataDir() (the source tree of the build, whatever the build folder).
 std::string FindReportScript();
 
 /// Runs `<python> <script> <results_dir> --quiet [--verbose]`, where <python> is
@@ -26,6 +27,7 @@ std::string FindReportScript();
 /// files or summary.json. On success prints "report: <absolute path>" on
 /// stdout; on failure the reason and the fix (e.g. `apt-get install
 /// python3-matplotlib` or `make deps`) on stderr. Never throws.
-int WriteFigures(const std::string& results_dir, bool verbose);
+/// print_report = false (the tool's --quiet): the "report:" line is left out.
+int WriteFigures(const std::string& results_dir, bool verbose, bool print_report = true);
 
 }  // namespace fmpc::cli

@@ -80,7 +80,7 @@ double InverseLateral(const vehicle::BrushTyre& tyre, const LateralPeak& peak, d
 bool Finite(const vehicle::WheelOutput& w) noexcept {
   return std::isfinite(w.steer) && std::isfinite(w.fz) && std::isfinite(w.kappa) &&
          std::isfinite(w.alpha) && std::isfinite(w.u) && std::isfinite(w.v) &&
-         std::isfinite(w.omega);
+         std::isfinite(w.omega) && std::isfinite(w.fy);  // fy: measured force feedback
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "fmpc/control/mpc.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "fmpc/common/error.hpp"
@@ -139,6 +140,7 @@ void MpcController::SetConstraintRows() noexcept {
 }
 
 const StepResult& MpcController::Step(const Measurement& m) noexcept {
+  const auto start = std::chrono::steady_clock::now();
   StepResult& res = result_;
   const model::Location loc = reference_.Locate(m.body, s_prev_);
   s_prev_ = loc.projection.s;
@@ -201,6 +203,8 @@ const StepResult& MpcController::Step(const Measurement& m) noexcept {
   res.yaw_rate_limit = yaw_limit;
   res.qp = summary;
   res.fallback = fallback;
+  res.step_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   return res;
 }
 

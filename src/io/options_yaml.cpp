@@ -132,6 +132,16 @@ std::string YamlReader::Where(const YAML::Node& node, const std::string& dotted)
   return where.empty() ? "" : where + ": ";
 }
 
+std::string YamlReader::OverridesOfSection() const {
+  std::string list;
+  for (const auto& [key, value] : source_.overridden) {
+    if (prefix_.empty() || key.rfind(prefix_ + ".", 0) == 0) {
+      list += (list.empty() ? "" : ", ") + ("--set " + key + "=" + value);
+    }
+  }
+  return list.empty() ? "" : " (with " + list + ")";
+}
+
 void YamlReader::Fail(const std::string& dotted, const YAML::Node& node,
                       const std::string& expected, const std::string& found) const {
   throw InputError(Where(node, dotted) + dotted + ": expected " + expected + ", got " + found);
@@ -222,8 +232,13 @@ void YamlReader::Field(const char* key, std::vector<double>& value, const FieldS
 }
 
 void YamlReader::Finish() const {
+  std::set<std::string> keys;
   for (const auto& entry : node_) {
     const std::string key = entry.first.Scalar();
+    if (!keys.insert(key).second) {  // yaml-cpp keeps the first of repeated keys silently
+      throw InputError(Where(entry.first, Join(key)) + Join(key) +
+                       ": expected each key once in a section, got '" + key + "' again");
+    }
     if (seen_.count(key) == 0) {
       std::string known;
       for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;

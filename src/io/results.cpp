@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <string_view>
 
 #include "fmpc/io/files.hpp"
@@ -53,51 +54,43 @@ std::string RunCsvHeader() {
 
 void WriteRunCsv(const std::string& path, std::span<const sim::LogRow> rows) {
   AtomicFile file(path);
+  constexpr std::size_t kChunk = 1 << 20;  // write in 1 MiB pieces, not one string per run
   std::string text = RunCsvHeader();
   text += '\n';
-  text.reserve(rows.size() * 700);
+  text.reserve(kChunk + 4096);
   for (const sim::LogRow& row : rows) {
     ValueWriter writer{&text};
     row.VisitColumns(writer);
     text += '\n';
+    if (text.size() >= kChunk) {
+      file.Write(text);
+      text.clear();
+    }
   }
   file.Write(text);
   file.Commit();
 }
 
 void WriteMetricsJson(JsonWriter& json, const sim::Metrics& m) {
-  json.BeginObject()
-      .Field("rms_lateral_error_m", m.rms_lateral_error_m)
-      .Field("max_lateral_error_m", m.max_lateral_error_m)
-      .Field("rms_heading_error_rad", m.rms_heading_error_rad)
-      .Field("max_heading_error_rad", m.max_heading_error_rad)
-      .Field("rms_speed_error_mps", m.rms_speed_error_mps)
-      .Field("max_speed_error_mps", m.max_speed_error_mps)
-      .Field("peak_vy_ratio", m.peak_vy_ratio)
-      .Field("peak_yaw_rate_ratio", m.peak_yaw_rate_ratio)
-      .Field("rms_steer_rate_radps", m.rms_steer_rate_radps)
-      .Field("rms_torque_rate_nmps", m.rms_torque_rate_nmps);
-  json.Key("solve_time_us")
-      .BeginObject()
-      .Field("mean", m.solve_time_us.mean)
-      .Field("p50", m.solve_time_us.p50)
-      .Field("p99", m.solve_time_us.p99)
-      .Field("max", m.solve_time_us.max)
-      .EndObject();
-  json.Key("qp_iterations")
-      .BeginObject()
-      .Field("mean", m.qp_iterations_mean)
-      .Field("max", m.qp_iterations_max)
-      .EndObject();
-  json.Field("mpc_steps", m.mpc_steps)
-      .Field("qp_failures", m.qp_failures)
-      .Field("fallbacks", m.fallbacks)
-      .Field("completed", m.completed)
-      .Field("termination", m.termination)
-      .Field("distance_m", m.distance_m)
-      .Field("sim_time_s", m.sim_time_s)
-      .Field("wall_time_s", m.wall_time_s)
-      .EndObject();
+  struct Writer {
+    JsonWriter& json;
+    void operator()(const char* key, const sim::Statistics& s) const {
+      json.Key(key)
+          .BeginObject()
+          .Field("mean", s.mean)
+          .Field("p50", s.p50)
+          .Field("p99", s.p99)
+          .Field("max", s.max)
+          .EndObject();
+    }
+    void operator()(const char* key, const std::string& v) const { json.Field(key, v); }
+    void operator()(const char* key, double v) const { json.Field(key, v); }
+    void operator()(const char* key, int v) const { json.Field(key, v); }
+    void operator()(const char* key, bool v) const { json.Field(key, v); }
+  };
+  json.BeginObject();
+  m.Visit(Writer{json});
+  json.EndObject();
 }
 
 void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows) {
@@ -150,9 +143,19 @@ void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
 
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
                   std::span<const sim::RunOutput> runs) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
+  fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
+  // A reused folder must not describe earlier runs: the summary goes first (its
+  // absence says "incomplete"), then the report, the figures and the CSVs of
+  // controllers not in this run. Only files of the results format are touched.
+  fs::remove(fs::path(dir) / "summary.json", ec);
+  fs::remove(fs::path(dir) / "report.html", ec);
+  fs::remove_all(fs::path(dir) / "figures", ec);
+  for (const auto& [name, kind] : sim::kControllerKindNames) {
+    fs::remove(fs::path(dir) / (std::string(name) + ".csv"), ec);
+  }
   for (const sim::RunOutput& run : runs) WriteRunCsv(dir + "/" + run.controller + ".csv", run.rows);
   WriteReferenceCsv(dir + "/reference.csv", runner.ReferenceTable());
   // summary.json last: its presence says the folder is complete.

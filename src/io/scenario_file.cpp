@@ -64,7 +64,11 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
   ReadOptions(vehicle_overrides, source, scenario.vehicle, "vehicle");
 
   root.remove("vehicle");
+  const bool has_path = root["path"] && !root["path"].IsNull();
   ReadOptions(root, source, scenario);
+  if (!has_path) {  // after reading, so that errors with a line come first
+    ThrowInputError({file, 0, "path"}, "a path section (the reference to track)", "none");
+  }
 
   if (scenario.path.type == geometry::PathType::kTrack && !scenario.path.file.empty()) {
     scenario.path.file =

@@ -15,13 +15,25 @@ double Percentile(std::span<const double> sorted, double q) {
   return sorted[lo] + frac * (sorted[hi] - sorted[lo]);
 }
 
+Statistics Summarize(std::vector<double>& values) {
+  Statistics s;
+  if (values.empty()) return s;
+  double sum = 0;
+  for (double v : values) sum += v;
+  s.mean = sum / static_cast<double>(values.size());
+  std::sort(values.begin(), values.end());
+  s.p50 = Percentile(values, 0.5);
+  s.p99 = Percentile(values, 0.99);
+  s.max = values.back();
+  return s;
+}
+
 Metrics ComputeMetrics(std::span<const LogRow> rows) {
   Metrics m;
   if (rows.empty()) return m;
   double se = 0, spsi = 0, sv = 0, steer2 = 0, torque2 = 0;
   std::size_t rate_samples = 0;
-  std::vector<double> solve_times;
-  long long iterations = 0;
+  std::vector<double> solve_times, step_times, iterations;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const LogRow& r = rows[k];
     se += r.e * r.e;
@@ -53,8 +65,8 @@ Metrics ComputeMetrics(std::span<const LogRow> rows) {
     if (r.mpc_step != 0) {
       ++m.mpc_steps;
       solve_times.push_back(r.solve_time_us);
-      iterations += r.qp_iterations;
-      m.qp_iterations_max = std::max(m.qp_iterations_max, r.qp_iterations);
+      step_times.push_back(r.step_time_us);
+      iterations.push_back(r.qp_iterations);
       if (r.status != "solved") ++m.qp_failures;
       if (r.fallback != 0) ++m.fallbacks;
     }
@@ -67,17 +79,9 @@ Metrics ComputeMetrics(std::span<const LogRow> rows) {
     m.rms_steer_rate_radps = std::sqrt(steer2 / static_cast<double>(rate_samples));
     m.rms_torque_rate_nmps = std::sqrt(torque2 / static_cast<double>(rate_samples));
   }
-  if (!solve_times.empty()) {
-    double sum = 0;
-    for (double t : solve_times) sum += t;
-    m.solve_time_us.mean = sum / static_cast<double>(solve_times.size());
-    std::sort(solve_times.begin(), solve_times.end());
-    m.solve_time_us.p50 = Percentile(solve_times, 0.5);
-    m.solve_time_us.p99 = Percentile(solve_times, 0.99);
-    m.solve_time_us.max = solve_times.back();
-    m.qp_iterations_mean =
-        static_cast<double>(iterations) / static_cast<double>(solve_times.size());
-  }
+  m.solve_time_us = Summarize(solve_times);
+  m.step_time_us = Summarize(step_times);
+  m.qp_iterations = Summarize(iterations);
   m.sim_time_s = rows.back().t - rows.front().t;
   return m;
 }

@@ -90,6 +90,22 @@ ScenarioRunner::ScenarioRunner(const Scenario& scenario) : scenario_(scenario) {
   reference_ = std::make_unique<model::Reference>(
       path, speed, ModelParamsFor(scenario_.vehicle, scenario_.reference));
   reference_->set_projection_window(scenario_.path.projection_window);
+  // The start must lie on the road.
+  const geometry::Path& p = reference_->path();
+  if (!p.closed() && scenario_.initial.s > p.length()) {
+    ThrowInputError({"", 0, "initial.s"},
+                    "a station on the path, in [0, " + NumberText(p.length()) + "] m",
+                    NumberText(scenario_.initial.s));
+  }
+  const double s0 = p.Wrap(scenario_.initial.s), e0 = scenario_.initial.e;
+  if (p.corridor().bounded() &&
+      (e0 > p.corridor().width_left(s0) || -e0 > p.corridor().width_right(s0))) {
+    ThrowInputError({"", 0, "initial.e"},
+                    "an offset inside the road corridor [-" +
+                        NumberText(p.corridor().width_right(s0)) + ", " +
+                        NumberText(p.corridor().width_left(s0)) + "] m",
+                    NumberText(e0));
+  }
 }
 
 std::vector<ReferenceRow> ScenarioRunner::ReferenceTable(double spacing) const {
@@ -111,14 +127,18 @@ std::vector<ReferenceRow> ScenarioRunner::ReferenceTable(double spacing) const {
   return rows;
 }
 
-RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) const {
-  const Scenario& sc = scenario_;
-  const bool kinodynamic = sc.sim.plant == PlantKind::kKinodynamic;
-  if (kind == ControllerKind::kOpenLoop && kinodynamic) {
+void ScenarioRunner::Check(ControllerKind kind) const {
+  if (kind == ControllerKind::kOpenLoop && scenario_.sim.plant == PlantKind::kKinodynamic) {
     ThrowInputError({"", 0, "sim.plant"},
                     "twin_track for an open-loop run (the manoeuvre drives the actuators)",
                     "kinodynamic");
   }
+}
+
+RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) const {
+  Check(kind);
+  const Scenario& sc = scenario_;
+  const bool kinodynamic = sc.sim.plant == PlantKind::kKinodynamic;
   const double ta = sc.sim.allocation_period;
   const int plant_steps = Ratio(ta, sc.sim.dt, "sim.allocation_period", "sim.dt");
   const int mpc_every = Ratio(sc.controller.horizon.sample_time, ta,
@@ -167,7 +187,10 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
   RunOutput out;
   out.controller = ChoiceToName(kind, std::span(kControllerKindNames));
   out.label = ControllerLabel(kind);
-  out.rows.reserve(static_cast<std::size_t>(steps + 1));
+  // Rows for up to 5 min at 1 ms up front; longer runs grow the log (logging
+  // is outside the control loop's no-allocation contract).
+  constexpr long kReservedRows = 300001;
+  out.rows.reserve(static_cast<std::size_t>(std::min(steps + 1, kReservedRows)));
 
   std::mt19937_64 rng(static_cast<std::uint64_t>(sc.sim.noise.seed));
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -277,11 +300,14 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
         row.slip_ratio[w] = wo.kappa;
         row.slip_angle[w] = wo.alpha;
         row.fz[w] = wo.fz;
+        row.fx_tyre[w] = wo.fx;
+        row.fy_tyre[w] = wo.fy;
       }
     }
     if (controller) {
       const control::StepResult& last = controller->last();
       row.solve_time_us = last.qp.solve_time_us;
+      row.step_time_us = last.step_time_us;
       row.qp_iterations = last.qp.iterations;
       row.status = qp::ToString(last.qp.status);
       row.fallback = last.fallback ? 1 : 0;
@@ -304,7 +330,11 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
     if (k > 0)
       travelled += 0.5 * (row.v_tangential + out.rows[out.rows.size() - 2].v_tangential) * ta;
     if (path.closed() && sc.sim.laps > 0 && travelled >= sc.sim.laps * path.length()) break;
-    if (k == steps) break;
+    if (k == steps) {
+      // Completed (nothing went wrong), but say so if the laps asked for were not driven.
+      if (path.closed() && sc.sim.laps > 0) termination = "duration_before_laps";
+      break;
+    }
     if (progress && t >= next_progress) {
       progress(t, sc.sim.duration);
       next_progress = t + kProgressInterval;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <vector>
 
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
@@ -122,18 +123,28 @@ TEST_P(ContractTest, StepDoesNotAllocateAfterWarmUp) {
   model::State x = model::State::Zero();
   x(model::kE) = 0.2;
   x(model::kV) = -0.5;
-  Measurement m = At(ref, 60.0, x);
-  c->Reset(m);
-  c->Step(m);
+  // Varying states along the curve, some with active limits, so that the QP
+  // does active-set work in the counted steps.
+  std::vector<Measurement> ms;
+  for (int k = 0; k < 12; ++k) {
+    model::State xk = x;
+    xk(model::kE) = 0.8 * std::sin(0.7 * k);
+    xk(model::kVy) = 1.5 * std::cos(0.5 * k);
+    ms.push_back(At(ref, 60.0 + 0.7 * k, xk));
+  }
+  c->Reset(ms[0]);
+  for (const Measurement& m : ms) c->Step(m);  // warm-up
+  int iterations = 0;
   fmpc::testing::AllocationCounter counter;
-  for (int k = 0; k < 5; ++k) {
-    m.t += 0.05;
+  for (const Measurement& m : ms) {
     const StepResult& r = c->Step(m);
     const model::Input u = c->Force(m);
+    iterations += r.qp.iterations;
     EXPECT_TRUE(u.allFinite());
     EXPECT_TRUE(r.force.allFinite());
   }
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_GT(iterations, 0);  // the solver did work inside the counted region
 }
 
 TEST_P(ContractTest, RepeatedRunsAreIdentical) {
@@ -291,6 +302,70 @@ TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
   // Cold start: linearised along the u* roll-out, not at u_0, so they agree to
   // the linearisation error (second order in u_0 − u*), here well under 1 mm.
   EXPECT_LT((c.predicted().col(0) - xs).norm(), 1e-3);
+}
+
+// The LTV step model as used: the first predicted state equals a fine RK4
+// integration of the model linearised at the linearisation point (the current
+// state and u* on a cold start), driven by the solution's u_0 — to 1e-9.
+TEST(Ltv, FirstPredictionIsTheExactLinearisedFlow) {
+  ControllerOptions o;
+  const model::Reference ref = MakeReference(0.02);
+  LtvController c(o, ref, 1.0);
+  model::State x;
+  x << 0.2, 0.01, 0.3, 0.05, 0.02;
+  const Measurement m = At(ref, 60.0, x);
+  c.Reset(m);
+  const StepResult& r = c.Step(m);
+  ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
+  const model::ReferencePoint& r0 = r.location.ref;
+  const model::State x0 = r.location.states.x;
+  const model::Input ubar = model::ReferenceInput(r0, ref.params());
+  const model::ModelJacobians j = model::Jacobians(x0, ubar, r0, ref.params(), r.vx);
+  const model::State cst =
+      model::Derivative(x0, ubar, r0, ref.params(), r.vx) - j.df_dx * x0 - j.df_du * ubar;
+  const model::Input u0 = c.qp().x().head<3>();
+  model::State xs = x0;
+  const int steps = 4000;
+  const double h = o.horizon.sample_time / steps;
+  auto f = [&](const model::State& s) -> model::State { return j.df_dx * s + j.df_du * u0 + cst; };
+  for (int k = 0; k < steps; ++k) {
+    const model::State k1 = f(xs), k2 = f(xs + 0.5 * h * k1), k3 = f(xs + 0.5 * h * k2),
+                       k4 = f(xs + h * k3);
+    xs += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  EXPECT_LT((c.predicted().col(0) - xs).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// A QP stopped at its iteration cap is never applied: the step falls back to
+// the previous solution shifted by one sample (H_c = 1: the same move).
+TEST_P(ContractTest, TruncatedQpFallsBackToTheShiftedPreviousSolution) {
+  ControllerOptions o;
+  o.qp.max_iterations = 2;     // a cold start needs 2 (both slack bounds enter the active set)
+  o.limits.vy_factor = 0.002;  // tight limits: the second state needs several active rows
+  o.limits.yaw_rate_factor = 0.2;
+  const model::Reference ref = MakeReference(0.02);
+  auto c = Make(GetParam(), o, ref);
+  // On the straight section (s < 40 m, horizon 7.5 m ahead) at zero error no
+  // limit is active: the first QP needs no active-set change.
+  const Measurement calm = At(ref, 20.0, model::State::Zero());
+  c->Reset(calm);
+  const StepResult& first = c->Step(calm);
+  const Eigen::Vector3d previous = c->qp().x().head<3>();
+  ASSERT_EQ(first.qp.status, qp::QpStatus::kSolved);
+  model::State x;
+  x << 1.5, 0.1, 0.5, 1.0, 0.3;
+  const Measurement hard = At(ref, 20.5, x);
+  fmpc::testing::AllocationCounter counter;
+  const StepResult& r = c->Step(hard);
+  EXPECT_EQ(counter.count(), 0u);
+  ASSERT_EQ(r.qp.status, qp::QpStatus::kMaxIterations);
+  EXPECT_TRUE(r.fallback);
+  EXPECT_TRUE(r.force.allFinite());
+  const model::Input expect =
+      GetParam() == "ltv"
+          ? previous
+          : model::FlatToInput(r.location.states.xp, previous, r.location.ref, ref.params());
+  EXPECT_LT((r.force - expect).norm(), 1e-9 * (1 + expect.norm()));
 }
 
 TEST(Mpc, LimitsFollowThePaper) {

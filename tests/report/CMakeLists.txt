@@ -38,5 +38,6 @@ endif()
 set(report_app_dir ${PROJECT_SOURCE_DIR}/apps/fmpc)
 fmpc_add_test(NAME report_cli_helpers_test
               SOURCES progress_test.cpp figures_test.cpp ${report_app_dir}/progress.cpp
-                      ${report_app_dir}/figures.cpp)
+                      ${report_app_dir}/figures.cpp
+              DEPS fmpc::io)
 target_include_directories(report_cli_helpers_test PRIVATE ${report_app_dir})

@@ -142,6 +142,68 @@ INSTANTIATE_TEST_SUITE_P(
              ChoiceToName(std::get<1>(param_info.param), std::span(kControllerKindNames));
     });
 
+// The paper's way of applying the FMPC (forces held for T_s) completes every
+// scenario but the 80 km/h double lane change, where it leaves the corridor
+// with the default allocation (docs/results.md): that case is asserted too,
+// so a change in it is noticed.
+INSTANTIATE_TEST_SUITE_P(HeldForces, ShippedScenarioTest,
+                         ::testing::Combine(::testing::Values("paper", "paper_clothoid",
+                                                              "low_mu_curve"),
+                                            ::testing::Values(ControllerKind::kFmpcHeld)));
+
+TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
+  const ScenarioRunner runner(io::LoadScenario("double_lane_change"));
+  EXPECT_EQ(runner.Run(ControllerKind::kFmpcHeld).metrics.termination, "left_corridor");
+  const ScenarioRunner measured(
+      io::LoadScenario("double_lane_change", {"allocation.force_feedback=measured"}));
+  EXPECT_TRUE(measured.Run(ControllerKind::kFmpcHeld).metrics.completed);
+}
+
+// On the model-exact plant the FMPC with continuous flat feedforward tracks
+// the speed exactly (ṽ is an integrator driven by ν_v, and ν_v = 0 at ṽ = 0):
+// the runner's kinodynamic path, stage-wise force law and logging.
+TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
+  const ScenarioRunner runner(io::LoadScenario("paper", {"sim.plant=kinodynamic"}));
+  const RunOutput fmpc = runner.Run(ControllerKind::kFmpc);
+  EXPECT_TRUE(fmpc.metrics.completed);
+  EXPECT_LT(fmpc.metrics.max_speed_error_mps, 1e-6);
+  const RunOutput held = runner.Run(ControllerKind::kFmpcHeld);
+  EXPECT_GT(held.metrics.max_speed_error_mps, 1e-3);  // holding the forces is not exact
+  // The accelerometer of the model-exact plant reads F/m.
+  const LogRow& row = fmpc.rows[3000];
+  EXPECT_NEAR(row.ay, row.fy_cmd / runner.scenario().vehicle.mass, 1e-9);
+}
+
+TEST(ClosedLoop, NoiseAndDelayChangeTheRunAndSeedsDiffer) {
+  const std::vector<std::string> base = {"sim.duration=3"};
+  auto run = [](std::vector<std::string> sets) {
+    return ScenarioRunner(io::LoadScenario("paper", sets)).Run(ControllerKind::kFmpc);
+  };
+  auto with = [&](std::initializer_list<std::string> extra) {
+    std::vector<std::string> sets = base;
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    return sets;
+  };
+  const RunOutput clean = run(base);
+  const RunOutput noisy = run(with({"sim.noise.yaw_rate=0.01"}));
+  const RunOutput noisy2 = run(with({"sim.noise.yaw_rate=0.01", "sim.noise.seed=2"}));
+  const RunOutput delayed = run(with({"sim.computation_delay=true"}));
+  auto differs = [](const RunOutput& a, const RunOutput& b) {
+    double d = 0;
+    for (std::size_t k = 0; k < std::min(a.rows.size(), b.rows.size()); ++k) {
+      d = std::max(d, std::abs(a.rows[k].delta[0] - b.rows[k].delta[0]));
+    }
+    return d;
+  };
+  EXPECT_GT(differs(clean, noisy), 1e-6);
+  EXPECT_GT(differs(noisy, noisy2), 1e-6);
+  EXPECT_GT(differs(clean, delayed), 1e-6);
+  // With the delay, the first MPC command is computed from the same
+  // measurement (no earlier one exists); from the second sample on, from the
+  // previous sample's measurement.
+  EXPECT_EQ(clean.rows[0].fy_cmd, delayed.rows[0].fy_cmd);
+}
+
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {
   const ScenarioRunner runner(io::LoadScenario("step_steer", {"maneuver.steer_deg=2"}));
   const RunOutput out = runner.Run(ControllerKind::kOpenLoop);

@@ -51,7 +51,7 @@ TEST(Metrics, ClosedFormsOfSyntheticSignals) {
   EXPECT_EQ(m.mpc_steps, 41);
   EXPECT_EQ(m.qp_failures, 1);
   EXPECT_EQ(m.fallbacks, 1);
-  EXPECT_EQ(m.qp_iterations_max, 3);
+  EXPECT_EQ(m.qp_iterations.max, 3.0);
   EXPECT_NEAR(m.solve_time_us.max, 4.0, 1e-12);
   EXPECT_NEAR(m.solve_time_us.p50, 2.0, 1e-12);  // 21 of 41 samples are 2 µs
   EXPECT_NEAR(m.distance_m, 20.0, 1e-9);

@@ -36,6 +36,7 @@ struct StepResult {
   double vy_limit = 0.0;        ///< v_y,max at this sample [m/s]
   double yaw_rate_limit = 0.0;  ///< γ_max at this sample [rad/s]
   qp::QpSummary qp;             ///< the QP solve of this sample
+  double step_time_us = 0.0;    ///< wall time of the whole Step (steady_clock) [µs]
   bool fallback = false;        ///< the force is the fallback, not this QP's answer
 };
 

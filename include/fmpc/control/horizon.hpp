@@ -12,8 +12,10 @@
 //   ½ Σ_{i=1..Hp} Σ_k q_k (x_i[t_k])²  +  ½ Σ_{i∈I} (u_i − u*_i)ᵀ R (u_i − u*_i)  +  Σ_f ρ_f ξ_f
 //
 // where t_k are the three tracked state indices (the errors e, ψ̃, ṽ), and I is
-// i = 0..Hp−1 (every applied input, the default and DESIGN.md (25)) or
-// i = 0..Hc−1 (the free moves only). Soft constraints, i = 1..Hp, family f:
+// i = 0..Hc−1 (the free moves only; the default, as the paper's text says) or
+// i = 0..Hp−1 (every applied input, as (25) and DESIGN.md print it; with input
+// blocking the held move then counts Hp−Hc+1 times). docs/theory.md §5.2. Soft constraints, i
+// = 1..Hp, family f:
 //
 //   | a_{f,i} x_i + b_{f,i} | ≤ lim_{f,i} + ξ_f
 //

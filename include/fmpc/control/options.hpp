@@ -63,6 +63,8 @@ struct FmpcOptions {
   double r_e = 1.46;     ///< weight on ν_e² [s⁴/m²]
   double r_psi = 9.13;   ///< weight on ν_ψ² [s⁴/rad²]
   double r_v = 4.07;     ///< weight on ν_v² [s⁴/m²]
+  /// Set by the caller (in scenarios: by the controller kind, `fmpc` or
+  /// `fmpc_held`), so it is not a scenario key.
   FlatApplication application = FlatApplication::kContinuous;
 
   template <class V>
@@ -73,8 +75,6 @@ struct FmpcOptions {
     v.Field("r_e", r_e, {.unit = "s^4/m^2", .doc = "flat input weight (e)", .min = 1e-12});
     v.Field("r_psi", r_psi, {.unit = "s^4/rad^2", .doc = "flat input weight (psi)", .min = 1e-12});
     v.Field("r_v", r_v, {.unit = "s^4/m^2", .doc = "flat input weight (v)", .min = 1e-12});
-    v.Choice("application", application, std::span(kFlatApplicationNames),
-             {.doc = "continuous flat feedforward, or forces held for T_s (paper)"});
   }
 };
 

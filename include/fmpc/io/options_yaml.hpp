@@ -108,8 +108,9 @@ class YamlReader {
     if constexpr (HasValidate<T>) {
       try {
         out.Validate();
-      } catch (const InputError& e) {  // add the file and section to the message
-        throw InputError(Where(node_) + (prefix_.empty() ? "" : prefix_ + ": ") + e.what());
+      } catch (const InputError& e) {  // add the file, section and overrides to the message
+        throw InputError(Where(node_) + (prefix_.empty() ? "" : prefix_ + ": ") + e.what() +
+                         OverridesOfSection());
       }
     }
   }
@@ -121,6 +122,8 @@ class YamlReader {
                          const std::string& expected) const;
   double Number(const std::string& key, const YAML::Node& node, const FieldSpec& spec) const;
   std::string Where(const YAML::Node& node, const std::string& dotted = "") const;
+  /// " (with --set K=V, ...)" for the overrides inside this section, or "".
+  std::string OverridesOfSection() const;
   [[noreturn]] void Fail(const std::string& dotted, const YAML::Node& node,
                          const std::string& expected, const std::string& found) const;
   static std::string Describe(const YAML::Node& node);

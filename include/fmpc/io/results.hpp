@@ -33,8 +33,10 @@ void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
                       std::span<const sim::RunOutput> runs);
 
 /// Writes a whole results folder: <controller>.csv per run, reference.csv,
-/// summary.json. Creates `dir` if needed; throws std::runtime_error if it
-/// cannot write.
+/// summary.json. Creates `dir` if needed; first removes what an earlier run
+/// may have left there (summary.json, report.html, figures/, the CSVs of
+/// every controller name), so the folder describes only these runs. Throws
+/// std::runtime_error if it cannot write.
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
                   std::span<const sim::RunOutput> runs);
 

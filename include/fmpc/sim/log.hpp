@@ -25,7 +25,9 @@ struct LogRow {
   double fx = 0, fy = 0, mz = 0;                ///< achieved resultant forces
   WheelArray delta{}, torque{};                 ///< rad, N m (actual)
   WheelArray slip_ratio{}, slip_angle{}, fz{};  ///< -, rad, N
+  WheelArray fx_tyre{}, fy_tyre{};              ///< tyre forces, wheel frame [N]
   double solve_time_us = 0;                     ///< latest QP solve
+  double step_time_us = 0;                      ///< latest whole MPC step
   int qp_iterations = 0;                        ///< latest QP solve
   int mpc_step = 0;                             ///< 1 where a new MPC solve happened
   std::string_view status = "open_loop";        ///< latest solve status name
@@ -65,7 +67,10 @@ struct LogRow {
     Wheels(v, kSlipRatioColumns, slip_ratio);
     Wheels(v, kSlipAngleColumns, slip_angle);
     Wheels(v, kFzColumns, fz);
+    Wheels(v, kFxTyreColumns, fx_tyre);
+    Wheels(v, kFyTyreColumns, fy_tyre);
     v("solve_time_us", solve_time_us);
+    v("step_time_us", step_time_us);
     v("qp_iterations", qp_iterations);
     v("mpc_step", mpc_step);
     v("status", status);
@@ -81,6 +86,8 @@ struct LogRow {
   static constexpr Names kSlipAngleColumns = {"slip_angle_fl", "slip_angle_fr", "slip_angle_rl",
                                               "slip_angle_rr"};
   static constexpr Names kFzColumns = {"fz_fl", "fz_fr", "fz_rl", "fz_rr"};
+  static constexpr Names kFxTyreColumns = {"fx_tyre_fl", "fx_tyre_fr", "fx_tyre_rl", "fx_tyre_rr"};
+  static constexpr Names kFyTyreColumns = {"fy_tyre_fl", "fy_tyre_fr", "fy_tyre_rl", "fy_tyre_rr"};
   template <class V>
   static void Wheels(V& v, const Names& names, const WheelArray& w) {
     for (std::size_t i = 0; i < 4; ++i) v(names[i], w[i]);

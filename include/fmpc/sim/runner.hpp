@@ -61,6 +61,11 @@ class ScenarioRunner {
   /// Throws InputError naming the key.
   explicit ScenarioRunner(const Scenario& scenario);
 
+  /// Throws InputError if `kind` cannot run on this scenario (open loop needs
+  /// the twin-track plant). Run calls it; callers running several kinds can
+  /// call it for all of them first.
+  void Check(ControllerKind kind) const;
+
   [[nodiscard]] RunOutput Run(ControllerKind kind, const ProgressFn& progress = {}) const;
 
   [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }

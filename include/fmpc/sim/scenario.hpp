@@ -1,6 +1,6 @@
 // A scenario: everything one closed-loop (or open-loop) run is built from.
 // Loaded from YAML by fmpc::io::LoadScenario; each section is the options
-// struct of the component it configures (docs/scenarios.md lists the keys).
+// struct of the component it configures (docs/scenario_keys.md lists the keys).
 //
 //   name, description
 //   vehicle:    file (a vehicles/*.yaml name or path) + any VehicleParams key as an override
@@ -53,7 +53,7 @@ struct ReferenceOptions {
 struct InitialOptions {
   double s = 0.0;              ///< station [m]
   double e = 0.0;              ///< lateral offset, + left [m]
-  double heading_error = 0.0;  ///< ψ − ψ_p(s) [rad]
+  double heading_error = 0.0;  ///< ψ − ψ_p(s) [rad] (the CSV's heading_error also subtracts ψ_pv)
   double vx = -1.0;            ///< body longitudinal speed [m/s]; < 0: v_r(s)
   double vy = 0.0;             ///< [m/s]
   double yaw_rate = 0.0;       ///< [rad/s]
@@ -64,7 +64,10 @@ struct InitialOptions {
     v.Field("e", e,
             {.unit = "m", .doc = "initial lateral offset (+ left)", .min = -50.0, .max = 50.0});
     v.Field("heading_error", heading_error,
-            {.unit = "rad", .doc = "initial yaw minus path heading", .min = -3.2, .max = 3.2});
+            {.unit = "rad",
+             .doc = "initial yaw minus path heading (psi_pv not subtracted)",
+             .min = -3.2,
+             .max = 3.2});
     v.Field("vx", vx,
             {.unit = "m/s",
              .doc = "initial speed (negative: the reference speed)",
