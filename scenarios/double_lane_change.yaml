@@ -1,7 +1,8 @@
 # ISO 3888-1 double lane change geometry at 80 km/h: entry lane 15 m,
 # offset 3.5 m over 30 m, side lane 25 m, back over 25 m, exit lane. The
 # centre line is a half-cosine in each transition, sampled every 2.5 m and
-# smoothed lightly (path.smoothing). Corridor: +-2 m around the centre line.
+# smoothed lightly (path.smoothing). Corridor: +-2 m around the centre line,
+# wider than ISO's cone lanes (1.1 x width + 0.25 m, about +-1.1 m here).
 name: double_lane_change
 description: ISO 3888-1 double lane change geometry (3.5 m offset) at 80 km/h
 vehicle: c_class

@@ -12,21 +12,6 @@ namespace {
 
 using vehicle::kNumWheels;
 
-// Range check of AllocationOptions' numeric fields (the io layer's validator
-// does the same for files; this covers options built in code).
-struct RangeCheck {
-  void Field(const char* key, double& value, const FieldSpec& spec) const {
-    if (!(std::isfinite(value) && value >= spec.min && value <= spec.max)) {
-      ThrowInputError({"", 0, key},
-                      "a number in [" + NumberText(spec.min) + ", " + NumberText(spec.max) + "]",
-                      NumberText(value));
-    }
-  }
-  void Field(const char*, bool&, const FieldSpec&) const {}
-  template <class E, class N>
-  void Choice(const char*, E&, N, const FieldSpec&) const {}
-};
-
 // Loads below this share of F_z,ref count as this in the load scaling of W
 // (an unloaded wheel then gets W = w_max anyway: its stiffness is 0).
 constexpr double kMinLoadRatio = 1e-3;
@@ -144,9 +129,7 @@ Allocator::Allocator(const vehicle::VehicleParams& params, const AllocationOptio
       brush_(brush_params_, params.tyre.mu_nominal),
       mu_nominal_(params.tyre.mu_nominal) {
   params_.Validate();
-  RangeCheck check;
-  options_.VisitFields(check);
-  options_.Validate();
+  CheckOptions(options_);  // ranges and Validate(), as for a file
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= 1.0)) {
     ThrowInputError({"", 0, "dt"}, "an allocation period in (0, 1] s", NumberText(dt));
   }

@@ -33,12 +33,18 @@ std::size_t Bytes(const M& m) {
 
 constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-start roll-out
 
+// The options after the same checks a scenario file gets (ranges, Validate).
+const ControllerOptions& Checked(const ControllerOptions& options) {
+  CheckOptions(options);
+  return options;
+}
+
 }  // namespace
 
 MpcController::MpcController(std::string name, const ControllerOptions& options,
                              model::Reference reference, double road_mu, std::array<int, 3> tracked,
                              const Eigen::Vector3d& q, const Eigen::Vector3d& r, bool flat)
-    : options_(options),
+    : options_(Checked(options)),
       reference_(std::move(reference)),
       mu_(road_mu),
       horizon_(options.horizon, tracked, CountFamilies(options.limits)),

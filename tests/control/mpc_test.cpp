@@ -368,6 +368,31 @@ TEST_P(ContractTest, TruncatedQpFallsBackToTheShiftedPreviousSolution) {
   EXPECT_LT((r.force - expect).norm(), 1e-9 * (1 + expect.norm()));
 }
 
+// Options built in code get the checks a scenario file gets.
+TEST(Mpc, ConstructionChecksOptionsLikeTheFileLoader) {
+  const model::Reference ref = MakeReference(0.0);
+  auto message = [&](const ControllerOptions& o) -> std::string {
+    try {
+      FmpcController c(o, ref, 1.0);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  ControllerOptions o;
+  o.fmpc.q_e = -1.0;
+  EXPECT_NE(message(o).find("fmpc.q_e"), std::string::npos) << message(o);
+  o = {};
+  o.horizon.sample_time = 0.0;
+  EXPECT_NE(message(o).find("horizon.sample_time"), std::string::npos) << message(o);
+  o = {};
+  o.limits.slack_penalty = std::nan("");
+  EXPECT_NE(message(o).find("limits.slack_penalty"), std::string::npos) << message(o);
+  o = {};
+  o.horizon.control_steps = 20;  // > prediction_steps: the struct's Validate()
+  EXPECT_NE(message(o).find("control_steps"), std::string::npos) << message(o);
+}
+
 TEST(Mpc, LimitsFollowThePaper) {
   ControllerOptions o;
   FmpcController c(o, MakeReference(0.0), 0.8);

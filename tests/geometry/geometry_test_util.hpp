@@ -61,6 +61,41 @@ inline void ExpectSelfConsistent(const Path& path, double begin, double end, dou
   EXPECT_LE(worst[4], tol.ddkappa) << "ddkappa FD vs ddkappa";
 }
 
+/// Tolerances of ExpectNodesConsistent (absolute, in the unit compared).
+struct NodeTolerances {
+  double kappa = 1e-8;    ///< |Dψ − κ| [1/m]
+  double dkappa = 2e-7;   ///< |Dκ − κ'| [1/m²]
+  double ddkappa = 5e-6;  ///< |Dκ' − κ''| [1/m³]
+};
+
+/// The node table's κ, κ', κ'' against 5-point differences
+/// D f_k = (f_{k−2} − 8 f_{k−1} + 8 f_{k+1} − f_{k+2}) / (12 h) of the node
+/// values ψ, κ, κ' themselves (uniform stations required). Unlike
+/// ExpectSelfConsistent this never evaluates the Hermite interpolant, so it
+/// checks the builder's node derivatives, not the interpolation identities.
+/// Truncation is h⁴ f⁽⁵⁾ / 30; for a smoothing spline a stencil across a
+/// spline knot (where the fifth derivative jumps) is O(h · jump) instead.
+inline void ExpectNodesConsistent(const Path& path, const NodeTolerances& tol = {}) {
+  ASSERT_GE(path.node_count(), 5u);
+  double worst[3] = {0, 0, 0};
+  for (std::size_t k = 2; k + 2 < path.node_count(); ++k) {
+    const PathSample a = path.node(k - 2), b = path.node(k - 1), c = path.node(k);
+    const PathSample d = path.node(k + 1), e = path.node(k + 2);
+    const double h = 0.25 * (e.s - a.s);
+    ASSERT_NEAR(d.s - c.s, h, 1e-9 * path.length()) << "node " << k << ": stations not uniform";
+    const auto diff = [h](double fa, double fb, double fd, double fe) {
+      return (fa - 8.0 * fb + 8.0 * fd - fe) / (12.0 * h);
+    };
+    worst[0] = std::max(worst[0], std::abs(diff(a.psi, b.psi, d.psi, e.psi) - c.kappa));
+    worst[1] = std::max(worst[1], std::abs(diff(a.kappa, b.kappa, d.kappa, e.kappa) - c.dkappa));
+    worst[2] =
+        std::max(worst[2], std::abs(diff(a.dkappa, b.dkappa, d.dkappa, e.dkappa) - c.ddkappa));
+  }
+  EXPECT_LE(worst[0], tol.kappa) << "node differences of psi vs kappa";
+  EXPECT_LE(worst[1], tol.dkappa) << "node differences of kappa vs dkappa";
+  EXPECT_LE(worst[2], tol.ddkappa) << "node differences of dkappa vs ddkappa";
+}
+
 /// The message of the InputError `f` throws ("no error" if none).
 inline std::string ErrorOf(const std::function<void()>& f) {
   try {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -72,6 +73,129 @@ TEST(WaypointSpline, OpenArcRecoversCurvatureAwayFromTheEnds) {
     // Open ends: κ jumps to 0 on the straight extension, so stay 1 cm inside.
     ExpectSelfConsistent(path, 0.01, path.length() - 0.01, 0.093);
   }
+}
+
+/// Ellipse x = a cos t, y = b sin t: curvature and its arc-length
+/// derivatives in closed form (g = a² sin²t + b² cos²t, ds/dt = √g):
+///   κ = ab g^{−3/2},  κ' = κ_t / √g,  κ'' = (κ_tt √g − κ_t (√g)_t) / g^{3/2}.
+struct EllipseTruth {
+  double psi, kappa, dkappa, ddkappa;
+};
+EllipseTruth Ellipse(double a, double b, double t) {
+  const double g = a * a * std::sin(t) * std::sin(t) + b * b * std::cos(t) * std::cos(t);
+  const double g_t = (a * a - b * b) * std::sin(2 * t);
+  const double g_tt = 2 * (a * a - b * b) * std::cos(2 * t);
+  const double w = std::sqrt(g), w_t = g_t / (2 * w);
+  const double k_t = -1.5 * a * b * std::pow(g, -2.5) * g_t;
+  const double k_tt = -1.5 * a * b * (std::pow(g, -2.5) * g_tt - 2.5 * std::pow(g, -3.5) * g_t * g_t);
+  return {std::atan2(b * std::cos(t), -a * std::sin(t)), a * b * std::pow(g, -1.5), k_t / w,
+          (k_tt * w - k_t * w_t) / (w * w * w)};
+}
+
+/// Arc length of the ellipse from t = 0 to t (t in [0, 2π]) by composite
+/// Simpson, 2000 panels per radian (error < 1e-10 m here).
+double EllipseArc(double a, double b, double t) {
+  const int panels = 2 * static_cast<int>(std::ceil(1000.0 * std::abs(t))) + 2;
+  const double h = t / panels;
+  double sum = 0.0;
+  for (int i = 0; i <= panels; ++i) {
+    const double u = i * h;
+    const double w = (i == 0 || i == panels) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
+    sum += w * std::hypot(a * std::sin(u), b * std::cos(u));
+  }
+  return sum * h / 3.0;
+}
+
+TEST(WaypointSpline, EllipseMatchesTheClosedFormCurvatureAndItsDerivatives) {
+  // 800 points of a 60 m × 20 m ellipse (chords 0.2–0.6 m), closed, with the
+  // smallest smoothing (ℓ = 0.1 Δ̄): κ from 1/180 to 0.15 1/m, |κ'| ≤ 0.016,
+  // |κ''| ≤ 0.009. Quintic-spline errors fall as Δ⁴, Δ³, Δ² for κ, κ', κ''
+  // (measured 4.8e-9, 1.7e-7, 1.2e-5 here; 16×, 8×, 4× larger at 400 points).
+  // A mutation dropping the b×c term of the κ'' formula gives a κ'' error of
+  // 3.4e-3, i.e. 100× the tolerance.
+  const double a = 60.0, b = 20.0;
+  const int n = 800;
+  Points p;
+  for (int i = 0; i < n; ++i) {
+    p.x.push_back(a * std::cos(2 * kPi * i / n));
+    p.y.push_back(b * std::sin(2 * kPi * i / n));
+  }
+  const Path path = BuildWaypointPath(p.x, p.y, true, 0.0);
+  EXPECT_EQ(path.winding(), 1);
+  EXPECT_NEAR(path.length(), EllipseArc(a, b, 2 * kPi), 1e-7);
+  double worst[6] = {0, 0, 0, 0, 0, 0};
+  for (double s = 0.0; s < path.length(); s += 0.0731) {
+    const PathSample q = path.Sample(s);
+    const double radial = std::hypot(q.x / a, q.y / b) - 1.0;  // ~ distance / b
+    double t = std::atan2(q.y / b, q.x / a);                    // parameter of the point
+    if (t < 0.0) t += 2 * kPi;
+    if (s < 1.0 && t > kPi) t -= 2 * kPi;  // just before the first point
+    const EllipseTruth e = Ellipse(a, b, t);
+    const double arc = t < 0.0 ? -EllipseArc(a, b, -t) : EllipseArc(a, b, t);
+    const double err[6] = {std::abs(radial) * b,
+                           std::abs(s - arc),
+                           std::abs(std::remainder(q.psi - e.psi, 2 * kPi)),
+                           std::abs(q.kappa - e.kappa),
+                           std::abs(q.dkappa - e.dkappa),
+                           std::abs(q.ddkappa - e.ddkappa)};
+    for (int k = 0; k < 6; ++k) worst[k] = std::max(worst[k], err[k]);
+  }
+  EXPECT_LT(worst[0], 1e-9) << "distance from the ellipse [m]";
+  EXPECT_LT(worst[1], 1e-7) << "station vs ellipse arc length [m]";
+  EXPECT_LT(worst[2], 1e-9) << "heading [rad]";
+  EXPECT_LT(worst[3], 2e-8) << "kappa [1/m]";
+  EXPECT_LT(worst[4], 6e-7) << "kappa' [1/m^2]";
+  EXPECT_LT(worst[5], 4e-5) << "kappa'' [1/m^3]";
+  std::printf(
+      "[ ellipse  ] distance %.1e m, station %.1e m, psi %.1e rad, kappa %.1e, kappa' %.1e, "
+      "kappa'' %.1e\n",
+      worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+}
+
+TEST(WaypointSpline, ClothoidWaypointsRecoverTheLinearCurvature) {
+  // Waypoints every 0.5 m on a clothoid (κ from −0.05 to 0.1 1/m over 120 m,
+  // so κ' = 1.25e-3 1/m², κ'' = 0), open, smallest smoothing. Truth at each
+  // station: the clothoid's κ at the projection of the spline point onto it.
+  const Segment clothoid = Clothoid(120.0, -0.05, 0.1);
+  const Path truth = BuildSegmentPath({10.0, -5.0, 0.3}, {&clothoid, 1});
+  const double c = 0.15 / 120.0;
+  Points p;
+  for (int i = 0; i <= 240; ++i) {
+    const PathSample q = truth.Sample(0.5 * i);
+    p.x.push_back(q.x);
+    p.y.push_back(q.y);
+  }
+  const Path path = BuildWaypointPath(p.x, p.y, false, 0.0);
+  EXPECT_NEAR(path.length(), 120.0, 1e-8);
+  double worst[4] = {0, 0, 0, 0};
+  for (double s = 10.0; s < path.length() - 10.0; s += 0.0917) {  // 10 m away from the ends
+    const PathSample q = path.Sample(s);
+    const Projection on = truth.Project(q.x, q.y, s, 1.0);
+    const double err[4] = {std::abs(on.e), std::abs(q.kappa - (-0.05 + c * on.s)),
+                           std::abs(q.dkappa - c), std::abs(q.ddkappa)};
+    for (int k = 0; k < 4; ++k) worst[k] = std::max(worst[k], err[k]);
+  }
+  EXPECT_LT(worst[0], 1e-9) << "distance from the clothoid [m]";
+  EXPECT_LT(worst[1], 1e-8) << "kappa [1/m]";
+  EXPECT_LT(worst[2], 1e-7) << "kappa' [1/m^2]";  // 1e-4 of κ'
+  EXPECT_LT(worst[3], 1e-5) << "kappa'' [1/m^3]";
+  std::printf("[ clothoid ] distance %.1e m, kappa %.1e, kappa' %.1e, kappa'' %.1e\n", worst[0],
+              worst[1], worst[2], worst[3]);
+}
+
+TEST(WaypointSpline, NodeDerivativesMatchDifferencesOfTheNodeValues) {
+  // Heavy smoothing (ℓ = 8 m on 40 points of the 60 m × 20 m ellipse) makes
+  // the spline's speed |dP/dt| vary along the curve, so every term of the κ'
+  // and κ'' formulas (§2.2) matters. Measured: 3e-10, 4.1e-8, 1.2e-6; each of
+  // seven one-coefficient mutations of those formulas gives >= 1.6e-4.
+  Points p;
+  for (int i = 0; i < 40; ++i) {
+    p.x.push_back(60.0 * std::cos(2 * kPi * i / 40));
+    p.y.push_back(20.0 * std::sin(2 * kPi * i / 40));
+  }
+  testing::ExpectNodesConsistent(BuildWaypointPath(p.x, p.y, true, 8.0));
+  // The same on a shipped track (ℓ = 6 m, noisy OSM points).
+  testing::ExpectNodesConsistent(testing::Track("Spa"));
 }
 
 TEST(WaypointSpline, SmoothingLengthHasTheDocumentedFrequencyResponse) {

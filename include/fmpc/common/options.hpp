@@ -38,10 +38,15 @@
 // header: they never see YAML.
 #pragma once
 
+#include <cmath>
 #include <concepts>
 #include <limits>
 #include <span>
+#include <string>
 #include <utility>
+#include <vector>
+
+#include "fmpc/common/error.hpp"
 
 namespace fmpc {
 
@@ -68,6 +73,61 @@ concept HasValidate = requires(const T& t) {
 template <class T>
 void ValidateIfPresent(const T& t) {
   if constexpr (HasValidate<T>) t.Validate();
+}
+
+/// Checks options built in code the way the YAML loader checks a file: every
+/// number finite and within its FieldSpec range, and every struct's Validate().
+/// Throws InputError naming the dotted key. Construction of a component calls
+/// it, so a component never runs with values its file loader would reject.
+class OptionsChecker {
+ public:
+  explicit OptionsChecker(std::string prefix = "") : prefix_(std::move(prefix)) {}
+  void Field(const char* key, double& v, const FieldSpec& s) const { Check(key, v, s); }
+  void Field(const char* key, int& v, const FieldSpec& s) const {
+    Check(key, static_cast<double>(v), s);
+  }
+  void Field(const char* key, std::vector<double>& v, const FieldSpec& s) const {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      Check(Join(key) + "." + std::to_string(i), v[i], s, true);
+  }
+  void Field(const char*, bool&, const FieldSpec&) const {}
+  void Field(const char*, std::string&, const FieldSpec&) const {}
+  template <class E, std::size_t N>
+  void Choice(const char*, E&, std::span<const ChoiceName<E>, N>, const FieldSpec&) const {}
+  template <class T>
+  void Section(const char* key, T& sub) const {
+    OptionsChecker(Join(key)).Run(sub);
+  }
+  template <class T>
+  void List(const char* key, std::vector<T>& items, const FieldSpec&) const {
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      OptionsChecker(Join(key) + "." + std::to_string(i)).Run(items[i]);
+    }
+  }
+  template <class T>
+  void Run(T& options) const {
+    options.VisitFields(*this);
+    ValidateIfPresent(options);
+  }
+
+ private:
+  std::string Join(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+  void Check(const std::string& key, double v, const FieldSpec& s, bool joined = false) const {
+    if (!(std::isfinite(v) && v >= s.min && v <= s.max)) {
+      ThrowInputError({"", 0, joined ? key : Join(key)},
+                      "a number in [" + NumberText(s.min) + ", " + NumberText(s.max) + "]",
+                      NumberText(v));
+    }
+  }
+  std::string prefix_;
+};
+
+/// OptionsChecker(prefix).Run on a copy of `options`.
+template <class T>
+void CheckOptions(T options, const std::string& prefix = "") {
+  OptionsChecker(prefix).Run(options);
 }
 
 /// Name of an enum value from the same table the options use; "?" if absent.
