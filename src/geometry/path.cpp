@@ -9,15 +9,13 @@
 
 #include "fmpc/common/error.hpp"
 #include "hermite.hpp"
+#include "tolerances.hpp"
 
 namespace fmpc::geometry {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Closure tolerances of a closed node table [m], [rad].
-constexpr double kClosureDistance = 1e-6;
-constexpr double kClosureHeading = 1e-6;
 /// Largest step of the projection's downhill walk [m]: short enough that a
 /// walk cannot pass a distance minimum and the maximum beyond it in one step.
 constexpr double kProjectMaxStep = 1.0;
@@ -151,19 +149,16 @@ Path::Path(std::vector<PathSample> nodes, bool closed, Corridor corridor)
   length_ = nodes.back().s;
   if (!(length_ > 0.0)) ThrowInputError({"", 0, "nodes"}, "a positive length", NumberText(length_));
   if (closed_) {
-    const PathSample& a = nodes.front();
-    const PathSample& b = nodes.back();
-    const double gap = std::hypot(b.x - a.x, b.y - a.y);
-    if (gap > kClosureDistance) {
+    const internal::Closure closure = internal::MeasureClosure(nodes.front(), nodes.back());
+    if (!closure.position_closes()) {
       ThrowInputError({"", 0, "closed"}, "a last node at the first (closed path)",
-                      "a gap of " + NumberText(gap) + " m");
+                      "a gap of " + NumberText(closure.gap) + " m");
     }
-    const double turns = (b.psi - a.psi) / kTwoPi;
-    winding_ = static_cast<int>(std::lround(turns));
-    if (std::abs(turns - winding_) * kTwoPi > kClosureHeading) {
+    if (!closure.heading_closes()) {
       ThrowInputError({"", 0, "closed"}, "a last heading = first + 2π·k (closed path)",
-                      "a mismatch of " + NumberText((turns - winding_) * kTwoPi) + " rad");
+                      "a mismatch of " + NumberText(closure.mismatch) + " rad");
     }
+    winding_ = closure.winding;
   }
   nodes_.reserve(nodes.size());
   std::vector<double> knots;
@@ -262,12 +257,20 @@ Projection Path::Project(double x, double y, double s_guess, double window) cons
   const double hi = s_guess + window;
   // f(s) = ½|P(s) − q|²,  f'(s) = (P − q)·P',  f''(s) = P'·P' + (P − q)·P''.
   struct Slope {
+    PointJet p;
     double f1, f2;  // f', f''
   };
   const auto slope = [&](double s) {
     const PointJet p = EvalPoint(s);
     const double dx = p.x - x, dy = p.y - y;
-    return Slope{dx * p.dx + dy * p.dy, p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy};
+    return Slope{p, dx * p.dx + dy * p.dy, p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy};
+  };
+  // The result at station s: e = (q − P)·n, n = (−t_y, t_x) the left normal of
+  // the unit tangent t = P'/|P'| (at the foot point de/ds = 0).
+  const auto result = [&](const PointJet& p, double s) {
+    const double e = ((y - p.y) * p.dx - (x - p.x) * p.dy) / std::hypot(p.dx, p.dy);
+    const double s_out = Wrap(s);
+    return Projection{s_out, e, Sample(s_out)};
   };
   // Fast path: plain Newton from the guess. Accepted only if every step is
   // short (<= kProjectMaxStep), f'' > 0 (a minimum, not a maximum), inside the
@@ -277,18 +280,11 @@ Projection Path::Project(double x, double y, double s_guess, double window) cons
   {
     double t = s_guess;
     for (int k = 0; k < kProjectFastIterations; ++k) {
-      const PointJet p = EvalPoint(t);
-      const double dx = p.x - x, dy = p.y - y;
-      const double f1 = dx * p.dx + dy * p.dy;
-      const double f2 = p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy;
-      if (!(f2 > 0.0)) break;
-      const double step = -f1 / f2;
+      const Slope g = slope(t);
+      if (!(g.f2 > 0.0)) break;
+      const double step = -g.f1 / g.f2;
       if (!(std::abs(step) <= kProjectMaxStep) || t + step < lo || t + step > hi) break;
-      if (std::abs(step) <= kProjectFastTolerance) {  // e at t: de/ds = 0 at the foot
-        const double e = ((y - p.y) * p.dx - (x - p.x) * p.dy) / std::hypot(p.dx, p.dy);
-        const double s_out = Wrap(t + step);
-        return {s_out, e, Sample(s_out)};
-      }
+      if (std::abs(step) <= kProjectFastTolerance) return result(g.p, t + step);  // e at t
       t += step;
     }
   }
@@ -315,26 +311,18 @@ Projection Path::Project(double x, double y, double s_guess, double window) cons
   }
   if (bracketed && a < b) {  // safeguarded Newton inside [a, b]
     for (int k = 0; k < kProjectMaxNewton; ++k) {
-      const PointJet p = EvalPoint(s);
-      const double dx = p.x - x, dy = p.y - y;
-      const double f1 = dx * p.dx + dy * p.dy;
-      const double f2 = p.dx * p.dx + p.dy * p.dy + dx * p.ddx + dy * p.ddy;
-      if (f1 < 0.0) a = s;
-      if (f1 > 0.0) b = s;
-      if (f1 == 0.0) break;
-      double next = s - f1 / f2;
-      if (!(f2 > 0.0) || !(next > a && next < b)) next = 0.5 * (a + b);
+      const Slope h = slope(s);
+      if (h.f1 < 0.0) a = s;
+      if (h.f1 > 0.0) b = s;
+      if (h.f1 == 0.0) break;
+      double next = s - h.f1 / h.f2;
+      if (!(h.f2 > 0.0) || !(next > a && next < b)) next = 0.5 * (a + b);
       const bool done = std::abs(next - s) <= kProjectTolerance * std::max(1.0, std::abs(s));
       s = next;
       if (done || b - a <= kProjectTolerance * std::max(1.0, std::abs(s))) break;
     }
   }
-  const PointJet p = EvalPoint(s);
-  const double speed = std::hypot(p.dx, p.dy);
-  // Normal n = (−t_y, t_x) of the unit tangent t = P'/|P'|.
-  const double e = ((y - p.y) * p.dx - (x - p.x) * p.dy) / speed;
-  const double s_out = Wrap(s);
-  return {s_out, e, Sample(s_out)};
+  return result(EvalPoint(s), s);
 }
 
 Projection Path::ProjectGlobal(double x, double y) const noexcept {

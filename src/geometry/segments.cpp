@@ -9,13 +9,10 @@
 #include "fmpc/geometry/builders.hpp"
 #include "quadrature.hpp"
 #include "spacing.hpp"
+#include "tolerances.hpp"
 
 namespace fmpc::geometry {
 namespace {
-
-/// Closure tolerances of a closed segment path [m], [rad].
-constexpr double kClosureDistance = 1e-6;
-constexpr double kClosureHeading = 1e-6;
 
 /// sin(u)/u, accurate near 0.
 double Sinc(double u) { return std::abs(u) < 1e-4 ? 1.0 - u * u / 6.0 : std::sin(u) / u; }
@@ -92,21 +89,19 @@ Path BuildSegmentPath(const Pose2& start, std::span<const Segment> segments, boo
   if (closed) {
     const PathSample& first = nodes.front();
     PathSample& last = nodes.back();
-    const double gap = std::hypot(last.x - first.x, last.y - first.y);
-    if (gap > kClosureDistance) {
+    const internal::Closure closure = internal::MeasureClosure(first, last);
+    if (!closure.position_closes()) {
       ThrowInputError({"", 0, "closed"}, "segments ending at the start (closed path)",
-                      "an end " + NumberText(gap) + " m from the start");
+                      "an end " + NumberText(closure.gap) + " m from the start");
     }
-    const double turns = std::round((last.psi - first.psi) / (2.0 * std::numbers::pi));
-    const double mismatch = last.psi - first.psi - 2.0 * std::numbers::pi * turns;
-    if (std::abs(mismatch) > kClosureHeading) {
-      ThrowInputError({"", 0, "closed"},
-                      "segments ending with the start heading (mod 360 deg, closed path)",
-                      "a mismatch of " + NumberText(mismatch * 180.0 / std::numbers::pi) + " deg");
+    if (!closure.heading_closes()) {
+      ThrowInputError(
+          {"", 0, "closed"}, "segments ending with the start heading (mod 360 deg, closed path)",
+          "a mismatch of " + NumberText(closure.mismatch * 180.0 / std::numbers::pi) + " deg");
     }
     last.x = first.x;  // remove the rounding gap so the seam is exact
     last.y = first.y;
-    last.psi = first.psi + 2.0 * std::numbers::pi * turns;
+    last.psi = first.psi + 2.0 * std::numbers::pi * closure.winding;
   }
   return Path(std::move(nodes), closed);
 }

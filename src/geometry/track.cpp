@@ -11,12 +11,12 @@
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/geometry/builders.hpp"
+#include "tolerances.hpp"
 
 namespace fmpc::geometry {
 namespace {
 
 constexpr const char* kColumns[4] = {"x_m", "y_m", "w_tr_right_m", "w_tr_left_m"};
-constexpr double kCoincidentDistance = 1e-6;  ///< repeated point [m], as for waypoints
 
 std::string_view Trim(std::string_view text) {
   const auto first = text.find_first_not_of(" \t\r");
@@ -69,7 +69,7 @@ std::vector<Row> ReadRows(const std::string& file) {
     }
     const Row row{value[0], value[1], value[2], value[3], line};
     if (!rows.empty() &&
-        std::hypot(row.x - rows.back().x, row.y - rows.back().y) < kCoincidentDistance) {
+        std::hypot(row.x - rows.back().x, row.y - rows.back().y) < internal::kCoincidentDistance) {
       ThrowInputError({file, line, ""}, "a point distinct from the previous row",
                       "a repeated point (" + NumberText(row.x) + ", " + NumberText(row.y) + ")");
     }
@@ -81,7 +81,7 @@ std::vector<Row> ReadRows(const std::string& file) {
   }
   const Row& first = rows.front();
   const Row& last = rows.back();
-  if (std::hypot(last.x - first.x, last.y - first.y) < kCoincidentDistance) {
+  if (std::hypot(last.x - first.x, last.y - first.y) < internal::kCoincidentDistance) {
     ThrowInputError({file, last.line, ""},
                     "a last point distinct from the first (the track closes by itself)",
                     "the first point repeated");

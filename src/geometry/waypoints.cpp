@@ -9,12 +9,11 @@
 #include "fmpc/geometry/builders.hpp"
 #include "smoothing_spline.hpp"
 #include "spacing.hpp"
+#include "tolerances.hpp"
 
 namespace fmpc::geometry {
 namespace {
 
-/// Consecutive waypoints closer than this are "repeated" [m].
-constexpr double kCoincidentDistance = 1e-6;
 /// The smoothing length is at least this fraction of the mean chord, which
 /// keeps the spline system well conditioned (an almost interpolating spline).
 constexpr double kMinSmoothingPerChord = 0.1;
@@ -53,7 +52,7 @@ Path BuildWaypointPath(std::span<const double> x, std::span<const double> y, boo
   for (std::size_t i = 1; i <= n; ++i) {
     if (i == n && !closed) break;
     const std::size_t j = i % n;
-    if (std::hypot(x[j] - x[i - 1], y[j] - y[i - 1]) < kCoincidentDistance) {
+    if (std::hypot(x[j] - x[i - 1], y[j] - y[i - 1]) < internal::kCoincidentDistance) {
       ThrowInputError({"", 0, Indexed("waypoints", j)},
                       i == n ? "a last waypoint distinct from the first (closed path)"
                              : "a waypoint distinct from the previous one",

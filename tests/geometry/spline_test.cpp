@@ -87,24 +87,43 @@ EllipseTruth Ellipse(double a, double b, double t) {
   const double g_tt = 2 * (a * a - b * b) * std::cos(2 * t);
   const double w = std::sqrt(g), w_t = g_t / (2 * w);
   const double k_t = -1.5 * a * b * std::pow(g, -2.5) * g_t;
-  const double k_tt = -1.5 * a * b * (std::pow(g, -2.5) * g_tt - 2.5 * std::pow(g, -3.5) * g_t * g_t);
+  const double k_tt =
+      -1.5 * a * b * (std::pow(g, -2.5) * g_tt - 2.5 * std::pow(g, -3.5) * g_t * g_t);
   return {std::atan2(b * std::cos(t), -a * std::sin(t)), a * b * std::pow(g, -1.5), k_t / w,
           (k_tt * w - k_t * w_t) / (w * w * w)};
 }
 
-/// Arc length of the ellipse from t = 0 to t (t in [0, 2π]) by composite
-/// Simpson, 2000 panels per radian (error < 1e-10 m here).
-double EllipseArc(double a, double b, double t) {
-  const int panels = 2 * static_cast<int>(std::ceil(1000.0 * std::abs(t))) + 2;
-  const double h = t / panels;
-  double sum = 0.0;
-  for (int i = 0; i <= panels; ++i) {
-    const double u = i * h;
-    const double w = (i == 0 || i == panels) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
-    sum += w * std::hypot(a * std::sin(u), b * std::cos(u));
+/// Arc length of the ellipse from t = 0 to t (|t| <= 2π): a table every
+/// 2π/4096 plus the rest, each piece by composite Simpson with 8 panels
+/// (error < 1e-12 m here).
+class EllipseArc {
+ public:
+  EllipseArc(double a, double b) : a_(a), b_(b), table_(kPieces + 1, 0.0) {
+    for (int j = 0; j < kPieces; ++j) table_[j + 1] = table_[j] + Simpson(j * kStep, kStep);
   }
-  return sum * h / 3.0;
-}
+  double operator()(double t) const {
+    if (t < 0.0) return -(*this)(-t);
+    const int j = std::min(static_cast<int>(t / kStep), kPieces);
+    return table_[j] + Simpson(j * kStep, t - j * kStep);
+  }
+
+ private:
+  static constexpr int kPieces = 4096;
+  static constexpr double kStep = 2 * kPi / kPieces;
+  double Simpson(double t0, double length) const {
+    constexpr int kPanels = 8;
+    const double h = length / kPanels;
+    double sum = 0.0;
+    for (int i = 0; i <= kPanels; ++i) {
+      const double u = t0 + i * h;
+      const double w = (i == 0 || i == kPanels) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
+      sum += w * std::hypot(a_ * std::sin(u), b_ * std::cos(u));
+    }
+    return sum * h / 3.0;
+  }
+  double a_, b_;
+  std::vector<double> table_;
+};
 
 TEST(WaypointSpline, EllipseMatchesTheClosedFormCurvatureAndItsDerivatives) {
   // 800 points of a 60 m × 20 m ellipse (chords 0.2–0.6 m), closed, with the
@@ -121,27 +140,27 @@ TEST(WaypointSpline, EllipseMatchesTheClosedFormCurvatureAndItsDerivatives) {
     p.y.push_back(b * std::sin(2 * kPi * i / n));
   }
   const Path path = BuildWaypointPath(p.x, p.y, true, 0.0);
+  const EllipseArc arc_length(a, b);
   EXPECT_EQ(path.winding(), 1);
-  EXPECT_NEAR(path.length(), EllipseArc(a, b, 2 * kPi), 1e-7);
+  EXPECT_NEAR(path.length(), arc_length(2 * kPi), 1e-9);
   double worst[6] = {0, 0, 0, 0, 0, 0};
   for (double s = 0.0; s < path.length(); s += 0.0731) {
     const PathSample q = path.Sample(s);
     const double radial = std::hypot(q.x / a, q.y / b) - 1.0;  // ~ distance / b
-    double t = std::atan2(q.y / b, q.x / a);                    // parameter of the point
+    double t = std::atan2(q.y / b, q.x / a);                   // parameter of the point
     if (t < 0.0) t += 2 * kPi;
     if (s < 1.0 && t > kPi) t -= 2 * kPi;  // just before the first point
     const EllipseTruth e = Ellipse(a, b, t);
-    const double arc = t < 0.0 ? -EllipseArc(a, b, -t) : EllipseArc(a, b, t);
     const double err[6] = {std::abs(radial) * b,
-                           std::abs(s - arc),
+                           std::abs(s - arc_length(t)),
                            std::abs(std::remainder(q.psi - e.psi, 2 * kPi)),
                            std::abs(q.kappa - e.kappa),
                            std::abs(q.dkappa - e.dkappa),
                            std::abs(q.ddkappa - e.ddkappa)};
     for (int k = 0; k < 6; ++k) worst[k] = std::max(worst[k], err[k]);
   }
-  EXPECT_LT(worst[0], 1e-9) << "distance from the ellipse [m]";
-  EXPECT_LT(worst[1], 1e-7) << "station vs ellipse arc length [m]";
+  EXPECT_LT(worst[0], 1e-10) << "distance from the ellipse [m]";
+  EXPECT_LT(worst[1], 1e-10) << "station vs ellipse arc length [m]";
   EXPECT_LT(worst[2], 1e-9) << "heading [rad]";
   EXPECT_LT(worst[3], 2e-8) << "kappa [1/m]";
   EXPECT_LT(worst[4], 6e-7) << "kappa' [1/m^2]";
@@ -166,7 +185,7 @@ TEST(WaypointSpline, ClothoidWaypointsRecoverTheLinearCurvature) {
     p.y.push_back(q.y);
   }
   const Path path = BuildWaypointPath(p.x, p.y, false, 0.0);
-  EXPECT_NEAR(path.length(), 120.0, 1e-8);
+  EXPECT_NEAR(path.length(), 120.0, 1e-6);  // natural ends: 1.6e-7 short
   double worst[4] = {0, 0, 0, 0};
   for (double s = 10.0; s < path.length() - 10.0; s += 0.0917) {  // 10 m away from the ends
     const PathSample q = path.Sample(s);
@@ -175,10 +194,11 @@ TEST(WaypointSpline, ClothoidWaypointsRecoverTheLinearCurvature) {
                            std::abs(q.dkappa - c), std::abs(q.ddkappa)};
     for (int k = 0; k < 4; ++k) worst[k] = std::max(worst[k], err[k]);
   }
-  EXPECT_LT(worst[0], 1e-9) << "distance from the clothoid [m]";
-  EXPECT_LT(worst[1], 1e-8) << "kappa [1/m]";
-  EXPECT_LT(worst[2], 1e-7) << "kappa' [1/m^2]";  // 1e-4 of κ'
-  EXPECT_LT(worst[3], 1e-5) << "kappa'' [1/m^3]";
+  EXPECT_LT(worst[0], 1e-10) << "distance from the clothoid [m]";
+  // Measured 2.6e-10, 3.0e-9, 5.8e-8.
+  EXPECT_LT(worst[1], 1e-9) << "kappa [1/m]";
+  EXPECT_LT(worst[2], 1e-8) << "kappa' [1/m^2]";  // 1e-5 of κ'
+  EXPECT_LT(worst[3], 2e-7) << "kappa'' [1/m^3]";
   std::printf("[ clothoid ] distance %.1e m, kappa %.1e, kappa' %.1e, kappa'' %.1e\n", worst[0],
               worst[1], worst[2], worst[3]);
 }
@@ -186,8 +206,11 @@ TEST(WaypointSpline, ClothoidWaypointsRecoverTheLinearCurvature) {
 TEST(WaypointSpline, NodeDerivativesMatchDifferencesOfTheNodeValues) {
   // Heavy smoothing (ℓ = 8 m on 40 points of the 60 m × 20 m ellipse) makes
   // the spline's speed |dP/dt| vary along the curve, so every term of the κ'
-  // and κ'' formulas (§2.2) matters. Measured: 3e-10, 4.1e-8, 1.2e-6; each of
-  // seven one-coefficient mutations of those formulas gives >= 1.6e-4.
+  // and κ'' formulas (§2.2) matters. Measured: 4.1e-9, 4.1e-8, 1.2e-6 (Spa:
+  // 4.6e-9, 2.3e-8, 2.3e-6). Each of eight one-term mutations of those
+  // formulas (a coefficient changed or a term dropped; tried by hand) fails
+  // here with a κ' or κ'' error >= 1.9e-5; the closed-form tests above catch
+  // only those that matter at |dP/dt| ≈ 1.
   Points p;
   for (int i = 0; i < 40; ++i) {
     p.x.push_back(60.0 * std::cos(2 * kPi * i / 40));

@@ -1,14 +1,17 @@
 // The four shipped race tracks: they load, close without a seam, have
-// plausible curvature, stay near the raw points; malformed CSV files are
-// rejected with file:line messages.
+// plausible curvature, stay near the raw points, and their corridor matches
+// the road edges rebuilt from the raw rows; malformed CSV files are rejected
+// with file:line messages.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fmpc/geometry/builders.hpp"
@@ -77,9 +80,6 @@ TEST_P(ShippedTrack, LoadsClosedSmoothAndNearTheRawPoints) {
     const Projection p = track.Project(raw.x[i], raw.y[i], s, 10.0);
     sum_e2 += p.e * p.e;
     e_max = std::max(e_max, std::abs(p.e));
-    // Corridor: the raw boundaries, seen from the smoothed line.
-    EXPECT_NEAR(track.corridor().width_left(p.s), raw.left[i] + p.e, 1e-6) << name << " " << i;
-    EXPECT_NEAR(track.corridor().width_right(p.s), raw.right[i] - p.e, 1e-6) << name << " " << i;
     s = p.s + 5.0;
   }
   const double e_rms = std::sqrt(sum_e2 / raw.x.size());
@@ -89,6 +89,74 @@ TEST_P(ShippedTrack, LoadsClosedSmoothAndNearTheRawPoints) {
       "[ track    ] %-11s L = %.1f m, max|kappa| = %.4f 1/m, max|kappa'| = %.5f 1/m^2, "
       "max|kappa''| = %.6f 1/m^3, lateral deviation rms = %.3f m, max = %.3f m\n",
       name.c_str(), track.length(), kappa_max, dkappa_max, ddkappa_max, e_rms, e_max);
+}
+
+/// Distance from (px, py) to the corridor boundary curve
+/// B(s) = P(s) + side · width(s) · n(s) (side +1: left, −1: right; n the left
+/// unit normal), as the distance to the polyline through B at stations
+/// s0 − 3 m ... s0 + 3 m every 5 cm (chord error < 1e-3 m here).
+double DistanceToBoundary(const Path& track, double px, double py, double s0, double side) {
+  constexpr double kReach = 3.0, kStep = 0.05;
+  const auto boundary = [&](double s) {
+    const PathSample q = track.Sample(s);
+    const double w = side > 0 ? track.corridor().width_left(s) : track.corridor().width_right(s);
+    return std::pair{q.x - side * w * std::sin(q.psi), q.y + side * w * std::cos(q.psi)};
+  };
+  double best = INFINITY;
+  auto [ax, ay] = boundary(s0 - kReach);
+  for (double s = s0 - kReach + kStep; s <= s0 + kReach; s += kStep) {
+    const auto [bx, by] = boundary(s);
+    const double vx = bx - ax, vy = by - ay;
+    const double u = std::clamp(((px - ax) * vx + (py - ay) * vy) / (vx * vx + vy * vy), 0.0, 1.0);
+    best = std::min(best, std::hypot(ax + u * vx - px, ay + u * vy - py));
+    ax = bx;
+    ay = by;
+  }
+  return best;
+}
+
+TEST_P(ShippedTrack, CorridorMatchesTheRawBoundaries) {
+  // The file's road edges rebuilt from the raw rows alone: point ± width along
+  // the raw normal (normal of the bisector of the two adjacent chords). The
+  // library builds its corridor along the SMOOTHED line's normal instead,
+  // which differs from the raw one by up to 7.5° (Spa's La Source hairpin):
+  // a boundary point then moves up to ~1 m along the boundary, which shows as
+  // a gap where the boundary bends or the width changes. Measured distance
+  // of the raw boundary points from the corridor's boundary curves: rms
+  // 2.0–6.9 mm, 99 % within 13 mm, max 0.044 (Monza) to 0.26 m (Spa).
+  // A sign error in e gives rms >= 0.09 m; ignoring e >= 0.045 m; swapped
+  // sides >= 0.27 m.
+  const std::string name = GetParam();
+  const Path& track = testing::Track(name);
+  const RawTrack raw = ReadRaw(name);
+  const std::size_t n = raw.x.size();
+  std::vector<double> gaps;
+  double s = track.ProjectGlobal(raw.x[0], raw.y[0]).s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t next = (i + 1) % n, prev = (i + n - 1) % n;
+    const double ax = raw.x[next] - raw.x[i], ay = raw.y[next] - raw.y[i];
+    const double bx = raw.x[i] - raw.x[prev], by = raw.y[i] - raw.y[prev];
+    double tx = ax / std::hypot(ax, ay) + bx / std::hypot(bx, by);
+    double ty = ay / std::hypot(ax, ay) + by / std::hypot(bx, by);
+    const double norm = std::hypot(tx, ty);
+    tx /= norm;
+    ty /= norm;
+    s = track.Project(raw.x[i], raw.y[i], s, 10.0).s;
+    gaps.push_back(DistanceToBoundary(track, raw.x[i] - raw.left[i] * ty,
+                                      raw.y[i] + raw.left[i] * tx, s, +1.0));
+    gaps.push_back(DistanceToBoundary(track, raw.x[i] + raw.right[i] * ty,
+                                      raw.y[i] - raw.right[i] * tx, s, -1.0));
+  }
+  double sum2 = 0.0;
+  for (const double g : gaps) sum2 += g * g;
+  const double rms = std::sqrt(sum2 / gaps.size());
+  std::sort(gaps.begin(), gaps.end());
+  const double p99 = gaps[gaps.size() * 99 / 100];
+  EXPECT_LT(rms, 0.01) << name;
+  EXPECT_LT(p99, 0.02) << name;
+  EXPECT_LT(gaps.back(), 0.3) << name;
+  std::printf("[ corridor ] %-11s raw boundary vs corridor: rms %.4f m, p99 %.4f m, max %.4f m\n",
+              name.c_str(), rms, p99, gaps.back());
 }
 
 TEST_P(ShippedTrack, HasNoSeam) {
