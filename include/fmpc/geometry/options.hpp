@@ -110,9 +110,11 @@ struct PathOptions {
     v.Field("file", file, {.doc = "race-track CSV file (track)"});
     v.Field("sample_spacing", sample_spacing,
             {.unit = "m", .doc = "node spacing of the path table", .min = 0.001, .max = 10.0});
-    v.Field(
-        "projection_window", projection_window,
-        {.unit = "m", .doc = "half-width of the local projection search", .min = 0.01, .max = 1e6});
+    v.Field("projection_window", projection_window,
+            {.unit = "m",
+             .doc = "half-width of the local projection search",
+             .min = 0.01,
+             .max = 1000.0});
     v.Field("width_left", width_left,
             {.unit = "m",
              .doc = "corridor half-width to the left (segments, waypoints); 0: none",

@@ -110,7 +110,8 @@ class Path {
   /// window does not jump legs, and the result is continuous across the seam.
   /// Exact for the interpolated curve (to ~1e-10 m); if no minimum lies inside
   /// the window the window end is returned (e then is the signed distance
-  /// along the normal there, not the distance to the path).
+  /// along the normal there, not the distance to the path). Worst-case cost:
+  /// about `window` / 1 m point evaluations (the walk).
   [[nodiscard]] Projection Project(double x, double y, double s_guess,
                                    double window) const noexcept;
 

@@ -63,9 +63,11 @@ struct ReferencePoint {
 };
 
 /// Vehicle constants the tracking model and the sideslip amendment use. The
-/// vehicle layer fills them from the vehicle parameters; the defaults are the
-/// DESIGN §8 default car (cornering_stiffness: a typical passenger-car value,
-/// about 22 /rad times the rear-wheel static load of that car).
+/// scenario runner fills them from the vehicle parameters (cornering_stiffness:
+/// half the rear axle's tyre-model stiffness at static load); the defaults are
+/// the DESIGN §8 default car (cornering_stiffness: about 22 /rad times the
+/// rear-wheel static load of that car). The field ranges are inclusive
+/// (min 0); Validate() requires every value > 0.
 struct ModelParams {
   double mass = 1412.0;                  ///< m [kg]
   double yaw_inertia = 1536.7;           ///< I_z [kg m²]

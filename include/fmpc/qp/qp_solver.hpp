@@ -48,9 +48,11 @@ inline constexpr double kInfiniteBound = 0.999999999e20;
 
 /// Outcome of a solve.
 enum class QpStatus {
-  kSolved,            ///< KKT residuals meet the tolerances of QpSettings
-  kMaxIterations,     ///< iteration cap reached before the tolerances were met
-  kPrimalInfeasible,  ///< no x satisfies l ≤ Ax ≤ u (y() holds a Farkas certificate)
+  kSolved,         ///< KKT residuals meet the tolerances of QpSettings
+  kMaxIterations,  ///< iteration cap reached before the tolerances were met
+  /// No x satisfies l ≤ Ax ≤ u: y() holds a Farkas certificate, except when
+  /// Solve(g, l, u) was passed a row with l > u (then y() is 0).
+  kPrimalInfeasible,
   kDualInfeasible,    ///< objective unbounded below (x() holds a recession direction)
   kNonConvex,         ///< H has a clearly negative eigenvalue
   kNumericalFailure,  ///< breakdown (non-finite data or iterates, lost accuracy)
