@@ -211,6 +211,14 @@ class ReaderTest(unittest.TestCase):
         with open(path, "w", newline="") as f:
             f.write("\n".join(lines))
 
+    def set_field(self, path, line, field, value):
+        """Replaces field `field` of line index `line` (0-based) of a CSV file."""
+        def edit(lines):
+            fields = lines[line].split(",")
+            fields[field] = value
+            lines[line] = ",".join(fields)
+        self.edit_lines(path, edit)
+
     def assertError(self, directory, *fragments):
         with self.assertRaises(fmpc_results.ResultsError) as ctx:
             fmpc_results.load(directory)
@@ -254,23 +262,13 @@ class ReaderTest(unittest.TestCase):
     def test_non_number(self):
         d = self.copy("non_number")
         path = os.path.join(d, "fmpc.csv")
-
-        def spoil(lines):
-            fields = lines[122].split(",")
-            fields[10] = "abc"  # column e
-            lines[122] = ",".join(fields)
-        self.edit_lines(path, spoil)
+        self.set_field(path, 122, 10, "abc")  # column e
         self.assertError(d, f"{path}:123: column 'e' (field 11): expected a number, got 'abc'")
 
     def test_empty_field(self):
         d = self.copy("empty_field")
         path = os.path.join(d, "fmpc.csv")
-
-        def spoil(lines):
-            fields = lines[9].split(",")
-            fields[1] = ""
-            lines[9] = ",".join(fields)
-        self.edit_lines(path, spoil)
+        self.set_field(path, 9, 1, "")
         self.assertError(d, f"{path}:10: column 'x' (field 2): expected a number, got an empty field")
 
     def test_truncated_file(self):
@@ -296,12 +294,7 @@ class ReaderTest(unittest.TestCase):
         self.assertError(d, f"{path}:31: column 'status'", "got 'sol'")
         d = self.copy("bad_flag")
         path = os.path.join(d, "fmpc.csv")
-
-        def flag(lines):
-            fields = lines[7].split(",")
-            fields[-3] = "2"  # mpc_step
-            lines[7] = ",".join(fields)
-        self.edit_lines(path, flag)
+        self.set_field(path, 7, -3, "2")  # mpc_step
         self.assertError(d, f"{path}:8: column 'mpc_step'", "expected 0 or 1")
 
     def test_time_must_increase(self):
@@ -325,12 +318,7 @@ class ReaderTest(unittest.TestCase):
     def test_reference_csv(self):
         d = self.copy("reference")
         path = os.path.join(d, "reference.csv")
-
-        def spoil(lines):
-            fields = lines[3].split(",")
-            fields[2] = "1.2.3"
-            lines[3] = ",".join(fields)
-        self.edit_lines(path, spoil)
+        self.set_field(path, 3, 2, "1.2.3")
         self.assertError(d, f"{path}:4: column 'y' (field 3): expected a number, got '1.2.3'")
 
     def test_summary_json(self):
