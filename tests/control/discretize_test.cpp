@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "support/alloc_counter.hpp"
+#include "support/rk4.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -52,13 +53,7 @@ TEST(Discretize, MatchesFineRk4OfTheContinuousModel) {
   const auto d = Discretize<5, 3>(a, b, c, T);
   const Vec5 discrete = d.A * x0 + d.B * u + d.d;
   auto f = [&](const Vec5& x) -> Vec5 { return a * x + b * u + c; };
-  Vec5 x = x0;
-  const int steps = 4000;
-  const double h = T / steps;
-  for (int i = 0; i < steps; ++i) {
-    const Vec5 k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
-    x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
+  const Vec5 x = testing::IntegrateRk4(f, Vec5(x0), T, 4000);
   EXPECT_LT((discrete - x).norm(), 1e-11 * (1 + x.norm()));
   // Forward Euler is first order: its error is visible at this step.
   const auto euler = Discretize<5, 3>(a, b, c, T, Discretization::kEuler);

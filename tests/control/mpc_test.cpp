@@ -15,6 +15,7 @@
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/model/tracking_model.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/rk4.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -288,17 +289,11 @@ TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
   // nonlinear model with v_x held at the measured value and u_0 applied.
   const model::ReferencePoint r0 = ref.At(r.location.projection.s);
   const model::Input u0 = c.qp().x().head<3>();
-  model::State xs = r.location.states.x;
-  const int steps = 2000;
-  const double h = o.horizon.sample_time / steps;
-  for (int k = 0; k < steps; ++k) {
-    auto f = [&](const model::State& s) {
-      return model::Derivative(s, u0, r0, ref.params(), r.vx);
-    };
-    const model::State k1 = f(xs), k2 = f(xs + 0.5 * h * k1), k3 = f(xs + 0.5 * h * k2),
-                       k4 = f(xs + h * k3);
-    xs += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
+  const auto f = [&](const model::State& s) -> model::State {
+    return model::Derivative(s, u0, r0, ref.params(), r.vx);
+  };
+  const model::State xs =
+      testing::IntegrateRk4(f, model::State(r.location.states.x), o.horizon.sample_time, 2000);
   // Cold start: linearised along the u* roll-out, not at u_0, so they agree to
   // the linearisation error (second order in u_0 − u*), here well under 1 mm.
   EXPECT_LT((c.predicted().col(0) - xs).norm(), 1e-3);
@@ -324,15 +319,10 @@ TEST(Ltv, FirstPredictionIsTheExactLinearisedFlow) {
   const model::State cst =
       model::Derivative(x0, ubar, r0, ref.params(), r.vx) - j.df_dx * x0 - j.df_du * ubar;
   const model::Input u0 = c.qp().x().head<3>();
-  model::State xs = x0;
-  const int steps = 4000;
-  const double h = o.horizon.sample_time / steps;
-  auto f = [&](const model::State& s) -> model::State { return j.df_dx * s + j.df_du * u0 + cst; };
-  for (int k = 0; k < steps; ++k) {
-    const model::State k1 = f(xs), k2 = f(xs + 0.5 * h * k1), k3 = f(xs + 0.5 * h * k2),
-                       k4 = f(xs + h * k3);
-    xs += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
+  const auto f = [&](const model::State& s) -> model::State {
+    return j.df_dx * s + j.df_du * u0 + cst;
+  };
+  const model::State xs = testing::IntegrateRk4(f, x0, o.horizon.sample_time, 4000);
   EXPECT_LT((c.predicted().col(0) - xs).cwiseAbs().maxCoeff(), 1e-9);
 }
 
