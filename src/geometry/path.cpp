@@ -19,6 +19,17 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Largest step of the projection's downhill walk [m]: short enough that a
 /// walk cannot pass a distance minimum and the maximum beyond it in one step.
 constexpr double kProjectMaxStep = 1.0;
+
+/// The quintic Hermite jets of x(s) and y(s) on the node interval [a, b]
+/// (length h) at u = s − s_a, from position, heading and curvature at the ends.
+template <class Node>
+std::pair<internal::Jet2, internal::Jet2> PositionJets(const Node& a, const Node& b, double h,
+                                                       double u) noexcept {
+  return {internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
+                             {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, a.inv_h, u),
+          internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
+                             {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, a.inv_h, u)};
+}
 /// Smallest walk step [m]: below it the bracket is closed by Newton anyway.
 constexpr double kProjectMinStep = 1e-3;
 /// Fast-path Newton of the projection: iterations, and the step [m] below
@@ -214,12 +225,7 @@ PathSample Path::Sample(double s) const noexcept {
   const internal::Jet3 psi =
       internal::Hermite7({a.p.psi, a.p.kappa, a.p.dkappa, a.p.ddkappa},
                          {b.p.psi, b.p.kappa, b.p.dkappa, b.p.ddkappa}, h, a.inv_h, u);
-  const internal::Jet2 x =
-      internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
-                         {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, a.inv_h, u);
-  const internal::Jet2 y =
-      internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
-                         {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, a.inv_h, u);
+  const auto [x, y] = PositionJets(a, b, h, u);
   return {s, x.f, y.f, psi.f + psi_offset, psi.d1, psi.d2, psi.d3};
 }
 
@@ -236,12 +242,7 @@ Path::PointJet Path::EvalPoint(double s) const noexcept {
   const Node& b = nodes_[i + 1];
   const double h = b.p.s - a.p.s;
   const double u = q - a.p.s;
-  const internal::Jet2 x =
-      internal::Hermite5({a.p.x, a.cos_psi, -a.p.kappa * a.sin_psi},
-                         {b.p.x, b.cos_psi, -b.p.kappa * b.sin_psi}, h, a.inv_h, u);
-  const internal::Jet2 y =
-      internal::Hermite5({a.p.y, a.sin_psi, a.p.kappa * a.cos_psi},
-                         {b.p.y, b.sin_psi, b.p.kappa * b.cos_psi}, h, a.inv_h, u);
+  const auto [x, y] = PositionJets(a, b, h, u);
   return {x.f, y.f, x.d1, y.d1, x.d2, y.d2};
 }
 

@@ -271,19 +271,25 @@ TEST(Fmpc, BrunovskyModelIsTheExactZoh) {
   EXPECT_LT((d.B - b).norm(), 1e-16);
 }
 
+// The first (cold-start) step of c from a state off the line in the 50 m
+// curve (station 60 m).
+const StepResult& FirstStepOffTheLine(MpcController& c, const model::Reference& ref) {
+  model::State x;
+  x << 0.2, 0.01, 0.3, 0.05, 0.02;
+  const Measurement m = At(ref, 60.0, x);
+  c.Reset(m);
+  return c.Step(m);
+}
+
 // LTV: each step model is the exact discretisation of the model linearised
 // at the linearisation point: one step of it equals a fine RK4 integration of
 // that linear model, and at the point itself the nonlinear model's one-step
 // flow to second order.
 TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
-  ControllerOptions o;
+  const ControllerOptions o;
   const model::Reference ref = MakeReference(0.02);
   LtvController c(o, ref, 1.0);
-  model::State x;
-  x << 0.2, 0.01, 0.3, 0.05, 0.02;
-  const Measurement m = At(ref, 60.0, x);
-  c.Reset(m);
-  const StepResult& r = c.Step(m);
+  const StepResult& r = FirstStepOffTheLine(c, ref);
   ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
   // The first predicted state from the condensed model vs a fine RK4 of the
   // nonlinear model with v_x held at the measured value and u_0 applied.
@@ -303,14 +309,10 @@ TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
 // integration of the model linearised at the linearisation point (the current
 // state and u* on a cold start), driven by the solution's u_0 — to 1e-9.
 TEST(Ltv, FirstPredictionIsTheExactLinearisedFlow) {
-  ControllerOptions o;
+  const ControllerOptions o;
   const model::Reference ref = MakeReference(0.02);
   LtvController c(o, ref, 1.0);
-  model::State x;
-  x << 0.2, 0.01, 0.3, 0.05, 0.02;
-  const Measurement m = At(ref, 60.0, x);
-  c.Reset(m);
-  const StepResult& r = c.Step(m);
+  const StepResult& r = FirstStepOffTheLine(c, ref);
   ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
   const model::ReferencePoint& r0 = r.location.ref;
   const model::State x0 = r.location.states.x;
