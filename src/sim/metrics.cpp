@@ -34,6 +34,9 @@ Metrics ComputeMetrics(std::span<const LogRow> rows) {
   double se = 0, spsi = 0, sv = 0, steer2 = 0, torque2 = 0;
   std::size_t rate_samples = 0;
   std::vector<double> solve_times, step_times, iterations;
+  const auto mpc_rows = static_cast<std::size_t>(
+      std::count_if(rows.begin(), rows.end(), [](const LogRow& r) { return r.mpc_step != 0; }));
+  for (std::vector<double>* v : {&solve_times, &step_times, &iterations}) v->reserve(mpc_rows);
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const LogRow& r = rows[k];
     se += r.e * r.e;
