@@ -64,7 +64,7 @@ inline void ExpectSelfConsistent(const Path& path, double begin, double end, dou
 /// Tolerances of ExpectNodesConsistent (absolute, in the unit compared).
 /// Measured worst cases: 6e-9, 4.6e-8, 2.3e-6 (the four tracks, ℓ = 6 m).
 struct NodeTolerances {
-  double kappa = 2e-8;    ///< |Dψ − κ| [1/m]
+  double kappa = 1e-8;    ///< |Dψ − κ| [1/m]
   double dkappa = 2e-7;   ///< |Dκ − κ'| [1/m²]
   double ddkappa = 5e-6;  ///< |Dκ' − κ''| [1/m³]
 };
