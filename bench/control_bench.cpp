@@ -101,17 +101,17 @@ BENCHMARK(BM_FmpcFeedforward);
 // 50 ms, logging), one controller per run.
 void BM_PaperScenario(benchmark::State& state) {
   static const sim::ScenarioRunner runner(io::LoadScenario("paper"));
-  const auto kind = static_cast<sim::ControllerKind>(state.range(0));
+  const std::string_view name = sim::RunNames()[static_cast<std::size_t>(state.range(0))];
   for (auto _ : state) {
-    const sim::RunOutput out = runner.Run(kind);
+    const sim::RunOutput out = runner.Run(name);
     benchmark::DoNotOptimize(out.rows.data());
   }
-  state.SetLabel(ChoiceToName(kind, std::span(sim::kControllerKindNames)));
+  state.SetLabel(std::string(name));
 }
 BENCHMARK(BM_PaperScenario)
-    ->Arg(static_cast<int>(sim::ControllerKind::kFmpc))
-    ->Arg(static_cast<int>(sim::ControllerKind::kFmpcHeld))
-    ->Arg(static_cast<int>(sim::ControllerKind::kLtv))
+    ->Arg(0)  // fmpc
+    ->Arg(1)  // fmpc_held
+    ->Arg(2)  // ltv
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

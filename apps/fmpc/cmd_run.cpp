@@ -27,35 +27,33 @@ struct RunArgs {
   bool quiet = false;
 };
 
-sim::ControllerKind ParseKind(std::string name) {
+// A --controller name as the runner knows it ("open-loop" also accepted).
+std::string ParseName(std::string name, const char* key) {
   std::replace(name.begin(), name.end(), '-', '_');
-  for (const auto& [key, kind] : sim::kControllerKindNames) {
-    if (name == key) return kind;
-  }
-  std::string names;
-  for (const auto& [key, kind] : sim::kControllerKindNames)
-    names += (names.empty() ? "" : ", ") + std::string(key);
-  ThrowInputError({"", 0, "--controller"}, "one of " + names + " (open-loop also accepted)",
-                  "'" + name + "'");
+  const auto names = sim::RunNames();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return name;
+  std::string list;
+  for (const std::string_view n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  ThrowInputError({"", 0, key}, "one of " + list + " (open-loop also accepted)", "'" + name + "'");
 }
 
-std::vector<sim::ControllerKind> ParseKinds(const std::string& list) {
-  std::vector<sim::ControllerKind> kinds;
+std::vector<std::string> ParseNames(const std::string& list) {
+  std::vector<std::string> names;
   std::size_t start = 0;
   while (start <= list.size()) {
     const std::size_t comma = std::min(list.find(',', start), list.size());
     const std::string name = list.substr(start, comma - start);
     if (!name.empty()) {
-      const sim::ControllerKind kind = ParseKind(name);
-      if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) kinds.push_back(kind);
+      std::string parsed = ParseName(name, "--controllers");
+      if (std::find(names.begin(), names.end(), parsed) == names.end()) names.push_back(parsed);
     }
     start = comma + 1;
   }
-  if (kinds.empty()) {
+  if (names.empty()) {
     ThrowInputError({"", 0, "--controllers"}, "a comma-separated list of controllers",
                     "'" + list + "'");
   }
-  return kinds;
+  return names;
 }
 
 std::string Cell(double v) {
@@ -94,19 +92,19 @@ void PrintTable(const std::vector<sim::RunOutput>& runs) {
   }
 }
 
-int Execute(const RunArgs& args, const std::vector<sim::ControllerKind>& kinds) {
+int Execute(const RunArgs& args, const std::vector<std::string>& names) {
   const sim::Scenario scenario = io::LoadScenario(args.scenario, args.sets);
   const sim::ScenarioRunner runner(scenario);
-  for (const sim::ControllerKind kind : kinds) runner.Check(kind);  // all before any run
+  for (const std::string& name : names) runner.Check(name);  // all before any run
   const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
   std::vector<sim::RunOutput> runs;
   // One bar over all runs (shown only on a terminal and once the command has
   // taken a couple of seconds): simulated time done out of duration x runs.
   const double duration = scenario.sim.duration;
-  ProgressBar bar(scenario.name, duration * static_cast<double>(kinds.size()));
-  for (const sim::ControllerKind kind : kinds) {
+  ProgressBar bar(scenario.name, duration * static_cast<double>(names.size()));
+  for (const std::string& name : names) {
     const double offset = duration * static_cast<double>(runs.size());
-    runs.push_back(runner.Run(kind, [&bar, offset](double t, double) { bar.Update(offset + t); }));
+    runs.push_back(runner.Run(name, [&bar, offset](double t, double) { bar.Update(offset + t); }));
   }
   bar.Finish();
   io::WriteResults(dir, runner, runs);
@@ -138,7 +136,7 @@ const CommandRegistrar kRun({
           sub.add_option("--controller", args->controller, "fmpc | fmpc_held | ltv | open-loop")
               ->capture_default_str();
           return std::function<int()>(
-              [args] { return Execute(*args, {ParseKind(args->controller)}); });
+              [args] { return Execute(*args, {ParseName(args->controller, "--controller")}); });
         },
     .help = "run one controller (or the open-loop manoeuvre) on a scenario",
     .order = 10,
@@ -154,7 +152,7 @@ const CommandRegistrar kCompare({
                          "comma-separated list of fmpc, fmpc_held, ltv, open-loop")
               ->capture_default_str();
           return std::function<int()>(
-              [args] { return Execute(*args, ParseKinds(args->controllers)); });
+              [args] { return Execute(*args, ParseNames(args->controllers)); });
         },
     .help = "run several controllers on one scenario and compare their metrics",
     .order = 20,

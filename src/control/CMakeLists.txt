@@ -1,3 +1,3 @@
 fmpc_add_module(NAME control
-  SOURCES horizon.cpp controller.cpp mpc.cpp allocation.cpp
+  SOURCES horizon.cpp controller.cpp mpc.cpp allocation.cpp factory.cpp
   DEPS fmpc::common fmpc::model fmpc::qp fmpc::vehicle Eigen3::Eigen)

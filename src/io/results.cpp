@@ -153,7 +153,7 @@ void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
   fs::remove(fs::path(dir) / "summary.json", ec);
   fs::remove(fs::path(dir) / "report.html", ec);
   fs::remove_all(fs::path(dir) / "figures", ec);
-  for (const auto& [name, kind] : sim::kControllerKindNames) {
+  for (const std::string_view name : sim::RunNames()) {
     fs::remove(fs::path(dir) / (std::string(name) + ".csv"), ec);
   }
   for (const sim::RunOutput& run : runs) WriteRunCsv(dir + "/" + run.controller + ".csv", run.rows);

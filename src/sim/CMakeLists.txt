@@ -1,3 +1,3 @@
 fmpc_add_module(NAME sim
-  SOURCES metrics.cpp kinodynamic_plant.cpp runner.cpp
+  SOURCES metrics.cpp kinodynamic_plant.cpp plants.cpp termination.cpp logger.cpp runner.cpp
   DEPS fmpc::common fmpc::geometry fmpc::model fmpc::vehicle fmpc::control)

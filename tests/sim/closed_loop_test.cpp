@@ -112,8 +112,8 @@ TEST(Exactness, HeldForcesLeaveAMeasuredGap) {
   EXPECT_LT(gap.max_error, 0.5);   // ... but the same trajectory
 }
 
-class ShippedScenarioTest
-    : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
+class ShippedScenarioTest : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {
+};
 
 // Every shipped scenario completes with both controllers.
 TEST_P(ShippedScenarioTest, Completes) {
@@ -133,15 +133,15 @@ TEST_P(ShippedScenarioTest, Completes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenarios, ShippedScenarioTest,
-    ::testing::Combine(::testing::Values("paper", "paper_clothoid", "double_lane_change",
-                                         "low_mu_curve", "racetrack"),
-                       ::testing::Values(ControllerKind::kFmpc, ControllerKind::kLtv)),
-    [](const auto& param_info) {
-      return std::get<0>(param_info.param) + "_" +
-             ChoiceToName(std::get<1>(param_info.param), std::span(kControllerKindNames));
-    });
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenarioTest,
+                         ::testing::Combine(::testing::Values("paper", "paper_clothoid",
+                                                              "double_lane_change", "low_mu_curve",
+                                                              "racetrack"),
+                                            ::testing::Values("fmpc", "ltv")),
+                         [](const auto& param_info) {
+                           return std::get<0>(param_info.param) + "_" +
+                                  std::get<1>(param_info.param);
+                         });
 
 // The paper's way of applying the FMPC (forces held for T_s) completes every
 // scenario but the 80 km/h double lane change, where it leaves the corridor
@@ -150,14 +150,14 @@ INSTANTIATE_TEST_SUITE_P(
 INSTANTIATE_TEST_SUITE_P(HeldForces, ShippedScenarioTest,
                          ::testing::Combine(::testing::Values("paper", "paper_clothoid",
                                                               "low_mu_curve"),
-                                            ::testing::Values(ControllerKind::kFmpcHeld)));
+                                            ::testing::Values("fmpc_held")));
 
 TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   const ScenarioRunner runner(io::LoadScenario("double_lane_change"));
-  EXPECT_EQ(runner.Run(ControllerKind::kFmpcHeld).metrics.termination, "left_corridor");
+  EXPECT_EQ(runner.Run("fmpc_held").metrics.termination, "left_corridor");
   const ScenarioRunner measured(
       io::LoadScenario("double_lane_change", {"allocation.force_feedback=measured"}));
-  EXPECT_TRUE(measured.Run(ControllerKind::kFmpcHeld).metrics.completed);
+  EXPECT_TRUE(measured.Run("fmpc_held").metrics.completed);
 }
 
 // On the model-exact plant the FMPC with continuous flat feedforward tracks
@@ -165,10 +165,10 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
 // the runner's kinodynamic path, stage-wise force law and logging.
 TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
   const ScenarioRunner runner(io::LoadScenario("paper", {"sim.plant=kinodynamic"}));
-  const RunOutput fmpc = runner.Run(ControllerKind::kFmpc);
+  const RunOutput fmpc = runner.Run("fmpc");
   EXPECT_TRUE(fmpc.metrics.completed);
   EXPECT_LT(fmpc.metrics.max_speed_error_mps, 1e-6);
-  const RunOutput held = runner.Run(ControllerKind::kFmpcHeld);
+  const RunOutput held = runner.Run("fmpc_held");
   EXPECT_GT(held.metrics.max_speed_error_mps, 1e-3);  // holding the forces is not exact
   // The accelerometer of the model-exact plant reads F/m.
   const LogRow& row = fmpc.rows[3000];
@@ -178,7 +178,7 @@ TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
 TEST(ClosedLoop, NoiseAndDelayChangeTheRunAndSeedsDiffer) {
   const std::vector<std::string> base = {"sim.duration=3"};
   auto run = [](std::vector<std::string> sets) {
-    return ScenarioRunner(io::LoadScenario("paper", sets)).Run(ControllerKind::kFmpc);
+    return ScenarioRunner(io::LoadScenario("paper", sets)).Run("fmpc");
   };
   auto with = [&](std::initializer_list<std::string> extra) {
     std::vector<std::string> sets = base;
@@ -210,7 +210,7 @@ TEST(ClosedLoop, NoiseAndDelayChangeTheRunAndSeedsDiffer) {
 // up front) makes exactly as many heap allocations, with noise and the
 // computation delay on, for every controller and the open-loop manoeuvre.
 TEST(ClosedLoop, LoopMakesNoHeapAllocations) {
-  const auto allocations = [](const char* scenario, double duration, ControllerKind kind) {
+  const auto allocations = [](const char* scenario, double duration, const char* kind) {
     const ScenarioRunner runner(io::LoadScenario(
         scenario, {"sim.duration=" + std::to_string(duration), "sim.noise.position=0.01",
                    "sim.noise.yaw_rate=0.001", "sim.computation_delay=true"}));
@@ -219,19 +219,18 @@ TEST(ClosedLoop, LoopMakesNoHeapAllocations) {
     EXPECT_TRUE(out.metrics.completed) << scenario;
     return counter.count();
   };
-  for (const ControllerKind kind :
-       {ControllerKind::kFmpc, ControllerKind::kFmpcHeld, ControllerKind::kLtv}) {
+  for (const char* kind : {"fmpc", "fmpc_held", "ltv"}) {
     const std::size_t short_run = allocations("paper", 2.0, kind);
-    EXPECT_EQ(allocations("paper", 4.0, kind), short_run) << ControllerLabel(kind);
+    EXPECT_EQ(allocations("paper", 4.0, kind), short_run) << kind;
     EXPECT_GT(short_run, 0U);  // the counter sees the setup
   }
-  EXPECT_EQ(allocations("step_steer", 2.0, ControllerKind::kOpenLoop),
-            allocations("step_steer", 1.0, ControllerKind::kOpenLoop));
+  EXPECT_EQ(allocations("step_steer", 2.0, "open_loop"),
+            allocations("step_steer", 1.0, "open_loop"));
 }
 
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {
   const ScenarioRunner runner(io::LoadScenario("step_steer", {"maneuver.steer_deg=2"}));
-  const RunOutput out = runner.Run(ControllerKind::kOpenLoop);
+  const RunOutput out = runner.Run("open_loop");
   EXPECT_TRUE(out.metrics.completed) << out.metrics.termination;
   EXPECT_NEAR(out.rows.back().delta[0], 2.0 * M_PI / 180.0, 1e-3);
   EXPECT_NEAR(out.rows.back().delta[2], 0.0, 1e-12);
@@ -242,7 +241,7 @@ TEST(ClosedLoop, OpenLoopStepSteerRuns) {
 TEST(ClosedLoop, DivergedRunIsReportedNotCompleted) {
   // A far too low friction for the curve: the car leaves the road.
   const ScenarioRunner runner(io::LoadScenario("paper", {"road.mu=0.1"}));
-  const RunOutput out = runner.Run(ControllerKind::kLtv);
+  const RunOutput out = runner.Run("ltv");
   EXPECT_FALSE(out.metrics.completed);
   EXPECT_NE(out.metrics.termination, "finished");
   EXPECT_FALSE(out.rows.empty());
@@ -252,8 +251,8 @@ TEST(ClosedLoop, RunsAreDeterministicWithNoiseAndDelay) {
   const std::vector<std::string> sets = {"sim.noise.position=0.01", "sim.noise.yaw_rate=0.002",
                                          "sim.computation_delay=true", "sim.duration=4"};
   const ScenarioRunner runner(io::LoadScenario("paper", sets));
-  const RunOutput a = runner.Run(ControllerKind::kFmpc);
-  const RunOutput b = runner.Run(ControllerKind::kFmpc);
+  const RunOutput a = runner.Run("fmpc");
+  const RunOutput b = runner.Run("fmpc");
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (std::size_t k = 0; k < a.rows.size(); ++k) {
     ASSERT_EQ(a.rows[k].e, b.rows[k].e) << k;
@@ -268,7 +267,7 @@ TEST(ClosedLoop, MirroredScenarioGivesMirroredRun) {
   const ScenarioRunner right(io::LoadScenario(
       "paper_clothoid",
       {"sim.duration=5", "path.segments.1.kappa_end=-0.0166666667", "path.segments.2.radius=-60"}));
-  for (ControllerKind kind : {ControllerKind::kFmpc, ControllerKind::kLtv}) {
+  for (const char* kind : {"fmpc", "ltv"}) {
     const RunOutput a = left.Run(kind), b = right.Run(kind);
     ASSERT_EQ(a.rows.size(), b.rows.size());
     double worst = 0;
@@ -277,7 +276,7 @@ TEST(ClosedLoop, MirroredScenarioGivesMirroredRun) {
           std::max({worst, std::abs(a.rows[k].e + b.rows[k].e), std::abs(a.rows[k].y + b.rows[k].y),
                     std::abs(a.rows[k].delta[0] + b.rows[k].delta[1])});
     }
-    EXPECT_LT(worst, 1e-6) << ChoiceToName(kind, std::span(kControllerKindNames));
+    EXPECT_LT(worst, 1e-6) << kind;
   }
 }
 

@@ -4,7 +4,7 @@
 // measurement noise and a one-sample computation delay.
 //
 //   ScenarioRunner runner(scenario);          // builds path, profile, reference
-//   RunOutput out = runner.Run(ControllerKind::kFmpc);
+//   RunOutput out = runner.Run("fmpc");       // a control::Controllers() name or "open_loop"
 //
 // One LogRow per allocation step. A run ends when the duration is reached or
 // an open path's end is passed (completed), or early when the state becomes
@@ -16,33 +16,32 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fmpc/model/reference.hpp"
 #include "fmpc/sim/log.hpp"
 #include "fmpc/sim/metrics.hpp"
+#include "fmpc/sim/plant.hpp"
 #include "fmpc/sim/scenario.hpp"
 
 namespace fmpc::sim {
 
-enum class ControllerKind {
-  kFmpc,      ///< FMPC, continuous flat feedforward
-  kFmpcHeld,  ///< FMPC, forces held for T_s (the paper)
-  kLtv,       ///< LTV MPC
-  kOpenLoop,  ///< the scenario's manoeuvre, no controller
-};
-inline constexpr ChoiceName<ControllerKind> kControllerKindNames[] = {
-    {"fmpc", ControllerKind::kFmpc},
-    {"fmpc_held", ControllerKind::kFmpcHeld},
-    {"ltv", ControllerKind::kLtv},
-    {"open_loop", ControllerKind::kOpenLoop}};
+/// The name of the run without a controller: the scenario's manoeuvre drives
+/// the twin-track plant's actuators.
+inline constexpr std::string_view kOpenLoop = "open_loop";
 
-/// Human-readable label of a controller kind, e.g. "FMPC (continuous flat feedforward)".
-const char* ControllerLabel(ControllerKind kind) noexcept;
+/// Every name Run accepts: the controllers of control::Controllers(), then
+/// kOpenLoop.
+[[nodiscard]] std::vector<std::string_view> RunNames();
+
+/// Human-readable label of a run name, e.g. "FMPC (continuous flat
+/// feedforward)"; "?" for an unknown name.
+[[nodiscard]] const char* RunLabel(std::string_view name) noexcept;
 
 struct RunOutput {
-  std::string controller;    ///< kControllerKindNames name
-  std::string label;         ///< ControllerLabel
+  std::string controller;    ///< the run name (a controller or kOpenLoop)
+  std::string label;         ///< RunLabel
   std::vector<LogRow> rows;  ///< one per allocation step
   Metrics metrics;
 };
@@ -61,12 +60,13 @@ class ScenarioRunner {
   /// Throws InputError naming the key.
   explicit ScenarioRunner(const Scenario& scenario);
 
-  /// Throws InputError if `kind` cannot run on this scenario (open loop needs
-  /// the twin-track plant). Run calls it; callers running several kinds can
-  /// call it for all of them first.
-  void Check(ControllerKind kind) const;
+  /// Throws InputError naming `key` if `name` is no run name, or if it cannot
+  /// run on this scenario (open loop needs the twin-track plant). Run calls it;
+  /// callers running several can call it for all of them first.
+  void Check(std::string_view name, const char* key = "--controller") const;
 
-  [[nodiscard]] RunOutput Run(ControllerKind kind, const ProgressFn& progress = {}) const;
+  /// One closed-loop (or open-loop) run of the controller called `name`.
+  [[nodiscard]] RunOutput Run(std::string_view name, const ProgressFn& progress = {}) const;
 
   [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
   [[nodiscard]] const model::Reference& reference() const noexcept { return *reference_; }
@@ -75,12 +75,8 @@ class ScenarioRunner {
 
  private:
   Scenario scenario_;
+  Rates rates_;
   std::unique_ptr<model::Reference> reference_;
 };
-
-/// The model parameters of the tracking model for a vehicle (mass, inertia,
-/// axle distances; C_y from the tyre model unless given).
-model::ModelParams ModelParamsFor(const vehicle::VehicleParams& vehicle,
-                                  const ReferenceOptions& reference);
 
 }  // namespace fmpc::sim

@@ -1,0 +1,38 @@
+// Fills one LogRow (log.hpp lists the columns) from its named sources. Each
+// column comes from exactly one source:
+//
+//   time, truth      t, x, y, psi, vx, vy, yaw_rate      (the plant's true state)
+//   location         s, e, heading_error, speed_error, v_tangential, v_ref,
+//                    psi_path, psi_ref                   (truth on the reference)
+//   limits           vy_limit, yaw_rate_limit            (at the true v_x)
+//   command          fx_cmd, fy_cmd, mz_cmd              (the controller's forces)
+//   controller       solve_time_us, step_time_us, qp_iterations, status, fallback
+//   plant            ax, ay, fx, fy, mz and the wheels   (Plant::Log)
+//   runner           mpc_step
+//
+// A new column is its field in LogRow's listing and one line here from its
+// source (or in Plant::Log for a plant quantity).
+#pragma once
+
+#include <array>
+
+#include "fmpc/control/controller.hpp"
+#include "fmpc/model/reference.hpp"
+#include "fmpc/model/types.hpp"
+#include "fmpc/sim/log.hpp"
+
+namespace fmpc::sim {
+
+struct RowSources {
+  double t = 0.0;                                   ///< time [s]
+  const control::Measurement* truth = nullptr;      ///< true state
+  const model::Location* location = nullptr;        ///< truth located on the reference
+  std::array<double, 2> limits{};                   ///< {v_y,max, γ_max} at the true v_x
+  model::Input command = model::Input::Zero();      ///< commanded global forces
+  const control::Controller* controller = nullptr;  ///< nullptr for an open-loop run
+};
+
+/// Writes every column but the plant's and mpc_step.
+void FillRow(LogRow& row, const RowSources& sources) noexcept;
+
+}  // namespace fmpc::sim

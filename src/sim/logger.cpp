@@ -1,0 +1,44 @@
+#include "fmpc/sim/logger.hpp"
+
+#include "fmpc/qp/qp_solver.hpp"
+
+namespace fmpc::sim {
+
+void FillRow(LogRow& row, const RowSources& src) noexcept {
+  const model::BodyMeasurement& b = src.truth->body;
+  row.t = src.t;
+  row.x = b.x;
+  row.y = b.y;
+  row.psi = b.psi;
+  row.vx = b.vx;
+  row.vy = b.vy;
+  row.yaw_rate = b.yaw_rate;
+
+  const model::Location& loc = *src.location;
+  row.s = loc.projection.s;
+  row.e = loc.projection.e;
+  row.heading_error = loc.states.x(model::kPsi);
+  row.speed_error = loc.states.x(model::kV);
+  row.v_tangential = loc.states.x(model::kV) + loc.ref.v;
+  row.v_ref = loc.ref.v;
+  row.psi_path = loc.ref.psi_p;
+  row.psi_ref = loc.ref.psi_p + loc.ref.psi_pv;
+
+  row.vy_limit = src.limits[0];
+  row.yaw_rate_limit = src.limits[1];
+
+  row.fx_cmd = src.command(0);
+  row.fy_cmd = src.command(1);
+  row.mz_cmd = src.command(2);
+
+  if (src.controller != nullptr) {
+    const control::StepResult& last = src.controller->last();
+    row.solve_time_us = last.qp.solve_time_us;
+    row.step_time_us = last.step_time_us;
+    row.qp_iterations = last.qp.iterations;
+    row.status = qp::ToString(last.qp.status);
+    row.fallback = last.fallback ? 1 : 0;
+  }
+}
+
+}  // namespace fmpc::sim
