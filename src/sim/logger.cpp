@@ -1,5 +1,7 @@
 #include "fmpc/sim/logger.hpp"
 
+#include <tuple>
+
 #include "fmpc/qp/qp_solver.hpp"
 
 namespace fmpc::sim {
@@ -7,12 +9,8 @@ namespace fmpc::sim {
 void FillRow(LogRow& row, const RowSources& src) noexcept {
   const model::BodyMeasurement& b = src.truth->body;
   row.t = src.t;
-  row.x = b.x;
-  row.y = b.y;
-  row.psi = b.psi;
-  row.vx = b.vx;
-  row.vy = b.vy;
-  row.yaw_rate = b.yaw_rate;
+  std::tie(row.x, row.y, row.psi, row.vx, row.vy, row.yaw_rate) =
+      std::tie(b.x, b.y, b.psi, b.vx, b.vy, b.yaw_rate);
 
   const model::Location& loc = *src.location;
   row.s = loc.projection.s;

@@ -23,7 +23,9 @@ int Ratio(double large, double small, const char* key, const char* of) {
   return static_cast<int>(n);
 }
 
-// The twin-track plant behind the control allocation (or the manoeuvre).
+// The twin-track plant behind the control allocation (or the manoeuvre). The
+// allocation works with the scenario's road.mu (the controller's estimate);
+// the tyres see the environment's μ.
 class TwinTrack final : public Plant {
  public:
   TwinTrack(const Scenario& sc, const Rates& rates)
@@ -77,10 +79,10 @@ class TwinTrack final : public Plant {
     }
   }
 
-  bool Advance(const ForceLaw&) noexcept override {
+  bool Advance(const ForceLaw&, const Environment& env) noexcept override {
     bool ok = true;
     for (int j = 0; j < steps_; ++j) {
-      ok = plant_.Step(command_, mu_) != vehicle::PlantStatus::kNonFinite && ok;
+      ok = plant_.Step(command_, env.mu) != vehicle::PlantStatus::kNonFinite && ok;
     }
     return ok;
   }
@@ -129,7 +131,7 @@ class ModelExact final : public Plant {
     row.mz = u(2);
   }
 
-  bool Advance(const ForceLaw& force) noexcept override {
+  bool Advance(const ForceLaw& force, const Environment&) noexcept override {
     for (int j = 0; j < steps_; ++j) plant_.Step(force, dt_);
     return true;  // a non-finite state is caught by the next Measure
   }

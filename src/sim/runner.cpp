@@ -127,6 +127,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress)
       name == kOpenLoop ? nullptr : control::MakeController(name, sc.controller, ref, sc.road.mu);
   const std::unique_ptr<Plant> plant = MakePlant(sc, ref, rates_);
   Sensor sensor(sc.sim);
+  const Disturbances disturbances(sc);
   EndCheck end(sc.sim, ref.path(), rates_.allocation_period, rates_.steps);
   RunOutput out{std::string(name), RunLabel(name), {}, {}};
   out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps + 1, kReservedRows)));
@@ -174,7 +175,8 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress)
     }
     // Continuous flat feedforward sees the state at every RK4 stage of the
     // model-exact plant; with measurement noise the force is held.
-    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()})) {
+    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()},
+                        disturbances.At(t, row.s))) {
       ended = Termination::kNonFinite;
     }
   }

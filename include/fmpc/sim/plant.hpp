@@ -11,7 +11,7 @@
 //   m = plant.Measure(t);            the true pose and body velocities
 //   plant.Command(u, open_loop, t);  the actuator commands for this period
 //   plant.Log(row, u);               the plant's log columns
-//   ok = plant.Advance(force_law);   integrate over one allocation period
+//   ok = plant.Advance(force_law, environment);   integrate one allocation period
 // Measure, Command, Log and Advance are noexcept and allocation-free.
 //
 // A new plant: a class implementing Plant, its case in MakePlant (both in
@@ -23,6 +23,7 @@
 #include "fmpc/control/controller.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/model/types.hpp"
+#include "fmpc/sim/disturbance.hpp"
 #include "fmpc/sim/log.hpp"
 #include "fmpc/sim/scenario.hpp"
 
@@ -72,8 +73,9 @@ class Plant {
   /// The plant's columns of the row (accelerations, achieved forces, wheels)
   /// at the current state with commanded forces u.
   virtual void Log(LogRow& row, const model::Input& u) const noexcept = 0;
-  /// Integrates one allocation period. False if the state became non-finite.
-  virtual bool Advance(const ForceLaw& force) noexcept = 0;
+  /// Integrates one allocation period in `environment` (disturbance.hpp).
+  /// False if the state became non-finite.
+  virtual bool Advance(const ForceLaw& force, const Environment& environment) noexcept = 0;
 };
 
 /// The plant sim.plant names, for `reference` (kept by reference: it must
