@@ -65,25 +65,31 @@ std::string Cell(double v) {
   return buf;
 }
 
-// Collects one run's metrics as (name, text) rows in Metrics::Visit order;
-// statistics as p50, p99 and max.
+// Collects one run's metrics as (name, text) rows in Metrics::VisitFields
+// order (a read-only visitor); statistics as p50, p99 and max.
 struct MetricRows {
   std::vector<std::pair<std::string, std::string>> rows;
-  void operator()(const char* key, const sim::Statistics& s) {
+  void Section(const char* key, const sim::Statistics& s) {
     rows.emplace_back(std::string(key) + ".p50", Cell(s.p50));
     rows.emplace_back(std::string(key) + ".p99", Cell(s.p99));
     rows.emplace_back(std::string(key) + ".max", Cell(s.max));
   }
-  void operator()(const char* key, const std::string& v) { rows.emplace_back(key, v); }
-  void operator()(const char* key, bool v) { rows.emplace_back(key, v ? "yes" : "no"); }
-  void operator()(const char* key, int v) { rows.emplace_back(key, std::to_string(v)); }
-  void operator()(const char* key, double v) { rows.emplace_back(key, Cell(v)); }
+  void Field(const char* key, const std::string& v, const FieldSpec&) { rows.emplace_back(key, v); }
+  void Field(const char* key, const bool& v, const FieldSpec&) {
+    rows.emplace_back(key, v ? "yes" : "no");
+  }
+  void Field(const char* key, const int& v, const FieldSpec&) {
+    rows.emplace_back(key, std::to_string(v));
+  }
+  void Field(const char* key, const double& v, const FieldSpec&) {
+    rows.emplace_back(key, Cell(v));
+  }
 };
 
 // Metrics table: one row per metric, one column per run.
 void PrintTable(const std::vector<sim::RunOutput>& runs) {
   std::vector<MetricRows> columns(runs.size());
-  for (std::size_t r = 0; r < runs.size(); ++r) runs[r].metrics.Visit(columns[r]);
+  for (std::size_t r = 0; r < runs.size(); ++r) fmpc::VisitFields(runs[r].metrics, columns[r]);
   std::printf("%-24s", "metric");
   for (const auto& run : runs) std::printf(" %14s", run.controller.c_str());
   std::printf("\n");

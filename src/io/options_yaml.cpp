@@ -9,23 +9,6 @@ namespace fmpc::io {
 
 namespace {
 
-std::string RangeText(const FieldSpec& spec, const char* kind) {
-  const bool lo = std::isfinite(spec.min);
-  const bool hi = std::isfinite(spec.max);
-  std::string text = kind;
-  if (lo && hi) {
-    text += " in [" + NumberText(spec.min) + ", " + NumberText(spec.max) + "]";
-  } else if (lo) {
-    text += " >= " + NumberText(spec.min);
-  } else if (hi) {
-    text += " <= " + NumberText(spec.max);
-  }
-  if (spec.unit != nullptr && spec.unit[0] != '\0' && std::string(spec.unit) != "-") {
-    text += std::string(" [") + spec.unit + "]";
-  }
-  return text;
-}
-
 // Strict number parse: the whole text must be a finite decimal number.
 bool ParseNumber(const std::string& text, double& out) {
   const char* first = text.data();
@@ -177,11 +160,11 @@ std::string YamlReader::ScalarText(const std::string& key, const YAML::Node& nod
 
 double YamlReader::Number(const std::string& key, const YAML::Node& node,
                           const FieldSpec& spec) const {
-  const std::string expected = RangeText(spec, "a number");
+  const std::string expected = ExpectedNumberText(spec, "a number");
   const std::string text = ScalarText(key, node, expected);
   double value = 0.0;
   if (!ParseNumber(text, value)) Fail(Join(key), node, expected, "'" + text + "'");
-  if (value < spec.min || value > spec.max) Fail(Join(key), node, expected, text);
+  if (!InRange(value, spec)) Fail(Join(key), node, expected, text);
   return value;
 }
 
@@ -193,7 +176,7 @@ void YamlReader::Field(const char* key, double& value, const FieldSpec& spec) {
 void YamlReader::Field(const char* key, int& value, const FieldSpec& spec) {
   const YAML::Node node = Take(key, spec);
   if (!node) return;
-  const std::string expected = RangeText(spec, "an integer");
+  const std::string expected = ExpectedNumberText(spec, "an integer");
   const double number = Number(key, node, spec);
   if (number != std::floor(number) || std::abs(number) > std::numeric_limits<int>::max()) {
     Fail(Join(key), node, expected, "'" + node.Scalar() + "'");

@@ -12,10 +12,11 @@ namespace fmpc::io {
 
 namespace {
 
+// Read-only visitors of sim::LogRow::VisitFields.
 struct HeaderWriter {
   std::string* out;
   template <class T>
-  void operator()(std::string_view name, const T&) const {
+  void Field(const char* name, const T&, const FieldSpec&) const {
     if (!out->empty()) *out += ',';
     *out += name;
   }
@@ -28,17 +29,17 @@ struct ValueWriter {
     if (!first) *out += ',';
     first = false;
   }
-  void operator()(std::string_view, double v) {
+  void Field(const char*, const double& v, const FieldSpec&) {
     Sep();
     char buf[32];
     const int n = std::snprintf(buf, sizeof(buf), "%.9g", v);
     out->append(buf, static_cast<std::size_t>(n));
   }
-  void operator()(std::string_view, int v) {
+  void Field(const char*, const int& v, const FieldSpec&) {
     Sep();
     *out += std::to_string(v);
   }
-  void operator()(std::string_view, std::string_view v) {
+  void Field(const char*, const std::string_view& v, const FieldSpec&) {
     Sep();
     *out += v;
   }
@@ -48,7 +49,9 @@ struct ValueWriter {
 
 std::string RunCsvHeader() {
   std::string header;
-  sim::LogRow{}.VisitColumns(HeaderWriter{&header});
+  HeaderWriter writer{&header};
+  const sim::LogRow row{};
+  fmpc::VisitFields(row, writer);
   return header;
 }
 
@@ -60,7 +63,7 @@ void WriteRunCsv(const std::string& path, std::span<const sim::LogRow> rows) {
   text.reserve(kChunk + 4096);
   for (const sim::LogRow& row : rows) {
     ValueWriter writer{&text};
-    row.VisitColumns(writer);
+    fmpc::VisitFields(row, writer);
     text += '\n';
     if (text.size() >= kChunk) {
       file.Write(text);
@@ -71,27 +74,7 @@ void WriteRunCsv(const std::string& path, std::span<const sim::LogRow> rows) {
   file.Commit();
 }
 
-void WriteMetricsJson(JsonWriter& json, const sim::Metrics& m) {
-  struct Writer {
-    JsonWriter& json;
-    void operator()(const char* key, const sim::Statistics& s) const {
-      json.Key(key)
-          .BeginObject()
-          .Field("mean", s.mean)
-          .Field("p50", s.p50)
-          .Field("p99", s.p99)
-          .Field("max", s.max)
-          .EndObject();
-    }
-    void operator()(const char* key, const std::string& v) const { json.Field(key, v); }
-    void operator()(const char* key, double v) const { json.Field(key, v); }
-    void operator()(const char* key, int v) const { json.Field(key, v); }
-    void operator()(const char* key, bool v) const { json.Field(key, v); }
-  };
-  json.BeginObject();
-  m.Visit(Writer{json});
-  json.EndObject();
-}
+void WriteMetricsJson(JsonWriter& json, const sim::Metrics& m) { WriteOptionsJson(json, m); }
 
 void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows) {
   std::string text = "s,x,y,psi,kappa,v_ref,width_left,width_right\n";

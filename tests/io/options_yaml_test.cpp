@@ -19,19 +19,19 @@ constexpr ChoiceName<Mode> kModeNames[] = {{"fast", Mode::kFast}, {"slow", Mode:
 
 struct Item {
   double length = 1.0;
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("length", length, {.unit = "m", .doc = "length", .min = 0.0});
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("length", self.length, {.unit = "m", .doc = "length", .min = 0.0});
   }
 };
 
 struct Inner {
   double mu = 1.0;
   int count = 3;
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("mu", mu, {.unit = "-", .doc = "friction", .min = 0.05, .max = 2.0});
-    v.Field("count", count, {.doc = "a count", .min = 1, .max = 10});
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mu", self.mu, {.unit = "-", .doc = "friction", .min = 0.05, .max = 2.0});
+    v.Field("count", self.count, {.doc = "a count", .min = 1, .max = 10});
   }
   void Validate() const {
     if (count == 7) ThrowInputError({"", 0, "count"}, "not 7", "7");
@@ -45,14 +45,14 @@ struct Outer {
   std::vector<double> values{1.0, 2.0};
   Inner road;
   std::vector<Item> items;
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("name", name, {.doc = "a name"});
-    v.Field("flag", flag, {.doc = "a flag"});
-    v.Choice("mode", mode, std::span<const ChoiceName<Mode>>(kModeNames), {.doc = "mode"});
-    v.Field("values", values, {.doc = "numbers", .min = 0.0});
-    v.Section("road", road);
-    v.List("items", items, {.doc = "items"});
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("name", self.name, {.doc = "a name"});
+    v.Field("flag", self.flag, {.doc = "a flag"});
+    v.Choice("mode", self.mode, std::span<const ChoiceName<Mode>>(kModeNames), {.doc = "mode"});
+    v.Field("values", self.values, {.doc = "numbers", .min = 0.0});
+    v.Section("road", self.road);
+    v.List("items", self.items, {.doc = "items"});
   }
 };
 

@@ -24,24 +24,24 @@ namespace {
 
 using Value = std::variant<double, bool, std::string, int>;
 
-// Flattens an options struct into dotted key -> value.
+// Flattens an options struct into dotted key -> value (a read-only visitor).
 class Flatten {
  public:
   explicit Flatten(std::map<std::string, Value>& out, std::string prefix = "")
       : out_(out), prefix_(std::move(prefix)) {}
-  void Field(const char* key, double& v, const FieldSpec&) { out_[prefix_ + key] = v; }
-  void Field(const char* key, bool& v, const FieldSpec&) { out_[prefix_ + key] = v; }
-  void Field(const char* key, int& v, const FieldSpec&) { out_[prefix_ + key] = v; }
-  void Field(const char* key, std::string& v, const FieldSpec&) { out_[prefix_ + key] = v; }
-  void Field(const char*, std::vector<double>&, const FieldSpec&) {}
+  void Field(const char* key, const double& v, const FieldSpec&) { out_[prefix_ + key] = v; }
+  void Field(const char* key, const bool& v, const FieldSpec&) { out_[prefix_ + key] = v; }
+  void Field(const char* key, const int& v, const FieldSpec&) { out_[prefix_ + key] = v; }
+  void Field(const char* key, const std::string& v, const FieldSpec&) { out_[prefix_ + key] = v; }
+  void Field(const char*, const std::vector<double>&, const FieldSpec&) {}
   template <class E>
-  void Choice(const char* key, E& v, std::span<const ChoiceName<E>> names, const FieldSpec&) {
+  void Choice(const char* key, const E& v, std::span<const ChoiceName<E>> names, const FieldSpec&) {
     out_[prefix_ + key] = std::string(ChoiceToName(v, names));
   }
   template <class T>
-  void Section(const char* key, T& sub) {
+  void Section(const char* key, const T& sub) {
     Flatten inner(out_, prefix_ + key + ".");
-    sub.VisitFields(inner);
+    fmpc::VisitFields(sub, inner);
   }
 
  private:
@@ -49,10 +49,10 @@ class Flatten {
   std::string prefix_;
 };
 
-std::map<std::string, Value> Flat(VehicleParams p) {
+std::map<std::string, Value> Flat(const VehicleParams& p) {
   std::map<std::string, Value> out;
   Flatten f(out);
-  p.VisitFields(f);
+  fmpc::VisitFields(p, f);
   return out;
 }
 
@@ -112,8 +112,7 @@ TEST(VehicleFiles, BmwFileMatchesItsCommonRoadSources) {
   // Tyre: every PAC2002 coefficient of the file, unchanged.
   std::map<std::string, Value> mf;
   Flatten f(mf);
-  MagicFormulaParams copy = p.tyre.magic_formula;
-  copy.VisitFields(f);
+  fmpc::VisitFields(p.tyre.magic_formula, f);
   ASSERT_EQ(mf.size(), t.size());
   for (const auto& kv : t) {
     const std::string key = kv.first.as<std::string>();
@@ -125,9 +124,9 @@ TEST(VehicleFiles, BmwFileMatchesItsCommonRoadSources) {
 // The CommonRoad tyre file itself, read through the same visitor listing.
 struct TyreFile {
   MagicFormulaParams tire;
-  template <class V>
-  void VisitFields(V& v) {
-    v.Section("tire", tire);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Section("tire", self.tire);
   }
 };
 

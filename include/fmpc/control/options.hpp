@@ -27,23 +27,23 @@ struct LimitOptions {
   double max_heading_error = 0.0;  ///< [rad]
   double max_speed_error = 0.0;    ///< [m/s]
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("lateral_velocity", lateral_velocity, {.doc = "soft limit on |v_y|"});
-    v.Field("yaw_rate", yaw_rate, {.doc = "soft limit on |yaw rate|"});
-    v.Field("vy_factor", vy_factor,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("lateral_velocity", self.lateral_velocity, {.doc = "soft limit on |v_y|"});
+    v.Field("yaw_rate", self.yaw_rate, {.doc = "soft limit on |yaw rate|"});
+    v.Field("vy_factor", self.vy_factor,
             {.unit = "s^2/m", .doc = "v_y,max = vy_factor * v_x * mu * g", .min = 0.0, .max = 1.0});
-    v.Field("yaw_rate_factor", yaw_rate_factor,
+    v.Field("yaw_rate_factor", self.yaw_rate_factor,
             {.unit = "-", .doc = "yaw_rate_max = factor * mu * g / v_x", .min = 0.0, .max = 5.0});
-    v.Field("slack_penalty", slack_penalty,
+    v.Field("slack_penalty", self.slack_penalty,
             {.unit = "-", .doc = "L1 penalty on each slack", .min = 0.0, .max = 1e12});
-    v.Field("min_speed", min_speed,
+    v.Field("min_speed", self.min_speed,
             {.unit = "m/s", .doc = "v_x floor used in the limits", .min = 0.1, .max = 50.0});
-    v.Field("max_lateral_error", max_lateral_error,
+    v.Field("max_lateral_error", self.max_lateral_error,
             {.unit = "m", .doc = "soft bound on |e| (0 = off)", .min = 0.0});
-    v.Field("max_heading_error", max_heading_error,
+    v.Field("max_heading_error", self.max_heading_error,
             {.unit = "rad", .doc = "soft bound on |heading error| (0 = off)", .min = 0.0});
-    v.Field("max_speed_error", max_speed_error,
+    v.Field("max_speed_error", self.max_speed_error,
             {.unit = "m/s", .doc = "soft bound on |speed error| (0 = off)", .min = 0.0});
   }
 };
@@ -67,14 +67,15 @@ struct FmpcOptions {
   /// `fmpc_held`), so it is not a scenario key.
   FlatApplication application = FlatApplication::kContinuous;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("q_e", q_e, {.unit = "1/m^2", .doc = "lateral error weight", .min = 0.0});
-    v.Field("q_psi", q_psi, {.unit = "1/rad^2", .doc = "heading error weight", .min = 0.0});
-    v.Field("q_v", q_v, {.unit = "s^2/m^2", .doc = "speed error weight", .min = 0.0});
-    v.Field("r_e", r_e, {.unit = "s^4/m^2", .doc = "flat input weight (e)", .min = 1e-12});
-    v.Field("r_psi", r_psi, {.unit = "s^4/rad^2", .doc = "flat input weight (psi)", .min = 1e-12});
-    v.Field("r_v", r_v, {.unit = "s^4/m^2", .doc = "flat input weight (v)", .min = 1e-12});
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("q_e", self.q_e, {.unit = "1/m^2", .doc = "lateral error weight", .min = 0.0});
+    v.Field("q_psi", self.q_psi, {.unit = "1/rad^2", .doc = "heading error weight", .min = 0.0});
+    v.Field("q_v", self.q_v, {.unit = "s^2/m^2", .doc = "speed error weight", .min = 0.0});
+    v.Field("r_e", self.r_e, {.unit = "s^4/m^2", .doc = "flat input weight (e)", .min = 1e-12});
+    v.Field("r_psi", self.r_psi,
+            {.unit = "s^4/rad^2", .doc = "flat input weight (psi)", .min = 1e-12});
+    v.Field("r_v", self.r_v, {.unit = "s^4/m^2", .doc = "flat input weight (v)", .min = 1e-12});
   }
 };
 
@@ -87,17 +88,18 @@ struct LtvOptions {
   double r_mz = 4.5e-3;    ///< [1/(N m)²]
   Discretization discretization = Discretization::kExact;
 
-  template <class V>
-  void VisitFields(V& v) {
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
     static constexpr ChoiceName<Discretization> kNames[] = {{"exact", Discretization::kExact},
                                                             {"euler", Discretization::kEuler}};
-    v.Field("q_e", q_e, {.unit = "1/m^2", .doc = "lateral error weight", .min = 0.0});
-    v.Field("q_psi", q_psi, {.unit = "1/rad^2", .doc = "heading error weight", .min = 0.0});
-    v.Field("q_v", q_v, {.unit = "s^2/m^2", .doc = "speed error weight", .min = 0.0});
-    v.Field("r_fx", r_fx, {.unit = "1/N^2", .doc = "F_x deviation weight", .min = 1e-15});
-    v.Field("r_fy", r_fy, {.unit = "1/N^2", .doc = "F_y deviation weight", .min = 1e-15});
-    v.Field("r_mz", r_mz, {.unit = "1/(N m)^2", .doc = "M_z deviation weight", .min = 1e-15});
-    v.Choice("discretization", discretization, std::span<const ChoiceName<Discretization>>(kNames),
+    v.Field("q_e", self.q_e, {.unit = "1/m^2", .doc = "lateral error weight", .min = 0.0});
+    v.Field("q_psi", self.q_psi, {.unit = "1/rad^2", .doc = "heading error weight", .min = 0.0});
+    v.Field("q_v", self.q_v, {.unit = "s^2/m^2", .doc = "speed error weight", .min = 0.0});
+    v.Field("r_fx", self.r_fx, {.unit = "1/N^2", .doc = "F_x deviation weight", .min = 1e-15});
+    v.Field("r_fy", self.r_fy, {.unit = "1/N^2", .doc = "F_y deviation weight", .min = 1e-15});
+    v.Field("r_mz", self.r_mz, {.unit = "1/(N m)^2", .doc = "M_z deviation weight", .min = 1e-15});
+    v.Choice("discretization", self.discretization,
+             std::span<const ChoiceName<Discretization>>(kNames),
              {.doc = "ZOH of the linearised model: exact, or forward Euler"});
   }
 };
@@ -110,13 +112,13 @@ struct ControllerOptions {
   LtvOptions ltv;
   qp::QpSettings qp;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Section("horizon", horizon);
-    v.Section("limits", limits);
-    v.Section("fmpc", fmpc);
-    v.Section("ltv", ltv);
-    v.Section("qp", qp);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Section("horizon", self.horizon);
+    v.Section("limits", self.limits);
+    v.Section("fmpc", self.fmpc);
+    v.Section("ltv", self.ltv);
+    v.Section("qp", self.qp);
   }
 };
 

@@ -46,38 +46,41 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
-/// Options visitor writing each field as a JSON member.
+/// Visitor (read-only) writing each field of an options struct, or of any
+/// record listed the same way (sim::Metrics), as a JSON member; a Section is a
+/// nested object.
 class OptionsJsonWriter {
  public:
   explicit OptionsJsonWriter(JsonWriter& json) : json_(json) {}
-  void Field(const char* key, double& v, const FieldSpec&) { json_.Field(key, v); }
-  void Field(const char* key, int& v, const FieldSpec&) { json_.Field(key, v); }
-  void Field(const char* key, bool& v, const FieldSpec&) { json_.Field(key, v); }
-  void Field(const char* key, std::string& v, const FieldSpec&) { json_.Field(key, v); }
-  void Field(const char* key, std::vector<double>& v, const FieldSpec&) {
+  void Field(const char* key, const double& v, const FieldSpec&) { json_.Field(key, v); }
+  void Field(const char* key, const int& v, const FieldSpec&) { json_.Field(key, v); }
+  void Field(const char* key, const bool& v, const FieldSpec&) { json_.Field(key, v); }
+  void Field(const char* key, const std::string& v, const FieldSpec&) { json_.Field(key, v); }
+  void Field(const char* key, const std::vector<double>& v, const FieldSpec&) {
     json_.Key(key).BeginArray();
     for (double x : v) json_.Value(x);
     json_.EndArray();
   }
   template <class E, std::size_t N>
-  void Choice(const char* key, E& v, std::span<const ChoiceName<E>, N> names, const FieldSpec&) {
+  void Choice(const char* key, const E& v, std::span<const ChoiceName<E>, N> names,
+              const FieldSpec&) {
     json_.Field(key, ChoiceToName(v, names));
   }
   template <class T>
-  void Section(const char* key, T& sub) {
+  void Section(const char* key, const T& sub) {
     json_.Key(key);
     WriteObject(sub);
   }
   template <class T>
-  void List(const char* key, std::vector<T>& items, const FieldSpec&) {
+  void List(const char* key, const std::vector<T>& items, const FieldSpec&) {
     json_.Key(key).BeginArray();
-    for (auto& item : items) WriteObject(item);
+    for (const T& item : items) WriteObject(item);
     json_.EndArray();
   }
   template <class T>
-  void WriteObject(T& options) {
+  void WriteObject(const T& options) {
     json_.BeginObject();
-    options.VisitFields(*this);
+    fmpc::VisitFields(options, *this);
     json_.EndObject();
   }
 
@@ -85,9 +88,10 @@ class OptionsJsonWriter {
   JsonWriter& json_;
 };
 
-/// The options struct as a JSON object value (after a Key, or at top level).
+/// The options struct (or record) as a JSON object value (after a Key, or at
+/// top level).
 template <class T>
-void WriteOptionsJson(JsonWriter& json, T options) {
+void WriteOptionsJson(JsonWriter& json, const T& options) {
   OptionsJsonWriter(json).WriteObject(options);
 }
 

@@ -1,6 +1,8 @@
 // The scenario-key reference (docs/scenario_keys.md) generated from the
 // options structs' VisitFields, so the documentation lists exactly the keys
-// the loader accepts, with their units, defaults, ranges and meanings.
+// the loader accepts, with their units, defaults, the ranges the loader and
+// the checker enforce (RangeText: "[a, b]", "(0, 1]", ">= 0", "> 0") and
+// meanings.
 #pragma once
 
 #include <cmath>
@@ -14,44 +16,48 @@
 
 namespace fmpc::io {
 
-/// Options visitor writing one Markdown table row per field.
+/// Options visitor (read-only) writing one Markdown table row per field.
 class OptionsDocWriter {
  public:
   explicit OptionsDocWriter(std::string prefix, std::string* out)
       : prefix_(std::move(prefix)), out_(out) {}
 
-  void Field(const char* key, double& v, const FieldSpec& s) { Row(key, NumberText(v), s, true); }
-  void Field(const char* key, int& v, const FieldSpec& s) { Row(key, std::to_string(v), s, true); }
-  void Field(const char* key, bool& v, const FieldSpec& s) {
+  void Field(const char* key, const double& v, const FieldSpec& s) {
+    Row(key, NumberText(v), s, true);
+  }
+  void Field(const char* key, const int& v, const FieldSpec& s) {
+    Row(key, std::to_string(v), s, true);
+  }
+  void Field(const char* key, const bool& v, const FieldSpec& s) {
     Row(key, v ? "true" : "false", s, false);
   }
-  void Field(const char* key, std::string& v, const FieldSpec& s) {
+  void Field(const char* key, const std::string& v, const FieldSpec& s) {
     Row(key, v.empty() ? "\"\"" : v, s, false);
   }
-  void Field(const char* key, std::vector<double>& v, const FieldSpec& s) {
+  void Field(const char* key, const std::vector<double>& v, const FieldSpec& s) {
     std::string text = "[";
     for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + NumberText(v[i]);
     Row(key, text + "]", s, true);
   }
   template <class E, std::size_t N>
-  void Choice(const char* key, E& v, std::span<const ChoiceName<E>, N> names, const FieldSpec& s) {
+  void Choice(const char* key, const E& v, std::span<const ChoiceName<E>, N> names,
+              const FieldSpec& s) {
     std::string all;
     for (const auto& [name, e] : names) all += (all.empty() ? "" : " \\| ") + std::string(name);
     FieldSpec spec = s;
     Row(key, ChoiceToName(v, names), spec, false, all);
   }
   template <class T>
-  void Section(const char* key, T& sub) {
+  void Section(const char* key, const T& sub) {
     OptionsDocWriter inner(Join(key), out_);
-    sub.VisitFields(inner);
+    fmpc::VisitFields(sub, inner);
   }
   template <class T>
-  void List(const char* key, std::vector<T>& items, const FieldSpec& s) {
+  void List(const char* key, const std::vector<T>&, const FieldSpec& s) {
     Row(key, "[]", s, false, "list of maps:");
-    T item{};
+    const T item{};
     OptionsDocWriter inner(Join(key) + ".N", out_);
-    item.VisitFields(inner);
-    (void)items;
+    fmpc::VisitFields(item, inner);
   }
 
  private:
@@ -60,16 +66,7 @@ class OptionsDocWriter {
   }
   void Row(const char* key, const std::string& def, const FieldSpec& s, bool numeric,
            const std::string& values = "") {
-    std::string range = values;
-    if (numeric) {
-      const bool lo = std::isfinite(s.min), hi = std::isfinite(s.max);
-      if (lo && hi)
-        range = "[" + NumberText(s.min) + ", " + NumberText(s.max) + "]";
-      else if (lo)
-        range = ">= " + NumberText(s.min);
-      else if (hi)
-        range = "<= " + NumberText(s.max);
-    }
+    const std::string range = numeric ? RangeText(s) : values;
     *out_ += "| `" + Join(key) + "` | " + Escape(s.unit ? s.unit : "") + " | " + Escape(def) +
              " | " + range + " | " + Escape(s.doc ? s.doc : "") +
              (s.required ? " (required)" : "") + " |\n";
@@ -85,10 +82,10 @@ class OptionsDocWriter {
 
 /// Markdown table of every key of `options` under `prefix`.
 template <class T>
-std::string OptionsMarkdown(T options, const std::string& prefix) {
+std::string OptionsMarkdown(const T& options, const std::string& prefix) {
   std::string out = "| key | unit | default | valid | meaning |\n|---|---|---|---|---|\n";
   OptionsDocWriter writer(prefix, &out);
-  options.VisitFields(writer);
+  fmpc::VisitFields(options, writer);
   return out;
 }
 

@@ -42,7 +42,7 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, YamlSource& 
 
 namespace internal {
 
-/// Reads the fields of one YAML map into an options struct (a visitor).
+/// Reads the fields of one YAML map into an options struct (a writing visitor).
 class YamlReader {
  public:
   YamlReader(const YAML::Node& map, std::string prefix, const YamlSource& source);
@@ -98,7 +98,7 @@ class YamlReader {
       Fail(prefix, node, "a map of options", Describe(node));
     }
     YamlReader reader(node, prefix, source_);
-    out.VisitFields(reader);
+    fmpc::VisitFields(out, reader);
     reader.Finish();
     reader.RunValidate(out);
   }

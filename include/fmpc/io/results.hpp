@@ -13,7 +13,7 @@
 
 namespace fmpc::io {
 
-/// Writes rows as CSV (header from LogRow::VisitColumns) to `path`,
+/// Writes rows as CSV (header from LogRow::VisitFields) to `path`,
 /// atomically. Numbers with 9 significant digits (%.9g); non-finite values as
 /// "nan" so a reader sees them.
 void WriteRunCsv(const std::string& path, std::span<const sim::LogRow> rows);

@@ -87,32 +87,33 @@ struct QpSettings {
   static constexpr ChoiceName<QpSolverKind> kSolverNames[] = {
       {"active_set", QpSolverKind::kActiveSet}, {"interior_point", QpSolverKind::kInteriorPoint}};
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Choice("solver", solver, std::span(kSolverNames),
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Choice("solver", self.solver, std::span(kSolverNames),
              {.doc = "QP algorithm: active_set | interior_point"});
-    v.Field("eps_abs", eps_abs,
+    v.Field("eps_abs", self.eps_abs,
             {.unit = "-", .doc = "absolute KKT tolerance", .min = 1e-15, .max = 1});
-    v.Field("eps_rel", eps_rel, {.unit = "-", .doc = "relative KKT tolerance", .min = 0, .max = 1});
-    v.Field("max_iterations", max_iterations,
+    v.Field("eps_rel", self.eps_rel,
+            {.unit = "-", .doc = "relative KKT tolerance", .min = 0, .max = 1});
+    v.Field("max_iterations", self.max_iterations,
             {.doc = "cap on active-set changes or IPM iterations per solve", .min = 1, .max = 1e8});
-    v.Field("max_outer_iterations", max_outer_iterations,
+    v.Field("max_outer_iterations", self.max_outer_iterations,
             {.doc = "cap on proximal outer iterations per solve", .min = 1, .max = 1e8});
-    v.Field("prox_sigma", prox_sigma,
+    v.Field("prox_sigma", self.prox_sigma,
             {.unit = "-", .doc = "proximal weight relative to max H_ii", .min = 1e-14, .max = 1});
-    v.Field("nonconvex_tol", nonconvex_tol,
+    v.Field("nonconvex_tol", self.nonconvex_tol,
             {.unit = "-",
              .doc = "relative negative curvature reported as non-convex",
              .min = 1e-12,
              .max = 1});
-    v.Field("symmetry_tol", symmetry_tol,
+    v.Field("symmetry_tol", self.symmetry_tol,
             {.unit = "-", .doc = "accepted relative asymmetry of H", .min = 0, .max = 1});
-    v.Field("infeasibility_tol", infeasibility_tol,
+    v.Field("infeasibility_tol", self.infeasibility_tol,
             {.unit = "-",
              .doc = "relative tolerance of infeasibility certificates",
              .min = 1e-15,
              .max = 1});
-    v.Field("warm_start", warm_start, {.doc = "warm-start from the previous solve"});
+    v.Field("warm_start", self.warm_start, {.doc = "warm-start from the previous solve"});
   }
   /// Throws InputError naming the field when a value is out of range.
   void Validate() const;

@@ -1,10 +1,12 @@
 // One row of the closed-loop log per allocation step (docs/outputs.md lists
-// the columns). The row's fields are listed once, in VisitColumns, which
-// drives the CSV header, the CSV values and the metrics.
+// the columns). The row's fields are listed once, in VisitFields (the visitor
+// style of fmpc/common/options.hpp), which drives the CSV header and values.
 #pragma once
 
 #include <array>
 #include <string_view>
+
+#include "fmpc/common/options.hpp"
 
 namespace fmpc::sim {
 
@@ -33,52 +35,64 @@ struct LogRow {
   std::string_view status = "open_loop";        ///< latest solve status name
   int fallback = 0;                             ///< 1 when the command is a fallback
 
-  /// Calls v(name, value) for every column in CSV order; value is a double,
-  /// an int or a std::string_view.
-  template <class V>
-  void VisitColumns(V&& v) const {
-    v("t", t);
-    v("x", x);
-    v("y", y);
-    v("psi", psi);
-    v("vx", vx);
-    v("vy", vy);
-    v("yaw_rate", yaw_rate);
-    v("ax", ax);
-    v("ay", ay);
-    v("s", s);
-    v("e", e);
-    v("heading_error", heading_error);
-    v("speed_error", speed_error);
-    v("v_tangential", v_tangential);
-    v("v_ref", v_ref);
-    v("psi_path", psi_path);
-    v("psi_ref", psi_ref);
-    v("vy_limit", vy_limit);
-    v("yaw_rate_limit", yaw_rate_limit);
-    v("fx_cmd", fx_cmd);
-    v("fy_cmd", fy_cmd);
-    v("mz_cmd", mz_cmd);
-    v("fx", fx);
-    v("fy", fy);
-    v("mz", mz);
-    Wheels(v, kDeltaColumns, delta);
-    Wheels(v, kTorqueColumns, torque);
-    Wheels(v, kSlipRatioColumns, slip_ratio);
-    Wheels(v, kSlipAngleColumns, slip_angle);
-    Wheels(v, kFzColumns, fz);
-    Wheels(v, kFxTyreColumns, fx_tyre);
-    Wheels(v, kFyTyreColumns, fy_tyre);
-    v("solve_time_us", solve_time_us);
-    v("step_time_us", step_time_us);
-    v("qp_iterations", qp_iterations);
-    v("mpc_step", mpc_step);
-    v("status", status);
-    v("fallback", fallback);
+  /// The columns in CSV order, in the one visitor style of
+  /// fmpc/common/options.hpp: v.Field(column, value, FieldSpec) with a double,
+  /// an int or a std::string_view value (Self = LogRow or const LogRow). It
+  /// drives the CSV header and values.
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("t", self.t, {.unit = "s", .doc = "time"});
+    v.Field("x", self.x, {.unit = "m", .doc = "CG position X, world frame"});
+    v.Field("y", self.y, {.unit = "m", .doc = "CG position Y, world frame"});
+    v.Field("psi", self.psi, {.unit = "rad", .doc = "yaw angle (continuous, not wrapped)"});
+    v.Field("vx", self.vx, {.unit = "m/s", .doc = "body longitudinal velocity at the CG"});
+    v.Field("vy", self.vy, {.unit = "m/s", .doc = "body lateral velocity at the CG"});
+    v.Field("yaw_rate", self.yaw_rate, {.unit = "rad/s", .doc = "yaw rate"});
+    v.Field("ax", self.ax, {.unit = "m/s^2", .doc = "body longitudinal accelerometer at the CG"});
+    v.Field("ay", self.ay, {.unit = "m/s^2", .doc = "body lateral accelerometer at the CG"});
+    v.Field("s", self.s, {.unit = "m", .doc = "station of the CG's projection on the path"});
+    v.Field("e", self.e, {.unit = "m", .doc = "lateral error, positive left of the path"});
+    v.Field("heading_error", self.heading_error,
+            {.unit = "rad", .doc = "heading error psi - psi_p - psi_pv"});
+    v.Field("speed_error", self.speed_error, {.unit = "m/s", .doc = "speed error V - v_r"});
+    v.Field("v_tangential", self.v_tangential,
+            {.unit = "m/s", .doc = "V, speed along the path tangent"});
+    v.Field("v_ref", self.v_ref, {.unit = "m/s", .doc = "reference speed v_r"});
+    v.Field("psi_path", self.psi_path, {.unit = "rad", .doc = "path heading psi_p"});
+    v.Field("psi_ref", self.psi_ref, {.unit = "rad", .doc = "yaw reference psi_p + psi_pv"});
+    v.Field("vy_limit", self.vy_limit, {.unit = "m/s", .doc = "soft limit v_y,max"});
+    v.Field("yaw_rate_limit", self.yaw_rate_limit,
+            {.unit = "rad/s", .doc = "soft limit on yaw rate"});
+    v.Field("fx_cmd", self.fx_cmd, {.unit = "N", .doc = "commanded global force F_x"});
+    v.Field("fy_cmd", self.fy_cmd, {.unit = "N", .doc = "commanded global force F_y"});
+    v.Field("mz_cmd", self.mz_cmd, {.unit = "N m", .doc = "commanded global moment M_z"});
+    v.Field("fx", self.fx, {.unit = "N", .doc = "achieved resultant F_x at the CG, body frame"});
+    v.Field("fy", self.fy, {.unit = "N", .doc = "achieved resultant F_y at the CG, body frame"});
+    v.Field("mz", self.mz, {.unit = "N m", .doc = "achieved resultant M_z"});
+    Wheels(v, kDeltaColumns, self.delta, {.unit = "rad", .doc = "road-wheel steer angle (actual)"});
+    Wheels(v, kTorqueColumns, self.torque, {.unit = "N m", .doc = "wheel torque (actual)"});
+    Wheels(v, kSlipRatioColumns, self.slip_ratio, {.unit = "-", .doc = "longitudinal slip"});
+    Wheels(v, kSlipAngleColumns, self.slip_angle, {.unit = "rad", .doc = "slip angle"});
+    Wheels(v, kFzColumns, self.fz, {.unit = "N", .doc = "vertical load"});
+    Wheels(v, kFxTyreColumns, self.fx_tyre,
+           {.unit = "N", .doc = "longitudinal tyre force, wheel frame"});
+    Wheels(v, kFyTyreColumns, self.fy_tyre,
+           {.unit = "N", .doc = "lateral tyre force, wheel frame"});
+    v.Field("solve_time_us", self.solve_time_us,
+            {.unit = "us", .doc = "wall time of the latest QP solve"});
+    v.Field("step_time_us", self.step_time_us,
+            {.unit = "us", .doc = "wall time of the latest whole MPC step"});
+    v.Field("qp_iterations", self.qp_iterations,
+            {.unit = "-", .doc = "iterations of the latest QP solve"});
+    v.Field("mpc_step", self.mpc_step,
+            {.unit = "-", .doc = "1 where a new MPC solve happened, else 0"});
+    v.Field("status", self.status, {.doc = "status name of the latest solve"});
+    v.Field("fallback", self.fallback,
+            {.unit = "-", .doc = "1 when the command is the fallback, else 0"});
   }
 
  private:
-  using Names = std::array<std::string_view, 4>;
+  using Names = std::array<const char*, 4>;
   static constexpr Names kDeltaColumns = {"delta_fl", "delta_fr", "delta_rl", "delta_rr"};
   static constexpr Names kTorqueColumns = {"torque_fl", "torque_fr", "torque_rl", "torque_rr"};
   static constexpr Names kSlipRatioColumns = {"slip_ratio_fl", "slip_ratio_fr", "slip_ratio_rl",
@@ -88,9 +102,10 @@ struct LogRow {
   static constexpr Names kFzColumns = {"fz_fl", "fz_fr", "fz_rl", "fz_rr"};
   static constexpr Names kFxTyreColumns = {"fx_tyre_fl", "fx_tyre_fr", "fx_tyre_rl", "fx_tyre_rr"};
   static constexpr Names kFyTyreColumns = {"fy_tyre_fl", "fy_tyre_fr", "fy_tyre_rl", "fy_tyre_rr"};
-  template <class V>
-  static void Wheels(V& v, const Names& names, const WheelArray& w) {
-    for (std::size_t i = 0; i < 4; ++i) v(names[i], w[i]);
+  /// One column per wheel (FL, FR, RL, RR); W = WheelArray or const WheelArray.
+  template <class V, class W>
+  static void Wheels(V& v, const Names& names, W& w, const FieldSpec& spec) {
+    for (std::size_t i = 0; i < 4; ++i) v.Field(names[i], w[i], spec);
   }
 };
 

@@ -10,8 +10,18 @@
 
 namespace fmpc::sim {
 
+/// Summary of one per-MPC-step quantity (unit of the quantity).
 struct Statistics {
   double mean = 0, p50 = 0, p99 = 0, max = 0;
+
+  /// The fields in summary.json order (visitor style of fmpc/common/options.hpp).
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mean", self.mean, {.doc = "mean"});
+    v.Field("p50", self.p50, {.doc = "median"});
+    v.Field("p99", self.p99, {.doc = "99th percentile (linear interpolation)"});
+    v.Field("max", self.max, {.doc = "maximum"});
+  }
 };
 
 struct Metrics {
@@ -36,32 +46,45 @@ struct Metrics {
   double sim_time_s = 0;
   double wall_time_s = 0;
 
-  /// Calls v(key, value) for every metric in summary.json order; value is a
-  /// double, int, bool, std::string or Statistics. The one listing of the
-  /// metric names (JSON writer, printed table).
-  template <class V>
-  void Visit(V&& v) const {
-    v("rms_lateral_error_m", rms_lateral_error_m);
-    v("max_lateral_error_m", max_lateral_error_m);
-    v("rms_heading_error_rad", rms_heading_error_rad);
-    v("max_heading_error_rad", max_heading_error_rad);
-    v("rms_speed_error_mps", rms_speed_error_mps);
-    v("max_speed_error_mps", max_speed_error_mps);
-    v("peak_vy_ratio", peak_vy_ratio);
-    v("peak_yaw_rate_ratio", peak_yaw_rate_ratio);
-    v("rms_steer_rate_radps", rms_steer_rate_radps);
-    v("rms_torque_rate_nmps", rms_torque_rate_nmps);
-    v("solve_time_us", solve_time_us);
-    v("step_time_us", step_time_us);
-    v("qp_iterations", qp_iterations);
-    v("mpc_steps", mpc_steps);
-    v("qp_failures", qp_failures);
-    v("fallbacks", fallbacks);
-    v("completed", completed);
-    v("termination", termination);
-    v("distance_m", distance_m);
-    v("sim_time_s", sim_time_s);
-    v("wall_time_s", wall_time_s);
+  /// Every metric in summary.json order, in the visitor style of
+  /// fmpc/common/options.hpp: v.Field(key, value, FieldSpec) with a double,
+  /// int, bool or std::string value, v.Section(key, Statistics). The one
+  /// listing of the metric names (JSON writer, printed table).
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("rms_lateral_error_m", self.rms_lateral_error_m,
+            {.unit = "m", .doc = "RMS of the lateral error e"});
+    v.Field("max_lateral_error_m", self.max_lateral_error_m, {.unit = "m", .doc = "max |e|"});
+    v.Field("rms_heading_error_rad", self.rms_heading_error_rad,
+            {.unit = "rad", .doc = "RMS of the heading error"});
+    v.Field("max_heading_error_rad", self.max_heading_error_rad,
+            {.unit = "rad", .doc = "max |heading error|"});
+    v.Field("rms_speed_error_mps", self.rms_speed_error_mps,
+            {.unit = "m/s", .doc = "RMS of the speed error"});
+    v.Field("max_speed_error_mps", self.max_speed_error_mps,
+            {.unit = "m/s", .doc = "max |speed error|"});
+    v.Field("peak_vy_ratio", self.peak_vy_ratio, {.unit = "-", .doc = "max |v_y| / v_y,max"});
+    v.Field("peak_yaw_rate_ratio", self.peak_yaw_rate_ratio,
+            {.unit = "-", .doc = "max |yaw rate| / yaw_rate_max"});
+    v.Field("rms_steer_rate_radps", self.rms_steer_rate_radps,
+            {.unit = "rad/s", .doc = "RMS of the steer rate over time and the four wheels"});
+    v.Field("rms_torque_rate_nmps", self.rms_torque_rate_nmps,
+            {.unit = "N m/s", .doc = "RMS of the torque rate over time and the four wheels"});
+    v.Section("solve_time_us", self.solve_time_us);
+    v.Section("step_time_us", self.step_time_us);
+    v.Section("qp_iterations", self.qp_iterations);
+    v.Field("mpc_steps", self.mpc_steps, {.unit = "-", .doc = "number of MPC steps"});
+    v.Field("qp_failures", self.qp_failures,
+            {.unit = "-", .doc = "MPC steps whose QP status was not solved"});
+    v.Field("fallbacks", self.fallbacks,
+            {.unit = "-", .doc = "MPC steps that applied the fallback command"});
+    v.Field("completed", self.completed,
+            {.doc = "false: diverged, left the corridor or non-finite"});
+    v.Field("termination", self.termination, {.doc = "why the run ended"});
+    v.Field("distance_m", self.distance_m,
+            {.unit = "m", .doc = "distance travelled along the path"});
+    v.Field("sim_time_s", self.sim_time_s, {.unit = "s", .doc = "simulated time"});
+    v.Field("wall_time_s", self.wall_time_s, {.unit = "s", .doc = "wall time of the run"});
   }
 };
 

@@ -27,9 +27,9 @@ namespace fmpc::sim {
 struct RoadOptions {
   double mu = 1.0;  ///< tyre-road friction coefficient, uniform [-]
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("mu", mu,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mu", self.mu,
             {.unit = "-", .doc = "tyre-road friction coefficient", .min = 0.05, .max = 2.0});
   }
 };
@@ -40,11 +40,11 @@ struct ReferenceOptions {
   /// rear axle's cornering stiffness at static load).
   double cornering_stiffness = 0.0;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("sideslip_amendment", sideslip_amendment,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("sideslip_amendment", self.sideslip_amendment,
             {.doc = "desired yaw includes the steady-state sideslip psi_pv (paper eq. 9)"});
-    v.Field("cornering_stiffness", cornering_stiffness,
+    v.Field("cornering_stiffness", self.cornering_stiffness,
             {.unit = "N/rad", .doc = "C_y of eq. 9 (0: from the tyre model)", .min = 0.0});
   }
 };
@@ -58,24 +58,24 @@ struct InitialOptions {
   double vy = 0.0;             ///< [m/s]
   double yaw_rate = 0.0;       ///< [rad/s]
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("s", s, {.unit = "m", .doc = "initial station", .min = 0.0});
-    v.Field("e", e,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("s", self.s, {.unit = "m", .doc = "initial station", .min = 0.0});
+    v.Field("e", self.e,
             {.unit = "m", .doc = "initial lateral offset (+ left)", .min = -50.0, .max = 50.0});
-    v.Field("heading_error", heading_error,
+    v.Field("heading_error", self.heading_error,
             {.unit = "rad",
              .doc = "initial yaw minus path heading (psi_pv not subtracted)",
              .min = -3.2,
              .max = 3.2});
-    v.Field("vx", vx,
+    v.Field("vx", self.vx,
             {.unit = "m/s",
              .doc = "initial speed (negative: the reference speed)",
              .min = -1.0,
              .max = 100.0});
-    v.Field("vy", vy,
+    v.Field("vy", self.vy,
             {.unit = "m/s", .doc = "initial lateral velocity", .min = -20.0, .max = 20.0});
-    v.Field("yaw_rate", yaw_rate,
+    v.Field("yaw_rate", self.yaw_rate,
             {.unit = "rad/s", .doc = "initial yaw rate", .min = -5.0, .max = 5.0});
   }
 };
@@ -95,16 +95,17 @@ struct NoiseOptions {
   double yaw_rate = 0.0;  ///< on γ [rad/s]
   int seed = 1;           ///< random seed (the same seed gives the same run)
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("position", position,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("position", self.position,
             {.unit = "m", .doc = "std of X, Y noise", .min = 0.0, .max = 10.0});
-    v.Field("heading", heading, {.unit = "rad", .doc = "std of yaw noise", .min = 0.0, .max = 1.0});
-    v.Field("velocity", velocity,
+    v.Field("heading", self.heading,
+            {.unit = "rad", .doc = "std of yaw noise", .min = 0.0, .max = 1.0});
+    v.Field("velocity", self.velocity,
             {.unit = "m/s", .doc = "std of v_x, v_y noise", .min = 0.0, .max = 10.0});
-    v.Field("yaw_rate", yaw_rate,
+    v.Field("yaw_rate", self.yaw_rate,
             {.unit = "rad/s", .doc = "std of yaw-rate noise", .min = 0.0, .max = 1.0});
-    v.Field("seed", seed, {.doc = "random seed", .min = 0, .max = 2147483647});
+    v.Field("seed", self.seed, {.doc = "random seed", .min = 0, .max = 2147483647});
   }
   [[nodiscard]] bool enabled() const noexcept {
     return position > 0 || heading > 0 || velocity > 0 || yaw_rate > 0;
@@ -121,25 +122,26 @@ struct SimOptions {
   double laps = 0.0;               ///< closed paths: end after this many laps (0: at duration)
   NoiseOptions noise;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("duration", duration,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("duration", self.duration,
             {.unit = "s", .doc = "simulated time", .min = 0.001, .max = 3600.0});
-    v.Field("dt", dt, {.unit = "s", .doc = "plant integration step", .min = 1e-5, .max = 0.01});
-    v.Field("allocation_period", allocation_period,
+    v.Field("dt", self.dt,
+            {.unit = "s", .doc = "plant integration step", .min = 1e-5, .max = 0.01});
+    v.Field("allocation_period", self.allocation_period,
             {.unit = "s", .doc = "allocation period (a multiple of dt)", .min = 1e-5, .max = 0.1});
-    v.Choice("plant", plant, std::span(kPlantKindNames),
+    v.Choice("plant", self.plant, std::span(kPlantKindNames),
              {.doc = "twin_track (tyres, allocation) or kinodynamic (model-exact)"});
-    v.Field("computation_delay", computation_delay,
+    v.Field("computation_delay", self.computation_delay,
             {.doc = "MPC computes from the measurement one sample old"});
-    v.Field("max_lateral_error", max_lateral_error,
+    v.Field("max_lateral_error", self.max_lateral_error,
             {.unit = "m", .doc = "|e| that ends the run as diverged", .min = 0.01});
-    v.Field("laps", laps,
+    v.Field("laps", self.laps,
             {.unit = "-",
              .doc = "closed paths: laps after which the run ends (0: duration only)",
              .min = 0.0,
              .max = 1000.0});
-    v.Section("noise", noise);
+    v.Section("noise", self.noise);
   }
   void Validate() const;
 };
@@ -160,19 +162,19 @@ struct Scenario {
   vehicle::ManeuverOptions maneuver;
 
   /// Every section but `vehicle` (which io reads from its file first).
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("name", name, {.doc = "scenario name"});
-    v.Field("description", description, {.doc = "one-line description"});
-    v.Section("road", road);
-    v.Section("path", path);
-    v.Section("speed", speed);
-    v.Section("reference", reference);
-    v.Section("initial", initial);
-    v.Section("controller", controller);
-    v.Section("allocation", allocation);
-    v.Section("sim", sim);
-    v.Section("maneuver", maneuver);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("name", self.name, {.doc = "scenario name"});
+    v.Field("description", self.description, {.doc = "one-line description"});
+    v.Section("road", self.road);
+    v.Section("path", self.path);
+    v.Section("speed", self.speed);
+    v.Section("reference", self.reference);
+    v.Section("initial", self.initial);
+    v.Section("controller", self.controller);
+    v.Section("allocation", self.allocation);
+    v.Section("sim", self.sim);
+    v.Section("maneuver", self.maneuver);
   }
   /// Cross-section checks (MPC sample a multiple of the allocation period,
   /// allocation period a multiple of dt); throws InputError naming the key.

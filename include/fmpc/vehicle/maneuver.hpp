@@ -47,21 +47,21 @@ struct ProfileOptions {
   /// The profile at time t [s] (0 for kind none).
   [[nodiscard]] double Value(double t) const noexcept;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Choice("kind", kind, std::span<const ChoiceName<ProfileKind>>(kProfileKindNames),
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Choice("kind", self.kind, std::span<const ChoiceName<ProfileKind>>(kProfileKindNames),
              {.doc = "none, constant, step, ramp, sine or table"});
-    v.Field("value", value, {.doc = "constant value; step: final value (rad or N m)"});
-    v.Field("initial", initial, {.doc = "value before t0; sine offset (rad or N m)"});
-    v.Field("t0", t0, {.unit = "s", .doc = "start time", .min = 0.0});
-    v.Field("ramp_time", ramp_time, {.unit = "s", .doc = "step rise time", .min = 0.0});
-    v.Field("slope", slope, {.doc = "ramp rate (rad/s or N m/s)"});
-    v.Field("amplitude", amplitude, {.doc = "sine amplitude (rad or N m)"});
-    v.Field("frequency", frequency, {.unit = "Hz", .doc = "sine frequency", .min = 0.0});
-    v.Field("duration", duration,
+    v.Field("value", self.value, {.doc = "constant value; step: final value (rad or N m)"});
+    v.Field("initial", self.initial, {.doc = "value before t0; sine offset (rad or N m)"});
+    v.Field("t0", self.t0, {.unit = "s", .doc = "start time", .min = 0.0});
+    v.Field("ramp_time", self.ramp_time, {.unit = "s", .doc = "step rise time", .min = 0.0});
+    v.Field("slope", self.slope, {.doc = "ramp rate (rad/s or N m/s)"});
+    v.Field("amplitude", self.amplitude, {.doc = "sine amplitude (rad or N m)"});
+    v.Field("frequency", self.frequency, {.unit = "Hz", .doc = "sine frequency", .min = 0.0});
+    v.Field("duration", self.duration,
             {.unit = "s", .doc = "ramp/sine active time, 0 = no end", .min = 0.0});
-    v.Field("times", times, {.unit = "s", .doc = "table times, strictly increasing"});
-    v.Field("values", values, {.doc = "table values (rad or N m)"});
+    v.Field("times", self.times, {.unit = "s", .doc = "table times, strictly increasing"});
+    v.Field("values", self.values, {.doc = "table values (rad or N m)"});
   }
   /// Table sizes and ordering; throws InputError naming the field.
   void Validate() const;
@@ -71,15 +71,15 @@ struct ProfileOptions {
 struct ChannelOptions {
   ProfileOptions all, front, rear, fl, fr, rl, rr;
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Section("all", all);
-    v.Section("front", front);
-    v.Section("rear", rear);
-    v.Section("fl", fl);
-    v.Section("fr", fr);
-    v.Section("rl", rl);
-    v.Section("rr", rr);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Section("all", self.all);
+    v.Section("front", self.front);
+    v.Section("rear", self.rear);
+    v.Section("fl", self.fl);
+    v.Section("fr", self.fr);
+    v.Section("rl", self.rl);
+    v.Section("rr", self.rr);
   }
   /// The profile wheel i uses (see the header comment).
   [[nodiscard]] const ProfileOptions& ForWheel(int wheel) const noexcept;
@@ -90,15 +90,15 @@ struct ManeuverOptions {
   ChannelOptions steer;    ///< road-wheel angles [rad]
   ChannelOptions torque;   ///< wheel torques [N m]
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("steer_deg", steer_deg,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("steer_deg", self.steer_deg,
             {.unit = "deg",
              .doc = "front step-steer amplitude (0: use steer.*)",
              .min = -90.0,
              .max = 90.0});
-    v.Section("steer", steer);
-    v.Section("torque", torque);
+    v.Section("steer", self.steer);
+    v.Section("torque", self.torque);
   }
   /// steer_deg needs steer.front of kind none or step; throws InputError.
   void Validate() const;
