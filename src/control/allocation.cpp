@@ -128,8 +128,8 @@ Allocator::Allocator(const vehicle::VehicleParams& params, const AllocationOptio
       brush_params_(EstimatorBrush(params.tyre)),
       brush_(brush_params_, params.tyre.mu_nominal),
       mu_nominal_(params.tyre.mu_nominal) {
-  params_.Validate();
-  CheckOptions(options_);  // ranges and Validate(), as for a file
+  CheckOptions(params_);  // ranges and Validate(), as for a file
+  CheckOptions(options_);
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= 1.0)) {
     ThrowInputError({"", 0, "dt"}, "an allocation period in (0, 1] s", NumberText(dt));
   }

@@ -38,7 +38,7 @@ Horizon::Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int 
       l_(num_rows()),
       u_(num_rows()),
       block_count_(hc_) {
-  options.Validate();
+  CheckOptions(options);  // ranges and Validate(), as for a file
   FMPC_DEMAND(families >= 0);
   for (int t : tracked) FMPC_DEMAND(t >= 0 && t < 5);
   // How many weighted inputs use each block (input blocking).

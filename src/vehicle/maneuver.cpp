@@ -5,7 +5,6 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
-#include "range_check.hpp"
 
 namespace fmpc::vehicle {
 
@@ -73,14 +72,7 @@ void ManeuverOptions::Validate() const {
 }
 
 Maneuver::Maneuver(const ManeuverOptions& options) {
-  internal::CheckRanges(options);
-  options.Validate();
-  const ChannelOptions* channels[] = {&options.steer, &options.torque};
-  for (const ChannelOptions* c : channels) {
-    for (const ProfileOptions* p : {&c->all, &c->front, &c->rear, &c->fl, &c->fr, &c->rl, &c->rr}) {
-      p->Validate();
-    }
-  }
+  CheckOptions(options);  // ranges, then every profile's and the maneuver's Validate()
   for (int i = 0; i < kNumWheels; ++i) {
     steer_[i] = options.steer.ForWheel(i);
     torque_[i] = options.torque.ForWheel(i);

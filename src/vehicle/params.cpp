@@ -5,7 +5,6 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
-#include "range_check.hpp"
 
 namespace fmpc::vehicle {
 
@@ -31,7 +30,6 @@ void MagicFormulaParams::Validate() const {
 }
 
 void VehicleParams::Validate() const {
-  internal::CheckRanges(*this);  // the FieldSpec ranges, also for structs built in C++
   if (!(lf + lr > 0.1)) {
     ThrowInputError({"", 0, "lr"}, "a wheelbase lf + lr > 0.1 m", NumberText(lf + lr));
   }
@@ -39,7 +37,6 @@ void VehicleParams::Validate() const {
     ThrowInputError({"", 0, "cg_height"}, "a CG height below the track and wheelbase",
                     NumberText(cg_height));
   }
-  if (tyre.model == TyreModel::kMagicFormula) tyre.magic_formula.Validate();
 }
 
 std::array<double, kNumWheels> StaticWheelLoads(const VehicleParams& p) noexcept {

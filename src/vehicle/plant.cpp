@@ -76,11 +76,9 @@ PlantState RollingState(const VehicleParams& params, double vx, double x, double
 
 Plant::Plant(const VehicleParams& params, const PlantOptions& options)
     : params_(params), options_(options), tyre_(params.tyre) {
-  params_.Validate();
+  CheckOptions(params_);
+  CheckOptions(options_);
   const double dt = options_.step;
-  if (!(dt >= 1e-6 && dt <= 0.1)) {
-    ThrowInputError({"", 0, "step"}, "a number in [1e-06, 0.1]", NumberText(dt));
-  }
   fz_static_ = StaticWheelLoads(params_);
   for (int i = 0; i < kNumWheels; ++i) {
     wheel_x_[i] = params_.WheelX(i);

@@ -16,29 +16,30 @@
 namespace fmpc::vehicle {
 namespace {
 
-// A visitor that walks the listing, checking keys and default ranges.
+// A read-only visitor that walks the listing, checking keys and default ranges.
 class ListingChecker {
  public:
   explicit ListingChecker(std::string prefix = "") : prefix_(std::move(prefix)) {}
-  void Field(const char* key, double& value, const FieldSpec& spec) {
+  void Field(const char* key, const double& value, const FieldSpec& spec) {
     Key(key);
-    EXPECT_TRUE(value >= spec.min && value <= spec.max) << prefix_ << key << " = " << value;
+    EXPECT_TRUE(InRange(value, spec)) << prefix_ << key << " = " << value;
     ++count;
   }
-  void Field(const char* key, bool&, const FieldSpec&) { Key(key); }
-  void Field(const char* key, int&, const FieldSpec&) { Key(key); }
-  void Field(const char* key, std::string&, const FieldSpec&) { Key(key); }
-  void Field(const char* key, std::vector<double>&, const FieldSpec&) { Key(key); }
+  void Field(const char* key, const bool&, const FieldSpec&) { Key(key); }
+  void Field(const char* key, const int&, const FieldSpec&) { Key(key); }
+  void Field(const char* key, const std::string&, const FieldSpec&) { Key(key); }
+  void Field(const char* key, const std::vector<double>&, const FieldSpec&) { Key(key); }
   template <class E>
-  void Choice(const char* key, E& value, std::span<const ChoiceName<E>> names, const FieldSpec&) {
+  void Choice(const char* key, const E& value, std::span<const ChoiceName<E>> names,
+              const FieldSpec&) {
     Key(key);
     EXPECT_STRNE(ChoiceToName(value, names), "?");
   }
   template <class T>
-  void Section(const char* key, T& sub) {
+  void Section(const char* key, const T& sub) {
     Key(key);
     ListingChecker inner(prefix_ + key + ".");
-    sub.VisitFields(inner);
+    fmpc::VisitFields(sub, inner);
     count += inner.count;
   }
   int count = 0;
@@ -52,17 +53,17 @@ class ListingChecker {
 };
 
 TEST(VehicleParams, ListingIsCompleteAndDefaultsAreInRange) {
-  VehicleParams p;
+  const VehicleParams p;
   ListingChecker checker;
-  p.VisitFields(checker);
+  fmpc::VisitFields(p, checker);
   EXPECT_GT(checker.count, 60);
-  EXPECT_NO_THROW(p.Validate());
-  ManeuverOptions m;
+  EXPECT_NO_THROW(CheckOptions(p));
+  const ManeuverOptions m;
   ListingChecker mc;
-  m.VisitFields(mc);
-  PlantOptions o;
+  fmpc::VisitFields(m, mc);
+  const PlantOptions o;
   ListingChecker oc;
-  o.VisitFields(oc);
+  fmpc::VisitFields(o, oc);
   EXPECT_EQ(oc.count, 1);
 }
 
@@ -78,18 +79,19 @@ TEST(VehicleParams, DefaultsAreTheCClassHatchback) {
   EXPECT_EQ(p.tyre.magic_formula.p_ky1, -21.92);
 }
 
-TEST(VehicleParams, ValidateChecksTheFieldRangesOfStructsBuiltInCode) {
+TEST(VehicleParams, CheckOptionsChecksTheFieldRangesOfStructsBuiltInCode) {
   VehicleParams p;
   p.tyre.mu_nominal = 0.0;
   try {
-    p.Validate();
+    CheckOptions(p);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("tyre.mu_nominal"), std::string::npos) << e.what();
   }
   p = VehicleParams{};
   p.steer_rear.time_constant = std::nan("");
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(CheckOptions(p), InputError);
+  EXPECT_THROW(Plant{p}, InputError);
   ManeuverOptions m;
   m.torque.rl.t0 = -1.0;
   EXPECT_THROW(Maneuver{m}, InputError);
@@ -98,7 +100,7 @@ TEST(VehicleParams, ValidateChecksTheFieldRangesOfStructsBuiltInCode) {
 TEST(VehicleParams, ValidateRejectsBadCombinedShift) {
   VehicleParams p;
   p.tyre.magic_formula.r_hx1 = 0.9;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(CheckOptions(p), InputError);
 }
 
 }  // namespace

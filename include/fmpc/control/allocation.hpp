@@ -84,41 +84,41 @@ struct AllocationOptions {
   double peak_fraction = 0.95;  ///< lateral targets capped at this share of the peak force [-]
   double fade_speed = 1.0;  ///< integral law: rate fades linearly to 0 below this wheel speed [m/s]
 
-  template <class V>
-  void VisitFields(V& v) {
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
     v.Field(
-        "q_force", q_force,
+        "q_force", self.q_force,
         {.unit = "-", .doc = "Q weight of the Fx, Fy allocation errors", .min = 1e-9, .max = 1e9});
-    v.Field("moment_arm", moment_arm,
+    v.Field("moment_arm", self.moment_arm,
             {.unit = "m",
              .doc = "Q_Mz = q_force / moment_arm^2 (0: sqrt(Iz/m))",
              .min = 0.0,
              .max = 100.0});
-    v.Field("w_min", w_min,
+    v.Field("w_min", self.w_min,
             {.unit = "-", .doc = "floor of the saturation weights W", .min = 1e-12, .max = 1e3});
-    v.Field("w_max", w_max,
+    v.Field("w_max", self.w_max,
             {.unit = "-", .doc = "cap of the saturation weights W", .min = 1e-6, .max = 1e9});
-    v.Field("load_scaling", load_scaling,
+    v.Field("load_scaling", self.load_scaling,
             {.unit = "-",
              .doc = "W scaled by (Fz_ref/Fz)^n (2: weighs tyre utilisation; 0: paper)",
              .min = 0.0,
              .max = 4.0});
-    v.Field("redistribute", redistribute,
+    v.Field("redistribute", self.redistribute,
             {.doc = "re-allocate around longitudinal forces beyond the torque limits"});
-    v.Choice("steer_law", steer_law, std::span<const ChoiceName<SteerLaw>>(kSteerLawNames),
+    v.Choice("steer_law", self.steer_law, std::span<const ChoiceName<SteerLaw>>(kSteerLawNames),
              {.doc = "steering law: integral (paper) or inverse_tyre"});
-    v.Choice("force_feedback", force_feedback, std::span(kForceFeedbackNames),
+    v.Choice("force_feedback", self.force_feedback, std::span(kForceFeedbackNames),
              {.doc = "integral law's lateral force: estimated (brush model) or measured"});
-    v.Field("k1", k1,
+    v.Field("k1", self.k1,
             {.unit = "rad/(N s)", .doc = "integral law gain K_1", .min = 1e-12, .max = 1.0});
-    v.Field("k2", k2,
+    v.Field("k2", self.k2,
             {.unit = "rad/(N s^2)", .doc = "integral law gain K_2", .min = 0.0, .max = 10.0});
-    v.Field("peak_fraction", peak_fraction,
+    v.Field("peak_fraction", self.peak_fraction,
             {.unit = "-",
              .doc = "lateral targets capped at this share of the peak force",
              .min = 0.1,
              .max = 1.0});
-    v.Field("fade_speed", fade_speed,
+    v.Field("fade_speed", self.fade_speed,
             {.unit = "m/s",
              .doc = "integral steering fades out below this wheel speed",
              .min = 1e-3,
@@ -197,8 +197,8 @@ class IntegralSteerLaw {
 
 class Allocator {
  public:
-  /// Validates params (VehicleParams::Validate), options and the period dt > 0
-  /// [s]; throws InputError naming the field.
+  /// Checks params and options (CheckOptions: ranges and Validate()) and the
+  /// period dt in (0, 1] [s]; throws InputError naming the field.
   Allocator(const vehicle::VehicleParams& params, const AllocationOptions& options = {},
             double dt = 0.001);
 

@@ -47,15 +47,15 @@ struct HorizonOptions {
   InputCostHorizon input_cost =
       InputCostHorizon::kControl;  ///< inputs the R term sums (docs/theory.md)
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("prediction_steps", prediction_steps,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("prediction_steps", self.prediction_steps,
             {.unit = "-", .doc = "prediction horizon H_p", .min = 1, .max = 200});
-    v.Field("control_steps", control_steps,
+    v.Field("control_steps", self.control_steps,
             {.unit = "-", .doc = "control horizon H_c (<= H_p)", .min = 1, .max = 200});
-    v.Field("sample_time", sample_time,
+    v.Field("sample_time", self.sample_time,
             {.unit = "s", .doc = "MPC sample time T_s", .min = 1e-3, .max = 1.0});
-    v.Choice("input_cost", input_cost, std::span(kInputCostHorizonNames),
+    v.Choice("input_cost", self.input_cost, std::span(kInputCostHorizonNames),
              {.doc = "input cost over every applied input (prediction) or the free moves"});
   }
   void Validate() const;
@@ -65,6 +65,7 @@ class Horizon {
  public:
   /// `tracked` = the three state indices whose squares the Q weights weigh;
   /// `families` = number of soft-constraint families (one slack each).
+  /// Checks `options` (CheckOptions); throws InputError naming the field.
   Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int families);
 
   int hp() const { return hp_; }

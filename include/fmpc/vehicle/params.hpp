@@ -69,8 +69,10 @@ struct MagicFormulaParams {
   double r_vy5 = 1.9;         ///< its shape with κ [-]
   double r_vy6 = -10.704;     ///< its variation with κ [-]
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
+  /// Cross-field check: the combined-slip shifts r_hx1, r_hy1 keep the
+  /// weighting functions clearly positive; throws InputError naming the field.
   void Validate() const;
 };
 
@@ -85,8 +87,8 @@ struct BrushParams {
   double load_exponent = 1.0;  ///< stiffness ∝ F_z^load_exponent [-]
   double mu = 1.0489;          ///< friction coefficient at road μ = mu_nominal [-]
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
 };
 
 enum class TyreModel { kMagicFormula, kBrush };
@@ -100,8 +102,8 @@ struct TyreParams {
   MagicFormulaParams magic_formula{};
   BrushParams brush{};
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
 };
 
 /// The PAC2002 set of parameters_tire.yaml made mirror-symmetric and
@@ -131,8 +133,8 @@ struct SteerActuatorParams {
   double rate_max = 2.0;        ///< |δ̇| limit [rad/s]
   double angle_max = 30.0 * std::numbers::pi / 180.0;  ///< |δ| limit [rad]
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
 };
 
 /// One axle's wheel-torque actuators (in-wheel motor + friction brake).
@@ -151,8 +153,8 @@ struct TorqueActuatorParams {
   double brake_torque_max = 1500.0;  ///< brake torque limit (magnitude) [N m]
   double brake_fade_speed = 5.0;     ///< |ω| below which brake torque fades linearly to 0 [rad/s]
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
 };
 
 /// Low-speed regularisation of the slips (finite at standstill; docs/vehicle.md):
@@ -163,8 +165,8 @@ struct SlipParams {
   double v_low_lat = 1.0;      ///< floor of the slip-angle denominator [m/s]
   double rolling_speed = 0.1;  ///< speed scale of the rolling-resistance sign [m/s]
 
-  template <class V>
-  void VisitFields(V& v);
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
 };
 
 /// The vehicle. Defaults: the C-class hatchback (DESIGN.md §8, vehicles/c_class.yaml).
@@ -191,9 +193,11 @@ struct VehicleParams {
   SlipParams slip;
   TyreParams tyre{.magic_formula = Pac2002Symmetric()};
 
-  template <class V>
-  void VisitFields(V& v);
-  /// Cross-field checks; throws InputError naming the field.
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v);
+  /// Cross-field checks (wheelbase, CG height); throws InputError naming the
+  /// field. The ranges are the listing's: CheckOptions(params) checks both
+  /// (and the sections' Validate()).
   void Validate() const;
 
   [[nodiscard]] double wheelbase() const noexcept { return lf + lr; }
@@ -217,162 +221,175 @@ struct VehicleParams {
 // ---------------------------------------------------------------------------
 // Field listings (one per struct).
 
-template <class V>
-void MagicFormulaParams::VisitFields(V& v) {
+template <class Self, class V>
+void MagicFormulaParams::VisitFields(Self& self, V& v) {
   constexpr double kBig = 1e3;
-  v.Field("p_cx1", p_cx1, {.unit = "-", .doc = "shape factor C_x", .min = 1e-3, .max = 10});
-  v.Field("p_dx1", p_dx1, {.unit = "-", .doc = "peak friction mu_x", .min = 1e-3, .max = 10});
-  v.Field("p_dx3", p_dx3,
+  v.Field("p_cx1", self.p_cx1, {.unit = "-", .doc = "shape factor C_x", .min = 1e-3, .max = 10});
+  v.Field("p_dx1", self.p_dx1, {.unit = "-", .doc = "peak friction mu_x", .min = 1e-3, .max = 10});
+  v.Field("p_dx3", self.p_dx3,
           {.unit = "1/rad^2", .doc = "mu_x camber variation", .min = -kBig, .max = kBig});
-  v.Field("p_ex1", p_ex1, {.unit = "-", .doc = "curvature factor E_x", .min = -kBig, .max = 1});
-  v.Field("p_kx1", p_kx1, {.unit = "-", .doc = "slip stiffness K_x/F_z", .min = 1e-3, .max = kBig});
-  v.Field("p_hx1", p_hx1, {.unit = "-", .doc = "horizontal shift", .min = -1, .max = 1});
-  v.Field("p_vx1", p_vx1, {.unit = "-", .doc = "vertical shift / F_z", .min = -1, .max = 1});
-  v.Field("r_bx1", r_bx1, {.unit = "-", .doc = "combined Fx slope", .min = -kBig, .max = kBig});
-  v.Field("r_bx2", r_bx2,
+  v.Field("p_ex1", self.p_ex1,
+          {.unit = "-", .doc = "curvature factor E_x", .min = -kBig, .max = 1});
+  v.Field("p_kx1", self.p_kx1,
+          {.unit = "-", .doc = "slip stiffness K_x/F_z", .min = 1e-3, .max = kBig});
+  v.Field("p_hx1", self.p_hx1, {.unit = "-", .doc = "horizontal shift", .min = -1, .max = 1});
+  v.Field("p_vx1", self.p_vx1, {.unit = "-", .doc = "vertical shift / F_z", .min = -1, .max = 1});
+  v.Field("r_bx1", self.r_bx1,
+          {.unit = "-", .doc = "combined Fx slope", .min = -kBig, .max = kBig});
+  v.Field("r_bx2", self.r_bx2,
           {.unit = "-", .doc = "combined Fx slope vs kappa", .min = -kBig, .max = kBig});
-  v.Field("r_cx1", r_cx1, {.unit = "-", .doc = "combined Fx shape", .min = -10, .max = 10});
-  v.Field("r_ex1", r_ex1, {.unit = "-", .doc = "combined Fx curvature", .min = -kBig, .max = 1});
-  v.Field("r_hx1", r_hx1, {.unit = "rad", .doc = "combined Fx alpha shift", .min = -1, .max = 1});
-  v.Field("p_cy1", p_cy1, {.unit = "-", .doc = "shape factor C_y", .min = 1e-3, .max = 10});
-  v.Field("p_dy1", p_dy1, {.unit = "-", .doc = "peak friction mu_y", .min = 1e-3, .max = 10});
-  v.Field("p_dy3", p_dy3,
+  v.Field("r_cx1", self.r_cx1, {.unit = "-", .doc = "combined Fx shape", .min = -10, .max = 10});
+  v.Field("r_ex1", self.r_ex1,
+          {.unit = "-", .doc = "combined Fx curvature", .min = -kBig, .max = 1});
+  v.Field("r_hx1", self.r_hx1,
+          {.unit = "rad", .doc = "combined Fx alpha shift", .min = -1, .max = 1});
+  v.Field("p_cy1", self.p_cy1, {.unit = "-", .doc = "shape factor C_y", .min = 1e-3, .max = 10});
+  v.Field("p_dy1", self.p_dy1, {.unit = "-", .doc = "peak friction mu_y", .min = 1e-3, .max = 10});
+  v.Field("p_dy3", self.p_dy3,
           {.unit = "1/rad^2", .doc = "mu_y camber variation", .min = -kBig, .max = kBig});
-  v.Field("p_ey1", p_ey1, {.unit = "-", .doc = "curvature factor E_y", .min = -kBig, .max = 1});
-  v.Field("p_ky1", p_ky1,
+  v.Field("p_ey1", self.p_ey1,
+          {.unit = "-", .doc = "curvature factor E_y", .min = -kBig, .max = 1});
+  v.Field("p_ky1", self.p_ky1,
           {.unit = "1/rad",
            .doc = "cornering stiffness K_y/F_z (negative)",
            .min = -kBig,
            .max = -1e-3});
-  v.Field("p_hy1", p_hy1, {.unit = "rad", .doc = "horizontal shift (camber)", .min = -1, .max = 1});
-  v.Field("p_hy3", p_hy3,
+  v.Field("p_hy1", self.p_hy1,
+          {.unit = "rad", .doc = "horizontal shift (camber)", .min = -1, .max = 1});
+  v.Field("p_hy3", self.p_hy3,
           {.unit = "-", .doc = "horizontal shift vs camber", .min = -kBig, .max = kBig});
-  v.Field("p_vy1", p_vy1,
+  v.Field("p_vy1", self.p_vy1,
           {.unit = "-", .doc = "vertical shift / F_z (camber)", .min = -1, .max = 1});
-  v.Field("p_vy3", p_vy3,
+  v.Field("p_vy3", self.p_vy3,
           {.unit = "1/rad", .doc = "vertical shift vs camber", .min = -kBig, .max = kBig});
-  v.Field("r_by1", r_by1, {.unit = "-", .doc = "combined Fy slope", .min = -kBig, .max = kBig});
-  v.Field("r_by2", r_by2,
+  v.Field("r_by1", self.r_by1,
+          {.unit = "-", .doc = "combined Fy slope", .min = -kBig, .max = kBig});
+  v.Field("r_by2", self.r_by2,
           {.unit = "-", .doc = "combined Fy slope vs alpha", .min = -kBig, .max = kBig});
-  v.Field("r_by3", r_by3, {.unit = "rad", .doc = "combined Fy alpha shift", .min = -1, .max = 1});
-  v.Field("r_cy1", r_cy1, {.unit = "-", .doc = "combined Fy shape", .min = -10, .max = 10});
-  v.Field("r_ey1", r_ey1, {.unit = "-", .doc = "combined Fy curvature", .min = -kBig, .max = 1});
-  v.Field("r_hy1", r_hy1, {.unit = "-", .doc = "combined Fy kappa shift", .min = -1, .max = 1});
-  v.Field("r_vy1", r_vy1,
+  v.Field("r_by3", self.r_by3,
+          {.unit = "rad", .doc = "combined Fy alpha shift", .min = -1, .max = 1});
+  v.Field("r_cy1", self.r_cy1, {.unit = "-", .doc = "combined Fy shape", .min = -10, .max = 10});
+  v.Field("r_ey1", self.r_ey1,
+          {.unit = "-", .doc = "combined Fy curvature", .min = -kBig, .max = 1});
+  v.Field("r_hy1", self.r_hy1,
+          {.unit = "-", .doc = "combined Fy kappa shift", .min = -1, .max = 1});
+  v.Field("r_vy1", self.r_vy1,
           {.unit = "-", .doc = "kappa-induced side force", .min = -kBig, .max = kBig});
-  v.Field("r_vy3", r_vy3,
+  v.Field("r_vy3", self.r_vy3,
           {.unit = "1/rad", .doc = "its camber variation", .min = -kBig, .max = kBig});
-  v.Field("r_vy4", r_vy4,
+  v.Field("r_vy4", self.r_vy4,
           {.unit = "1/rad", .doc = "its alpha variation", .min = -kBig, .max = kBig});
-  v.Field("r_vy5", r_vy5, {.unit = "-", .doc = "its kappa shape", .min = -kBig, .max = kBig});
-  v.Field("r_vy6", r_vy6, {.unit = "-", .doc = "its kappa variation", .min = -kBig, .max = kBig});
+  v.Field("r_vy5", self.r_vy5, {.unit = "-", .doc = "its kappa shape", .min = -kBig, .max = kBig});
+  v.Field("r_vy6", self.r_vy6,
+          {.unit = "-", .doc = "its kappa variation", .min = -kBig, .max = kBig});
 }
 
-template <class V>
-void BrushParams::VisitFields(V& v) {
-  v.Field("cx", cx,
+template <class Self, class V>
+void BrushParams::VisitFields(Self& self, V& v) {
+  v.Field("cx", self.cx,
           {.unit = "N", .doc = "longitudinal slip stiffness at fz0", .min = 1.0, .max = 1e8});
-  v.Field("cy", cy, {.unit = "N/rad", .doc = "cornering stiffness at fz0", .min = 1.0, .max = 1e8});
-  v.Field("fz0", fz0, {.unit = "N", .doc = "nominal load", .min = 1.0, .max = 1e6});
-  v.Field("load_exponent", load_exponent,
+  v.Field("cy", self.cy,
+          {.unit = "N/rad", .doc = "cornering stiffness at fz0", .min = 1.0, .max = 1e8});
+  v.Field("fz0", self.fz0, {.unit = "N", .doc = "nominal load", .min = 1.0, .max = 1e6});
+  v.Field("load_exponent", self.load_exponent,
           {.unit = "-", .doc = "stiffness proportional to Fz^n", .min = 0.0, .max = 1.0});
-  v.Field("mu", mu,
+  v.Field("mu", self.mu,
           {.unit = "-",
            .doc = "friction coefficient at road mu = mu_nominal",
            .min = 0.01,
            .max = 5.0});
 }
 
-template <class V>
-void TyreParams::VisitFields(V& v) {
-  v.Choice("model", model, std::span<const ChoiceName<TyreModel>>(kTyreModelNames),
+template <class Self, class V>
+void TyreParams::VisitFields(Self& self, V& v) {
+  v.Choice("model", self.model, std::span<const ChoiceName<TyreModel>>(kTyreModelNames),
            {.doc = "tyre model of the plant"});
-  v.Field("mu_nominal", mu_nominal,
+  v.Field("mu_nominal", self.mu_nominal,
           {.unit = "-",
            .doc = "road mu the tyre data describe (lambda_mu = mu / mu_nominal)",
            .min = 0.05,
            .max = 5.0});
-  v.Section("magic_formula", magic_formula);
-  v.Section("brush", brush);
+  v.Section("magic_formula", self.magic_formula);
+  v.Section("brush", self.brush);
 }
 
-template <class V>
-void SteerActuatorParams::VisitFields(V& v) {
-  v.Field("steered", steered, {.doc = "the axle's wheels steer (false: locked straight)"});
-  v.Field("time_constant", time_constant,
+template <class Self, class V>
+void SteerActuatorParams::VisitFields(Self& self, V& v) {
+  v.Field("steered", self.steered, {.doc = "the axle's wheels steer (false: locked straight)"});
+  v.Field("time_constant", self.time_constant,
           {.unit = "s", .doc = "first-order lag", .min = 1e-4, .max = 10.0});
-  v.Field("rate_max", rate_max,
+  v.Field("rate_max", self.rate_max,
           {.unit = "rad/s", .doc = "steer rate limit", .min = 1e-3, .max = 100.0});
-  v.Field("angle_max", angle_max,
+  v.Field("angle_max", self.angle_max,
           {.unit = "rad", .doc = "steer angle limit", .min = 0.0, .max = 1.5});
 }
 
-template <class V>
-void TorqueActuatorParams::VisitFields(V& v) {
-  v.Field("driven", driven, {.doc = "the axle's wheels have motors (false: brakes only)"});
-  v.Field("time_constant", time_constant,
+template <class Self, class V>
+void TorqueActuatorParams::VisitFields(Self& self, V& v) {
+  v.Field("driven", self.driven, {.doc = "the axle's wheels have motors (false: brakes only)"});
+  v.Field("time_constant", self.time_constant,
           {.unit = "s", .doc = "first-order lag", .min = 1e-4, .max = 10.0});
-  v.Field("rate_max", rate_max,
+  v.Field("rate_max", self.rate_max,
           {.unit = "N m/s", .doc = "torque rate limit", .min = 1.0, .max = 1e7});
-  v.Field("drive_torque_max", drive_torque_max,
+  v.Field("drive_torque_max", self.drive_torque_max,
           {.unit = "N m", .doc = "motor peak torque", .min = 0.0, .max = 1e5});
-  v.Field("drive_power_max", drive_power_max,
+  v.Field("drive_power_max", self.drive_power_max,
           {.unit = "W", .doc = "motor peak power", .min = 1.0, .max = 1e7});
-  v.Field("brake_torque_max", brake_torque_max,
+  v.Field("brake_torque_max", self.brake_torque_max,
           {.unit = "N m", .doc = "brake torque limit", .min = 0.0, .max = 1e5});
-  v.Field("brake_fade_speed", brake_fade_speed,
+  v.Field("brake_fade_speed", self.brake_fade_speed,
           {.unit = "rad/s",
            .doc = "spin speed below which brake torque fades to 0",
            .min = 1e-3,
            .max = 100.0});
 }
 
-template <class V>
-void SlipParams::VisitFields(V& v) {
-  v.Field("v_low_long", v_low_long,
+template <class Self, class V>
+void SlipParams::VisitFields(Self& self, V& v) {
+  v.Field("v_low_long", self.v_low_long,
           {.unit = "m/s", .doc = "floor of the slip-ratio denominator", .min = 0.01, .max = 100.0});
-  v.Field("v_low_lat", v_low_lat,
+  v.Field("v_low_lat", self.v_low_lat,
           {.unit = "m/s", .doc = "floor of the slip-angle denominator", .min = 0.01, .max = 100.0});
-  v.Field("rolling_speed", rolling_speed,
+  v.Field("rolling_speed", self.rolling_speed,
           {.unit = "m/s",
            .doc = "speed scale of the rolling-resistance sign",
            .min = 1e-3,
            .max = 10.0});
 }
 
-template <class V>
-void VehicleParams::VisitFields(V& v) {
-  v.Field("name", name, {.doc = "vehicle label"});
-  v.Field("mass", mass, {.unit = "kg", .doc = "total mass", .min = 1.0, .max = 1e5});
-  v.Field("yaw_inertia", yaw_inertia,
+template <class Self, class V>
+void VehicleParams::VisitFields(Self& self, V& v) {
+  v.Field("name", self.name, {.doc = "vehicle label"});
+  v.Field("mass", self.mass, {.unit = "kg", .doc = "total mass", .min = 1.0, .max = 1e5});
+  v.Field("yaw_inertia", self.yaw_inertia,
           {.unit = "kg m^2", .doc = "yaw moment of inertia", .min = 1.0, .max = 1e6});
-  v.Field("lf", lf, {.unit = "m", .doc = "CG to front axle", .min = 0.0, .max = 10.0});
-  v.Field("lr", lr, {.unit = "m", .doc = "CG to rear axle", .min = 0.0, .max = 10.0});
-  v.Field("cg_height", cg_height, {.unit = "m", .doc = "CG height", .min = 0.0, .max = 5.0});
-  v.Field("track_front", track_front,
+  v.Field("lf", self.lf, {.unit = "m", .doc = "CG to front axle", .min = 0.0, .max = 10.0});
+  v.Field("lr", self.lr, {.unit = "m", .doc = "CG to rear axle", .min = 0.0, .max = 10.0});
+  v.Field("cg_height", self.cg_height, {.unit = "m", .doc = "CG height", .min = 0.0, .max = 5.0});
+  v.Field("track_front", self.track_front,
           {.unit = "m", .doc = "front track width", .min = 0.1, .max = 5.0});
-  v.Field("track_rear", track_rear,
+  v.Field("track_rear", self.track_rear,
           {.unit = "m", .doc = "rear track width", .min = 0.1, .max = 5.0});
-  v.Field("wheel_radius", wheel_radius,
+  v.Field("wheel_radius", self.wheel_radius,
           {.unit = "m", .doc = "effective rolling radius", .min = 0.05, .max = 2.0});
-  v.Field("wheel_inertia", wheel_inertia,
+  v.Field("wheel_inertia", self.wheel_inertia,
           {.unit = "kg m^2", .doc = "spin inertia of one wheel", .min = 1e-3, .max = 100.0});
-  v.Field("roll_stiffness_front", roll_stiffness_front,
+  v.Field("roll_stiffness_front", self.roll_stiffness_front,
           {.unit = "-", .doc = "front share of the roll stiffness", .min = 0.0, .max = 1.0});
-  v.Field("load_transfer_time_constant", load_transfer_time_constant,
+  v.Field("load_transfer_time_constant", self.load_transfer_time_constant,
           {.unit = "s", .doc = "lag of the quasi-static load transfer", .min = 1e-4, .max = 1.0});
-  v.Field("air_density", air_density,
+  v.Field("air_density", self.air_density,
           {.unit = "kg/m^3", .doc = "air density", .min = 0.0, .max = 2.0});
-  v.Field("drag_area", drag_area,
+  v.Field("drag_area", self.drag_area,
           {.unit = "m^2", .doc = "drag coefficient times frontal area", .min = 0.0, .max = 20.0});
-  v.Field("rolling_resistance", rolling_resistance,
+  v.Field("rolling_resistance", self.rolling_resistance,
           {.unit = "-", .doc = "rolling resistance coefficient", .min = 0.0, .max = 0.2});
-  v.Section("steer_front", steer_front);
-  v.Section("steer_rear", steer_rear);
-  v.Section("torque_front", torque_front);
-  v.Section("torque_rear", torque_rear);
-  v.Section("slip", slip);
-  v.Section("tyre", tyre);
+  v.Section("steer_front", self.steer_front);
+  v.Section("steer_rear", self.steer_rear);
+  v.Section("torque_front", self.torque_front);
+  v.Section("torque_rear", self.torque_rear);
+  v.Section("slip", self.slip);
+  v.Section("tyre", self.tyre);
 }
 
 }  // namespace fmpc::vehicle

@@ -31,9 +31,9 @@ namespace fmpc::vehicle {
 struct PlantOptions {
   double step = 0.001;  ///< RK4 step [s]
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("step", step, {.unit = "s", .doc = "plant RK4 step", .min = 1e-6, .max = 0.1});
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("step", self.step, {.unit = "s", .doc = "plant RK4 step", .min = 1e-6, .max = 0.1});
   }
 };
 
@@ -102,8 +102,9 @@ enum class PlantStatus {
 
 class Plant {
  public:
-  /// Validates params and options (InputError naming the field), including the
-  /// RK4 stability of the fast modes at this step (docs/vehicle.md §3.5).
+  /// Checks params and options (CheckOptions: ranges and Validate(); InputError
+  /// naming the field), and the RK4 stability of the fast modes at this step
+  /// (docs/vehicle.md §3.5).
   /// Starts at rest at the origin on μ = 1.
   explicit Plant(const VehicleParams& params, const PlantOptions& options = {});
 
