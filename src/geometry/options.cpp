@@ -1,4 +1,5 @@
-// Validation of the geometry options and the BuildPath factory.
+// Cross-field checks of the geometry options (the ranges are the listings',
+// checked by CheckOptions) and the BuildPath factory.
 #include "fmpc/geometry/options.hpp"
 
 #include <cmath>
@@ -7,16 +8,11 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
-#include "spacing.hpp"
 
 namespace fmpc::geometry {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-void RequireFinite(const std::string& key, double value) {
-  if (!std::isfinite(value)) ThrowInputError({"", 0, key}, "a finite number", NumberText(value));
-}
 
 void RequirePositive(const std::string& key, double value, const char* what) {
   if (!(value > 0.0) || !std::isfinite(value)) {
@@ -47,12 +43,6 @@ namespace {
 
 /// SegmentOptions::Validate with keys prefixed by `at` (e.g. "segments.2.").
 void ValidateSegment(const SegmentOptions& o, const std::string& at) {
-  for (const auto& [key, value] :
-       {std::pair{"length", o.length}, std::pair{"radius", o.radius},
-        std::pair{"curvature", o.curvature}, std::pair{"angle_deg", o.angle_deg},
-        std::pair{"kappa_start", o.kappa_start}, std::pair{"kappa_end", o.kappa_end}}) {
-    RequireFinite(at + key, value);
-  }
   const char* name = Name(o.type);
   switch (o.type) {
     case SegmentType::kLine:
@@ -68,12 +58,6 @@ void ValidateSegment(const SegmentOptions& o, const std::string& at) {
         ThrowInputError({"", 0, at + (o.radius != 0.0 ? "curvature" : "radius")},
                         "exactly one of radius and curvature (non-zero) for an arc",
                         o.radius != 0.0 ? "both" : "neither");
-      }
-      if (o.angle_deg < 0.0) {
-        ThrowInputError({"", 0, at + "angle_deg"},
-                        "a turning angle magnitude >= 0 (the sign of radius/curvature gives "
-                        "the direction)",
-                        NumberText(o.angle_deg));
       }
       if ((o.length > 0.0) == (o.angle_deg > 0.0)) {
         ThrowInputError({"", 0, at + (o.length > 0.0 ? "angle_deg" : "length")},
@@ -113,23 +97,6 @@ Segment SegmentOptions::ToSegment() const {
 // ------------------------------------------------------------- PathOptions
 
 void PathOptions::Validate() const {
-  for (const auto& [key, value] :
-       {std::pair{"x0", x0}, std::pair{"y0", y0}, std::pair{"psi0_deg", psi0_deg}}) {
-    RequireFinite(key, value);
-  }
-  internal::CheckSpacing(sample_spacing);
-  RequirePositive("projection_window", projection_window, "window [m]");
-  if (!(smoothing >= 0.0) || !std::isfinite(smoothing)) {
-    ThrowInputError({"", 0, "smoothing"}, "a finite smoothing length >= 0 m",
-                    NumberText(smoothing));
-  }
-  for (const auto& [key, value] :
-       {std::pair{"width_left", width_left}, std::pair{"width_right", width_right}}) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      ThrowInputError({"", 0, key}, "a finite corridor width >= 0 m (0: unbounded)",
-                      NumberText(value));
-    }
-  }
   const char* name = Name(type);
   const auto no_list = [&](const char* key, std::size_t size, const char* what) {
     if (size != 0) {
@@ -185,7 +152,7 @@ void PathOptions::Validate() const {
 }
 
 Path BuildPath(const PathOptions& options) {
-  options.Validate();
+  CheckOptions(options);
   Path path = [&] {
     switch (options.type) {
       case PathType::kSegments: {
@@ -211,21 +178,6 @@ Path BuildPath(const PathOptions& options) {
 // ------------------------------------------------------------ SpeedOptions
 
 void SpeedOptions::Validate() const {
-  for (const auto& [key, value] :
-       {std::pair{"v0", v0}, std::pair{"v1", v1}, std::pair{"s0", s0}, std::pair{"s1", s1},
-        std::pair{"accel", accel}, std::pair{"t0", t0}, std::pair{"blend", blend},
-        std::pair{"amplitude", amplitude}, std::pair{"wavelength", wavelength},
-        std::pair{"phase_deg", phase_deg}, std::pair{"ay_max", ay_max}, std::pair{"ax_max", ax_max},
-        std::pair{"ax_min", ax_min}, std::pair{"v_max", v_max}, std::pair{"smoothing", smoothing},
-        std::pair{"sample_spacing", sample_spacing}}) {
-    RequireFinite(key, value);
-  }
-  if (!(sample_spacing >= 0.01 && sample_spacing <= 100.0)) {
-    ThrowInputError({"", 0, "sample_spacing"}, "a node spacing in [0.01, 100] m",
-                    NumberText(sample_spacing));
-  }
-  if (v0 < 0.0) ThrowInputError({"", 0, "v0"}, "a speed >= 0 m/s", NumberText(v0));
-  if (v1 < 0.0) ThrowInputError({"", 0, "v1"}, "a speed >= 0 m/s", NumberText(v1));
   switch (type) {
     case SpeedType::kConstant:
       return;
@@ -238,8 +190,6 @@ void SpeedOptions::Validate() const {
     case SpeedType::kRampTime:
       RequirePositive("v0", v0, "start speed [m/s] (v(s) = sqrt(v0² + 2 a s))");
       RequirePositive("v1", v1, "end speed [m/s]");
-      RequirePositive("blend", blend, "blend length [m]");
-      if (t0 < 0.0) ThrowInputError({"", 0, "t0"}, "a start time >= 0 s", NumberText(t0));
       if (v1 != v0 && !(accel * (v1 - v0) > 0.0)) {
         ThrowInputError({"", 0, "accel"},
                         std::string("an acceleration ") + (v1 > v0 ? "> 0" : "< 0") +
@@ -248,7 +198,6 @@ void SpeedOptions::Validate() const {
       }
       return;
     case SpeedType::kSine:
-      RequirePositive("wavelength", wavelength, "wavelength [m]");
       if (!(amplitude >= 0.0 && amplitude <= v0)) {
         ThrowInputError({"", 0, "amplitude"},
                         "an amplitude in [0, v0 = " + NumberText(v0) + "] m/s (v stays >= 0)",
@@ -270,23 +219,9 @@ void SpeedOptions::Validate() const {
           ThrowInputError({"", 0, "table_s" + idx}, "finite, strictly increasing stations",
                           NumberText(table_s[i]));
         }
-        if (!(table_v[i] >= 0.0) || !std::isfinite(table_v[i])) {
-          ThrowInputError({"", 0, "table_v" + idx}, "a finite speed >= 0 m/s",
-                          NumberText(table_v[i]));
-        }
       }
       return;
     case SpeedType::kCurvature:
-      RequirePositive("ay_max", ay_max, "lateral acceleration limit [m/s²]");
-      RequirePositive("ax_max", ax_max, "acceleration limit [m/s²]");
-      if (!(ax_min < 0.0)) {
-        ThrowInputError({"", 0, "ax_min"}, "a braking limit < 0 m/s²", NumberText(ax_min));
-      }
-      RequirePositive("v_max", v_max, "speed cap [m/s]");
-      if (smoothing < 0.0) {
-        ThrowInputError({"", 0, "smoothing"}, "a smoothing half-width >= 0 m",
-                        NumberText(smoothing));
-      }
       return;
   }
 }

@@ -5,21 +5,13 @@
 #include <cmath>
 #include <cstddef>
 
-#include "fmpc/common/error.hpp"
+#include "fmpc/common/options.hpp"
+#include "fmpc/geometry/builders.hpp"
 
 namespace fmpc::geometry::internal {
 
-/// Accepted node spacings of the path table [m].
-inline constexpr double kMinSpacing = 0.001;
-inline constexpr double kMaxSpacing = 10.0;
-
-/// Throws InputError (key sample_spacing) unless spacing ∈ [kMinSpacing, kMaxSpacing].
-inline void CheckSpacing(double spacing) {
-  if (!(spacing >= kMinSpacing && spacing <= kMaxSpacing)) {
-    ThrowInputError({"", 0, "sample_spacing"}, "a node spacing in [0.001, 10] m",
-                    NumberText(spacing));
-  }
-}
+/// Throws InputError (key sample_spacing) unless spacing is inside kSpacingSpec.
+inline void CheckSpacing(double spacing) { CheckNumber("sample_spacing", spacing, kSpacingSpec); }
 
 /// Number of equal intervals of at most `spacing` covering `length` (>= 1).
 inline std::size_t IntervalCount(double length, double spacing) {

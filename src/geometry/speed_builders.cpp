@@ -252,7 +252,7 @@ SpeedProfile Curvature(const SpeedOptions& o, const Path& path) {
 }  // namespace
 
 SpeedProfile BuildSpeedProfile(const SpeedOptions& options, const Path& path) {
-  options.Validate();
+  CheckOptions(options);
   const double length = path.length();
   switch (options.type) {
     case SpeedType::kConstant:

@@ -1,3 +1,3 @@
 fmpc_add_module(NAME model
-  SOURCES model_params.cpp sideslip.cpp tracking_model.cpp flat_maps.cpp reference.cpp
+  SOURCES sideslip.cpp tracking_model.cpp flat_maps.cpp reference.cpp
   DEPS fmpc::common fmpc::geometry Eigen3::Eigen)

@@ -1,6 +1,7 @@
 #include "fmpc/model/reference.hpp"
 
 #include "fmpc/common/demand.hpp"
+#include "fmpc/common/options.hpp"
 
 namespace fmpc::model {
 
@@ -8,7 +9,7 @@ Reference::Reference(std::shared_ptr<const geometry::Path> path,
                      std::shared_ptr<const geometry::SpeedProfile> speed, const ModelParams& params)
     : path_(std::move(path)), speed_(std::move(speed)), params_(params) {
   FMPC_DEMAND(path_ != nullptr && speed_ != nullptr);
-  params_.Validate();
+  CheckOptions(params_);
 }
 
 ReferencePoint Reference::At(double s) const noexcept {

@@ -18,7 +18,7 @@ using testing::ErrorOf;
 using ::testing::HasSubstr;
 using testing::kPi;
 
-/// Records every key a VisitFields names, with its spec.
+/// Records every key a VisitFields names, with its spec (a read-only visitor).
 struct Recorder {
   std::vector<std::string> keys;
   std::vector<std::string> numeric_without_unit;
@@ -28,33 +28,33 @@ struct Recorder {
     if (std::string(spec.doc).empty()) without_doc.emplace_back(key);
     if (numeric && std::string(spec.unit).empty()) numeric_without_unit.emplace_back(key);
   }
-  void Field(const char* key, double&, const FieldSpec& spec) { Note(key, spec, true); }
-  void Field(const char* key, int&, const FieldSpec& spec) { Note(key, spec, true); }
-  void Field(const char* key, bool&, const FieldSpec& spec) { Note(key, spec, false); }
-  void Field(const char* key, std::string&, const FieldSpec& spec) { Note(key, spec, false); }
-  void Field(const char* key, std::vector<double>&, const FieldSpec& spec) {
+  void Field(const char* key, const double&, const FieldSpec& spec) { Note(key, spec, true); }
+  void Field(const char* key, const int&, const FieldSpec& spec) { Note(key, spec, true); }
+  void Field(const char* key, const bool&, const FieldSpec& spec) { Note(key, spec, false); }
+  void Field(const char* key, const std::string&, const FieldSpec& spec) { Note(key, spec, false); }
+  void Field(const char* key, const std::vector<double>&, const FieldSpec& spec) {
     Note(key, spec, true);
   }
   template <class E>
-  void Choice(const char* key, E& value, std::span<const ChoiceName<E>> names,
+  void Choice(const char* key, const E& value, std::span<const ChoiceName<E>> names,
               const FieldSpec& spec) {
     Note(key, spec, false);
     EXPECT_STRNE(ChoiceToName(value, names), "?") << key;
   }
   template <class T>
-  void Section(const char* key, T&) {
+  void Section(const char* key, const T&) {
     keys.emplace_back(key);
   }
   template <class T>
-  void List(const char* key, std::vector<T>&, const FieldSpec& spec) {
+  void List(const char* key, const std::vector<T>&, const FieldSpec& spec) {
     Note(key, spec, false);
   }
 };
 
 template <class T>
-void ExpectWellListed(T options, std::size_t expected_fields) {
+void ExpectWellListed(const T& options, std::size_t expected_fields) {
   Recorder r;
-  options.VisitFields(r);
+  fmpc::VisitFields(options, r);
   EXPECT_EQ(r.keys.size(), expected_fields);
   EXPECT_EQ(std::set<std::string>(r.keys.begin(), r.keys.end()).size(), r.keys.size())
       << "a key is named twice";
@@ -123,8 +123,11 @@ TEST(GeometryOptions, BuildsWaypointAndTrackPaths) {
   EXPECT_GT(monza.corridor().width_left(100.0), 3.0);
 }
 
+// Validate() does the cross-field checks; CheckOptions (the one checker) the
+// listing's ranges, then Validate().
 TEST(GeometryOptions, ValidateNamesTheField) {
   const auto segment_error = [](SegmentOptions s) { return ErrorOf([&] { s.Validate(); }); };
+  const auto segment_check = [](SegmentOptions s) { return ErrorOf([&] { CheckOptions(s); }); };
   EXPECT_THAT(segment_error({.type = SegmentType::kLine}),
               HasSubstr("length: expected a finite length [m] > 0, got 0"));
   EXPECT_THAT(segment_error({.type = SegmentType::kLine, .length = 3, .radius = 5}),
@@ -139,10 +142,13 @@ TEST(GeometryOptions, ValidateNamesTheField) {
               HasSubstr("length: expected exactly one of length and angle_deg"));
   EXPECT_THAT(segment_error({.type = SegmentType::kClothoid, .length = 3, .curvature = 1}),
               HasSubstr("curvature: expected 0 (not used by type 'clothoid')"));
-  EXPECT_THAT(segment_error({.type = SegmentType::kClothoid, .length = std::nan("")}),
-              HasSubstr("length: expected a finite number, got nan"));
+  EXPECT_THAT(segment_check({.type = SegmentType::kClothoid, .length = std::nan("")}),
+              HasSubstr("length: expected a number >= 0 [m], got nan"));
+  EXPECT_THAT(segment_check({.type = SegmentType::kArc, .radius = 5, .angle_deg = -9}),
+              HasSubstr("angle_deg: expected a number in [0, 3600] [deg], got -9"));
 
   const auto path_error = [](const PathOptions& p) { return ErrorOf([&] { p.Validate(); }); };
+  const auto path_check = [](const PathOptions& p) { return ErrorOf([&] { CheckOptions(p); }); };
   PathOptions p;
   EXPECT_THAT(path_error(p), HasSubstr("segments: expected at least one segment"));
   p.segments = {{.type = SegmentType::kLine, .length = 5}, {.type = SegmentType::kArc}};
@@ -155,13 +161,16 @@ TEST(GeometryOptions, ValidateNamesTheField) {
   EXPECT_THAT(path_error(p), HasSubstr("smoothing: expected 0 (not used by type 'segments')"));
   p.smoothing = 0.0;
   p.sample_spacing = 50.0;
-  EXPECT_THAT(path_error(p), HasSubstr("sample_spacing"));
+  EXPECT_THAT(path_check(p), HasSubstr("sample_spacing: expected a number in [0.001, 10] [m]"));
   p.sample_spacing = 0.1;
   p.projection_window = 0.0;
-  EXPECT_THAT(path_error(p), HasSubstr("projection_window"));
+  EXPECT_THAT(path_check(p), HasSubstr("projection_window"));
   p.projection_window = 5.0;
   p.width_left = -1.0;
-  EXPECT_THAT(path_error(p), HasSubstr("width_left"));
+  EXPECT_THAT(path_check(p), HasSubstr("width_left"));
+  p.width_left = 0.0;
+  p.segments.push_back({.type = SegmentType::kArc, .length = 3});
+  EXPECT_THAT(path_check(p), HasSubstr("segments.1: radius: expected exactly one of"));
 
   PathOptions w{.type = PathType::kWaypoints};
   w.x = {0, 1, 2};
@@ -186,6 +195,7 @@ TEST(GeometryOptions, ValidateNamesTheField) {
       HasSubstr("/no/such/track.csv: expected a readable track CSV file"));
 
   const auto speed_error = [](const SpeedOptions& s) { return ErrorOf([&] { s.Validate(); }); };
+  const auto speed_check = [](const SpeedOptions& s) { return ErrorOf([&] { CheckOptions(s); }); };
   EXPECT_THAT(speed_error({.type = SpeedType::kRamp, .s0 = 10.0, .s1 = 10.0}),
               HasSubstr("s1: expected a ramp end station > s0 = 10 m, got 10"));
   EXPECT_THAT(speed_error({.type = SpeedType::kRampTime, .v0 = 5, .v1 = 10, .accel = -1}),
@@ -197,12 +207,16 @@ TEST(GeometryOptions, ValidateNamesTheField) {
               HasSubstr("table_v: expected 2 speeds (as many as table_s), got 1"));
   EXPECT_THAT(speed_error({.type = SpeedType::kTable, .table_s = {0, 2, 1}, .table_v = {1, 1, 1}}),
               HasSubstr("table_s[2]: expected finite, strictly increasing stations"));
-  EXPECT_THAT(speed_error({.type = SpeedType::kCurvature, .ax_min = 0.5}),
-              HasSubstr("ax_min: expected a braking limit < 0"));
-  EXPECT_THAT(speed_error({.type = SpeedType::kCurvature, .ay_max = 0.0}), HasSubstr("ay_max"));
-  EXPECT_THAT(speed_error({.v0 = -1.0}), HasSubstr("v0: expected a speed >= 0 m/s, got -1"));
-  EXPECT_THAT(speed_error({.sample_spacing = 0.0}), HasSubstr("sample_spacing"));
+  EXPECT_THAT(speed_check({.type = SpeedType::kCurvature, .ax_min = 0.5}),
+              HasSubstr("ax_min: expected a number in [-100, -0.01] [m/s^2], got 0.5"));
+  EXPECT_THAT(speed_check({.type = SpeedType::kCurvature, .ay_max = 0.0}), HasSubstr("ay_max"));
+  EXPECT_THAT(speed_check({.v0 = -1.0}),
+              HasSubstr("v0: expected a number in [0, 200] [m/s], got -1"));
+  EXPECT_THAT(speed_check({.sample_spacing = 0.0}), HasSubstr("sample_spacing"));
+  EXPECT_THAT(speed_check({.type = SpeedType::kRamp, .s0 = 10.0, .s1 = 10.0}),
+              HasSubstr("s1: expected a ramp end station > s0"));
   EXPECT_EQ(speed_error(SpeedOptions{}), "no error");
+  EXPECT_EQ(speed_check(SpeedOptions{}), "no error");
 }
 
 }  // namespace

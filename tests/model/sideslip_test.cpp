@@ -100,22 +100,22 @@ TEST(Sideslip, SwitchOffGivesZeroAndKeepsOtherFields) {
   EXPECT_EQ(out.psi_p, r.psi_p);
 }
 
-TEST(ModelParams, ValidateNamesTheBadField) {
+TEST(ModelParams, CheckOptionsNamesTheBadField) {
   ModelParams p;
-  EXPECT_NO_THROW(p.Validate());
-  p.cornering_stiffness = 0.0;
+  EXPECT_NO_THROW(CheckOptions(p));
+  p.cornering_stiffness = 0.0;  // the listing's minimum is exclusive: > 0
   try {
-    p.Validate();
+    CheckOptions(p);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cornering_stiffness"), std::string::npos) << e.what();
   }
   p = ModelParams{};
   p.mass = std::nan("");
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(CheckOptions(p), InputError);
   p = ModelParams{};
   p.lr = -1.0;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(CheckOptions(p), InputError);
 }
 
 }  // namespace
@@ -138,7 +138,7 @@ struct KeyRecorder {
 TEST(ModelParams, VisitFieldsNamesEachFieldOnce) {
   ModelParams p;
   KeyRecorder r;
-  p.VisitFields(r);
+  fmpc::VisitFields(p, r);
   EXPECT_EQ(r.keys, (std::vector<std::string>{"mass", "yaw_inertia", "lf", "lr",
                                               "cornering_stiffness", "sideslip_amendment"}));
   EXPECT_EQ(r.units[0], "kg");

@@ -8,12 +8,19 @@
 #include <span>
 #include <string>
 
+#include "fmpc/common/options.hpp"
 #include "fmpc/geometry/path.hpp"
 
 namespace fmpc::geometry {
 
 /// Default node spacing of the path table [m].
 inline constexpr double kDefaultSpacing = 0.1;
+
+/// The accepted node spacings of the path table, [0.001, 10] m: the one
+/// listing of that range (PathOptions::sample_spacing lists it, the builders
+/// check their `spacing` against it).
+inline constexpr FieldSpec kSpacingSpec{
+    .unit = "m", .doc = "node spacing of the path table", .min = 0.001, .max = 10.0};
 
 /// Start pose of a segment path: position [m] and heading [rad], world frame.
 struct Pose2 {
@@ -51,7 +58,7 @@ struct Segment {
 /// the start (1e-6 m, heading mod 2π within 1e-6 rad); the seam is then a
 /// joint like any other.
 /// Throws InputError: no segments, length <= 0, non-finite values, spacing
-/// outside [0.001, 10] m, or a closed path that does not close.
+/// outside kSpacingSpec, or a closed path that does not close.
 [[nodiscard]] Path BuildSegmentPath(const Pose2& start, std::span<const Segment> segments,
                                     bool closed = false, double spacing = kDefaultSpacing);
 
@@ -66,7 +73,7 @@ struct Segment {
 /// length at `spacing` [m]. Two open waypoints give a straight line.
 /// Throws InputError: sizes differ, < 2 points (closed: < 3), NaN/inf,
 /// coincident consecutive points (< 1e-6 m apart; closed: also last/first),
-/// a cusp in the smoothed curve, spacing outside [0.001, 10] m.
+/// a cusp in the smoothed curve, spacing outside kSpacingSpec.
 [[nodiscard]] Path BuildWaypointPath(std::span<const double> x, std::span<const double> y,
                                      bool closed, double smoothing,
                                      double spacing = kDefaultSpacing);

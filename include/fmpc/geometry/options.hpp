@@ -41,22 +41,24 @@ struct SegmentOptions {
   double kappa_start = 0.0;  ///< [1/m] clothoid start curvature
   double kappa_end = 0.0;    ///< [1/m] clothoid end curvature
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Choice("type", type, std::span<const ChoiceName<SegmentType>>(kSegmentTypeNames),
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Choice("type", self.type, std::span<const ChoiceName<SegmentType>>(kSegmentTypeNames),
              {.doc = "line | arc | clothoid", .required = true});
-    v.Field("length", length, {.unit = "m", .doc = "arc length (arc: or angle_deg)", .min = 0.0});
-    v.Field("radius", radius,
+    v.Field("length", self.length,
+            {.unit = "m", .doc = "arc length (arc: or angle_deg)", .min = 0.0});
+    v.Field("radius", self.radius,
             {.unit = "m", .doc = "arc radius, signed, + turns left (or curvature)"});
-    v.Field("curvature", curvature,
+    v.Field("curvature", self.curvature,
             {.unit = "1/m", .doc = "arc curvature, signed, + turns left (or radius)"});
-    v.Field("angle_deg", angle_deg,
+    v.Field("angle_deg", self.angle_deg,
             {.unit = "deg",
              .doc = "arc turning angle magnitude (or length)",
              .min = 0.0,
              .max = 3600.0});
-    v.Field("kappa_start", kappa_start, {.unit = "1/m", .doc = "clothoid start curvature, + left"});
-    v.Field("kappa_end", kappa_end, {.unit = "1/m", .doc = "clothoid end curvature, + left"});
+    v.Field("kappa_start", self.kappa_start,
+            {.unit = "1/m", .doc = "clothoid start curvature, + left"});
+    v.Field("kappa_end", self.kappa_end, {.unit = "1/m", .doc = "clothoid end curvature, + left"});
   }
   /// Throws InputError naming the field: a line/clothoid needs length > 0; an
   /// arc exactly one of radius/curvature (non-zero) and exactly one of
@@ -87,39 +89,39 @@ struct PathOptions {
   double width_left = 0.0;   ///< [m] corridor to the left (segments/waypoints); 0: unbounded
   double width_right = 0.0;  ///< [m] corridor to the right (segments/waypoints); 0: unbounded
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Choice("type", type, std::span<const ChoiceName<PathType>>(kPathTypeNames),
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Choice("type", self.type, std::span<const ChoiceName<PathType>>(kPathTypeNames),
              {.doc = "segments | waypoints | track"});
-    v.Field("x0", x0, {.unit = "m", .doc = "start x (segments)"});
-    v.Field("y0", y0, {.unit = "m", .doc = "start y (segments)"});
-    v.Field("psi0_deg", psi0_deg,
+    v.Field("x0", self.x0, {.unit = "m", .doc = "start x (segments)"});
+    v.Field("y0", self.y0, {.unit = "m", .doc = "start y (segments)"});
+    v.Field("psi0_deg", self.psi0_deg,
             {.unit = "deg",
              .doc = "start heading, counter-clockwise from x (segments)",
              .min = -360.0,
              .max = 360.0});
-    v.List("segments", segments, {.doc = "line/arc/clothoid pieces in driving order (segments)"});
-    v.Field("x", x, {.unit = "m", .doc = "waypoint x coordinates (waypoints)"});
-    v.Field("y", y, {.unit = "m", .doc = "waypoint y coordinates (waypoints)"});
-    v.Field("closed", closed, {.doc = "closed loop (segments, waypoints; tracks always are)"});
-    v.Field("smoothing", smoothing,
+    v.List("segments", self.segments,
+           {.doc = "line/arc/clothoid pieces in driving order (segments)"});
+    v.Field("x", self.x, {.unit = "m", .doc = "waypoint x coordinates (waypoints)"});
+    v.Field("y", self.y, {.unit = "m", .doc = "waypoint y coordinates (waypoints)"});
+    v.Field("closed", self.closed, {.doc = "closed loop (segments, waypoints; tracks always are)"});
+    v.Field("smoothing", self.smoothing,
             {.unit = "m",
              .doc = "smoothing length of the waypoint/track spline; track 0: default",
              .min = 0.0,
              .max = 1000.0});
-    v.Field("file", file, {.doc = "race-track CSV file (track)"});
-    v.Field("sample_spacing", sample_spacing,
-            {.unit = "m", .doc = "node spacing of the path table", .min = 0.001, .max = 10.0});
-    v.Field("projection_window", projection_window,
+    v.Field("file", self.file, {.doc = "race-track CSV file (track)"});
+    v.Field("sample_spacing", self.sample_spacing, kSpacingSpec);
+    v.Field("projection_window", self.projection_window,
             {.unit = "m",
              .doc = "half-width of the local projection search",
              .min = 0.01,
              .max = 1000.0});
-    v.Field("width_left", width_left,
+    v.Field("width_left", self.width_left,
             {.unit = "m",
              .doc = "corridor half-width to the left (segments, waypoints); 0: none",
              .min = 0.0});
-    v.Field("width_right", width_right,
+    v.Field("width_right", self.width_right,
             {.unit = "m",
              .doc = "corridor half-width to the right (segments, waypoints); 0: none",
              .min = 0.0});
@@ -129,7 +131,7 @@ struct PathOptions {
   void Validate() const;
 };
 
-/// Validates `options` and builds the path (LoadTrackCsv opens options.file
+/// Checks `options` (CheckOptions) and builds the path (LoadTrackCsv opens options.file
 /// as given). Throws InputError.
 [[nodiscard]] Path BuildPath(const PathOptions& options);
 
@@ -174,60 +176,62 @@ struct SpeedOptions {
   double smoothing = 10.0;        ///< [m] curvature: smoothing half-width
   double sample_spacing = 0.5;    ///< [m] node spacing of the speed table
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Choice("type", type, std::span<const ChoiceName<SpeedType>>(kSpeedTypeNames),
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Choice("type", self.type, std::span<const ChoiceName<SpeedType>>(kSpeedTypeNames),
              {.doc = "constant | ramp | ramp_time | sine | table | curvature"});
-    v.Field("v0", v0,
+    v.Field("v0", self.v0,
             {.unit = "m/s",
              .doc = "constant speed; ramp start speed; sine mean",
              .min = 0.0,
              .max = 200.0});
-    v.Field("v1", v1, {.unit = "m/s", .doc = "ramp end speed", .min = 0.0, .max = 200.0});
-    v.Field("s0", s0, {.unit = "m", .doc = "ramp start station"});
-    v.Field("s1", s1, {.unit = "m", .doc = "ramp end station"});
-    v.Field("accel", accel,
+    v.Field("v1", self.v1, {.unit = "m/s", .doc = "ramp end speed", .min = 0.0, .max = 200.0});
+    v.Field("s0", self.s0, {.unit = "m", .doc = "ramp start station"});
+    v.Field("s1", self.s1, {.unit = "m", .doc = "ramp end station"});
+    v.Field("accel", self.accel,
             {.unit = "m/s^2",
              .doc = "ramp_time acceleration (negative: deceleration)",
              .min = -50.0,
              .max = 50.0});
-    v.Field("t0", t0, {.unit = "s", .doc = "ramp_time start time", .min = 0.0});
-    v.Field("blend", blend,
+    v.Field("t0", self.t0, {.unit = "s", .doc = "ramp_time start time", .min = 0.0});
+    v.Field("blend", self.blend,
             {.unit = "m", .doc = "ramp_time corner blend length", .min = 0.01, .max = 1e4});
-    v.Field("amplitude", amplitude, {.unit = "m/s", .doc = "sine amplitude", .min = 0.0});
-    v.Field("wavelength", wavelength,
+    v.Field("amplitude", self.amplitude, {.unit = "m/s", .doc = "sine amplitude", .min = 0.0});
+    v.Field("wavelength", self.wavelength,
             {.unit = "m", .doc = "sine wavelength", .min = 0.1, .max = 1e6});
-    v.Field("phase_deg", phase_deg,
+    v.Field("phase_deg", self.phase_deg,
             {.unit = "deg", .doc = "sine phase", .min = -360.0, .max = 360.0});
-    v.Field("table_s", table_s, {.unit = "m", .doc = "table stations, strictly increasing"});
-    v.Field("table_v", table_v, {.unit = "m/s", .doc = "table speeds", .min = 0.0});
-    v.Field("ay_max", ay_max,
+    v.Field("table_s", self.table_s, {.unit = "m", .doc = "table stations, strictly increasing"});
+    v.Field("table_v", self.table_v, {.unit = "m/s", .doc = "table speeds", .min = 0.0});
+    v.Field("ay_max", self.ay_max,
             {.unit = "m/s^2",
              .doc = "curvature: lateral acceleration limit",
              .min = 0.01,
              .max = 100.0});
-    v.Field("ax_max", ax_max,
+    v.Field("ax_max", self.ax_max,
             {.unit = "m/s^2",
              .doc = "curvature: longitudinal acceleration limit",
              .min = 0.01,
              .max = 100.0});
-    v.Field("ax_min", ax_min,
+    v.Field("ax_min", self.ax_min,
             {.unit = "m/s^2",
              .doc = "curvature: braking limit (negative)",
              .min = -100.0,
              .max = -0.01});
-    v.Field("v_max", v_max,
+    v.Field("v_max", self.v_max,
             {.unit = "m/s", .doc = "curvature: speed cap", .min = 0.1, .max = 200.0});
-    v.Field("smoothing", smoothing,
+    v.Field("smoothing", self.smoothing,
             {.unit = "m", .doc = "curvature: smoothing half-width", .min = 0.0, .max = 1e4});
-    v.Field("sample_spacing", sample_spacing,
+    v.Field("sample_spacing", self.sample_spacing,
             {.unit = "m", .doc = "node spacing of the speed table", .min = 0.01, .max = 100.0});
   }
-  /// Cross-checks of the chosen type (InputError naming the field).
+  /// Cross-checks of the chosen type (InputError naming the field): ramp
+  /// s1 > s0; ramp_time v0, v1 > 0 and accel toward v1; sine amplitude <= v0;
+  /// table sizes and increasing stations.
   void Validate() const;
 };
 
-/// Validates `options` and builds the profile over `path` (periodic with
+/// Checks `options` (CheckOptions) and builds the profile over `path` (periodic with
 /// the lap on a closed path). Throws InputError.
 [[nodiscard]] SpeedProfile BuildSpeedProfile(const SpeedOptions& options, const Path& path);
 

@@ -16,7 +16,7 @@ namespace fmpc::model {
 /// Returns `ref` with psi_pv, dpsi_pv, ddpsi_pv computed from its kappa,
 /// dkappa, ddkappa, v, dv, ddv and `params` (all three zero when
 /// params.sideslip_amendment is false). Other fields are copied unchanged.
-/// Precondition: params.Validate() passed.
+/// Precondition: CheckOptions(params) passed.
 [[nodiscard]] ReferencePoint WithSideslip(ReferencePoint ref, const ModelParams& params) noexcept;
 
 }  // namespace fmpc::model

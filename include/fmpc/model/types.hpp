@@ -66,8 +66,8 @@ struct ReferencePoint {
 /// scenario runner fills them from the vehicle parameters (cornering_stiffness:
 /// half the rear axle's tyre-model stiffness at static load); the defaults are
 /// the DESIGN §8 default car (cornering_stiffness: about 22 /rad times the
-/// rear-wheel static load of that car). The field ranges are inclusive
-/// (min 0); Validate() requires every value > 0.
+/// rear-wheel static load of that car). Every number must be finite and
+/// > 0 (the listing's exclusive minimum; CheckOptions enforces it).
 struct ModelParams {
   double mass = 1412.0;                  ///< m [kg]
   double yaw_inertia = 1536.7;           ///< I_z [kg m²]
@@ -76,22 +76,24 @@ struct ModelParams {
   double cornering_stiffness = 55000.0;  ///< C_y, one tyre at nominal load [N/rad]
   bool sideslip_amendment = true;        ///< use ψ_pv of paper (9); false: ψ_pv ≡ 0
 
-  template <class V>
-  void VisitFields(V& v) {
-    v.Field("mass", mass, {.unit = "kg", .doc = "vehicle mass", .min = 0.0});
-    v.Field("yaw_inertia", yaw_inertia,
-            {.unit = "kg m^2", .doc = "yaw moment of inertia", .min = 0.0});
-    v.Field("lf", lf, {.unit = "m", .doc = "CG to front axle", .min = 0.0});
-    v.Field("lr", lr, {.unit = "m", .doc = "CG to rear axle", .min = 0.0});
-    v.Field("cornering_stiffness", cornering_stiffness,
-            {.unit = "N/rad", .doc = "one tyre's cornering stiffness at nominal load", .min = 0.0});
-    v.Field("sideslip_amendment", sideslip_amendment,
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mass", self.mass,
+            {.unit = "kg", .doc = "vehicle mass", .min = 0.0, .min_exclusive = true});
+    v.Field("yaw_inertia", self.yaw_inertia,
+            {.unit = "kg m^2", .doc = "yaw moment of inertia", .min = 0.0, .min_exclusive = true});
+    v.Field("lf", self.lf,
+            {.unit = "m", .doc = "CG to front axle", .min = 0.0, .min_exclusive = true});
+    v.Field("lr", self.lr,
+            {.unit = "m", .doc = "CG to rear axle", .min = 0.0, .min_exclusive = true});
+    v.Field("cornering_stiffness", self.cornering_stiffness,
+            {.unit = "N/rad",
+             .doc = "one tyre's cornering stiffness at nominal load",
+             .min = 0.0,
+             .min_exclusive = true});
+    v.Field("sideslip_amendment", self.sideslip_amendment,
             {.doc = "desired yaw includes the steady-state sideslip psi_pv (paper eq. 9)"});
   }
-
-  /// Throws fmpc::InputError naming the field unless every number is finite
-  /// and strictly positive.
-  void Validate() const;
 };
 
 }  // namespace fmpc::model
