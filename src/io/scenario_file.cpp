@@ -107,6 +107,11 @@ std::string ScenarioKeysMarkdown() {
       "optional unless marked required; a key not listed here is an error. Any scalar\n"
       "can be overridden from the command line with `--set KEY=VALUE`; list items are\n"
       "addressed by index (`path.segments.1.radius=-60`).\n\n"
+      "The `valid` column is what is enforced, on a file as on options built in code:\n"
+      "every number must be finite and in that range (`[a, b]` inclusive, `(a, b]`\n"
+      "excludes a, `>= a`, `> a`, `<= b`; integers must be whole). The components'\n"
+      "cross-field checks (e.g. `control_steps <= prediction_steps`, the fields a\n"
+      "path or speed type needs) come on top and name the field they reject.\n\n"
       "## Scenario\n\n";
   md += OptionsMarkdown(sim::Scenario{}, "");
   md +=

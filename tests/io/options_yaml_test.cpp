@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fmpc/io/json.hpp"
+#include "fmpc/io/options_doc.hpp"
 
 namespace fmpc::io {
 namespace {
@@ -177,6 +178,62 @@ TEST(OptionsYaml, JsonRoundTripOfEffectiveSettings) {
   EXPECT_EQ(back["road"]["mu"].as<double>(), 1.0);
   EXPECT_EQ(back["items"][0]["length"].as<double>(), 2.0);
   EXPECT_EQ(back["values"][1].as<double>(), 2.0);
+}
+
+// Strict bounds: one FieldSpec, honoured alike by the YAML reader, the checker
+// (options built in code) and the generated docs.
+struct Bounded {
+  double mass = 1.0;
+  double share = 0.5;
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mass", self.mass, {.unit = "kg", .doc = "mass", .min = 0.0, .min_exclusive = true});
+    v.Field("share", self.share,
+            {.unit = "-", .doc = "share", .min = 0.0, .max = 1.0, .max_exclusive = true});
+  }
+};
+
+std::string ReadBoundedError(const std::string& text) {
+  try {
+    Bounded b;
+    ReadOptions(YAML::Load(text), YamlSource{"b.yaml", {}}, b);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string CheckBoundedError(const Bounded& b) {
+  try {
+    CheckOptions(b, "bounded");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(OptionsYaml, ExclusiveBoundsInReaderCheckerAndDocs) {
+  EXPECT_EQ(ReadBoundedError("mass: 0\n"), "b.yaml:1: mass: expected a number > 0 [kg], got 0");
+  EXPECT_EQ(ReadBoundedError("mass: 1e-300\nshare: 0\n"), "no error");
+  EXPECT_EQ(ReadBoundedError("share: 1\n"), "b.yaml:1: share: expected a number in [0, 1), got 1");
+  EXPECT_EQ(CheckBoundedError({.mass = 0.0}), "bounded.mass: expected a number > 0 [kg], got 0");
+  EXPECT_EQ(CheckBoundedError({.share = 1.0}), "bounded.share: expected a number in [0, 1), got 1");
+  EXPECT_EQ(CheckBoundedError({.mass = 2.0, .share = 0.0}), "no error");
+  const std::string md = OptionsMarkdown(Bounded{}, "b");
+  EXPECT_THAT(md, HasSubstr("| `b.mass` | kg | 1 | > 0 | mass |"));
+  EXPECT_THAT(md, HasSubstr("| `b.share` | - | 0.5 | [0, 1) | share |"));
+}
+
+// A nested struct's Validate() message names its section (reader and checker).
+TEST(OptionsYaml, CheckerNamesTheSectionOfAValidateError) {
+  Outer out;
+  out.road.count = 7;
+  try {
+    CheckOptions(out);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "road: count: expected not 7, got 7");
+  }
 }
 
 }  // namespace
