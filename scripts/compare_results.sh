@@ -1,0 +1,232 @@
+#!/usr/bin/env bash
+# Bit-identity check of a refactor: runs every shipped scenario (or a subset)
+# with the fmpc CLI of a baseline commit and with the current build, and
+# compares every summary.json and CSV file byte for byte, except the fields
+# that measure wall time and so differ from run to run.
+#
+# Usage: scripts/compare_results.sh [options]
+#   --baseline COMMIT     baseline commit (default 3cce0b0, the last commit before issue 9)
+#   --baseline-bin PATH   use this baseline fmpc binary instead of building COMMIT
+#   --new-bin PATH        the fmpc binary under test (default build/bin/fmpc)
+#   --scenarios "A B"     shipped scenario names (default: every scenarios/*.yaml)
+#   --set KEY=VALUE       forwarded to every `fmpc compare` run (repeatable),
+#                         e.g. --set sim.plant=kinodynamic
+#   --controllers LIST    forwarded to `fmpc compare --controllers`
+#   --work DIR            results and the baseline build (default out/compare)
+#   --strict-keys         also fail on settings keys that only one build writes
+#
+# The baseline is built once in a git worktree of COMMIT (detached) at
+# DIR/baseline-<sha>/src, with its own build folder DIR/baseline-<sha>/build
+# (Release, tests and benchmarks off, ccache if installed, only the fmpc_cli
+# target), and reused on the next call. Each scenario runs as
+#   fmpc compare <scenario> --out <folder> --no-figures --quiet [--set ...]
+# with both binaries; every file of the two results folders is compared.
+#
+# Excluded from the comparison (timing-dependent; nothing else in the results
+# depends on the clock, see src/sim/runner.cpp and src/control/mpc.cpp):
+#   summary.json: runs[].metrics.wall_time_s,
+#                 runs[].metrics.solve_time_us.{mean,p50,p99,max},
+#                 runs[].metrics.step_time_us.{mean,p50,p99,max}
+#   *.csv:        the columns solve_time_us and step_time_us
+# Every other value is compared as the exact text the binary wrote (numbers
+# included), so the check is bit-identical at the printed precision.
+# summary.json's `settings` echoes every option: a key that only the new
+# build writes (an option added with its default) is listed but not counted as
+# a difference unless --strict-keys; a changed value, or a key the new build
+# lost, is a difference.
+#
+# Prints one line per file and a table of files compared / identical /
+# different; exits 1 on any difference or missing file, 2 on a usage or build
+# error.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$(pwd)
+
+baseline=3cce0b0
+baseline_bin=""
+new_bin=build/bin/fmpc
+scenarios=""
+work=out/compare
+strict_keys=0
+extra=()
+while (($#)); do
+  case "$1" in
+    --baseline) baseline=$2; shift 2 ;;
+    --baseline-bin) baseline_bin=$2; shift 2 ;;
+    --new-bin) new_bin=$2; shift 2 ;;
+    --scenarios) scenarios=$2; shift 2 ;;
+    --set) extra+=(--set "$2"); shift 2 ;;
+    --controllers) extra+=(--controllers "$2"); shift 2 ;;
+    --work) work=$2; shift 2 ;;
+    --strict-keys) strict_keys=1; shift ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "compare_results: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+if [[ -z "$scenarios" ]]; then
+  scenarios=$(for f in scenarios/*.yaml; do basename "$f" .yaml; done | tr '\n' ' ')
+fi
+if [[ ! -x "$new_bin" ]]; then
+  echo "compare_results: no binary under test at $new_bin (build fmpc_cli or pass --new-bin)" >&2
+  exit 2
+fi
+new_bin=$(realpath "$new_bin")
+mkdir -p "$work"
+work=$(realpath "$work")
+
+# ---- the baseline binary ----------------------------------------------------
+if [[ -z "$baseline_bin" ]]; then
+  sha=$(git rev-parse --verify "$baseline^{commit}")
+  src="$work/baseline-${sha:0:12}/src"
+  bld="$work/baseline-${sha:0:12}/build"
+  if [[ ! -d "$src" ]]; then
+    git worktree add --detach "$src" "$sha" >/dev/null
+  fi
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  if [[ ! -f "$bld/CMakeCache.txt" ]]; then
+    cmake -S "$src" -B "$bld" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFMPC_BUILD_TESTS=OFF \
+      -DFMPC_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+  fi
+  cmake --build "$bld" --target fmpc_cli -j "$(nproc)" >/dev/null
+  baseline_bin="$bld/bin/fmpc"
+fi
+if [[ ! -x "$baseline_bin" ]]; then
+  echo "compare_results: no baseline binary at $baseline_bin" >&2
+  exit 2
+fi
+baseline_bin=$(realpath "$baseline_bin")
+
+# ---- run both ----------------------------------------------------------------
+for scenario in $scenarios; do
+  for side in baseline new; do
+    bin=$baseline_bin
+    [[ $side == new ]] && bin=$new_bin
+    out="$work/$side/$scenario"
+    rm -rf "$out"
+    "$bin" compare "$scenario" --out "$out" --no-figures --quiet "${extra[@]}"
+  done
+done
+
+# ---- compare -----------------------------------------------------------------
+STRICT_KEYS=$strict_keys /usr/bin/env python3 - "$work/baseline" "$work/new" $scenarios <<'EOF'
+import json, os, sys
+
+base_root, new_root, scenarios = sys.argv[1], sys.argv[2], sys.argv[3:]
+strict_keys = os.environ.get("STRICT_KEYS") == "1"
+TIMING_METRICS = ("wall_time_s", "solve_time_us", "step_time_us")
+TIMING_COLUMNS = {"solve_time_us", "step_time_us"}
+
+
+def flatten(node, path, out):
+    """Dotted path -> the exact JSON text of every leaf (numbers as written)."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            flatten(v, f"{path}.{k}" if path else k, out)
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            flatten(v, f"{path}[{i}]", out)
+    else:
+        out[path] = node
+
+
+def timing_key(path):
+    parts = path.split(".")
+    return (len(parts) >= 3 and parts[0].startswith("runs[") and parts[1] == "metrics"
+            and parts[2] in TIMING_METRICS)
+
+
+def load_json(path):
+    # Numbers kept as their text: the comparison is of what was written.
+    with open(path) as f:
+        return json.load(f, parse_float=str, parse_int=str)
+
+
+def compare_json(a_path, b_path):
+    a, b = {}, {}
+    flatten(load_json(a_path), "", a)
+    flatten(load_json(b_path), "", b)
+    diffs, added = [], []
+    for k in sorted(set(a) | set(b)):
+        if timing_key(k):
+            continue
+        if k not in b:
+            diffs.append(f"{k}: only in the baseline")
+        elif k not in a:
+            (diffs if strict_keys or not k.startswith("settings.") else added).append(
+                f"{k}: only in the new build")
+        elif a[k] != b[k]:
+            diffs.append(f"{k}: {a[k]} vs {b[k]}")
+    return diffs, added
+
+
+def compare_csv(a_path, b_path):
+    with open(a_path) as f:
+        a = f.read().splitlines()
+    with open(b_path) as f:
+        b = f.read().splitlines()
+    if not a or not b:
+        return ([] if a == b else ["one file is empty"]), []
+    if a[0] != b[0]:
+        return [f"header differs: {a[0]!r} vs {b[0]!r}"], []
+    header = a[0].split(",")
+    keep = [i for i, name in enumerate(header) if name not in TIMING_COLUMNS]
+    diffs = []
+    if len(a) != len(b):
+        diffs.append(f"{len(a) - 1} vs {len(b) - 1} rows")
+    for row, (la, lb) in enumerate(zip(a[1:], b[1:]), start=1):
+        if la == lb:
+            continue
+        ca, cb = la.split(","), lb.split(",")
+        if len(ca) != len(cb):
+            diffs.append(f"row {row}: {len(ca)} vs {len(cb)} fields")
+            continue
+        for i in keep:
+            if ca[i] != cb[i]:
+                diffs.append(f"row {row} {header[i]}: {ca[i]} vs {cb[i]}")
+                break
+        if len(diffs) >= 5:
+            diffs.append("...")
+            break
+    return diffs, []
+
+
+compared = identical = different = 0
+table = []
+for scenario in scenarios:
+    a_dir, b_dir = os.path.join(base_root, scenario), os.path.join(new_root, scenario)
+    names = sorted(set(os.listdir(a_dir)) | set(os.listdir(b_dir)))
+    s_compared = s_identical = s_different = 0
+    for name in names:
+        if not (name.endswith(".csv") or name.endswith(".json")):
+            continue
+        a_path, b_path = os.path.join(a_dir, name), os.path.join(b_dir, name)
+        s_compared += 1
+        if not os.path.exists(a_path) or not os.path.exists(b_path):
+            diffs, added = [f"missing in the {'new build' if os.path.exists(a_path) else 'baseline'}"], []
+        elif name.endswith(".json"):
+            diffs, added = compare_json(a_path, b_path)
+        else:
+            diffs, added = compare_csv(a_path, b_path)
+        verdict = "different" if diffs else "identical"
+        print(f"{scenario}/{name}: {verdict}")
+        for d in diffs[:6]:
+            print(f"    {d}")
+        for k in added:
+            print(f"    (not counted) {k}")
+        if diffs:
+            s_different += 1
+        else:
+            s_identical += 1
+    table.append((scenario, s_compared, s_identical, s_different))
+    compared += s_compared
+    identical += s_identical
+    different += s_different
+
+width = max([len("scenario")] + [len(s) for s in scenarios])
+print()
+print(f"{'scenario':<{width}}  compared  identical  different")
+for scenario, c, i, d in table + [("total", compared, identical, different)]:
+    print(f"{scenario:<{width}}  {c:>8}  {i:>9}  {d:>9}")
+sys.exit(1 if different else 0)
+EOF
