@@ -26,7 +26,6 @@ namespace {
 using Ws = QpSolver::Workspace;
 using Vectors = QpSolver::Workspace::IpmVectors;
 
-constexpr int kMaxIpmIterations = 200;  // Newton steps (besides settings.max_iterations)
 constexpr double kRegPrimal = 1e-9;     // δ relative to max(1, max H_ii)
 constexpr double kRegDual = 1e-9;       // δ_E
 constexpr int kNewtonRefinement = 2;    // refinement steps on the full Newton system
@@ -338,7 +337,7 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   ws.ip_dir.x.setZero();
 
   QpStatus status = QpStatus::kMaxIterations;
-  const int cap = std::min(ws.settings.max_iterations, kMaxIpmIterations);
+  const int cap = std::min(ws.settings.max_iterations, ws.settings.max_ipm_iterations);
   int iter = 0;
   for (;; ++iter) {
     ResidualRhs(ws);  // also ip_ytot

@@ -82,20 +82,6 @@ const char* ToString(QpStatus status) noexcept {
 }
 
 void QpSettings::Validate() const {
-  auto check = [](const char* key, double value, double lo, double hi) {
-    if (!(value >= lo && value <= hi)) {
-      ThrowInputError(At(key), "a number in [" + NumberText(lo) + ", " + NumberText(hi) + "]",
-                      NumberText(value));
-    }
-  };
-  check("eps_abs", eps_abs, 1e-15, 1.0);
-  check("eps_rel", eps_rel, 0.0, 1.0);
-  check("max_iterations", max_iterations, 1, 1e8);
-  check("max_outer_iterations", max_outer_iterations, 1, 1e8);
-  check("prox_sigma", prox_sigma, 1e-14, 1.0);
-  check("nonconvex_tol", nonconvex_tol, 1e-12, 1.0);
-  check("symmetry_tol", symmetry_tol, 0.0, 1.0);
-  check("infeasibility_tol", infeasibility_tol, 1e-15, 1.0);
   if (solver != QpSolverKind::kActiveSet && solver != QpSolverKind::kInteriorPoint) {
     ThrowInputError(At("solver"), "active_set or interior_point",
                     std::to_string(static_cast<int>(solver)));
@@ -154,7 +140,7 @@ QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
   if (m < 0 || m > kMaxDimension) {
     ThrowInputError(At("m"), "a number of constraints in [0, 100000]", std::to_string(m));
   }
-  settings.Validate();
+  CheckOptions(settings, "qp");  // the listing's ranges, then Validate()
   ws_ = std::make_unique<Workspace>(n, m, settings);
 }
 

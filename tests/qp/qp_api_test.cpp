@@ -49,6 +49,35 @@ TEST(QpInput, BadSizesAndSettingsAreRejectedAtSetup) {
   s = {};
   s.max_iterations = 0;
   ExpectInputError([&] { QpSolver(2, 1, s); }, {"max_iterations"});
+  s = {};
+  s.max_ipm_iterations = 0;
+  ExpectInputError([&] { QpSolver(2, 1, s); }, {"qp.max_ipm_iterations", "got 0"});
+}
+
+// The interior point stops after min(max_iterations, max_ipm_iterations)
+// Newton steps; the active-set method ignores max_ipm_iterations.
+TEST(QpSettings, IpmIterationCapIsHonoured) {
+  const QpProblem p = LoadMarosMeszaros("HS118");
+  QpSettings s;
+  s.solver = QpSolverKind::kInteriorPoint;
+  const QpProblemSolution free_run = SolveQpProblem(p, s);
+  ASSERT_EQ(free_run.summary.status, QpStatus::kSolved);
+  ASSERT_GT(free_run.summary.iterations, 3);
+  s.max_ipm_iterations = 3;
+  QpProblemSolution capped = SolveQpProblem(p, s);
+  EXPECT_EQ(capped.summary.status, QpStatus::kMaxIterations);
+  EXPECT_EQ(capped.summary.iterations, 3);
+  s.max_ipm_iterations = free_run.summary.iterations;  // exactly enough
+  EXPECT_EQ(SolveQpProblem(p, s).summary.status, QpStatus::kSolved);
+  s.max_ipm_iterations = 100000;  // max_iterations is the smaller cap now
+  s.max_iterations = 2;
+  capped = SolveQpProblem(p, s);
+  EXPECT_EQ(capped.summary.status, QpStatus::kMaxIterations);
+  EXPECT_EQ(capped.summary.iterations, 2);
+
+  QpSettings active;
+  active.max_ipm_iterations = 1;
+  EXPECT_EQ(SolveQpProblem(p, active).summary.status, QpStatus::kSolved);
 }
 
 TEST(QpInput, BadDataIsRejectedNamingArgumentAndIndex) {

@@ -76,7 +76,10 @@ struct QpSettings {
   QpSolverKind solver = QpSolverKind::kActiveSet;  ///< algorithm
   double eps_abs = 1e-9;                           ///< absolute KKT tolerance [-]
   double eps_rel = 1e-9;                           ///< relative KKT tolerance [-]
-  int max_iterations = 10000;       ///< cap on active-set changes / IPM Newton steps per Solve
+  int max_iterations = 10000;  ///< cap on active-set changes / IPM Newton steps per Solve
+  /// Interior point only: a second cap on the Newton steps per Solve; the IPM
+  /// stops after min(max_iterations, max_ipm_iterations) steps (kMaxIterations).
+  int max_ipm_iterations = 200;
   int max_outer_iterations = 1000;  ///< cap on proximal outer iterations per Solve (singular H)
   double prox_sigma = 1e-6;         ///< proximal weight, relative to max_i H_ii (1 if H = 0) [-]
   double nonconvex_tol = 1e-4;  ///< eigenvalue below −nonconvex_tol·max_i H_ii => non-convex [-]
@@ -96,6 +99,10 @@ struct QpSettings {
     v.Field("eps_rel", eps_rel, {.unit = "-", .doc = "relative KKT tolerance", .min = 0, .max = 1});
     v.Field("max_iterations", max_iterations,
             {.doc = "cap on active-set changes or IPM iterations per solve", .min = 1, .max = 1e8});
+    v.Field("max_ipm_iterations", max_ipm_iterations,
+            {.doc = "interior point: cap on Newton steps per solve (with max_iterations)",
+             .min = 1,
+             .max = 1e8});
     v.Field("max_outer_iterations", max_outer_iterations,
             {.doc = "cap on proximal outer iterations per solve", .min = 1, .max = 1e8});
     v.Field("prox_sigma", prox_sigma,
@@ -114,7 +121,8 @@ struct QpSettings {
              .max = 1});
     v.Field("warm_start", warm_start, {.doc = "warm-start from the previous solve"});
   }
-  /// Throws InputError naming the field when a value is out of range.
+  /// Cross-field checks only (the ranges are those of VisitFields, checked by
+  /// CheckOptions): solver is one of kSolverNames. Throws InputError naming the field.
   void Validate() const;
 };
 
@@ -135,7 +143,7 @@ class QpSolver {
  public:
   /// Setup: n ≥ 1 variables, m ≥ 0 constraint rows. Allocates all workspace.
   /// H starts as 0 and A as 0 (set them before solving). Throws InputError on
-  /// bad sizes or settings.
+  /// bad sizes or settings (CheckOptions(settings, "qp"): keys "qp.<field>").
   QpSolver(int n, int m, const QpSettings& settings = {});
   ~QpSolver();
   QpSolver(QpSolver&&) noexcept;
