@@ -13,15 +13,16 @@ using namespace fmpc;
 // tyre at a non-zero slip, so W, the estimates and the steering laws all work.
 struct AllocationFixture {
   vehicle::VehicleParams params;
-  vehicle::PlantOutput measured;
+  control::AllocationFeedback measured;
   Eigen::Vector3d u{300.0, 4000.0, 200.0};
 
   explicit AllocationFixture(const vehicle::VehicleParams& p = {}) : params(p) {
     vehicle::Plant plant(params);
     plant.Reset(vehicle::RollingState(params, 20.0), 1.0);
     control::Allocator a(params);
-    for (int k = 0; k < 1000; ++k) plant.Step(a.Allocate(u, plant.output(), 1.0).command, 1.0);
-    measured = plant.output();
+    for (int k = 0; k < 1000; ++k)
+      plant.Step(a.Allocate(u, control::FeedbackFrom(plant.output()), 1.0).command, 1.0);
+    measured = control::FeedbackFrom(plant.output());
   }
 };
 

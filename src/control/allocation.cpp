@@ -62,13 +62,29 @@ double InverseLateral(const vehicle::BrushTyre& tyre, const LateralPeak& peak, d
   return alpha;
 }
 
-bool Finite(const vehicle::WheelOutput& w) noexcept {
+bool Finite(const WheelFeedback& w) noexcept {
   return std::isfinite(w.steer) && std::isfinite(w.fz) && std::isfinite(w.kappa) &&
          std::isfinite(w.alpha) && std::isfinite(w.u) && std::isfinite(w.v) &&
-         std::isfinite(w.omega) && std::isfinite(w.fy);  // fy: measured force feedback
+         std::isfinite(w.omega) && std::isfinite(w.fy);
 }
 
 }  // namespace
+
+AllocationFeedback FeedbackFrom(const vehicle::PlantOutput& plant) noexcept {
+  AllocationFeedback feedback;
+  for (int i = 0; i < kNumWheels; ++i) {
+    const vehicle::WheelOutput& w = plant.wheels[i];
+    feedback.wheels[i] = {.steer = w.steer,
+                          .omega = w.omega,
+                          .fz = w.fz,
+                          .kappa = w.kappa,
+                          .alpha = w.alpha,
+                          .fy = w.fy,
+                          .u = w.u,
+                          .v = w.v};
+  }
+  return feedback;
+}
 
 void AllocationOptions::Validate() const {
   if (!(w_min <= w_max)) {
@@ -165,10 +181,10 @@ bool Allocator::Solve(const AllocationMatrix& b, const TyreForceVector& w_inv,
 }
 
 const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
-                                            const vehicle::PlantOutput& measured,
+                                            const AllocationFeedback& measured,
                                             double mu) noexcept {
   bool finite = u_star.allFinite() && std::isfinite(mu) && mu >= 0.0;
-  for (const vehicle::WheelOutput& w : measured.wheels) finite = finite && Finite(w);
+  for (const WheelFeedback& w : measured.wheels) finite = finite && Finite(w);
   if (!finite) {
     result_.status = AllocationStatus::kInvalidInput;
     return result_;
@@ -186,7 +202,7 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
   std::array<double, kNumWheels> fx_lo{}, fx_hi{};
   AllocationResult& r = result_;
   for (int i = 0; i < kNumWheels; ++i) {
-    const vehicle::WheelOutput& m = measured.wheels[i];
+    const WheelFeedback& m = measured.wheels[i];
     steer[i] = m.steer;
     const double fz = std::max(m.fz, 0.0);
     const vehicle::TyreForces f = brush_.Evaluate(fz, m.kappa, m.alpha, mu);
@@ -259,7 +275,7 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
 
   // (33): torques, and the steering law.
   for (int i = 0; i < kNumWheels; ++i) {
-    const vehicle::WheelOutput& m = measured.wheels[i];
+    const WheelFeedback& m = measured.wheels[i];
     const vehicle::TorqueActuatorParams& ta = params_.Torque(i);
     const double t = params_.wheel_radius * f[FxIndex(i)];
     const double t_hi = ta.driven ? ta.drive_torque_max : 0.0;

@@ -251,8 +251,9 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
     }
     vehicle::ActuatorCommand command;
     if (!kinodynamic) {
-      command =
-          controller ? allocator.Allocate(u, plant.output(), mu).command : maneuver.Command(t);
+      command = controller
+                    ? allocator.Allocate(u, control::FeedbackFrom(plant.output()), mu).command
+                    : maneuver.Command(t);
     }
 
     // Log the state at t with the commands decided at t.

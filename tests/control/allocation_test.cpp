@@ -24,7 +24,6 @@ using vehicle::kFR;
 using vehicle::kNumWheels;
 using vehicle::kRL;
 using vehicle::kRR;
-using vehicle::PlantOutput;
 using vehicle::VehicleParams;
 
 constexpr double kMu = 1.0;
@@ -34,13 +33,14 @@ constexpr double kSpeed = 20.0;  // [m/s]
 // velocity angles `heading` [rad] (positive: the wheel centre moves to the
 // left), road-wheel angles `steer`, slips (κ, α = steer − heading) and static
 // loads. Every wheel quantity the allocator reads is set consistently.
-PlantOutput Measured(const VehicleParams& p, double speed, const std::array<double, 4>& steer,
-                     const std::array<double, 4>& heading = {},
-                     const std::array<double, 4>& kappa = {}) {
-  PlantOutput m;
+AllocationFeedback Measured(const VehicleParams& p, double speed,
+                            const std::array<double, 4>& steer,
+                            const std::array<double, 4>& heading = {},
+                            const std::array<double, 4>& kappa = {}) {
+  AllocationFeedback m;
   const auto fz = vehicle::StaticWheelLoads(p);
   for (int i = 0; i < kNumWheels; ++i) {
-    vehicle::WheelOutput& w = m.wheels[i];
+    WheelFeedback& w = m.wheels[i];
     w.steer = steer[i];
     w.fz = fz[i];
     w.kappa = kappa[i];
@@ -54,11 +54,11 @@ PlantOutput Measured(const VehicleParams& p, double speed, const std::array<doub
 }
 
 // Mirror image (y → −y): FL ↔ FR, RL ↔ RR, angles and lateral quantities negated.
-PlantOutput Mirror(const PlantOutput& m) {
-  PlantOutput r = m;
+AllocationFeedback Mirror(const AllocationFeedback& m) {
+  AllocationFeedback r = m;
   for (int i = 0; i < kNumWheels; ++i) {
-    const vehicle::WheelOutput& w = m.wheels[vehicle::MirrorWheel(i)];
-    vehicle::WheelOutput& o = r.wheels[i];
+    const WheelFeedback& w = m.wheels[vehicle::MirrorWheel(i)];
+    WheelFeedback& o = r.wheels[i];
     o = w;
     o.steer = -w.steer;
     o.alpha = -w.alpha;
@@ -116,8 +116,8 @@ TEST(AllocationMatrix, MapsWheelForcesLikeThePlant) {
 TEST(Allocation, FeasibleDemandsAreReproducedByTheMinimumNormSolution) {
   const VehicleParams p;
   const std::array<double, 4> steer = {0.05, 0.04, -0.02, -0.03};
-  const PlantOutput m = Measured(p, kSpeed, steer, steer);       // zero slip: W at its floor
-  const double budget = 0.5 * kMu * p.mass * vehicle::kGravity;  // |F| ≤ 0.5 μ m g
+  const AllocationFeedback m = Measured(p, kSpeed, steer, steer);  // zero slip: W at its floor
+  const double budget = 0.5 * kMu * p.mass * vehicle::kGravity;    // |F| ≤ 0.5 μ m g
   const std::vector<Eigen::Vector3d> demands = {{0.5 * budget, 0, 0},
                                                 {0, budget, 0},
                                                 {-budget, 0.2 * budget, 1500},
@@ -159,7 +159,7 @@ TEST(Allocation, LoadScalingWeighsTyreUtilisation) {
   // Same slips, different loads: W ∝ (F_z,ref / F_z)^n; n = 2 equalises the
   // utilisation penalty W (F/F_z)² between two tyres at the same slip.
   const VehicleParams p;
-  PlantOutput m = Measured(p, kSpeed, {0.04, 0.04, 0.04, 0.04});
+  AllocationFeedback m = Measured(p, kSpeed, {0.04, 0.04, 0.04, 0.04});
   m.wheels[kFL].fz = 2000.0;
   m.wheels[kFR].fz = 5000.0;
   for (const double n : {0.0, 1.0, 2.0}) {
@@ -192,7 +192,7 @@ TEST(Allocation, EqualsTheNormalEquationsWithSaturationWeights) {
   Allocator a(p);
   const std::array<double, 4> steer = {0.12, 0.09, -0.03, 0.02};
   const std::array<double, 4> heading = {0.02, -0.01, 0.04, -0.09};
-  const PlantOutput m = Measured(p, kSpeed, steer, heading, {0.01, -0.03, 0.05, 0.0});
+  const AllocationFeedback m = Measured(p, kSpeed, steer, heading, {0.01, -0.03, 0.05, 0.0});
   const Eigen::Vector3d u(2500, 7000, -1800);
   const AllocationResult& r = a.Allocate(u, m, 0.8);
   ASSERT_EQ(r.status, AllocationStatus::kOk);
@@ -211,13 +211,13 @@ TEST(Allocation, SaturatedWheelShedsForceToWheelsWithMargin) {
   const std::array<double, 4> steer = {0.01, 0.01, 0.01, 0.01};
   const Eigen::Vector3d u(1000, 5000, 0);
   const AllocationMatrix b = AllocationMatrixAt(p, steer);
-  const PlantOutput healthy = Measured(p, kSpeed, steer, steer);  // zero slip
+  const AllocationFeedback healthy = Measured(p, kSpeed, steer, steer);  // zero slip
   for (const double n : {0.0, 2.0}) {
     for (const bool low_load : {false, true}) {
       std::array<double, 4> heading = steer;
       heading[kFL] = low_load ? -0.08 : -0.12;
-      PlantOutput m = Measured(p, kSpeed, steer, heading);
-      PlantOutput ref = healthy;
+      AllocationFeedback m = Measured(p, kSpeed, steer, heading);
+      AllocationFeedback ref = healthy;
       if (low_load) {
         m.wheels[kFL].fz = 800.0;
         if (n != 0.0) ref.wheels[kFL].fz = 800.0;  // the load alone already sheds
@@ -439,7 +439,7 @@ TEST(Allocation, InverseTyreLawRoundTripsTheBrushModel) {
   const std::array<double, 4> steer = {0.03, 0.02, 0.01, -0.01};
   const std::array<double, 4> heading = {0.015, 0.012, -0.02, -0.025};
   const std::array<double, 4> kappa = {0.02, -0.01, 0.0, 0.03};
-  const PlantOutput m = Measured(p, kSpeed, steer, heading, kappa);
+  const AllocationFeedback m = Measured(p, kSpeed, steer, heading, kappa);
   for (const double scale : {1.0, 10.0}) {  // within, then far beyond, the friction budget
     Allocator a(p, o);
     const Eigen::Vector3d u = scale * Eigen::Vector3d(800, 4000, 600);
@@ -470,7 +470,7 @@ TEST(Allocation, InverseTyreLawRoundTripsTheBrushModel) {
   AllocationOptions o95;
   o95.steer_law = SteerLaw::kInverseTyre;
   Allocator a(p, o95);
-  const PlantOutput straight = Measured(p, kSpeed, {0, 0, 0, 0});
+  const AllocationFeedback straight = Measured(p, kSpeed, {0, 0, 0, 0});
   const AllocationResult& r = a.Allocate({0, 40000, 0}, straight, kMu);
   for (int i = 0; i < kNumWheels; ++i) {
     const double fz = straight.wheels[i].fz;
@@ -485,7 +485,7 @@ TEST(Allocation, InverseTyreLawRoundTripsTheBrushModel) {
 TEST(Allocation, TorquesAreRadiusTimesForceWithinTheLimits) {
   VehicleParams p;
   const std::array<double, 4> steer = {0.02, 0.02, 0.0, 0.0};
-  const PlantOutput m = Measured(p, kSpeed, steer, steer);
+  const AllocationFeedback m = Measured(p, kSpeed, steer, steer);
   {
     Allocator a(p);
     const AllocationResult& r = a.Allocate({3000, 1000, 500}, m, kMu);
@@ -547,7 +547,7 @@ TEST(Allocation, UnsteeredWheelsKeepTheirEstimatedLateralForce) {
   p.steer_rear.steered = false;
   Allocator a(p);
   const std::array<double, 4> heading = {-0.01, -0.01, -0.02, -0.02};
-  const PlantOutput m = Measured(p, kSpeed, {0.0, 0.0, 0.0, 0.0}, heading);
+  const AllocationFeedback m = Measured(p, kSpeed, {0.0, 0.0, 0.0, 0.0}, heading);
   const Eigen::Vector3d u(500, 3000, 200);
   for (int k = 0; k < 20; ++k) a.Allocate(u, m, kMu);
   const AllocationResult& r = a.result();
@@ -569,8 +569,8 @@ TEST(Allocation, MirroredDemandAndStateGiveMirroredCommands) {
   const VehicleParams p;
   const std::array<double, 4> steer = {0.05, 0.035, -0.01, 0.02};
   const std::array<double, 4> heading = {0.01, -0.02, 0.03, -0.04};
-  const PlantOutput m = Measured(p, kSpeed, steer, heading, {0.01, -0.02, 0.04, 0.0});
-  PlantOutput mm = Mirror(m);
+  const AllocationFeedback m = Measured(p, kSpeed, steer, heading, {0.01, -0.02, 0.04, 0.0});
+  AllocationFeedback mm = Mirror(m);
   const Eigen::Vector3d u(1500, 4500, -2000);
   const Eigen::Vector3d um(u[0], -u[1], -u[2]);
   for (const SteerLaw law : {SteerLaw::kIntegral, SteerLaw::kInverseTyre}) {
@@ -598,7 +598,7 @@ TEST(Allocation, DoesNotAllocateAndRepeats) {
     o.steer_law = law;
     Allocator a(p, o);
     std::vector<AllocationResult> first(300);
-    PlantOutput m = Measured(p, kSpeed, {0.02, 0.01, 0.0, -0.01}, {0.0, 0.0, 0.01, 0.0});
+    AllocationFeedback m = Measured(p, kSpeed, {0.02, 0.01, 0.0, -0.01}, {0.0, 0.0, 0.01, 0.0});
     auto run = [&](std::vector<AllocationResult>* out) {
       for (int k = 0; k < 300; ++k) {
         m.wheels[kFL].alpha = 0.001 * (k % 90);
@@ -626,10 +626,10 @@ TEST(Allocation, DoesNotAllocateAndRepeats) {
 TEST(Allocation, InvalidInputHoldsThePreviousCommand) {
   const VehicleParams p;
   Allocator a(p);
-  const PlantOutput m = Measured(p, kSpeed, {0.02, 0.02, 0.0, 0.0});
+  const AllocationFeedback m = Measured(p, kSpeed, {0.02, 0.02, 0.0, 0.0});
   const vehicle::ActuatorCommand good = a.Allocate({1000, 2000, 300}, m, kMu).command;
   const double nan = std::nan("");
-  PlantOutput bad = m;
+  AllocationFeedback bad = m;
   bad.wheels[kRL].fz = nan;
   for (int c = 0; c < 3; ++c) {
     const AllocationResult& r = c == 0   ? a.Allocate({nan, 0, 0}, m, kMu)
@@ -645,6 +645,41 @@ TEST(Allocation, InvalidInputHoldsThePreviousCommand) {
   EXPECT_EQ(r.command.steer, good.steer);
   EXPECT_EQ(r.command.torque, good.torque);
   EXPECT_EQ(a.Allocate({1000, 2000, 300}, m, kMu).status, AllocationStatus::kOk);
+}
+
+// The simulator's converter copies the same-named wheel outputs, wheel by wheel.
+TEST(Allocation, FeedbackFromCopiesThePlantsWheelOutputs) {
+  vehicle::PlantOutput plant;
+  for (int i = 0; i < kNumWheels; ++i) {
+    vehicle::WheelOutput& w = plant.wheels[i];
+    const double b = 10.0 * i;
+    w = {.steer = b + 1,
+         .torque = b + 2,
+         .wheel_torque = b + 3,
+         .omega = b + 4,
+         .fz = b + 5,
+         .kappa = b + 6,
+         .alpha = b + 7,
+         .fx = b + 8,
+         .fy = b + 9,
+         .dfx_dkappa = b + 10,
+         .dfy_dalpha = b + 11,
+         .u = b + 12,
+         .v = b + 13};
+  }
+  const AllocationFeedback f = FeedbackFrom(plant);
+  for (int i = 0; i < kNumWheels; ++i) {
+    const vehicle::WheelOutput& w = plant.wheels[i];
+    const WheelFeedback& m = f.wheels[i];
+    EXPECT_EQ(m.steer, w.steer);
+    EXPECT_EQ(m.omega, w.omega);
+    EXPECT_EQ(m.fz, w.fz);
+    EXPECT_EQ(m.kappa, w.kappa);
+    EXPECT_EQ(m.alpha, w.alpha);
+    EXPECT_EQ(m.fy, w.fy);
+    EXPECT_EQ(m.u, w.u);
+    EXPECT_EQ(m.v, w.v);
+  }
 }
 
 TEST(Allocation, ConstructionValidates) {
@@ -689,7 +724,7 @@ LoopStats RunLoop(const VehicleParams& p, const AllocationOptions& o, const Eige
   LoopStats s;
   int n = 0;
   for (int k = 0; k < 1500; ++k) {
-    const AllocationResult& r = a.Allocate(u, plant.output(), kMu);
+    const AllocationResult& r = a.Allocate(u, FeedbackFrom(plant.output()), kMu);
     EXPECT_EQ(r.status, AllocationStatus::kOk);
     EXPECT_EQ(plant.Step(r.command, kMu), vehicle::PlantStatus::kOk);
     Eigen::Vector3d err = plant.output().resultant - u;
@@ -755,7 +790,7 @@ TurnStats SteadyTurn(const AllocationOptions& o, double radius, double mu) {
         p.mass * (kSpeed - x.vx) + plant.output().drag + plant.output().rolling,
         p.mass * (x.vx * ref - 5.0 * x.vy),
         p.yaw_inertia * (8.0 * (ref - x.yaw_rate) + (t < ramp ? yaw_rate / ramp : 0.0)));
-    const AllocationResult& r = a.Allocate(u, plant.output(), mu);
+    const AllocationResult& r = a.Allocate(u, FeedbackFrom(plant.output()), mu);
     EXPECT_EQ(r.status, AllocationStatus::kOk);
     plant.Step(r.command, mu);
     if (t > 3.0) {
@@ -798,7 +833,7 @@ TEST(AllocationClosedLoop, StartsFromRest) {
     const Eigen::Vector3d u(3000, 300, 100);
     double steer_at_walk = 0.0;
     for (int k = 0; k < 3000; ++k) {
-      const AllocationResult& r = a.Allocate(u, plant.output(), kMu);
+      const AllocationResult& r = a.Allocate(u, FeedbackFrom(plant.output()), kMu);
       ASSERT_EQ(r.status, AllocationStatus::kOk);
       ASSERT_EQ(plant.Step(r.command, kMu), vehicle::PlantStatus::kOk);
       if (k == 200) steer_at_walk = std::abs(r.command.steer[kFL]);

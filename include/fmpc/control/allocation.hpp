@@ -27,7 +27,7 @@
 // fixed at the bound and the other longitudinal forces re-allocated, the
 // lateral ones held (redistributed pseudo-inverse, at most 1 + 4 solves).
 //
-// Real-time contract: Allocate is noexcept, allocation-free, and its command
+// Real-time contract: Allocate is noexcept, uses no heap, and its command
 // is always finite (non-finite input or a failed solve holds the previous
 // command and sets the status). Construction validates and throws InputError.
 #pragma once
@@ -195,6 +195,30 @@ class IntegralSteerLaw {
   double delta_ = 0.0, z_ = 0.0;
 };
 
+/// What the allocator reads of one wheel: the measurements a real car's
+/// sensors, actuator feedback and tyre-force observer give (wheel frame, the
+/// tyre.hpp slip conventions).
+struct WheelFeedback {
+  double steer = 0.0;  ///< actual road-wheel angle δ [rad]: B(δ), bumpless start, inverse law
+  double omega = 0.0;  ///< spin speed [rad/s]: the drive-power limit of F_x
+  double fz = 0.0;     ///< vertical load [N]: estimator, weights (32), lateral peak
+  double kappa = 0.0;  ///< slip ratio [-]: estimator, weights (32), lateral peak
+  double alpha = 0.0;  ///< slip angle [rad]: estimator, weights (32)
+  double fy = 0.0;     ///< lateral tyre force [N]: F̂_y of the integral law when force_feedback
+                       ///< = measured (still required finite otherwise)
+  double u = 0.0;      ///< wheel-centre velocity, wheel frame x [m/s]: fade, inverse law
+  double v = 0.0;      ///< wheel-centre velocity, wheel frame y [m/s]: fade, inverse law
+};
+
+/// The allocator's input from the car, per wheel (FL, FR, RL, RR).
+struct AllocationFeedback {
+  std::array<WheelFeedback, vehicle::kNumWheels> wheels{};
+};
+
+/// The feedback a simulated car gives: the same-named fields of the plant's
+/// outputs (the simulator's side of the allocator's boundary; no allocation).
+[[nodiscard]] AllocationFeedback FeedbackFrom(const vehicle::PlantOutput& plant) noexcept;
+
 class Allocator {
  public:
   /// Validates params (VehicleParams::Validate), options and the period dt > 0
@@ -207,11 +231,11 @@ class Allocator {
   void Reset() noexcept;
 
   /// One allocation step (call every dt). u_star = [F_x, F_y, M_z] at the CG,
-  /// body frame [N, N, N m]; measured: per wheel steer, fz, kappa, alpha, u, v,
-  /// omega are read; mu ≥ 0 road friction [-]. Never allocates or throws; the
-  /// command is always finite.
+  /// body frame [N, N, N m]; measured: the wheels' feedback (every field must
+  /// be finite, else kInvalidInput); mu ≥ 0 road friction [-]. Never uses the heap
+  /// or throws; the command is always finite.
   const AllocationResult& Allocate(const Eigen::Vector3d& u_star,
-                                   const vehicle::PlantOutput& measured, double mu) noexcept;
+                                   const AllocationFeedback& measured, double mu) noexcept;
 
   [[nodiscard]] const AllocationResult& result() const noexcept { return result_; }
   [[nodiscard]] const AllocationOptions& options() const noexcept { return options_; }
