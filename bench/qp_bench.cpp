@@ -114,7 +114,7 @@ double RelativeError(double f, const std::string& name) {
 }
 
 // Distribution of per-solve times recorded inside the timing loop without
-// allocating (a fixed ring of samples).
+// heap use (a fixed ring of samples).
 class TimeSamples {
  public:
   void Add(double us) {

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Heap-allocation counting for the "step does not allocate" contract: global
 # operator new is replaced, and malloc/calloc/realloc calls made from our own
 # code (which includes Eigen's inlined allocations) are wrapped by the linker.
-add_library(fmpc_test_support OBJECT support/alloc_counter.cpp support/test_paths.cpp)
+add_library(fmpc_test_support OBJECT support/heap_counter.cpp support/test_paths.cpp)
 target_include_directories(fmpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fmpc_test_support PUBLIC fmpc_common PRIVATE fmpc_warnings)
 target_link_options(fmpc_test_support PUBLIC
@@ -13,7 +13,7 @@ target_compile_definitions(fmpc_test_support PUBLIC
   FMPC_SHARED_DATA_DIR="${FMPC_SHARED_DIR}/data"
   FMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-fmpc_add_test(NAME test_support_tests SOURCES support/alloc_counter_test.cpp)
+fmpc_add_test(NAME test_support_tests SOURCES support/heap_counter_test.cpp)
 
 foreach(layer common geometry qp vehicle model control sim io apps report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -591,7 +591,7 @@ TEST(Allocation, MirroredDemandAndStateGiveMirroredCommands) {
   }
 }
 
-TEST(Allocation, DoesNotAllocateAndRepeats) {
+TEST(Allocation, UsesNoHeapAndRepeats) {
   const VehicleParams p;
   for (const SteerLaw law : {SteerLaw::kIntegral, SteerLaw::kInverseTyre}) {
     AllocationOptions o;
@@ -608,7 +608,7 @@ TEST(Allocation, DoesNotAllocateAndRepeats) {
       }
     };
     {
-      testing::AllocationCounter counter;
+      testing::HeapCounter counter;
       run(&first);
       EXPECT_EQ(counter.count(), 0u);
     }

@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 #include "support/rk4.hpp"
 
 namespace fmpc::control {
@@ -61,11 +61,11 @@ TEST(Discretize, MatchesFineRk4OfTheContinuousModel) {
   EXPECT_GT((xe - x).norm(), 1e-4);
 }
 
-TEST(Discretize, DoesNotAllocate) {
+TEST(Discretize, UsesNoHeap) {
   const Eigen::Matrix<double, 5, 5> a = Eigen::Matrix<double, 5, 5>::Random() * 30;
   const Eigen::Matrix<double, 5, 3> b = Eigen::Matrix<double, 5, 3>::Random();
   const Eigen::Matrix<double, 5, 1> c = Eigen::Matrix<double, 5, 1>::Random();
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   const auto d = Discretize<5, 3>(a, b, c, 0.05);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(d.A.allFinite());

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -140,12 +140,12 @@ TEST(Horizon, ConstraintRowsMatchTheirDefinition) {
   EXPECT_EQ(cz(h.num_rows() - 1), z(nu + 1));
 }
 
-TEST(Horizon, StepsDoNotAllocate) {
+TEST(Horizon, StepsUseNoHeap) {
   std::srand(9);
   const Problem p(10, 2);
   Horizon h(p.options, p.tracked, 2);
   Build(p, h);
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   Build(p, h);
   h.ClearConstraints();
   h.SetConstraint(1, 4, RowVector5d::Ones(), 0.0, 1.0);

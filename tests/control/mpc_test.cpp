@@ -14,7 +14,7 @@
 #include "fmpc/geometry/options.hpp"
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/model/tracking_model.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 #include "support/rk4.hpp"
 
 namespace fmpc::control {
@@ -117,7 +117,7 @@ TEST_P(ContractTest, SoftConstraintsRespectedWhenFeasible) {
   }
 }
 
-TEST_P(ContractTest, StepDoesNotAllocateAfterWarmUp) {
+TEST_P(ContractTest, StepUsesNoHeapAfterWarmUp) {
   ControllerOptions o;
   const model::Reference ref = MakeReference(0.02);
   auto c = Make(GetParam(), o, ref);
@@ -136,7 +136,7 @@ TEST_P(ContractTest, StepDoesNotAllocateAfterWarmUp) {
   c->Reset(ms[0]);
   for (const Measurement& m : ms) c->Step(m);  // warm-up
   int iterations = 0;
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   for (const Measurement& m : ms) {
     const StepResult& r = c->Step(m);
     const model::Input u = c->Force(m);
@@ -347,7 +347,7 @@ TEST_P(ContractTest, TruncatedQpFallsBackToTheShiftedPreviousSolution) {
   model::State x;
   x << 1.5, 0.1, 0.5, 1.0, 0.3;
   const Measurement hard = At(ref, 20.5, x);
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   const StepResult& r = c->Step(hard);
   EXPECT_EQ(counter.count(), 0u);
   ASSERT_EQ(r.qp.status, qp::QpStatus::kMaxIterations);

@@ -8,7 +8,7 @@
 
 #include "fmpc/model/tracking_model.hpp"
 #include "model_test_util.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::model {
 namespace {
@@ -284,7 +284,7 @@ TEST(FlatMaps, NoHeapAllocation) {
   const Input u = RandomInput(rng);
   const FlatInput nu = RandomFlatInput(rng);
   double sink = 0.0;
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   const TrackingStates t = FromMeasurement({1.0, 2.0, 0.3, 10.0, 0.2, 0.1}, {5.0, 0.2, 0.25}, ref);
   sink += t.x.sum() + t.xp.sum();
   const FlatState xp = StateToFlat(x, ref);

@@ -8,7 +8,7 @@
 
 #include "fmpc/model/flat_maps.hpp"
 #include "model_test_util.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::model {
 namespace {
@@ -223,7 +223,7 @@ TEST(TrackingModel, NoHeapAllocation) {
   const State x = RandomState(rng);
   const Input u = RandomInput(rng);
   double sink = 0.0;
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   sink += Derivative(x, u, ref, p).sum();
   sink += Derivative(x, u, ref, p, 12.0).sum();
   sink += Jacobians(x, u, ref, p).df_dx.sum();

@@ -1,5 +1,5 @@
 // The solver's contract: input validation with descriptive errors, the status
-// strings, warm-start API, no heap allocation in Solve (constant H and new H
+// strings, warm-start API, no heap use in Solve (constant H and new H
 // per solve), bitwise-identical repeated runs, row updates without
 // refactorisation.
 #include <gmock/gmock.h>
@@ -12,7 +12,7 @@
 
 #include "fmpc/common/error.hpp"
 #include "qp_test_util.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::qp::testing {
 namespace {
@@ -162,13 +162,13 @@ const Sequence& Lipmwalk() {
 
 class QpContract : public ::testing::TestWithParam<QpSolverKind> {};
 
-TEST_P(QpContract, SolveDoesNotAllocateWithConstantHessian) {
+TEST_P(QpContract, SolveUsesNoHeapWithConstantHessian) {
   const auto& seq = Lipmwalk().steps;
   QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
   qp.SetHessian(seq[0].H);
   qp.SetConstraints(seq[0].A);
   qp.Solve(seq[0].g, seq[0].l, seq[0].u);  // first solve outside the count
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   int solved = 0;
   for (const QpProblem& p : seq) {
     qp.SetConstraintRow(5, p.A.row(5));  // the FMPC updates a few rows (no copy)
@@ -178,7 +178,7 @@ TEST_P(QpContract, SolveDoesNotAllocateWithConstantHessian) {
   EXPECT_EQ(solved, 30);
 }
 
-TEST_P(QpContract, SolveDoesNotAllocateWithNewHessianEachSolve) {
+TEST_P(QpContract, SolveUsesNoHeapWithNewHessianEachSolve) {
   // LTV MPC: new H and A every step (scaled copies so the factor changes).
   const auto& seq = Lipmwalk().steps;
   QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
@@ -187,7 +187,7 @@ TEST_P(QpContract, SolveDoesNotAllocateWithNewHessianEachSolve) {
   qp.SetHessian(hessians[0]);
   qp.SetConstraints(seq[0].A);
   qp.Solve(seq[0].g, seq[0].l, seq[0].u);
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   int solved = 0;
   for (int k = 0; k < 30; ++k) {
     qp.SetHessian(hessians[k]);
@@ -198,7 +198,7 @@ TEST_P(QpContract, SolveDoesNotAllocateWithNewHessianEachSolve) {
   EXPECT_EQ(solved, 30);
 }
 
-TEST_P(QpContract, SingularHessianSolveDoesNotAllocate) {
+TEST_P(QpContract, SingularHessianSolveUsesNoHeap) {
   // Proximal outer iterations (QAFIRO: LP-like) reuse the same storage.
   const QpProblem p = LoadMarosMeszaros("QAFIRO");
   QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
@@ -206,7 +206,7 @@ TEST_P(QpContract, SingularHessianSolveDoesNotAllocate) {
   qp.SetConstraints(p.A);
   qp.Solve(p.g, p.l, p.u);
   qp.ResetWarmStart();
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   const QpSummary s = qp.Solve(p.g, p.l, p.u);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(s.status, QpStatus::kSolved);

@@ -13,7 +13,7 @@
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/sim/kinodynamic_plant.hpp"
 #include "fmpc/sim/runner.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::sim {
 namespace {
@@ -205,28 +205,28 @@ TEST(ClosedLoop, NoiseAndDelayChangeTheRunAndSeedsDiffer) {
   EXPECT_EQ(clean.rows[0].fy_cmd, delayed.rows[0].fy_cmd);
 }
 
-// The closed loop allocates only at setup and for the log: a run twice as
+// The closed loop uses the heap only at setup and for the log: a run twice as
 // long (2000 more plant, allocation and MPC-sample steps, all rows reserved
-// up front) makes exactly as many heap allocations, with noise and the
+// up front) makes exactly as many heap calls, with noise and the
 // computation delay on, for every controller and the open-loop manoeuvre.
-TEST(ClosedLoop, LoopMakesNoHeapAllocations) {
-  const auto allocations = [](const char* scenario, double duration, ControllerKind kind) {
+TEST(ClosedLoop, LoopUsesNoHeap) {
+  const auto heap_calls = [](const char* scenario, double duration, ControllerKind kind) {
     const ScenarioRunner runner(io::LoadScenario(
         scenario, {"sim.duration=" + std::to_string(duration), "sim.noise.position=0.01",
                    "sim.noise.yaw_rate=0.001", "sim.computation_delay=true"}));
-    const testing::AllocationCounter counter;
+    const testing::HeapCounter counter;
     const RunOutput out = runner.Run(kind);
     EXPECT_TRUE(out.metrics.completed) << scenario;
     return counter.count();
   };
   for (const ControllerKind kind :
        {ControllerKind::kFmpc, ControllerKind::kFmpcHeld, ControllerKind::kLtv}) {
-    const std::size_t short_run = allocations("paper", 2.0, kind);
-    EXPECT_EQ(allocations("paper", 4.0, kind), short_run) << ControllerLabel(kind);
+    const std::size_t short_run = heap_calls("paper", 2.0, kind);
+    EXPECT_EQ(heap_calls("paper", 4.0, kind), short_run) << ControllerLabel(kind);
     EXPECT_GT(short_run, 0U);  // the counter sees the setup
   }
-  EXPECT_EQ(allocations("step_steer", 2.0, ControllerKind::kOpenLoop),
-            allocations("step_steer", 1.0, ControllerKind::kOpenLoop));
+  EXPECT_EQ(heap_calls("step_steer", 2.0, ControllerKind::kOpenLoop),
+            heap_calls("step_steer", 1.0, ControllerKind::kOpenLoop));
 }
 
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {

@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::vehicle {
 namespace {
@@ -71,7 +71,7 @@ TEST(Maneuver, MostSpecificProfileWins) {
   o.torque.rr = {.kind = ProfileKind::kConstant, .value = 300.0};
   o.steer.front = {.kind = ProfileKind::kConstant, .value = 0.1};
   const Maneuver m(o);
-  testing::AllocationCounter counter;
+  testing::HeapCounter counter;
   const ActuatorCommand c = m.Command(1.0);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(c.torque[kFL], 100.0);

@@ -1,7 +1,7 @@
 // Twin-track plant against analytic truth: single-track theory in the linear
 // range, the friction limit on a skid pad, straight-line acceleration from
 // torque, coasting and braking to rest, mirror symmetry, RK4 order, and the
-// real-time contract (no allocation, no NaN).
+// real-time contract (no heap use, no NaN).
 #include "fmpc/vehicle/plant.hpp"
 
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include <numbers>
 
 #include "fmpc/common/error.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::vehicle {
 namespace {
@@ -301,14 +301,14 @@ TEST(PlantIntegration, Rk4ErrorFallsSixteenfoldPerHalving) {
 // ---------------------------------------------------------------------------
 // Real-time contract.
 
-TEST(PlantRealTime, StepDoesNotAllocate) {
+TEST(PlantRealTime, StepUsesNoHeap) {
   for (const TyreModel model : {TyreModel::kMagicFormula, TyreModel::kBrush}) {
     VehicleParams p;
     p.tyre.model = model;
     Plant plant(p);
     plant.Reset(RollingState(p, 20.0));
     plant.Step(Uniform(0.02, 0.0, 100.0), 1.0);
-    testing::AllocationCounter counter;
+    testing::HeapCounter counter;
     for (int k = 0; k < 100; ++k) plant.Step(Uniform(0.02, 0.01, 100.0), k < 50 ? 1.0 : 0.7);
     EXPECT_EQ(counter.count(), 0u);
   }

@@ -1,4 +1,4 @@
-// The control-loop queries allocate nothing (fmpc::testing::AllocationCounter).
+// The control-loop queries use no heap (fmpc::testing::HeapCounter).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,12 +6,12 @@
 
 #include "fmpc/geometry/options.hpp"
 #include "geometry_test_util.hpp"
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 namespace fmpc::geometry {
 namespace {
 
-TEST(GeometryAllocation, QueriesDoNotAllocate) {
+TEST(GeometryHeap, QueriesUseNoHeap) {
   const Path& track = testing::Track("Monza");
   const std::vector<Segment> segments{Line(50.0), Clothoid(20.0, 0.0, 0.05), Arc(0.05, 30.0)};
   const Path road = BuildSegmentPath({}, segments);
@@ -20,7 +20,7 @@ TEST(GeometryAllocation, QueriesDoNotAllocate) {
   const SpeedProfile ramp =
       BuildSpeedProfile({.type = SpeedType::kRampTime, .v0 = 5.0, .v1 = 15.0}, road);
   double sum = 0.0;
-  fmpc::testing::AllocationCounter counter;
+  fmpc::testing::HeapCounter counter;
   for (const Path* path : {&track, &road}) {
     for (double s = -20.0; s < path->length() + 20.0; s += 7.3) {
       const PathSample p = path->Sample(s);

@@ -1,17 +1,17 @@
-#include "support/alloc_counter.hpp"
+#include "support/heap_counter.hpp"
 
 #include <cstdlib>
 #include <new>
 
 namespace {
-thread_local std::size_t g_allocations = 0;
+thread_local std::size_t g_heap_calls = 0;
 thread_local bool g_active = false;
 
 void Note() noexcept {
-  if (g_active) ++g_allocations;
+  if (g_active) ++g_heap_calls;
 }
 
-void* AllocateAligned(std::size_t size, std::align_val_t align) {
+void* AlignedHeapBlock(std::size_t size, std::align_val_t align) {
   Note();
   void* p = std::aligned_alloc(
       static_cast<std::size_t>(align),
@@ -54,10 +54,10 @@ void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
   return std::malloc(size == 0 ? 1 : size);
 }
 void* operator new(std::size_t size, std::align_val_t align) {
-  return AllocateAligned(size, align);
+  return AlignedHeapBlock(size, align);
 }
 void* operator new[](std::size_t size, std::align_val_t align) {
-  return AllocateAligned(size, align);
+  return AlignedHeapBlock(size, align);
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
@@ -70,12 +70,12 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 
 namespace fmpc::testing {
 
-AllocationCounter::AllocationCounter() noexcept : start_(g_allocations), was_active_(g_active) {
+HeapCounter::HeapCounter() noexcept : start_(g_heap_calls), was_active_(g_active) {
   g_active = true;
 }
 
-AllocationCounter::~AllocationCounter() { g_active = was_active_; }
+HeapCounter::~HeapCounter() { g_active = was_active_; }
 
-std::size_t AllocationCounter::count() const noexcept { return g_allocations - start_; }
+std::size_t HeapCounter::count() const noexcept { return g_heap_calls - start_; }
 
 }  // namespace fmpc::testing
