@@ -24,7 +24,7 @@ namespace fmpc::qp::internal {
 namespace {
 
 using Ws = QpSolver::Workspace;
-using Vectors = QpSolver::Workspace::IpmVectors;
+using Vectors = IpmVectors;
 
 constexpr double kRegPrimal = 1e-9;     // δ relative to max(1, max H_ii)
 constexpr double kRegDual = 1e-9;       // δ_E
@@ -33,43 +33,38 @@ constexpr double kStepFraction = 0.99;  // fraction to the boundary
 constexpr double kInitialSlack = 1.0;   // lower limit of the starting s and z
 constexpr double kInitialProx = 1.0;    // proximal weight (× max(1, max H_ii)) of the start solve
 
-struct Sizes {
-  int n = 0, m = 0, me = 0, nc = 0;
-  [[nodiscard]] int dim() const { return n + me; }
-};
-
 // Lower triangle of the reduced matrix [H + AᵀDA + (prox + δ)I, A_Eᵀ; A_E, −δ_E I]
-// (factorised in place next).
-void Assemble(Ws& ws, const Sizes& sz, double prox, double reg_p, double reg_d) {
-  const int n = sz.n;
-  Eigen::MatrixXd& k = ws.kkt;
+// at the iterate pt into k (factorised in place next). nonzero: scratch (n).
+void Assemble(const ProblemData& pd, const IpmRows& rows, const Vectors& pt, double prox,
+              double reg_p, double reg_d, Eigen::MatrixXd& k, std::vector<int>& nonzero) {
+  const int n = pd.n();
   for (int j = 0; j < n; ++j) {
-    k.col(j).segment(j, n - j) = ws.h.col(j).tail(n - j);
+    k.col(j).segment(j, n - j) = pd.h.col(j).tail(n - j);
     k(j, j) += prox;
   }
-  for (int i = 0; i < ws.m; ++i) {
+  for (int i = 0; i < pd.m(); ++i) {
     double di = 0.0;
-    if (ws.has_l[i]) di += ws.ip_zl(i) / ws.ip_sl(i);
-    if (ws.has_u[i]) di += ws.ip_zu(i) / ws.ip_su(i);
+    if (rows.has_l[i]) di += pt.zl(i) / pt.sl(i);
+    if (rows.has_u[i]) di += pt.zu(i) / pt.su(i);
     if (di == 0.0) continue;
-    const auto a = ws.at.col(i);
+    const auto a = pd.at.col(i);
     int nnz = 0;
     for (int j = 0; j < n; ++j) {
-      if (a(j) != 0.0) ws.nz[nnz++] = j;
+      if (a(j) != 0.0) nonzero[nnz++] = j;
     }
     for (int p = 0; p < nnz; ++p) {
-      const int jc = ws.nz[p];
+      const int jc = nonzero[p];
       const double s = di * a(jc);
-      for (int q = p; q < nnz; ++q) k(ws.nz[q], jc) += s * a(ws.nz[q]);
+      for (int q = p; q < nnz; ++q) k(nonzero[q], jc) += s * a(nonzero[q]);
     }
   }
-  for (int e = 0; e < sz.me; ++e) {
-    const auto a = ws.at.col(ws.eq_rows[e]);
+  for (int e = 0; e < rows.me; ++e) {
+    const auto a = pd.at.col(rows.eq_rows[e]);
     for (int j = 0; j < n; ++j) k(n + e, j) = a(j);
     for (int c = n; c <= n + e; ++c) k(n + e, c) = 0.0;
   }
   for (int j = 0; j < n; ++j) k(j, j) += reg_p;
-  for (int e = 0; e < sz.me; ++e) k(n + e, n + e) -= reg_d;
+  for (int e = 0; e < rows.me; ++e) k(n + e, n + e) -= reg_d;
 }
 
 // In-place LDLᵀ of the lower triangle (right-looking, column operations). A
@@ -101,31 +96,42 @@ void SolveLdl(const Eigen::MatrixXd& k, int dim, Eigen::VectorXd& v) {
   }
 }
 
+// The Newton system (rows 1–6) at the iterate: what every solve with it reads.
+struct NewtonSystem {
+  const ProblemData& pd;
+  const IpmRows& rows;
+  const Vectors& pt;           // the iterate (s, z enter rows 5, 6)
+  const Eigen::MatrixXd& kkt;  // LDLᵀ of the reduced matrix at pt
+};
+
 // Solves rows 1–6 for the right-hand side `p` (fields x, ye, sl, su, zl, zu
 // hold p1..p6) into `d`.
-void SolveNewton(Ws& ws, const Sizes& sz, const Vectors& p, Vectors& d) {
-  const int n = sz.n;
-  for (int i = 0; i < ws.m; ++i) {
+void SolveNewton(const NewtonSystem& sys, const Vectors& p, Vectors& d, NewtonScratch& s) {
+  const ProblemData& pd = sys.pd;
+  const IpmRows& rows = sys.rows;
+  const Vectors& pt = sys.pt;
+  const int n = pd.n();
+  for (int i = 0; i < pd.m(); ++i) {
     double wi = 0.0;
-    if (ws.has_u[i]) wi += (p.zu(i) + ws.ip_zu(i) * p.su(i)) / ws.ip_su(i);
-    if (ws.has_l[i]) wi -= (p.zl(i) + ws.ip_zl(i) * p.sl(i)) / ws.ip_sl(i);
-    ws.ip_w(i) = wi;
+    if (rows.has_u[i]) wi += (p.zu(i) + pt.zu(i) * p.su(i)) / pt.su(i);
+    if (rows.has_l[i]) wi -= (p.zl(i) + pt.zl(i) * p.sl(i)) / pt.sl(i);
+    s.w(i) = wi;
   }
-  ws.ip_kr.head(n) = p.x;
-  ws.ip_kr.head(n).noalias() -= ws.at * ws.ip_w;
-  for (int e = 0; e < sz.me; ++e) ws.ip_kr(n + e) = p.ye(ws.eq_rows[e]);
-  SolveLdl(ws.kkt, sz.dim(), ws.ip_kr);
-  d.x = ws.ip_kr.head(n);
-  for (int e = 0; e < sz.me; ++e) d.ye(ws.eq_rows[e]) = ws.ip_kr(n + e);
-  ws.ip_ad.noalias() = ws.at.transpose() * d.x;
-  for (int i = 0; i < ws.m; ++i) {
-    if (ws.has_l[i]) {
-      d.sl(i) = ws.ip_ad(i) - p.sl(i);
-      d.zl(i) = (p.zl(i) - ws.ip_zl(i) * d.sl(i)) / ws.ip_sl(i);
+  s.reduced.head(n) = p.x;
+  s.reduced.head(n).noalias() -= pd.at * s.w;
+  for (int e = 0; e < rows.me; ++e) s.reduced(n + e) = p.ye(rows.eq_rows[e]);
+  SolveLdl(sys.kkt, n + rows.me, s.reduced);
+  d.x = s.reduced.head(n);
+  for (int e = 0; e < rows.me; ++e) d.ye(rows.eq_rows[e]) = s.reduced(n + e);
+  s.ad.noalias() = pd.at.transpose() * d.x;
+  for (int i = 0; i < pd.m(); ++i) {
+    if (rows.has_l[i]) {
+      d.sl(i) = s.ad(i) - p.sl(i);
+      d.zl(i) = (p.zl(i) - pt.zl(i) * d.sl(i)) / pt.sl(i);
     }
-    if (ws.has_u[i]) {
-      d.su(i) = -ws.ip_ad(i) - p.su(i);
-      d.zu(i) = (p.zu(i) - ws.ip_zu(i) * d.su(i)) / ws.ip_su(i);
+    if (rows.has_u[i]) {
+      d.su(i) = -s.ad(i) - p.su(i);
+      d.zu(i) = (p.zu(i) - pt.zu(i) * d.su(i)) / pt.su(i);
     }
   }
 }
@@ -133,104 +139,112 @@ void SolveNewton(Ws& ws, const Sizes& sz, const Vectors& p, Vectors& d) {
 // ytot(i) = ye_i on equality rows, zu_i − zl_i elsewhere (of an iterate or direction);
 // a side without a bound contributes nothing (its entries are never written,
 // so they may hold values of an earlier solve).
-void Composite(const Ws& ws, const Eigen::VectorXd& ye, const Eigen::VectorXd& zl,
+void Composite(const IpmRows& rows, const Eigen::VectorXd& ye, const Eigen::VectorXd& zl,
                const Eigen::VectorXd& zu, Eigen::VectorXd& ytot) {
-  for (int i = 0; i < ws.m; ++i) {
-    ytot(i) =
-        ws.eq_index[i] >= 0 ? ye(i) : (ws.has_u[i] ? zu(i) : 0.0) - (ws.has_l[i] ? zl(i) : 0.0);
+  for (int i = 0; i < ytot.size(); ++i) {
+    ytot(i) = rows.eq_index[i] >= 0 ? ye(i)
+                                    : (rows.has_u[i] ? zu(i) : 0.0) - (rows.has_l[i] ? zl(i) : 0.0);
   }
 }
 
 // r = p − M·d for the Newton matrix M of rows 1–6.
-void NewtonResidual(Ws& ws, const Vectors& p, const Vectors& d, Vectors& r) {
-  Composite(ws, d.ye, d.zl, d.zu, ws.ip_w);
+void NewtonResidual(const NewtonSystem& sys, const Vectors& p, const Vectors& d, Vectors& r,
+                    NewtonScratch& s) {
+  const ProblemData& pd = sys.pd;
+  const IpmRows& rows = sys.rows;
+  const Vectors& pt = sys.pt;
+  Composite(rows, d.ye, d.zl, d.zu, s.w);
   r.x = p.x;
-  r.x.noalias() -= ws.h * d.x;
-  r.x.noalias() -= ws.at * ws.ip_w;
-  ws.ip_ad.noalias() = ws.at.transpose() * d.x;
-  for (int i = 0; i < ws.m; ++i) {
-    if (ws.eq_index[i] >= 0) r.ye(i) = p.ye(i) - ws.ip_ad(i);
-    if (ws.has_l[i]) {
-      r.sl(i) = p.sl(i) - (ws.ip_ad(i) - d.sl(i));
-      r.zl(i) = p.zl(i) - (ws.ip_zl(i) * d.sl(i) + ws.ip_sl(i) * d.zl(i));
+  r.x.noalias() -= pd.h * d.x;
+  r.x.noalias() -= pd.at * s.w;
+  s.ad.noalias() = pd.at.transpose() * d.x;
+  for (int i = 0; i < pd.m(); ++i) {
+    if (rows.eq_index[i] >= 0) r.ye(i) = p.ye(i) - s.ad(i);
+    if (rows.has_l[i]) {
+      r.sl(i) = p.sl(i) - (s.ad(i) - d.sl(i));
+      r.zl(i) = p.zl(i) - (pt.zl(i) * d.sl(i) + pt.sl(i) * d.zl(i));
     }
-    if (ws.has_u[i]) {
-      r.su(i) = p.su(i) - (-ws.ip_ad(i) - d.su(i));
-      r.zu(i) = p.zu(i) - (ws.ip_zu(i) * d.su(i) + ws.ip_su(i) * d.zu(i));
+    if (rows.has_u[i]) {
+      r.su(i) = p.su(i) - (-s.ad(i) - d.su(i));
+      r.zu(i) = p.zu(i) - (pt.zu(i) * d.su(i) + pt.su(i) * d.zu(i));
     }
   }
 }
 
-// ws.ip_dir = M⁻¹ ws.ip_rhs with refinement on the full Newton system.
-void Direction(Ws& ws, const Sizes& sz) {
-  SolveNewton(ws, sz, ws.ip_rhs, ws.ip_dir);
+// dir = M⁻¹ rhs with refinement on the full Newton system (corr, res: scratch).
+void Direction(const NewtonSystem& sys, const Vectors& rhs, Vectors& dir, Vectors& corr,
+               Vectors& res, NewtonScratch& s) {
+  const IpmRows& rows = sys.rows;
+  SolveNewton(sys, rhs, dir, s);
   for (int it = 0; it < kNewtonRefinement; ++it) {
-    NewtonResidual(ws, ws.ip_rhs, ws.ip_dir, ws.ip_res);
-    SolveNewton(ws, sz, ws.ip_res, ws.ip_corr);
-    ws.ip_dir.x += ws.ip_corr.x;
-    for (int i = 0; i < ws.m; ++i) {
-      if (ws.eq_index[i] >= 0) ws.ip_dir.ye(i) += ws.ip_corr.ye(i);
-      if (ws.has_l[i]) {
-        ws.ip_dir.sl(i) += ws.ip_corr.sl(i);
-        ws.ip_dir.zl(i) += ws.ip_corr.zl(i);
+    NewtonResidual(sys, rhs, dir, res, s);
+    SolveNewton(sys, res, corr, s);
+    dir.x += corr.x;
+    for (int i = 0; i < sys.pd.m(); ++i) {
+      if (rows.eq_index[i] >= 0) dir.ye(i) += corr.ye(i);
+      if (rows.has_l[i]) {
+        dir.sl(i) += corr.sl(i);
+        dir.zl(i) += corr.zl(i);
       }
-      if (ws.has_u[i]) {
-        ws.ip_dir.su(i) += ws.ip_corr.su(i);
-        ws.ip_dir.zu(i) += ws.ip_corr.zu(i);
+      if (rows.has_u[i]) {
+        dir.su(i) += corr.su(i);
+        dir.zu(i) += corr.zu(i);
       }
     }
   }
 }
 
-// Largest α ≤ 1 keeping s, z ≥ 0 along ws.ip_dir.
-double MaxStep(const Ws& ws) {
+// Largest α ≤ 1 keeping s, z ≥ 0 of pt along d.
+double MaxStep(const IpmRows& rows, const Vectors& pt, const Vectors& d) {
   double alpha = 1.0;
   auto limit = [&alpha](double v, double dv) {
     if (dv < 0.0) alpha = std::min(alpha, -v / dv);
   };
-  const Vectors& d = ws.ip_dir;
-  for (int i = 0; i < ws.m; ++i) {
-    if (ws.has_l[i]) {
-      limit(ws.ip_sl(i), d.sl(i));
-      limit(ws.ip_zl(i), d.zl(i));
+  for (int i = 0; i < pt.sl.size(); ++i) {
+    if (rows.has_l[i]) {
+      limit(pt.sl(i), d.sl(i));
+      limit(pt.zl(i), d.zl(i));
     }
-    if (ws.has_u[i]) {
-      limit(ws.ip_su(i), d.su(i));
-      limit(ws.ip_zu(i), d.zu(i));
+    if (rows.has_u[i]) {
+      limit(pt.su(i), d.su(i));
+      limit(pt.zu(i), d.zu(i));
     }
   }
   return alpha;
 }
 
-// Σ (s + αΔs)(z + αΔz) over all finite sides.
-double Complementarity(const Ws& ws, double alpha) {
-  const Vectors& d = ws.ip_dir;
+// Σ (s + αΔs)(z + αΔz) over all finite sides of pt, Δ = d.
+double Complementarity(const IpmRows& rows, const Vectors& pt, const Vectors& d, double alpha) {
   double sum = 0.0;
-  for (int i = 0; i < ws.m; ++i) {
-    if (ws.has_l[i]) sum += (ws.ip_sl(i) + alpha * d.sl(i)) * (ws.ip_zl(i) + alpha * d.zl(i));
-    if (ws.has_u[i]) sum += (ws.ip_su(i) + alpha * d.su(i)) * (ws.ip_zu(i) + alpha * d.zu(i));
+  for (int i = 0; i < pt.sl.size(); ++i) {
+    if (rows.has_l[i]) sum += (pt.sl(i) + alpha * d.sl(i)) * (pt.zl(i) + alpha * d.zl(i));
+    if (rows.has_u[i]) sum += (pt.su(i) + alpha * d.su(i)) * (pt.zu(i) + alpha * d.zu(i));
   }
   return sum;
 }
 
-// Right-hand side p1..p4 = −(residuals of rows 1–4) at the current iterate;
-// p5, p6 = ξ are set by the caller.
-void ResidualRhs(Ws& ws) {
-  Vectors& p = ws.ip_rhs;
-  Composite(ws, ws.ip_ye, ws.ip_zl, ws.ip_zu, ws.ip_ytot);
-  p.x = -ws.g;  // (a negated product would evaluate into a temporary)
-  p.x.noalias() -= ws.h * ws.ip_x;
-  p.x.noalias() -= ws.at * ws.ip_ytot;
-  ws.ip_ad.noalias() = ws.at.transpose() * ws.ip_x;
-  for (int i = 0; i < ws.m; ++i) {
-    const double a_x = ws.ip_ad(i);
-    p.ye(i) = ws.eq_index[i] >= 0 ? ws.l(i) - a_x : 0.0;
-    p.sl(i) = ws.has_l[i] ? -(a_x - ws.l(i) - ws.ip_sl(i)) : 0.0;
-    p.su(i) = ws.has_u[i] ? -(ws.u(i) - a_x - ws.ip_su(i)) : 0.0;
+// Right-hand side p1..p4 = −(residuals of rows 1–4) at the iterate pt into p,
+// and its composite multiplier y (m); p5, p6 = ξ are set by the caller.
+// ad: scratch (m).
+void ResidualRhs(const ProblemData& pd, const IpmRows& rows, const Vectors& pt, Vectors& p,
+                 Eigen::VectorXd& y, Eigen::VectorXd& ad) {
+  Composite(rows, pt.ye, pt.zl, pt.zu, y);
+  p.x = -pd.g;  // (a negated product would evaluate into a temporary)
+  p.x.noalias() -= pd.h * pt.x;
+  p.x.noalias() -= pd.at * y;
+  ad.noalias() = pd.at.transpose() * pt.x;
+  for (int i = 0; i < pd.m(); ++i) {
+    const double a_x = ad(i);
+    p.ye(i) = rows.eq_index[i] >= 0 ? pd.l(i) - a_x : 0.0;
+    p.sl(i) = rows.has_l[i] ? -(a_x - pd.l(i) - pt.sl(i)) : 0.0;
+    p.su(i) = rows.has_u[i] ? -(pd.u(i) - a_x - pt.su(i)) : 0.0;
   }
 }
 
+// Summary of the solution ws.x, ws.y (zeroed when not finite); the active
+// set is read off A·x, which EvaluateKkt leaves in ws.products.ax.
 void WriteSummary(Ws& ws, QpStatus status, int iterations, QpSummary& summary) {
+  const ProblemData& pd = ws.problem;
   summary.status = status;
   summary.iterations = iterations;
   summary.outer_iterations = 1;
@@ -239,12 +253,13 @@ void WriteSummary(Ws& ws, QpStatus status, int iterations, QpSummary& summary) {
     ws.y.setZero();
     summary.status = QpStatus::kNumericalFailure;
   }
-  const KktCheck kkt = EvaluateKkt(ws, ws.x, ws.y);
+  const KktCheck kkt = EvaluateKkt(pd, ws.settings, ws.x, ws.y, ws.products);
+  const Eigen::VectorXd& ax = ws.products.ax;
   int active = 0;
   for (int i = 0; i < ws.m; ++i) {  // rows at a bound with a multiplier pushing on it
     std::int8_t side = 0;
-    if (ws.y(i) > 0.0 && ws.u(i) - ws.ax(i) <= kkt.primal_tol) side = 1;
-    if (ws.y(i) < 0.0 && ws.ax(i) - ws.l(i) <= kkt.primal_tol) side = -1;
+    if (ws.y(i) > 0.0 && pd.u(i) - ax(i) <= kkt.primal_tol) side = 1;
+    if (ws.y(i) < 0.0 && ax(i) - pd.l(i) <= kkt.primal_tol) side = -1;
     ws.active[i] = side;
     active += side != 0;
   }
@@ -260,88 +275,97 @@ void WriteSummary(Ws& ws, QpStatus status, int iterations, QpSummary& summary) {
 
 QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   QpSummary summary;
+  const ProblemData& pd = ws.problem;
+  IpmState& ipm = ws.ipm;
+  IpmRows& rows = ipm.rows;
+  Vectors& pt = ipm.point;
+  NewtonScratch& scratch = ipm.scratch;
+  const double inf_tol = ws.settings.infeasibility_tol;
   const int n = ws.n, m = ws.m;
-  Sizes sz{n, m, 0, 0};
+  rows.me = 0;
+  rows.nc = 0;
   // Zero rows hold or fail regardless of x: they leave no interior, so they
   // are left out (or certify infeasibility at once when violated by more than
   // the primal tolerance).
   int violated_zero_row = -1;
   for (int i = 0; i < m; ++i) {
-    const bool zero = ws.row_norm(i) == 0.0;
+    const bool zero = pd.row_norm(i) == 0.0;
     const double tol = ws.settings.eps_abs;
-    if (zero && (ws.l(i) > tol || ws.u(i) < -tol)) violated_zero_row = i;
-    const bool eq = !zero && ws.l(i) == ws.u(i);
-    ws.eq_index[i] = eq ? sz.me : -1;
-    if (eq) ws.eq_rows[sz.me++] = i;
-    ws.has_l[i] = !zero && !eq && ws.l(i) > -kInf;
-    ws.has_u[i] = !zero && !eq && ws.u(i) < kInf;
-    sz.nc += ws.has_l[i] + ws.has_u[i];
+    if (zero && (pd.l(i) > tol || pd.u(i) < -tol)) violated_zero_row = i;
+    const bool eq = !zero && pd.l(i) == pd.u(i);
+    rows.eq_index[i] = eq ? rows.me : -1;
+    if (eq) rows.eq_rows[rows.me++] = i;
+    rows.has_l[i] = !zero && !eq && pd.l(i) > -kInf;
+    rows.has_u[i] = !zero && !eq && pd.u(i) < kInf;
+    rows.nc += rows.has_l[i] + rows.has_u[i];
   }
+  const int dim = n + rows.me;
   const bool warm = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
   ws.warm_pending = false;
   // Direction buffers start clean: rows may have changed kind since the last
   // solve (bound added or removed, equality or not).
-  for (Vectors* v : {&ws.ip_dir, &ws.ip_corr, &ws.ip_rhs, &ws.ip_res}) v->SetZero();
+  for (Vectors* v : {&ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) v->SetZero();
   if (violated_zero_row >= 0) {
     ws.x.setZero();
     ws.y.setZero();
-    ws.y(violated_zero_row) = ws.l(violated_zero_row) > 0.0 ? -1.0 : 1.0;
+    ws.y(violated_zero_row) = pd.l(violated_zero_row) > 0.0 ? -1.0 : 1.0;
     WriteSummary(ws, QpStatus::kPrimalInfeasible, 0, summary);
     return summary;
   }
-  const double h_scale = std::max(1.0, ws.h.diagonal().cwiseAbs().maxCoeff());
+  const double h_scale = std::max(1.0, pd.h.diagonal().cwiseAbs().maxCoeff());
   const double reg_p = kRegPrimal * h_scale;
   const double reg_d = kRegDual;
+  const NewtonSystem sys{pd, rows, pt, ipm.kkt};
 
   // Starting point (after Mehrotra 1992): x̂ minimises ½xᵀHx + gᵀx +
   // ½·prox·‖x‖² + ½ Σ (distance of each finite side to its bound)², subject to
   // the equalities; s, z are then shifted positive. A warm start replaces x̂.
   for (int i = 0; i < m; ++i) {
-    ws.ip_sl(i) = ws.ip_su(i) = 1.0;
-    ws.ip_zl(i) = ws.has_l[i] ? 1.0 : 0.0;
-    ws.ip_zu(i) = ws.has_u[i] ? 1.0 : 0.0;
+    pt.sl(i) = pt.su(i) = 1.0;
+    pt.zl(i) = rows.has_l[i] ? 1.0 : 0.0;
+    pt.zu(i) = rows.has_u[i] ? 1.0 : 0.0;
   }
-  ws.ip_ye.setZero();
+  pt.ye.setZero();
   if (warm) {
-    ws.ip_x = ws.x;
+    pt.x = ws.x;
   } else {
-    ws.ip_x.setZero();
-    Assemble(ws, sz, kInitialProx * h_scale, reg_p, reg_d);
-    FactorLdl(ws.kkt, sz.dim(), n, reg_p, reg_d);
-    ResidualRhs(ws);
+    pt.x.setZero();
+    Assemble(pd, rows, pt, kInitialProx * h_scale, reg_p, reg_d, ipm.kkt, scratch.nonzero);
+    FactorLdl(ipm.kkt, dim, n, reg_p, reg_d);
+    ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
     for (int i = 0; i < m; ++i) {
-      ws.ip_rhs.zl(i) = ws.has_l[i] ? -1.0 : 0.0;  // ξ = −s∘z (target s∘z = 0)
-      ws.ip_rhs.zu(i) = ws.has_u[i] ? -1.0 : 0.0;
+      ipm.rhs.zl(i) = rows.has_l[i] ? -1.0 : 0.0;  // ξ = −s∘z (target s∘z = 0)
+      ipm.rhs.zu(i) = rows.has_u[i] ? -1.0 : 0.0;
     }
-    SolveNewton(ws, sz, ws.ip_rhs, ws.ip_dir);
-    ws.ip_x = ws.ip_dir.x;
+    SolveNewton(sys, ipm.rhs, ipm.dir, scratch);
+    pt.x = ipm.dir.x;
   }
-  ws.ip_ad.noalias() = ws.at.transpose() * ws.ip_x;
+  scratch.ad.noalias() = pd.at.transpose() * pt.x;
   double min_s = kInf;
   for (int i = 0; i < m; ++i) {
-    if (ws.has_l[i]) min_s = std::min(min_s, ws.ip_ad(i) - ws.l(i));
-    if (ws.has_u[i]) min_s = std::min(min_s, ws.u(i) - ws.ip_ad(i));
+    if (rows.has_l[i]) min_s = std::min(min_s, scratch.ad(i) - pd.l(i));
+    if (rows.has_u[i]) min_s = std::min(min_s, pd.u(i) - scratch.ad(i));
   }
   const double shift = std::max(kInitialSlack, -1.5 * min_s);
   for (int i = 0; i < m; ++i) {
-    if (ws.has_l[i]) {
-      ws.ip_sl(i) = std::max(ws.ip_ad(i) - ws.l(i), 0.0) + shift;
-      ws.ip_zl(i) = shift;
+    if (rows.has_l[i]) {
+      pt.sl(i) = std::max(scratch.ad(i) - pd.l(i), 0.0) + shift;
+      pt.zl(i) = shift;
     }
-    if (ws.has_u[i]) {
-      ws.ip_su(i) = std::max(ws.u(i) - ws.ip_ad(i), 0.0) + shift;
-      ws.ip_zu(i) = shift;
+    if (rows.has_u[i]) {
+      pt.su(i) = std::max(pd.u(i) - scratch.ad(i), 0.0) + shift;
+      pt.zu(i) = shift;
     }
   }
-  ws.ip_dytot.setZero();
-  ws.ip_dir.x.setZero();
+  ipm.dy.setZero();
+  ipm.dir.x.setZero();
 
   QpStatus status = QpStatus::kMaxIterations;
   const int cap = std::min(ws.settings.max_iterations, ws.settings.max_ipm_iterations);
   int iter = 0;
   for (;; ++iter) {
-    ResidualRhs(ws);  // also ip_ytot
-    const KktCheck kkt = EvaluateKkt(ws, ws.ip_x, ws.ip_ytot);
+    ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
+    const KktCheck kkt = EvaluateKkt(pd, ws.settings, pt.x, ipm.y, ws.products);
     if (!kkt.finite) {
       status = QpStatus::kNumericalFailure;
       break;
@@ -350,11 +374,11 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
       status = QpStatus::kSolved;
       break;
     }
-    if (iter > 0 && IsInfeasibilityCertificate(ws, ws.ip_dytot)) {
+    if (iter > 0 && IsInfeasibilityCertificate(pd, inf_tol, ipm.dy, ws.products)) {
       status = QpStatus::kPrimalInfeasible;
       break;
     }
-    if (iter > 0 && IsUnboundedDirection(ws, ws.ip_dir.x)) {
+    if (iter > 0 && IsUnboundedDirection(pd, inf_tol, ipm.dir.x, ws.products)) {
       status = QpStatus::kDualInfeasible;
       break;
     }
@@ -362,60 +386,60 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
       status = QpStatus::kMaxIterations;
       break;
     }
-    const double mu = sz.nc > 0 ? Complementarity(ws, 0.0) / sz.nc : 0.0;
-    Assemble(ws, sz, 0.0, reg_p, reg_d);
-    FactorLdl(ws.kkt, sz.dim(), n, reg_p, reg_d);
+    const double mu = rows.nc > 0 ? Complementarity(rows, pt, ipm.dir, 0.0) / rows.nc : 0.0;
+    Assemble(pd, rows, pt, 0.0, reg_p, reg_d, ipm.kkt, scratch.nonzero);
+    FactorLdl(ipm.kkt, dim, n, reg_p, reg_d);
 
     // Predictor (affine scaling): ξ = −s∘z.
     for (int i = 0; i < m; ++i) {
-      ws.ip_rhs.zl(i) = ws.has_l[i] ? -ws.ip_sl(i) * ws.ip_zl(i) : 0.0;
-      ws.ip_rhs.zu(i) = ws.has_u[i] ? -ws.ip_su(i) * ws.ip_zu(i) : 0.0;
+      ipm.rhs.zl(i) = rows.has_l[i] ? -pt.sl(i) * pt.zl(i) : 0.0;
+      ipm.rhs.zu(i) = rows.has_u[i] ? -pt.su(i) * pt.zu(i) : 0.0;
     }
-    Direction(ws, sz);
+    Direction(sys, ipm.rhs, ipm.dir, ipm.corr, ipm.res, scratch);
     double sigma = 0.0;
-    if (sz.nc > 0 && mu > 0.0) {
-      const double alpha_aff = MaxStep(ws);
-      const double mu_aff = Complementarity(ws, alpha_aff) / sz.nc;
+    if (rows.nc > 0 && mu > 0.0) {
+      const double alpha_aff = MaxStep(rows, pt, ipm.dir);
+      const double mu_aff = Complementarity(rows, pt, ipm.dir, alpha_aff) / rows.nc;
       sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
       // Corrector: ξ = σμ − s∘z − Δsᵃ∘Δzᵃ.
       for (int i = 0; i < m; ++i) {
-        const double cl = ws.ip_dir.sl(i) * ws.ip_dir.zl(i);
-        const double cu = ws.ip_dir.su(i) * ws.ip_dir.zu(i);
-        ws.ip_rhs.zl(i) = ws.has_l[i] ? sigma * mu - ws.ip_sl(i) * ws.ip_zl(i) - cl : 0.0;
-        ws.ip_rhs.zu(i) = ws.has_u[i] ? sigma * mu - ws.ip_su(i) * ws.ip_zu(i) - cu : 0.0;
+        const double cl = ipm.dir.sl(i) * ipm.dir.zl(i);
+        const double cu = ipm.dir.su(i) * ipm.dir.zu(i);
+        ipm.rhs.zl(i) = rows.has_l[i] ? sigma * mu - pt.sl(i) * pt.zl(i) - cl : 0.0;
+        ipm.rhs.zu(i) = rows.has_u[i] ? sigma * mu - pt.su(i) * pt.zu(i) - cu : 0.0;
       }
-      Direction(ws, sz);
+      Direction(sys, ipm.rhs, ipm.dir, ipm.corr, ipm.res, scratch);
     }
-    const double alpha = std::min(1.0, kStepFraction * MaxStep(ws));
-    if (!(alpha > 0.0) || !ws.ip_dir.x.allFinite()) {
+    const double alpha = std::min(1.0, kStepFraction * MaxStep(rows, pt, ipm.dir));
+    if (!(alpha > 0.0) || !ipm.dir.x.allFinite()) {
       status = QpStatus::kNumericalFailure;
       break;
     }
-    const Vectors& d = ws.ip_dir;
-    ws.ip_x += alpha * d.x;
+    const Vectors& d = ipm.dir;
+    pt.x += alpha * d.x;
     for (int i = 0; i < m; ++i) {
-      if (ws.eq_index[i] >= 0) ws.ip_ye(i) += alpha * d.ye(i);
-      if (ws.has_l[i]) {
-        ws.ip_sl(i) += alpha * d.sl(i);
-        ws.ip_zl(i) += alpha * d.zl(i);
+      if (rows.eq_index[i] >= 0) pt.ye(i) += alpha * d.ye(i);
+      if (rows.has_l[i]) {
+        pt.sl(i) += alpha * d.sl(i);
+        pt.zl(i) += alpha * d.zl(i);
       }
-      if (ws.has_u[i]) {
-        ws.ip_su(i) += alpha * d.su(i);
-        ws.ip_zu(i) += alpha * d.zu(i);
+      if (rows.has_u[i]) {
+        pt.su(i) += alpha * d.su(i);
+        pt.zu(i) += alpha * d.zu(i);
       }
     }
-    Composite(ws, d.ye, d.zl, d.zu, ws.ip_dytot);
+    Composite(rows, d.ye, d.zl, d.zu, ipm.dy);
   }
 
   if (status == QpStatus::kPrimalInfeasible) {
-    ws.x = ws.ip_x;
-    ws.y = ws.ip_dytot / ws.ip_dytot.lpNorm<Eigen::Infinity>();
+    ws.x = pt.x;
+    ws.y = ipm.dy / ipm.dy.lpNorm<Eigen::Infinity>();
   } else if (status == QpStatus::kDualInfeasible) {
-    ws.x = ws.ip_dir.x / ws.ip_dir.x.lpNorm<Eigen::Infinity>();
+    ws.x = ipm.dir.x / ipm.dir.x.lpNorm<Eigen::Infinity>();
     ws.y.setZero();
   } else {
-    ws.x = ws.ip_x;
-    ws.y = ws.ip_ytot;
+    ws.x = pt.x;
+    ws.y = ipm.y;
   }
   WriteSummary(ws, status, iter, summary);
   return summary;

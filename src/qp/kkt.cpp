@@ -6,19 +6,22 @@
 
 namespace fmpc::qp::internal {
 
-KktCheck EvaluateKkt(QpSolver::Workspace& ws, const Eigen::VectorXd& x,
-                     const Eigen::VectorXd& y) noexcept {
-  const QpSettings& s = ws.settings;
+KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& s, const Eigen::VectorXd& x,
+                     const Eigen::VectorXd& y, KktProducts& products) noexcept {
+  const ProblemData& p = problem;
+  Eigen::VectorXd& hx = products.hx;
+  Eigen::VectorXd& ax = products.ax;
+  Eigen::VectorXd& aty = products.aty;
   KktCheck k;
   k.finite = x.allFinite() && y.allFinite();
   if (!k.finite) return k;
-  ws.hx.noalias() = ws.h * x;
-  ws.ax.noalias() = ws.at.transpose() * x;
-  ws.aty.noalias() = ws.at * y;
+  hx.noalias() = p.h * x;
+  ax.noalias() = p.at.transpose() * x;
+  aty.noalias() = p.at * y;
 
   double ax_norm = 0.0, proj_norm = 0.0, y_ax = 0.0;
-  for (int i = 0; i < ws.m; ++i) {
-    const double a = ws.ax(i), lo = ws.l(i), hi = ws.u(i), yi = y(i);
+  for (int i = 0; i < p.m(); ++i) {
+    const double a = ax(i), lo = p.l(i), hi = p.u(i), yi = y(i);
     const double proj = std::clamp(a, lo, hi);
     k.primal = std::max(k.primal, std::abs(a - proj));
     ax_norm = std::max(ax_norm, std::abs(a));
@@ -32,54 +35,57 @@ KktCheck EvaluateKkt(QpSolver::Workspace& ws, const Eigen::VectorXd& x,
   k.primal_tol = s.eps_abs + s.eps_rel * std::max(ax_norm, proj_norm);
 
   double dual = 0.0;
-  for (int j = 0; j < ws.n; ++j) dual = std::max(dual, std::abs(ws.hx(j) + ws.g(j) + ws.aty(j)));
+  for (int j = 0; j < p.n(); ++j) dual = std::max(dual, std::abs(hx(j) + p.g(j) + aty(j)));
   k.dual = dual;
-  const double hx_norm = ws.hx.lpNorm<Eigen::Infinity>();
-  const double g_norm = ws.g.lpNorm<Eigen::Infinity>();
-  const double aty_norm = ws.m > 0 ? ws.aty.lpNorm<Eigen::Infinity>() : 0.0;
+  const double hx_norm = hx.lpNorm<Eigen::Infinity>();
+  const double g_norm = p.g.lpNorm<Eigen::Infinity>();
+  const double aty_norm = p.m() > 0 ? aty.lpNorm<Eigen::Infinity>() : 0.0;
   k.dual_tol = s.eps_abs + s.eps_rel * std::max({hx_norm, g_norm, aty_norm});
 
-  const double xhx = x.dot(ws.hx);
-  const double gx = ws.g.dot(x);
+  const double xhx = x.dot(hx);
+  const double gx = p.g.dot(x);
   k.objective = 0.5 * xhx + gx;
   k.complementarity_tol = s.eps_abs + s.eps_rel * std::max({std::abs(xhx), std::abs(gx), y_ax});
   k.finite = std::isfinite(k.objective) && std::isfinite(k.dual) && std::isfinite(k.primal);
   return k;
 }
 
-bool IsUnboundedDirection(QpSolver::Workspace& ws, const Eigen::VectorXd& d) noexcept {
-  const double tol = ws.settings.infeasibility_tol;
+bool IsUnboundedDirection(const ProblemData& p, double tol, const Eigen::VectorXd& d,
+                          KktProducts& products) noexcept {
+  Eigen::VectorXd& hd = products.hx;
+  Eigen::VectorXd& ad = products.ax;
   const double nd = d.lpNorm<Eigen::Infinity>();
   if (!(nd > 0.0) || !std::isfinite(nd)) return false;
-  const double g_norm = ws.g.lpNorm<Eigen::Infinity>();
-  if (!(ws.g.dot(d) < -tol * nd * g_norm)) return false;
-  ws.hx.noalias() = ws.h * d;
-  const double max_diag = ws.h.diagonal().cwiseAbs().maxCoeff();
-  if (ws.hx.lpNorm<Eigen::Infinity>() > tol * nd * max_diag) return false;
-  ws.ax.noalias() = ws.at.transpose() * d;
-  for (int i = 0; i < ws.m; ++i) {
-    const double slack = tol * nd * ws.row_norm(i);
-    if (ws.u(i) < kInf && ws.ax(i) > slack) return false;
-    if (ws.l(i) > -kInf && ws.ax(i) < -slack) return false;
+  const double g_norm = p.g.lpNorm<Eigen::Infinity>();
+  if (!(p.g.dot(d) < -tol * nd * g_norm)) return false;
+  hd.noalias() = p.h * d;
+  const double max_diag = p.h.diagonal().cwiseAbs().maxCoeff();
+  if (hd.lpNorm<Eigen::Infinity>() > tol * nd * max_diag) return false;
+  ad.noalias() = p.at.transpose() * d;
+  for (int i = 0; i < p.m(); ++i) {
+    const double slack = tol * nd * p.row_norm(i);
+    if (p.u(i) < kInf && ad(i) > slack) return false;
+    if (p.l(i) > -kInf && ad(i) < -slack) return false;
   }
   return true;
 }
 
-bool IsInfeasibilityCertificate(QpSolver::Workspace& ws, const Eigen::VectorXd& dy) noexcept {
-  const double tol = ws.settings.infeasibility_tol;
+bool IsInfeasibilityCertificate(const ProblemData& p, double tol, const Eigen::VectorXd& dy,
+                                KktProducts& products) noexcept {
+  Eigen::VectorXd& aty = products.aty;
   double support = 0.0, a_scale = 0.0, b_scale = 0.0;
-  for (int i = 0; i < ws.m; ++i) {
+  for (int i = 0; i < p.m(); ++i) {
     const double yi = dy(i);
     if (yi == 0.0) continue;
-    const double bound = yi > 0.0 ? ws.u(i) : ws.l(i);
+    const double bound = yi > 0.0 ? p.u(i) : p.l(i);
     if (!std::isfinite(bound)) return false;
     support += yi * bound;
-    a_scale += std::abs(yi) * ws.row_norm(i);
+    a_scale += std::abs(yi) * p.row_norm(i);
     b_scale += std::abs(yi) * std::max(1.0, std::abs(bound));
   }
   if (b_scale == 0.0 || !std::isfinite(support)) return false;
-  ws.aty.noalias() = ws.at * dy;
-  return ws.aty.lpNorm<Eigen::Infinity>() <= tol * a_scale && support < -tol * b_scale;
+  aty.noalias() = p.at * dy;
+  return aty.lpNorm<Eigen::Infinity>() <= tol * a_scale && support < -tol * b_scale;
 }
 
 }  // namespace fmpc::qp::internal

@@ -90,45 +90,53 @@ void QpSettings::Validate() const {
 
 QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
     : n(n_in), m(m_in), settings(s) {
-  h.setZero(n, n);
-  at.setZero(n, m);
-  row_norm.setZero(m);
-  g.setZero(n);
-  l.setConstant(m, -kInf);
-  u.setConstant(m, kInf);
+  problem.h.setZero(n, n);
+  problem.at.setZero(n, m);
+  problem.row_norm.setZero(m);
+  problem.g.setZero(n);
+  problem.l.setConstant(m, -kInf);
+  problem.u.setConstant(m, kInf);
   factor.Resize(n);
-  j.setZero(n, n);
-  r.setZero(n, n);
-  w_row.assign(n, 0);
-  w_side.assign(n, 0);
-  w_u.setZero(n);
-  slot_of_row.assign(m, -1);
-  redundant.assign(m, 0);
-  for (Eigen::VectorXd* vec : {&gi_x, &d, &z, &rv, &v, &c, &geff, &xc, &dx, &hx, &aty, &x}) {
-    vec->setZero(n);
-  }
-  ax.setZero(m);
+  products.hx.setZero(n);
+  products.ax.setZero(m);
+  products.aty.setZero(n);
+  internal::ActiveSetState& w = active_set;
+  w.j.setZero(n, n);
+  w.r.setZero(n, n);
+  w.w_row.assign(n, 0);
+  w.w_side.assign(n, 0);
+  w.w_u.setZero(n);
+  w.slot_of_row.assign(m, -1);
+  w.redundant.assign(m, 0);
+  x.setZero(n);
   y.setZero(m);
   active.assign(m, 0);
-  if (settings.solver == QpSolverKind::kInteriorPoint) {
-    kkt.setZero(n + m, n + m);
-    for (Eigen::VectorXd* vec :
-         {&ip_ye, &ip_sl, &ip_su, &ip_zl, &ip_zu, &ip_ytot, &ip_dytot, &ip_w, &ip_ad}) {
-      vec->setZero(m);
+  if (settings.solver == QpSolverKind::kActiveSet) {
+    for (Eigen::VectorXd* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
+                                 &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
+      vec->setZero(n);
     }
-    ip_x.setZero(n);
-    for (IpmVectors* vec : {&ip_dir, &ip_corr, &ip_rhs, &ip_res}) vec->Resize(n, m);
-    ip_kr.setZero(n + m);
-    eq_rows.assign(m, 0);
-    eq_index.assign(m, -1);
-    nz.assign(n, 0);
-    has_l.assign(m, 0);
-    has_u.assign(m, 0);
+    gi.ax.setZero(m);
+  } else {
+    ipm.kkt.setZero(n + m, n + m);
+    for (internal::IpmVectors* vec : {&ipm.point, &ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) {
+      vec->Resize(n, m);
+    }
+    ipm.y.setZero(m);
+    ipm.dy.setZero(m);
+    ipm.rows.eq_rows.assign(m, 0);
+    ipm.rows.eq_index.assign(m, -1);
+    ipm.rows.has_l.assign(m, 0);
+    ipm.rows.has_u.assign(m, 0);
+    ipm.scratch.w.setZero(m);
+    ipm.scratch.ad.setZero(m);
+    ipm.scratch.reduced.setZero(n + m);
+    ipm.scratch.nonzero.assign(n, 0);
   }
-  factor.Factorize(h, settings);
+  factor.Factorize(problem.h, settings);
 }
 
-void QpSolver::Workspace::IpmVectors::Resize(int n_in, int m_in) {
+void internal::IpmVectors::Resize(int n_in, int m_in) {
   x.setZero(n_in);
   for (Eigen::VectorXd* vec : {&ye, &sl, &su, &zl, &zu}) vec->setZero(m_in);
 }
@@ -208,10 +216,10 @@ bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   Workspace& ws = *ws_;
   FMPC_DEMAND(H.rows() == ws.n && H.cols() == ws.n);
   if (FindHessianDefect(H, ws.settings.symmetry_tol).row >= 0) return false;
-  ws.h.triangularView<Eigen::Lower>() = H;
-  ws.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
-  ws.factor.Factorize(ws.h, ws.settings);
-  ws.jr_valid = false;
+  ws.problem.h.triangularView<Eigen::Lower>() = H;
+  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  ws.factor.Factorize(ws.problem.h, ws.settings);
+  ws.active_set.jr_valid = false;
   return true;
 }
 
@@ -227,9 +235,9 @@ bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noe
   Workspace& ws = *ws_;
   FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
   if (!A.allFinite()) return false;
-  ws.at = A.transpose();
-  for (int i = 0; i < ws.m; ++i) ws.row_norm(i) = ws.at.col(i).norm();
-  ws.jr_valid = false;
+  ws.problem.at = A.transpose();
+  for (int i = 0; i < ws.m; ++i) ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+  ws.active_set.jr_valid = false;
   return true;
 }
 
@@ -245,17 +253,17 @@ void QpSolver::SetConstraintRow(
     if (!std::isfinite(a(k)))
       ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
   }
-  ws.at.col(i) = a;
-  ws.row_norm(i) = a.norm();
-  if (ws.slot_of_row[i] >= 0) ws.jr_valid = false;
+  ws.problem.at.col(i) = a;
+  ws.problem.row_norm(i) = a.norm();
+  if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
 }
 
 void QpSolver::SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g) {
   Workspace& ws = *ws_;
   RequireSize("g", g.rows(), g.cols(), ws.n, 1);
   RequireFiniteVector("g", g);
-  ws.g = g;
-  ws.data_finite = true;
+  ws.problem.g = g;
+  ws.problem.data_finite = true;
 }
 
 void QpSolver::SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
@@ -277,10 +285,10 @@ void QpSolver::SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
     if (u(i) <= -kInfiniteBound) ThrowInputError(At(Index1("u", i)), "u > -inf", NumberText(u(i)));
   }
   for (int i = 0; i < ws.m; ++i) {
-    ws.l(i) = LowerBound(l(i));
-    ws.u(i) = UpperBound(u(i));
+    ws.problem.l(i) = LowerBound(l(i));
+    ws.problem.u(i) = UpperBound(u(i));
   }
-  ws.bounds_crossed = false;
+  ws.problem.bounds_crossed = false;
 }
 
 QpSummary QpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
@@ -288,16 +296,16 @@ QpSummary QpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
                           const Eigen::Ref<const Eigen::VectorXd>& u) noexcept {
   Workspace& ws = *ws_;
   FMPC_DEMAND(g.size() == ws.n && l.size() == ws.m && u.size() == ws.m);
-  ws.g = g;
-  ws.data_finite = g.allFinite();
-  ws.bounds_crossed = false;
+  ws.problem.g = g;
+  ws.problem.data_finite = g.allFinite();
+  ws.problem.bounds_crossed = false;
   for (int i = 0; i < ws.m; ++i) {
-    if (std::isnan(l(i)) || std::isnan(u(i))) ws.data_finite = false;
+    if (std::isnan(l(i)) || std::isnan(u(i))) ws.problem.data_finite = false;
     if (l(i) > u(i) || l(i) >= kInfiniteBound || u(i) <= -kInfiniteBound) {
-      ws.bounds_crossed = true;  // no x satisfies this row
+      ws.problem.bounds_crossed = true;  // no x satisfies this row
     }
-    ws.l(i) = LowerBound(l(i));
-    ws.u(i) = UpperBound(u(i));
+    ws.problem.l(i) = LowerBound(l(i));
+    ws.problem.u(i) = UpperBound(u(i));
   }
   return Solve();
 }
@@ -306,9 +314,9 @@ QpSummary QpSolver::Solve() noexcept {
   const auto start = std::chrono::steady_clock::now();
   Workspace& ws = *ws_;
   QpSummary summary;
-  if (!ws.data_finite) {
+  if (!ws.problem.data_finite) {
     summary.status = QpStatus::kNumericalFailure;
-  } else if (ws.bounds_crossed) {
+  } else if (ws.problem.bounds_crossed) {
     summary.status = QpStatus::kPrimalInfeasible;
   } else if (ws.factor.nonconvex) {
     summary.status = QpStatus::kNonConvex;
@@ -317,7 +325,8 @@ QpSummary QpSolver::Solve() noexcept {
   } else {
     summary = internal::SolveActiveSet(ws);
   }
-  if (summary.status == QpStatus::kNonConvex || !ws.data_finite || ws.bounds_crossed) {
+  if (summary.status == QpStatus::kNonConvex || !ws.problem.data_finite ||
+      ws.problem.bounds_crossed) {
     ws.x.setZero();
     ws.y.setZero();
     std::fill(ws.active.begin(), ws.active.end(), std::int8_t{0});
@@ -334,13 +343,13 @@ void QpSolver::WarmStart(const Eigen::Ref<const Eigen::VectorXd>& x,
   RequireSize("y", y.rows(), y.cols(), ws.m, 1);
   RequireFiniteVector("x", x);
   RequireFiniteVector("y", y);
-  internal::ClearActiveSet(ws);
-  for (int i = 0; i < ws.m && ws.q < ws.n; ++i) {
+  internal::ClearActiveSet(ws.active_set);
+  for (int i = 0; i < ws.m && ws.active_set.q < ws.n; ++i) {
     if (y(i) == 0.0) continue;
-    ws.w_row[ws.q] = i;
-    ws.w_side[ws.q] = y(i) > 0.0 ? 1 : -1;
-    ws.slot_of_row[i] = ws.q;
-    ++ws.q;
+    ws.active_set.w_row[ws.active_set.q] = i;
+    ws.active_set.w_side[ws.active_set.q] = y(i) > 0.0 ? 1 : -1;
+    ws.active_set.slot_of_row[i] = ws.active_set.q;
+    ++ws.active_set.q;
   }
   ws.x = x;
   ws.y = y;
@@ -359,19 +368,19 @@ void QpSolver::WarmStart(std::span<const std::int8_t> active_set) {
       ThrowInputError(At(Index1("active_set", i)), "-1, 0 or 1", std::to_string(active_set[i]));
     }
   }
-  internal::ClearActiveSet(ws);
-  for (int i = 0; i < ws.m && ws.q < ws.n; ++i) {
+  internal::ClearActiveSet(ws.active_set);
+  for (int i = 0; i < ws.m && ws.active_set.q < ws.n; ++i) {
     if (active_set[i] == 0) continue;
-    ws.w_row[ws.q] = i;
-    ws.w_side[ws.q] = active_set[i];
-    ws.slot_of_row[i] = ws.q;
-    ++ws.q;
+    ws.active_set.w_row[ws.active_set.q] = i;
+    ws.active_set.w_side[ws.active_set.q] = active_set[i];
+    ws.active_set.slot_of_row[i] = ws.active_set.q;
+    ++ws.active_set.q;
   }
   ws.warm_pending = true;
 }
 
 void QpSolver::ResetWarmStart() noexcept {
-  internal::ClearActiveSet(*ws_);
+  internal::ClearActiveSet(ws_->active_set);
   ws_->have_solution = false;
   ws_->warm_pending = false;
 }

@@ -46,98 +46,163 @@ struct KktCheck {
   }
 };
 
+/// The problem as stored (docs/qp.md §1). Written by QpSolver's Set*/Update*
+/// calls and Solve(g, l, u); read (never written) by both algorithms.
+struct ProblemData {
+  Eigen::MatrixXd h;            ///< n×n, H, both triangles (symmetrised from the lower)
+  Eigen::MatrixXd at;           ///< n×m, Aᵀ: column i = row i of A
+  Eigen::VectorXd row_norm;     ///< m, ‖a_i‖₂
+  Eigen::VectorXd g;            ///< n, gradient
+  Eigen::VectorXd l, u;         ///< m each, bounds, ±inf for no bound
+  bool data_finite = true;      ///< g, l, u passed to Solve(g,l,u) are usable
+  bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
+  [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
+  [[nodiscard]] int m() const noexcept { return static_cast<int>(l.size()); }
+};
+
+/// The products a residual or certificate check computes (kkt.cpp). Each
+/// check overwrites the ones it names; after EvaluateKkt(x, y) they are the
+/// products at (x, y), which SolveInteriorPoint's summary reads (ax).
+struct KktProducts {
+  Eigen::VectorXd hx;   ///< n, H·x (H·d in IsUnboundedDirection)
+  Eigen::VectorXd ax;   ///< m, A·x (A·d in IsUnboundedDirection)
+  Eigen::VectorXd aty;  ///< n, Aᵀ·y (Aᵀ·dy in IsInfeasibilityCertificate)
+};
+
+/// The Goldfarb–Idnani working set W and its factors (active_set.cpp):
+/// J = L⁻ᵀQ and JᵀN = [R; 0] for the normals N (n×q) of the active sides.
+/// Kept between solves (the warm start); written by the active-set method and
+/// by QpSolver's WarmStart/ResetWarmStart, SetConstraintRow (jr_valid).
+struct ActiveSetState {
+  Eigen::MatrixXd j;                   ///< n×n, J = L⁻ᵀQ
+  Eigen::MatrixXd r;                   ///< n×n, upper-triangular R (top-left q×q used)
+  std::vector<int> w_row;              ///< n, active row of slot k < q
+  std::vector<std::int8_t> w_side;     ///< n, +1 upper (u_i), −1 lower (l_i)
+  Eigen::VectorXd w_u;                 ///< n, GI multiplier u_k ≥ 0 of slot k (inequalities)
+  std::vector<int> slot_of_row;        ///< m, slot of row i, or −1
+  std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
+  int q = 0;                           ///< active-set size
+  bool jr_valid = false;               ///< J, R match W, the factor and A
+  int updates = 0;                     ///< Givens add/drop updates since J was rebuilt from J0
+};
+
+/// Vectors of one active-set solve (active_set.cpp), each named for what it
+/// holds; the helpers take the ones they read or write as arguments.
+struct ActiveSetVectors {
+  Eigen::VectorXd x;           ///< n, GI primal iterate
+  Eigen::VectorXd jt_normal;   ///< n, Jᵀn of the side being added (rotated by Append)
+  Eigen::VectorXd primal_dir;  ///< n, primal step direction z = J2 J2ᵀn
+  Eigen::VectorXd dual_dir;    ///< n (leading q), r = R⁻¹J1ᵀn: multiplier change per unit step
+  Eigen::VectorXd jt_g;        ///< n, Jᵀ·g_eff (ComputePrimalDual only)
+  Eigen::VectorXd rt_b;        ///< n (leading q), R⁻ᵀb of the active bounds (ComputePrimalDual)
+  Eigen::VectorXd g_eff;       ///< n, g − e∘centre: gradient of the proximal subproblem
+  Eigen::VectorXd centre;      ///< n, proximal centre x_c of the outer iteration
+  Eigen::VectorXd outer_step;  ///< n, x − x_c of the last outer iteration (recession test)
+  Eigen::VectorXd ax;          ///< m, A·x at the GI iterate (SelectRow only)
+};
+
+/// One primal-dual point of the interior-point method, or a Newton direction,
+/// or a right-hand side / residual of the Newton system (interior_point.cpp).
+struct IpmVectors {
+  Eigen::VectorXd x;               ///< n (x, Δx, or p1 of the stationarity row)
+  Eigen::VectorXd ye;              ///< m (ye, Δye, or p2 of the equality rows)
+  Eigen::VectorXd sl, su, zl, zu;  ///< m each (s, z, Δs, Δz, or p3..p6)
+  void Resize(int n_in, int m_in);
+  void SetZero() noexcept {
+    x.setZero();
+    ye.setZero();
+    sl.setZero();
+    su.setZero();
+    zl.setZero();
+    zu.setZero();
+  }
+};
+
+/// Kind of each row for the interior point, set at the start of each solve.
+struct IpmRows {
+  std::vector<int> eq_rows;               ///< m (leading me), the equality rows in order
+  std::vector<int> eq_index;              ///< m, position of row i in eq_rows, or −1
+  std::vector<std::int8_t> has_l, has_u;  ///< m, the side has a slack (finite, not equality)
+  int me = 0;                             ///< number of equality rows
+  int nc = 0;                             ///< number of sides with a slack
+};
+
+/// Scratch of the Newton solves (SolveNewton, NewtonResidual): no value is
+/// read by a later call.
+struct NewtonScratch {
+  Eigen::VectorXd w;         ///< m, slack-eliminated multiplier term / composite Δy
+  Eigen::VectorXd ad;        ///< m, A·Δx
+  Eigen::VectorXd reduced;   ///< n+m (leading n+me), right-hand side, then solution, of the LDLᵀ
+  std::vector<int> nonzero;  ///< n, indices of a row's nonzeros (Assemble)
+};
+
+/// Storage of the interior-point method (sized only when it is selected).
+struct IpmState {
+  Eigen::MatrixXd kkt;  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
+  IpmVectors point;     ///< the iterate (x, ye, s, z)
+  IpmVectors dir;       ///< the Newton direction of the iteration
+  IpmVectors corr;      ///< a refinement correction of dir
+  IpmVectors rhs;       ///< the Newton right-hand side
+  IpmVectors res;       ///< the residual of dir in the Newton system
+  Eigen::VectorXd y;    ///< m, composite multiplier y of the iterate (ye, or z_u − z_l)
+  Eigen::VectorXd dy;   ///< m, composite Δy of the last step (Farkas candidate)
+  IpmRows rows;
+  NewtonScratch scratch;
+};
+
 }  // namespace internal
 
+/// All storage of one QpSolver, sized once at construction.
 struct QpSolver::Workspace {
   Workspace(int n_in, int m_in, const QpSettings& s);
 
   int n;
   int m;
   QpSettings settings;
+  internal::ProblemData problem;
+  internal::HessianFactor factor;  ///< of problem.h; written by SetHessian/UpdateHessian
+  internal::KktProducts products;
+  internal::ActiveSetState active_set;
+  internal::ActiveSetVectors gi;  ///< (sized for the active-set method only)
+  internal::IpmState ipm;         ///< (sized for the interior point only)
 
-  // ---- problem data -------------------------------------------------------
-  Eigen::MatrixXd h;            ///< n×n, symmetric
-  Eigen::MatrixXd at;           ///< n×m, column i = row i of A
-  Eigen::VectorXd row_norm;     ///< m, ‖a_i‖₂
-  Eigen::VectorXd g;            ///< n
-  Eigen::VectorXd l, u;         ///< m, ±inf for no bound
-  bool data_finite = true;      ///< g, l, u passed to Solve(g,l,u) are usable
-  bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
-
-  internal::HessianFactor factor;
-
-  // ---- active-set (Goldfarb–Idnani) state ---------------------------------
-  Eigen::MatrixXd j;                   ///< n×n, J = L⁻ᵀQ
-  Eigen::MatrixXd r;                   ///< n×n, upper-triangular R (top-left q×q used)
-  std::vector<int> w_row;              ///< n, active row of slot k < q
-  std::vector<std::int8_t> w_side;     ///< n, +1 upper (u_i), −1 lower (l_i)
-  Eigen::VectorXd w_u;                 ///< n, GI multiplier (≥ 0 on inequalities)
-  std::vector<int> slot_of_row;        ///< m, slot or −1
-  std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
-  int q = 0;                           ///< active-set size
-  bool jr_valid = false;               ///< J, R match W, the factor and A
-  int updates = 0;                     ///< Givens add/drop updates since J was rebuilt from J0
-
-  // ---- vectors of the active-set method (n or m) ----------------------------
-  Eigen::VectorXd gi_x, d, z, rv, v, c, geff, xc, dx;
-  Eigen::VectorXd ax;  ///< m
-
-  // ---- interior-point workspace (sized only when the IPM is selected) --------
-  /// One Newton direction, or a right-hand side of the Newton system.
-  struct IpmVectors {
-    Eigen::VectorXd x;               ///< n (Δx, or p1 of the stationarity row)
-    Eigen::VectorXd ye;              ///< m (Δye, or p2 of the equality rows)
-    Eigen::VectorXd sl, su, zl, zu;  ///< m (Δs, Δz, or p3..p6)
-    void Resize(int n_in, int m_in);
-    void SetZero() noexcept {
-      x.setZero();
-      ye.setZero();
-      sl.setZero();
-      su.setZero();
-      zl.setZero();
-      zu.setZero();
-    }
-  };
-  Eigen::MatrixXd kkt;  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
-  Eigen::VectorXd ip_x, ip_ye, ip_sl, ip_su, ip_zl, ip_zu;  ///< iterate (n, m, m...)
-  IpmVectors ip_dir, ip_corr, ip_rhs, ip_res;      ///< direction, correction, rhs, residual
-  Eigen::VectorXd ip_ytot, ip_dytot, ip_w, ip_ad;  ///< m
-  Eigen::VectorXd ip_kr;                           ///< n+m (reduced right-hand side)
-  std::vector<int> eq_rows, eq_index, nz;          ///< m, m, n
-  std::vector<std::int8_t> has_l, has_u;           ///< m
-
-  // ---- shared vectors for residuals ------------------------------------------
-  Eigen::VectorXd hx, aty;  ///< n
-
-  // ---- solution and warm start ----------------------------------------------
+  // ---- solution and warm start: written by the algorithms, read by QpSolver
   Eigen::VectorXd x, y;             ///< n, m
-  std::vector<std::int8_t> active;  ///< m
+  std::vector<std::int8_t> active;  ///< m, −1 / 0 / +1 per row
   bool have_solution = false;       ///< x, y, W come from a previous solve
   bool warm_pending = false;        ///< WarmStart() was called since
 };
 
 namespace internal {
 
-/// Residuals of the original problem at (x, y). Uses ws.ax, ws.hx, ws.aty.
-KktCheck EvaluateKkt(QpSolver::Workspace& ws, const Eigen::VectorXd& x,
-                     const Eigen::VectorXd& y) noexcept;
-
-/// Goldfarb–Idnani with proximal outer iterations. Writes ws.x, ws.y, ws.active.
-QpSummary SolveActiveSet(QpSolver::Workspace& ws) noexcept;
-
-/// Mehrotra predictor–corrector. Writes ws.x, ws.y, ws.active.
-QpSummary SolveInteriorPoint(QpSolver::Workspace& ws) noexcept;
-
-/// Forgets the GI active set (J, R are rebuilt from J0 at the next solve).
-void ClearActiveSet(QpSolver::Workspace& ws) noexcept;
+/// Residuals of the original problem at (x, y) (x: n, y: m) against the
+/// tolerances of settings; leaves H·x, A·x, Aᵀ·y in products.
+KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& settings,
+                     const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                     KktProducts& products) noexcept;
 
 /// Tests d (n) as a dual-infeasibility certificate: Hd ≈ 0, gᵀd < 0, Ad in the
-/// recession cone of [l, u]. Uses ws.hx, ws.ax.
-bool IsUnboundedDirection(QpSolver::Workspace& ws, const Eigen::VectorXd& d) noexcept;
+/// recession cone of [l, u], relative tolerance tol. Overwrites products.hx, .ax.
+bool IsUnboundedDirection(const ProblemData& problem, double tol, const Eigen::VectorXd& d,
+                          KktProducts& products) noexcept;
 
 /// Tests dy (m) as a Farkas certificate of primal infeasibility: Aᵀdy ≈ 0 and
-/// uᵀdy⁺ − lᵀdy⁻ < 0. Uses ws.aty.
-bool IsInfeasibilityCertificate(QpSolver::Workspace& ws, const Eigen::VectorXd& dy) noexcept;
+/// uᵀdy⁺ − lᵀdy⁻ < 0, relative tolerance tol. Overwrites products.aty.
+bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Eigen::VectorXd& dy,
+                                KktProducts& products) noexcept;
+
+/// Forgets the GI working set (J, R are rebuilt from J0 at the next solve).
+void ClearActiveSet(ActiveSetState& active_set) noexcept;
+
+/// Goldfarb–Idnani with proximal outer iterations on ws.problem and ws.factor,
+/// from ws.active_set (updated) and the warm start; writes ws.x, ws.y,
+/// ws.active, ws.have_solution, ws.warm_pending. Scratch: ws.gi, ws.products.
+QpSummary SolveActiveSet(QpSolver::Workspace& ws) noexcept;
+
+/// Mehrotra predictor–corrector on ws.problem from the warm start; writes
+/// ws.x, ws.y, ws.active, ws.have_solution, ws.warm_pending. Scratch: ws.ipm,
+/// ws.products.
+QpSummary SolveInteriorPoint(QpSolver::Workspace& ws) noexcept;
 
 }  // namespace internal
 }  // namespace fmpc::qp
