@@ -30,10 +30,11 @@
 #   *.csv:        the columns solve_time_us and step_time_us
 # Every other value is compared as the exact text the binary wrote (numbers
 # included), so the check is bit-identical at the printed precision.
-# summary.json's `settings` echoes every option: a key that only the new
-# build writes (an option added with its default) is listed but not counted as
-# a difference unless --strict-keys; a changed value, or a key the new build
-# lost, is a difference.
+# summary.json's `settings` echoes the options (inputs, not results): a key
+# that only one build writes (an option added, renamed or removed) is listed
+# but not counted as a difference unless --strict-keys; a changed value of a
+# key both write is a difference. When results change on purpose, move the
+# default baseline (and CI's) to the commit that changed them.
 #
 # Prints one line per file and a table of files compared / identical /
 # different; exits 1 on any difference or missing file, 2 on a usage or build
@@ -150,11 +151,10 @@ def compare_json(a_path, b_path):
     for k in sorted(set(a) | set(b)):
         if timing_key(k):
             continue
-        if k not in b:
-            diffs.append(f"{k}: only in the baseline")
-        elif k not in a:
+        if k not in a or k not in b:
+            where = "the baseline" if k in a else "the new build"
             (diffs if strict_keys or not k.startswith("settings.") else added).append(
-                f"{k}: only in the new build")
+                f"{k}: only in {where}")
         elif a[k] != b[k]:
             diffs.append(f"{k}: {a[k]} vs {b[k]}")
     return diffs, added
