@@ -54,7 +54,7 @@ void StepBenchmark(benchmark::State& state) {
   o.horizon.control_steps = static_cast<int>(state.range(1));
   const model::Reference ref = BenchReference();
   // Heap held by the controller (workspace, QP and condensed matrices included),
-  // measured by the allocator itself rather than counted by hand.
+  // as glibc's heap reports it (mallinfo2) rather than counted by hand.
   const std::size_t heap_before = mallinfo2().uordblks;
   Controller c(o, ref, 1.0);
   const std::size_t heap_bytes = mallinfo2().uordblks - heap_before;
