@@ -46,7 +46,7 @@ struct KktCheck {
   }
 };
 
-/// The problem as stored (docs/qp.md §1). Written by QpSolver's Set*/Update*
+/// The problem as stored. Written by QpSolver's Set*/Update*
 /// calls and Solve(g, l, u); read (never written) by both algorithms.
 struct ProblemData {
   Eigen::MatrixXd h;            ///< n×n, H, both triangles (symmetrised from the lower)
