@@ -56,8 +56,9 @@ class TwinTrack final : public Plant {
   }
 
   void Command(const model::Input& u, bool open_loop, double t) noexcept override {
-    command_ =
-        open_loop ? maneuver_.Command(t) : allocator_.Allocate(u, plant_.output(), mu_).command;
+    command_ = open_loop
+                   ? maneuver_.Command(t)
+                   : allocator_.Allocate(u, control::FeedbackFrom(plant_.output()), mu_).command;
   }
 
   void Log(LogRow& row, const model::Input&) const noexcept override {
