@@ -10,8 +10,8 @@
 #include "fmpc/control/mpc.hpp"
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
-#include "fmpc/io/scenario_file.hpp"
 #include "fmpc/model/flat_maps.hpp"
+#include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
 
 namespace {

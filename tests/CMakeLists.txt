@@ -15,7 +15,7 @@ target_compile_definitions(fmpc_test_support PUBLIC
 
 fmpc_add_test(NAME test_support_tests SOURCES support/alloc_counter_test.cpp)
 
-foreach(layer common geometry qp vehicle model control sim io apps report)
+foreach(layer common io geometry qp vehicle model control sim scenario apps report layering)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

@@ -9,8 +9,8 @@
 #include "commands.hpp"
 #include "figures.hpp"
 #include "fmpc/common/error.hpp"
-#include "fmpc/io/results.hpp"
-#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/scenario/results.hpp"
+#include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
 #include "progress.hpp"
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "fmpc/io/results.hpp"
+#include "fmpc/scenario/results.hpp"
 
 namespace fmpc::sim {
 namespace {

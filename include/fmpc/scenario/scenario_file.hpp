@@ -1,4 +1,6 @@
-// Loading a scenario file (sim::Scenario) with `--set` overrides.
+// Loading a scenario file (sim::Scenario) with `--set` overrides. Library
+// fmpc::scenario (above fmpc::sim, so that fmpc::io does not link the
+// simulator), namespace fmpc::io.
 //
 //   sim::Scenario sc = io::LoadScenario("paper", {"road.mu=0.6"});
 //

@@ -1,5 +1,6 @@
 // Writers of the results folder (docs/outputs.md): per-run CSV and the
-// metrics part of summary.json.
+// metrics part of summary.json. Library fmpc::scenario (above fmpc::sim, so
+// that fmpc::io does not link the simulator), namespace fmpc::io.
 #pragma once
 
 #include <span>

@@ -1,4 +1,4 @@
-#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/scenario/scenario_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "fmpc/io/results.hpp"
+#include "fmpc/scenario/results.hpp"
 
 #include <cmath>
 #include <cstdio>

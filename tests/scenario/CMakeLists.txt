@@ -1,0 +1,3 @@
+fmpc_add_test(NAME scenario_tests
+  SOURCES scenario_file_test.cpp
+  DEPS fmpc::scenario)
