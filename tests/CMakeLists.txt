@@ -26,6 +26,7 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
                  -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+                 -DINSTALL_DATA_DIR=${CMAKE_INSTALL_FULL_DATADIR}/fmpc
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

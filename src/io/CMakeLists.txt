@@ -3,4 +3,9 @@
 fmpc_add_module(NAME io
   SOURCES options_yaml.cpp json.cpp files.cpp
   DEPS fmpc::common yaml-cpp)
-target_compile_definitions(fmpc_io PRIVATE FMPC_SOURCE_DATA_DIR="${FMPC_SOURCE_DATA_DIR}")
+# io::DataDir(): a binary built in this build tree reads the source tree's
+# data; any other binary reads the installed data (<prefix>/share/fmpc).
+target_compile_definitions(fmpc_io PRIVATE
+  FMPC_SOURCE_DATA_DIR="${FMPC_SOURCE_DATA_DIR}"
+  FMPC_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  FMPC_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/fmpc")

@@ -13,6 +13,19 @@ namespace fmpc::io {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// True when `path` lies inside the folder `dir` (both made absolute, with
+// symlinks resolved as far as they exist).
+bool IsInside(const fs::path& path, const fs::path& dir) {
+  std::error_code path_ec, dir_ec;
+  const fs::path rel =
+      fs::weakly_canonical(path, path_ec).lexically_relative(fs::weakly_canonical(dir, dir_ec));
+  return !path_ec && !dir_ec && !rel.empty() && *rel.begin() != "..";
+}
+
+}  // namespace
+
 std::string DataDir() {
   if (const char* env = std::getenv("FMPC_DATA_DIR"); env != nullptr && env[0] != '\0') {
     return env;
@@ -20,10 +33,14 @@ std::string DataDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "fmpc";
-    if (fs::is_directory(installed / "scenarios", ec)) return installed.string();
+    // An installed tool, wherever its prefix was moved: <prefix>/bin/<exe>.
+    const fs::path beside = exe.parent_path().parent_path() / "share" / "fmpc";
+    if (fs::is_directory(beside / "scenarios", ec)) return beside.string();
+    // A binary of this build tree (the tool, tests, benchmarks).
+    if (IsInside(exe, FMPC_BUILD_DIR)) return FMPC_SOURCE_DATA_DIR;
   }
-  return FMPC_SOURCE_DATA_DIR;
+  // Any other program linking an installed fmpc.
+  return FMPC_INSTALL_DATA_DIR;
 }
 
 std::string DirName(const std::string& path) {

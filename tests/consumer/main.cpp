@@ -1,14 +1,26 @@
-// Builds a reference, an FMPC and one step of it, through the installed
-// package only. Exit 0 when the step is solved and finite.
+// Builds a reference, an FMPC and one step of it, and loads the shipped
+// `paper` scenario, through the installed package only. Prints the data
+// folder it uses first ("data: <io::DataDir()>", checked by run.cmake); with
+// `--data-dir` only that. Exit 0 when the scenario loads and the step is
+// solved and finite.
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include "fmpc/control/mpc.hpp"
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
+#include "fmpc/io/files.hpp"
+#include "fmpc/scenario/scenario_file.hpp"
 
-int main() {
+int main(int argc, char** argv) {
   using namespace fmpc;
+  std::printf("data: %s\n", io::DataDir().c_str());
+  if (argc > 1 && std::strcmp(argv[1], "--data-dir") == 0) return 0;
+  const sim::Scenario paper = io::LoadScenario("paper");
+  std::printf("consumer: scenario %s, vehicle %s\n", paper.name.c_str(),
+              paper.vehicle_file.c_str());
+
   const geometry::Segment segments[] = {geometry::Line(20.0), geometry::Arc(0.02, 100.0)};
   auto path = std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments));
   geometry::SpeedOptions speed;

@@ -7,9 +7,16 @@
 
 namespace fmpc::io {
 
-/// The folder holding the shipped scenarios/, vehicles/, tracks/ and python/:
-/// $FMPC_DATA_DIR if set; else <exe>/../share/fmpc for an installed tool;
-/// else the source tree the build came from.
+/// The folder holding the shipped scenarios/, vehicles/, tracks/ and python/,
+/// the first of:
+/// 1. $FMPC_DATA_DIR, if set and not empty;
+/// 2. <exe>/../share/fmpc, if it holds scenarios/ (an installed `fmpc`, also
+///    after its prefix was moved, e.g. `cmake --install --prefix`);
+/// 3. the source tree fmpc was built from, if the running executable lies in
+///    that build tree (the tool, tests and benchmarks of a build);
+/// 4. the configured install location <CMAKE_INSTALL_PREFIX>/share/fmpc
+///    (any other program linking an installed fmpc), whether or not it exists.
+/// Never throws; a missing folder shows up when a file in it is resolved.
 std::string DataDir();
 
 /// Resolves a file named in a scenario. `name` is tried as given (absolute,
