@@ -8,6 +8,7 @@ packages=(
   cmake ninja-build g++ make pkg-config   # build
   libeigen3-dev                           # linear algebra (fixed-size vehicle maths, dense QP)
   libyaml-cpp-dev                         # scenario and vehicle files
+  nlohmann-json3-dev                      # JSON (summary.json, fmpc qp --json), header-only
   libcli11-dev                            # command line of the fmpc tool
   libgtest-dev libgmock-dev               # unit tests
   libbenchmark-dev                        # benchmarks (fmpc_bench)

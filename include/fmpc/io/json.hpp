@@ -1,7 +1,10 @@
 // A small streaming JSON writer (summary.json, `fmpc qp --json`) and the
-// options visitor that writes an options struct as a JSON object.
+// options visitor that writes an options struct as a JSON object. The
+// document is built and printed by nlohmann-json (an ordered_json, so members
+// keep the order they were written in); nlohmann stays out of this header.
 #pragma once
 
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -11,11 +14,32 @@
 
 namespace fmpc::io {
 
-/// Appends compact-but-readable JSON text to a string. Non-finite numbers are
-/// written as null (JSON has no NaN). Misuse (a value without a key inside an
-/// object, unbalanced End) is a programming error.
+/// Builds one JSON value (usually an object) call by call; str() prints it
+/// with two-space indentation, `"key": value`, one member or element per
+/// line, and a final newline after a top-level object.
+///
+/// Numbers: integers as given. A double is rounded to 10 significant digits
+/// (as "%.10g" rounds); below 1e10 an integral result prints as an integer
+/// ("3"), any other is printed by nlohmann-json (Grisu2: text that reads back
+/// as the rounded value, the same as "%.10g" except that about 1 value in 700
+/// prints with 17 digits, e.g. 6.4860174120000004e-12, and 1e10 <= |v| < 1e15
+/// prints without exponent, e.g. 12345678900.0). -0 prints as 0. Non-finite
+/// doubles are null (JSON has no NaN). Strings are UTF-8; invalid bytes
+/// become U+FFFD.
+///
+/// Misuse (a value without a key inside an object, a key repeated in one
+/// object, a key inside an array, unbalanced End, two top-level values,
+/// str() before the top-level value is complete) is a programming error
+/// (FMPC_DEMAND).
 class JsonWriter {
  public:
+  JsonWriter();
+  ~JsonWriter();
+  JsonWriter(JsonWriter&&) noexcept;
+  JsonWriter& operator=(JsonWriter&&) noexcept;
+  JsonWriter(const JsonWriter&) = delete;
+  JsonWriter& operator=(const JsonWriter&) = delete;
+
   JsonWriter& BeginObject();
   JsonWriter& EndObject();
   JsonWriter& BeginArray();
@@ -35,15 +59,13 @@ class JsonWriter {
     Key(key);
     return Value(v);
   }
-  [[nodiscard]] const std::string& str() const { return out_; }
+  /// The JSON text of the complete top-level value.
+  [[nodiscard]] const std::string& str() const;
 
  private:
-  void BeforeValue();
-  void WriteString(std::string_view v);
-  void Newline();
-  std::string out_;
-  std::vector<bool> first_;  // per open container: no element written yet
-  bool after_key_ = false;
+  struct Document;  // the nlohmann::ordered_json being built (json.cpp)
+  std::unique_ptr<Document> doc_;
+  mutable std::string text_;  // str()'s result
 };
 
 /// Options visitor writing each field as a JSON member.
