@@ -10,7 +10,7 @@
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/factory.hpp"
 #include "fmpc/geometry/builders.hpp"
-#include "fmpc/io/scenario_file.hpp"
+#include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/plant.hpp"
 #include "fmpc/sim/runner.hpp"
 #include "fmpc/sim/sensor.hpp"
