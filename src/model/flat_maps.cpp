@@ -35,12 +35,12 @@ double WrapAngle(double angle) noexcept {
 
 BodyMeasurement MeasurementFromState(const State& x, const ReferencePoint& ref) noexcept {
   BodyMeasurement m;
-  m.x = ref.x - x(kE) * std::sin(ref.psi_p);
-  m.y = ref.y + x(kE) * std::cos(ref.psi_p);
-  m.psi = ref.psi_p + ref.psi_pv + x(kPsi);
+  m.x = ref.x - x.e() * std::sin(ref.psi_p);
+  m.y = ref.y + x.e() * std::cos(ref.psi_p);
+  m.psi = ref.psi_p + ref.psi_pv + x.psi();
   m.vx = ConsistentVx(x, ref);
-  m.vy = x(kVy);
-  m.yaw_rate = x(kGamma);
+  m.vy = x.vy();
+  m.yaw_rate = x.gamma();
   return m;
 }
 
@@ -60,46 +60,46 @@ TrackingStates FromMeasurement(const BodyMeasurement& measurement, const PathPro
 }
 
 FlatState StateToFlat(const State& x, const ReferencePoint& ref) noexcept {
-  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
+  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
   FlatState xp;
-  xp << x[kE], ConsistentEdot(f, x[kVy]), x[kPsi], x[kGamma] - (ref.kappa + ref.dpsi_pv) * f.speed,
-      x[kV];
+  xp << x.e(), ConsistentEdot(f, x.vy()), x.psi(), x.gamma() - (ref.kappa + ref.dpsi_pv) * f.speed,
+      x.v();
   return xp;
 }
 
 State FlatToState(const FlatState& xp, const ReferencePoint& ref) noexcept {
-  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const PathFrame f = MakePathFrame(xp.psi(), xp.v(), ref);
   State x;
-  x << xp[kFlatE], xp[kFlatPsi], xp[kFlatV],
-      xp[kFlatDe] * f.cos_theta - f.speed * f.sin_theta,    // (12)
-      xp[kFlatDpsi] + (ref.kappa + ref.dpsi_pv) * f.speed;  // (11)
+  x << xp.e(), xp.psi(), xp.v(),
+      xp.de() * f.cos_theta - f.speed * f.sin_theta,    // (12)
+      xp.dpsi() + (ref.kappa + ref.dpsi_pv) * f.speed;  // (11)
   return x;
 }
 
 FlatInput InputToFlat(const FlatState& xp, const Input& u, const ReferencePoint& ref,
                       const ModelParams& params) noexcept {
-  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const PathFrame f = MakePathFrame(xp.psi(), xp.v(), ref);
   const double v = f.speed;
-  const double e_dot = xp[kFlatDe];
+  const double e_dot = xp.de();
   // a = ë + κ V², b = ṽ̇ − κ V ė + v_r' V: the accelerations (normal, tangential).
-  const Pair ab = Reflect(f, u[kFx] / params.mass, u[kFy] / params.mass);
+  const Pair ab = Reflect(f, u.fx() / params.mass, u.fy() / params.mass);
   const double e_ddot = ab.first - ref.kappa * v * v;                         // (13)
   const double v_tilde_dot = ab.second + ref.kappa * v * e_dot - ref.dv * v;  // (5)
-  const double psi_ddot = u[kMz] / params.yaw_inertia - (ref.dkappa + ref.ddpsi_pv) * v * v -
+  const double psi_ddot = u.mz() / params.yaw_inertia - (ref.dkappa + ref.ddpsi_pv) * v * v -
                           (ref.kappa + ref.dpsi_pv) * (v_tilde_dot + ref.dv * v);  // (14)
   return FlatInput(e_ddot, psi_ddot, v_tilde_dot);
 }
 
 Input FlatToInput(const FlatState& xp, const FlatInput& nu, const ReferencePoint& ref,
                   const ModelParams& params) noexcept {
-  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
+  const PathFrame f = MakePathFrame(xp.psi(), xp.v(), ref);
   const double v = f.speed;
-  const double a = nu[kNuE] + ref.kappa * v * v;
-  const double b = nu[kNuV] - ref.kappa * v * xp[kFlatDe] + ref.dv * v;
+  const double a = nu.dde() + ref.kappa * v * v;
+  const double b = nu.dv() - ref.kappa * v * xp.de() + ref.dv * v;
   const Pair force_per_mass = Reflect(f, a, b);  // (15), (16)
   const double mz =
-      params.yaw_inertia * (nu[kNuPsi] + (ref.dkappa + ref.ddpsi_pv) * v * v +
-                            (ref.kappa + ref.dpsi_pv) * (nu[kNuV] + ref.dv * v));  // (17)
+      params.yaw_inertia * (nu.ddpsi() + (ref.dkappa + ref.ddpsi_pv) * v * v +
+                            (ref.kappa + ref.dpsi_pv) * (nu.dv() + ref.dv * v));  // (17)
   return Input(params.mass * force_per_mass.first, params.mass * force_per_mass.second, mz);
 }
 
@@ -108,8 +108,8 @@ Input ReferenceInput(const ReferencePoint& ref, const ModelParams& params) noexc
 }
 
 FlatRow LateralVelocityRow(const FlatState& xp, const ReferencePoint& ref) noexcept {
-  const PathFrame f = MakePathFrame(xp[kFlatPsi], xp[kFlatV], ref);
-  const double e_dot = xp[kFlatDe];
+  const PathFrame f = MakePathFrame(xp.psi(), xp.v(), ref);
+  const double e_dot = xp.de();
   FlatRow row;
   row.value = e_dot * f.cos_theta - f.speed * f.sin_theta;
   row.gradient << 0.0, f.cos_theta, -e_dot * f.sin_theta - f.speed * f.cos_theta, 0.0, -f.sin_theta;
@@ -119,7 +119,7 @@ FlatRow LateralVelocityRow(const FlatState& xp, const ReferencePoint& ref) noexc
 FlatRow YawRateRow(const FlatState& xp, const ReferencePoint& ref) noexcept {
   const double k = ref.kappa + ref.dpsi_pv;
   FlatRow row;
-  row.value = xp[kFlatDpsi] + k * (xp[kFlatV] + ref.v);
+  row.value = xp.dpsi() + k * (xp.v() + ref.v);
   row.gradient << 0.0, 0.0, 0.0, 1.0, k;
   return row;
 }

@@ -9,11 +9,11 @@ using internal::MakePathFrame;
 using internal::PathFrame;
 
 double ConsistentVx(const State& x, const ReferencePoint& ref) noexcept {
-  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
-  return (f.speed + x[kVy] * f.sin_theta) / FlooredCos(f.cos_theta);
+  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
+  return (f.speed + x.vy() * f.sin_theta) / FlooredCos(f.cos_theta);
 }
 
-double StationRate(const State& x, const ReferencePoint& ref) noexcept { return x[kV] + ref.v; }
+double StationRate(const State& x, const ReferencePoint& ref) noexcept { return x.v() + ref.v; }
 
 State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
                  const ModelParams& params) noexcept {
@@ -22,60 +22,60 @@ State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
 
 State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
                  const ModelParams& params, double vx) noexcept {
-  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
-  const double e_dot = vx * f.sin_theta + x[kVy] * f.cos_theta;  // (3)
-  const double ax = u[kFx] / params.mass;
-  const double ay = u[kFy] / params.mass;
+  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
+  const double e_dot = vx * f.sin_theta + x.vy() * f.cos_theta;  // (3)
+  const double ax = u.fx() / params.mass;
+  const double ay = u.fy() / params.mass;
   State dx;
-  dx[kE] = e_dot;
-  dx[kPsi] = x[kGamma] - (ref.kappa + ref.dpsi_pv) * f.speed;  // (4)
-  dx[kV] =
+  dx.e() = e_dot;
+  dx.psi() = x.gamma() - (ref.kappa + ref.dpsi_pv) * f.speed;  // (4)
+  dx.v() =
       ax * f.cos_theta - ay * f.sin_theta + ref.kappa * f.speed * e_dot - ref.dv * f.speed;  // (5)
-  dx[kVy] = ay - vx * x[kGamma];                                                             // (6)
-  dx[kGamma] = u[kMz] / params.yaw_inertia;                                                  // (7)
+  dx.vy() = ay - vx * x.gamma();                                                             // (6)
+  dx.gamma() = u.mz() / params.yaw_inertia;                                                  // (7)
   return dx;
 }
 
 ModelJacobians Jacobians(const State& x, const Input& u, const ReferencePoint& ref,
                          const ModelParams& params, double vx) noexcept {
-  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
+  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
   const double s = f.sin_theta;
   const double c = f.cos_theta;
-  const double e_dot = vx * s + x[kVy] * c;
-  const double de_dot_dpsi = vx * c - x[kVy] * s;  // ∂(3)/∂ψ̃ (= V when v_x is consistent)
-  const double ax = u[kFx] / params.mass;
-  const double ay = u[kFy] / params.mass;
+  const double e_dot = vx * s + x.vy() * c;
+  const double de_dot_dpsi = vx * c - x.vy() * s;  // ∂(3)/∂ψ̃ (= V when v_x is consistent)
+  const double ax = u.fx() / params.mass;
+  const double ay = u.fy() / params.mass;
 
   ModelJacobians j;
   j.df_dx.setZero();
-  j.df_dx(kE, kPsi) = de_dot_dpsi;
-  j.df_dx(kE, kVy) = c;
-  j.df_dx(kPsi, kV) = -(ref.kappa + ref.dpsi_pv);
-  j.df_dx(kPsi, kGamma) = 1.0;
-  j.df_dx(kV, kPsi) = -ax * s - ay * c + ref.kappa * f.speed * de_dot_dpsi;
-  j.df_dx(kV, kV) = ref.kappa * e_dot - ref.dv;
-  j.df_dx(kV, kVy) = ref.kappa * f.speed * c;
-  j.df_dx(kVy, kGamma) = -vx;
+  j.df_dx(State::kE, State::kPsi) = de_dot_dpsi;
+  j.df_dx(State::kE, State::kVy) = c;
+  j.df_dx(State::kPsi, State::kV) = -(ref.kappa + ref.dpsi_pv);
+  j.df_dx(State::kPsi, State::kGamma) = 1.0;
+  j.df_dx(State::kV, State::kPsi) = -ax * s - ay * c + ref.kappa * f.speed * de_dot_dpsi;
+  j.df_dx(State::kV, State::kV) = ref.kappa * e_dot - ref.dv;
+  j.df_dx(State::kV, State::kVy) = ref.kappa * f.speed * c;
+  j.df_dx(State::kVy, State::kGamma) = -vx;
 
   j.df_du.setZero();
-  j.df_du(kV, kFx) = c / params.mass;
-  j.df_du(kV, kFy) = -s / params.mass;
-  j.df_du(kVy, kFy) = 1.0 / params.mass;
-  j.df_du(kGamma, kMz) = 1.0 / params.yaw_inertia;
+  j.df_du(State::kV, Input::kFx) = c / params.mass;
+  j.df_du(State::kV, Input::kFy) = -s / params.mass;
+  j.df_du(State::kVy, Input::kFy) = 1.0 / params.mass;
+  j.df_du(State::kGamma, Input::kMz) = 1.0 / params.yaw_inertia;
   return j;
 }
 
 ModelJacobians Jacobians(const State& x, const Input& u, const ReferencePoint& ref,
                          const ModelParams& params) noexcept {
-  const PathFrame f = MakePathFrame(x[kPsi], x[kV], ref);
+  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
   const double s = f.sin_theta;
   const double c = FlooredCos(f.cos_theta);
-  const double vx = (f.speed + x[kVy] * s) / c;
-  const double e_dot = (x[kVy] + f.speed * s) / c;
+  const double vx = (f.speed + x.vy() * s) / c;
+  const double e_dot = (x.vy() + f.speed * s) / c;
   ModelJacobians j = Jacobians(x, u, ref, params, vx);
   // Chain rule through v_x(x) = (V + v_y sin θ) / cos θ.
   Eigen::Matrix<double, 5, 1> df_dvx;
-  df_dvx << s, 0.0, ref.kappa * f.speed * s, -x[kGamma], 0.0;
+  df_dvx << s, 0.0, ref.kappa * f.speed * s, -x.gamma(), 0.0;
   Eigen::Matrix<double, 1, 5> dvx_dx;
   dvx_dx << 0.0, e_dot / c, 1.0 / c, s / c, 0.0;
   j.df_dx.noalias() += df_dvx * dvx_dx;

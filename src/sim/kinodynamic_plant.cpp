@@ -26,7 +26,7 @@ void KinodynamicPlant::Derivative(const Vec6& y, const model::Input& u, Vec6& dy
 
 Eigen::Vector2d KinodynamicPlant::Accelerometer(const model::Input& u) const noexcept {
   const double m = reference_.params().mass;
-  return {u(model::kFx) / m, u(model::kFy) / m};
+  return {u.fx() / m, u.fy() / m};
 }
 
 }  // namespace fmpc::sim

@@ -149,7 +149,7 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
   const geometry::Path& path = ref.path();
 
   // Construction (allocates; throws InputError on bad options).
-  std::unique_ptr<control::MpcController> controller;
+  std::unique_ptr<control::Controller> controller;
   control::ControllerOptions copts = sc.controller;
   if (kind == ControllerKind::kFmpc || kind == ControllerKind::kFmpcHeld) {
     copts.fmpc.application = kind == ControllerKind::kFmpc ? control::FlatApplication::kContinuous
@@ -176,11 +176,11 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
   {
     const double theta = sc.initial.heading_error;
     model::State x;
-    x(model::kE) = sc.initial.e;
-    x(model::kPsi) = theta - r0.psi_pv;
-    x(model::kV) = vx0 * std::cos(theta) - sc.initial.vy * std::sin(theta) - r0.v;
-    x(model::kVy) = sc.initial.vy;
-    x(model::kGamma) = sc.initial.yaw_rate;
+    x.e() = sc.initial.e;
+    x.psi() = theta - r0.psi_pv;
+    x.v() = vx0 * std::cos(theta) - sc.initial.vy * std::sin(theta) - r0.v;
+    x.vy() = sc.initial.vy;
+    x.gamma() = sc.initial.yaw_rate;
     kplant.Reset(sc.initial.s, x);
   }
 
@@ -268,9 +268,9 @@ RunOutput ScenarioRunner::Run(ControllerKind kind, const ProgressFn& progress) c
     row.yaw_rate = truth.body.yaw_rate;
     row.s = loc.projection.s;
     row.e = loc.projection.e;
-    row.heading_error = loc.states.x(model::kPsi);
-    row.speed_error = loc.states.x(model::kV);
-    row.v_tangential = loc.states.x(model::kV) + loc.ref.v;
+    row.heading_error = loc.states.x.psi();
+    row.speed_error = loc.states.x.v();
+    row.v_tangential = loc.states.x.v() + loc.ref.v;
     row.v_ref = loc.ref.v;
     row.psi_path = loc.ref.psi_p;
     row.psi_ref = loc.ref.psi_p + loc.ref.psi_pv;

@@ -71,10 +71,10 @@ TEST_P(ContractTest, MirroredPathGivesMirroredCommands) {
   auto left = Make(GetParam(), o, MakeReference(0.02));
   auto right = Make(GetParam(), o, MakeReference(-0.02));
   model::State xm = x;
-  xm(model::kE) = -x(model::kE);
-  xm(model::kPsi) = -x(model::kPsi);
-  xm(model::kVy) = -x(model::kVy);
-  xm(model::kGamma) = -x(model::kGamma);
+  xm.e() = -x.e();
+  xm.psi() = -x.psi();
+  xm.vy() = -x.vy();
+  xm.gamma() = -x.gamma();
   const Measurement ml = At(left->reference(), 60.0, x);
   const Measurement mr = At(right->reference(), 60.0, xm);
   left->Reset(ml);
@@ -96,7 +96,7 @@ TEST_P(ContractTest, SoftConstraintsRespectedWhenFeasible) {
   const model::Reference ref = MakeReference(0.02);
   auto c = Make(GetParam(), o, ref);
   model::State x = model::State::Zero();
-  x(model::kE) = 1.0;
+  x.e() = 1.0;
   const Measurement m = At(ref, 80.0, x);
   c->Reset(m);
   for (int k = 0; k < 4; ++k) {
@@ -122,15 +122,15 @@ TEST_P(ContractTest, StepDoesNotAllocateAfterWarmUp) {
   const model::Reference ref = MakeReference(0.02);
   auto c = Make(GetParam(), o, ref);
   model::State x = model::State::Zero();
-  x(model::kE) = 0.2;
-  x(model::kV) = -0.5;
+  x.e() = 0.2;
+  x.v() = -0.5;
   // Varying states along the curve, some with active limits, so that the QP
   // does active-set work in the counted steps.
   std::vector<Measurement> ms;
   for (int k = 0; k < 12; ++k) {
     model::State xk = x;
-    xk(model::kE) = 0.8 * std::sin(0.7 * k);
-    xk(model::kVy) = 1.5 * std::cos(0.5 * k);
+    xk.e() = 0.8 * std::sin(0.7 * k);
+    xk.vy() = 1.5 * std::cos(0.5 * k);
     ms.push_back(At(ref, 60.0 + 0.7 * k, xk));
   }
   c->Reset(ms[0]);
@@ -224,9 +224,9 @@ TEST(Fmpc, UnconstrainedEqualsFiniteHorizonRiccati) {
   const StepResult& r = c.Step(m);
   ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved);
   const model::FlatState xp = r.location.states.xp;
-  const double nu_e = -(ke * xp.segment<2>(model::kFlatE))(0);
-  const double nu_psi = -(kpsi * xp.segment<2>(model::kFlatPsi))(0);
-  const double nu_v = -(kv(0, 0) * xp(model::kFlatV));
+  const double nu_e = -(ke * xp.segment<2>(model::FlatState::kE))(0);
+  const double nu_psi = -(kpsi * xp.segment<2>(model::FlatState::kPsi))(0);
+  const double nu_v = -(kv(0, 0) * xp.v());
   EXPECT_NEAR(r.flat_input(0), nu_e, 1e-9 * (1 + std::abs(nu_e)));
   EXPECT_NEAR(r.flat_input(1), nu_psi, 1e-9 * (1 + std::abs(nu_psi)));
   EXPECT_NEAR(r.flat_input(2), nu_v, 1e-9 * (1 + std::abs(nu_v)));

@@ -87,12 +87,12 @@ TEST_P(Exactness, ModelDrivenByFlatForcesFollowsTheFlatTrajectory) {
     const double t1 = t + dt;
     const FlatState xp_true = eta.Xp(t1);
     const ReferencePoint ref = reference.At(z.s, p);
-    max_e = std::max(max_e, std::abs(z.x[kE] - xp_true[kFlatE]));
-    max_psi = std::max(max_psi, std::abs(z.x[kPsi] - xp_true[kFlatPsi]));
-    max_v = std::max(max_v, std::abs(z.x[kV] - xp_true[kFlatV]));
+    max_e = std::max(max_e, std::abs(z.x.e() - xp_true.e()));
+    max_psi = std::max(max_psi, std::abs(z.x.psi() - xp_true.psi()));
+    max_v = std::max(max_v, std::abs(z.x.v() - xp_true.v()));
     const State x_true = FlatToState(xp_true, ref);
-    max_vy = std::max(max_vy, std::abs(z.x[kVy] - x_true[kVy]));
-    max_gamma = std::max(max_gamma, std::abs(z.x[kGamma] - x_true[kGamma]));
+    max_vy = std::max(max_vy, std::abs(z.x.vy() - x_true.vy()));
+    max_gamma = std::max(max_gamma, std::abs(z.x.gamma() - x_true.gamma()));
     max_abs_ddpsi_pv = std::max(max_abs_ddpsi_pv, std::abs(ref.ddpsi_pv));
     // Converse: ν computed from the integrated state and the applied input is η̈.
     if (i % 100 == 99) {
@@ -139,7 +139,7 @@ TEST(ExactnessNegative, WrongInertiaIsDetected) {
     s += dt * StationRate(x, ref);
     x += dt * dx;
   }
-  EXPECT_GT(std::abs(x[kPsi] - eta.psi.Value(3.0)), 1e-4);
+  EXPECT_GT(std::abs(x.psi() - eta.psi.Value(3.0)), 1e-4);
 }
 
 }  // namespace

@@ -87,8 +87,8 @@ TEST(FromMeasurement, HeadingErrorIsWrapped) {
   m.psi = -kPi + 0.05;  // 0.1 rad to the left of the path heading, across the branch cut
   m.vx = 10.0;
   const TrackingStates t = FromMeasurement(m, {0.0, 0.0, ref.psi_p}, ref);
-  EXPECT_NEAR(t.x[kPsi], 0.1, 1e-14);
-  EXPECT_NEAR(t.xp[kFlatDe], 10.0 * std::sin(0.1), 1e-12);
+  EXPECT_NEAR(t.x.psi(), 0.1, 1e-14);
+  EXPECT_NEAR(t.xp.de(), 10.0 * std::sin(0.1), 1e-12);
 }
 
 TEST(FlatMaps, StateRoundTrips) {
@@ -113,7 +113,7 @@ TEST(FromMeasurement, InvertsMeasurementFromState) {
     const ReferencePoint ref = RandomReference(rng, params);
     const State x = RandomState(rng);
     const BodyMeasurement m = MeasurementFromState(x, ref);
-    const TrackingStates back = FromMeasurement(m, PathProjection{ref.s, x(kE), ref.psi_p}, ref);
+    const TrackingStates back = FromMeasurement(m, PathProjection{ref.s, x.e(), ref.psi_p}, ref);
     for (int i = 0; i < 5; ++i) {
       EXPECT_NEAR(back.x(i), x(i), 1e-12 * (1.0 + std::abs(x(i)))) << "k=" << k << " i=" << i;
     }
@@ -157,10 +157,10 @@ TEST(FlatMaps, FlatInputIsTimeDerivativeOfFlatStateAlongTheModel) {
     const FlatState xp = StateToFlat(x, ref);
     const FlatInput nu = InputToFlat(xp, u, ref, p);
     // d/dt x_p = [ė, ë, ψ̃̇, ψ̃̈, ṽ̇]
-    const Eigen::Vector3d numeric(dxp[kFlatDe], dxp[kFlatDpsi], dxp[kFlatV]);
+    const Eigen::Vector3d numeric(dxp.de(), dxp.dpsi(), dxp.v());
     EXPECT_TRUE(NearElementwise(nu, numeric, 1e-6, 1e-3)) << "trial " << trial;
-    EXPECT_NEAR(dxp[kFlatE], xp[kFlatDe], 1e-6 * std::max(1.0, std::abs(xp[kFlatDe])));
-    EXPECT_NEAR(dxp[kFlatPsi], xp[kFlatDpsi], 1e-6 * std::max(1.0, std::abs(xp[kFlatDpsi])));
+    EXPECT_NEAR(dxp.e(), xp.de(), 1e-6 * std::max(1.0, std::abs(xp.de())));
+    EXPECT_NEAR(dxp.psi(), xp.dpsi(), 1e-6 * std::max(1.0, std::abs(xp.dpsi())));
   }
 }
 
@@ -181,9 +181,9 @@ TEST(ReferenceInput, CentripetalForceOnArcAtConstantSpeed) {
   ref.v = 20.0;
   const ModelParams off = TestParams(false);
   const Input u_off = ReferenceInput(WithSideslip(ref, off), off);
-  EXPECT_NEAR(u_off[kFx], 0.0, 1e-12);
-  EXPECT_NEAR(u_off[kFy], off.mass * ref.v * ref.v * ref.kappa, 1e-9);
-  EXPECT_NEAR(u_off[kMz], 0.0, 1e-12);
+  EXPECT_NEAR(u_off.fx(), 0.0, 1e-12);
+  EXPECT_NEAR(u_off.fy(), off.mass * ref.v * ref.v * ref.kappa, 1e-9);
+  EXPECT_NEAR(u_off.mz(), 0.0, 1e-12);
   // Sideslip on: the same centripetal force m v² κ, pointing at the centre,
   // seen from a body rotated by ψ_pv: (F_x, F_y) = m v² κ (sin ψ_pv, cos ψ_pv).
   const ModelParams on = TestParams(true);
@@ -191,9 +191,9 @@ TEST(ReferenceInput, CentripetalForceOnArcAtConstantSpeed) {
   ASSERT_NE(ref_on.psi_pv, 0.0);
   const Input u_on = ReferenceInput(ref_on, on);
   const double f = on.mass * ref.v * ref.v * ref.kappa;
-  EXPECT_NEAR(u_on[kFx], f * std::sin(ref_on.psi_pv), 1e-9);
-  EXPECT_NEAR(u_on[kFy], f * std::cos(ref_on.psi_pv), 1e-9);
-  EXPECT_NEAR(u_on[kMz], 0.0, 1e-12);
+  EXPECT_NEAR(u_on.fx(), f * std::sin(ref_on.psi_pv), 1e-9);
+  EXPECT_NEAR(u_on.fy(), f * std::cos(ref_on.psi_pv), 1e-9);
+  EXPECT_NEAR(u_on.mz(), 0.0, 1e-12);
 }
 
 // Straight line, speed profile v_r(s): the tangential acceleration is
@@ -206,9 +206,9 @@ TEST(ReferenceInput, LongitudinalForceOnStraightLineWithSpeedProfile) {
   ref.ddv = -0.01;
   ref = WithSideslip(ref, p);
   const Input u = ReferenceInput(ref, p);
-  EXPECT_NEAR(u[kFx], p.mass * 15.0 * 0.1, 1e-9);
-  EXPECT_EQ(u[kFy], 0.0);
-  EXPECT_EQ(u[kMz], 0.0);
+  EXPECT_NEAR(u.fx(), p.mass * 15.0 * 0.1, 1e-9);
+  EXPECT_EQ(u.fy(), 0.0);
+  EXPECT_EQ(u.mz(), 0.0);
 }
 
 // Clothoid at constant speed, sideslip off: κ = κ' s, so γ = v κ grows at
@@ -220,9 +220,9 @@ TEST(ReferenceInput, YawMomentOnClothoid) {
   ref.dkappa = 1e-3;
   ref.v = 18.0;
   const Input u = ReferenceInput(WithSideslip(ref, p), p);
-  EXPECT_NEAR(u[kMz], p.yaw_inertia * 18.0 * 18.0 * 1e-3, 1e-9);
-  EXPECT_NEAR(u[kFy], p.mass * 18.0 * 18.0 * 0.01, 1e-9);
-  EXPECT_NEAR(u[kFx], 0.0, 1e-12);
+  EXPECT_NEAR(u.mz(), p.yaw_inertia * 18.0 * 18.0 * 1e-3, 1e-9);
+  EXPECT_NEAR(u.fy(), p.mass * 18.0 * 18.0 * 0.01, 1e-9);
+  EXPECT_NEAR(u.fx(), 0.0, 1e-12);
 }
 
 TEST(FlatMaps, MirroredReferenceAndStateGiveMirroredInput) {
@@ -257,8 +257,8 @@ TEST(ConstraintRows, ValuesMatchStateAndGradientsMatchCentralDifferences) {
     const State x = FlatToState(xp, ref);
     const FlatRow vy = LateralVelocityRow(xp, ref);
     const FlatRow gamma = YawRateRow(xp, ref);
-    EXPECT_NEAR(vy.value, x[kVy], 1e-12);
-    EXPECT_NEAR(gamma.value, x[kGamma], 1e-12);
+    EXPECT_NEAR(vy.value, x.vy(), 1e-12);
+    EXPECT_NEAR(gamma.value, x.gamma(), 1e-12);
     Eigen::Matrix<double, 1, 5> fd_vy, fd_gamma;
     for (Eigen::Index j = 0; j < 5; ++j) {
       const double h = 1e-6;

@@ -67,7 +67,7 @@ TEST(TrackingModel, JacobiansWithMeasuredVxMatchCentralDifferences) {
       ASSERT_TRUE(NearElementwise(j.df_dx, fd.df_dx, 1e-6)) << "trial " << trial;
       ASSERT_TRUE(NearElementwise(j.df_du, fd.df_du, 1e-6)) << "trial " << trial;
       // The tracking model does not depend on e (assumption e ≪ 1/κ).
-      EXPECT_TRUE(j.df_dx.col(kE).isZero(0.0));
+      EXPECT_TRUE(j.df_dx.col(State::kE).isZero(0.0));
     }
   }
 }
@@ -126,9 +126,9 @@ TEST(TrackingModel, DerivativeEqualsProjectedRigidBodyDynamicsOnThePath) {
       const WorldState dw{w.vx * std::cos(w.psi) - w.vy * std::sin(w.psi),
                           w.vx * std::sin(w.psi) + w.vy * std::cos(w.psi),
                           w.gamma,
-                          u[kFx] / p.mass + w.vy * w.gamma,
-                          u[kFy] / p.mass - w.vx * w.gamma,
-                          u[kMz] / p.yaw_inertia};
+                          u.fx() / p.mass + w.vy * w.gamma,
+                          u.fy() / p.mass - w.vx * w.gamma,
+                          u.mz() / p.yaw_inertia};
       const double h = 1e-5;
       auto advance = [&](double dt) {
         return WorldState{w.x + dt * dw.x,   w.y + dt * dw.y,   w.psi + dt * dw.psi,
@@ -136,7 +136,7 @@ TEST(TrackingModel, DerivativeEqualsProjectedRigidBodyDynamicsOnThePath) {
       };
       ReferencePoint ref;
       const auto [x, s] = project(w, &ref);
-      ASSERT_NEAR(x[kE], 0.0, 1e-12);
+      ASSERT_NEAR(x.e(), 0.0, 1e-12);
       ASSERT_NEAR(s, s0, 1e-9);
       const auto [xp, sp] = project(advance(h), nullptr);
       const auto [xm, sm] = project(advance(-h), nullptr);
@@ -161,12 +161,12 @@ TEST(TrackingModel, MeasuredVxEntersOnlyRowsThreeFiveSix) {
   EXPECT_TRUE(NearRelative(Derivative(x, u, ref, p, vx), Derivative(x, u, ref, p), 1e-14));
   const State d0 = Derivative(x, u, ref, p, vx);
   const State d1 = Derivative(x, u, ref, p, vx + 1.0);
-  EXPECT_EQ(d0[kPsi], d1[kPsi]);
-  EXPECT_EQ(d0[kGamma], d1[kGamma]);
-  const double theta = x[kPsi] + ref.psi_pv;
-  EXPECT_NEAR(d1[kE] - d0[kE], std::sin(theta), 1e-12);
-  EXPECT_NEAR(d1[kVy] - d0[kVy], -x[kGamma], 1e-12);
-  EXPECT_NEAR(d1[kV] - d0[kV], ref.kappa * (x[kV] + ref.v) * std::sin(theta), 1e-12);
+  EXPECT_EQ(d0.psi(), d1.psi());
+  EXPECT_EQ(d0.gamma(), d1.gamma());
+  const double theta = x.psi() + ref.psi_pv;
+  EXPECT_NEAR(d1.e() - d0.e(), std::sin(theta), 1e-12);
+  EXPECT_NEAR(d1.vy() - d0.vy(), -x.gamma(), 1e-12);
+  EXPECT_NEAR(d1.v() - d0.v(), ref.kappa * (x.v() + ref.v) * std::sin(theta), 1e-12);
 }
 
 // Mirror symmetry: κ → −κ (and its derivatives), e, ψ̃, v_y, γ → −, F_y, M_z → −
@@ -207,8 +207,8 @@ TEST(TrackingModel, FiniteAcrossThePath) {
   ref.v = 10.0;
   ref = WithSideslip(ref, p);
   State x = State::Zero();
-  x[kPsi] = std::numbers::pi / 2.0 - ref.psi_pv;
-  x[kVy] = 0.5;
+  x.psi() = std::numbers::pi / 2.0 - ref.psi_pv;
+  x.vy() = 0.5;
   const Input u(100.0, 200.0, 300.0);
   EXPECT_TRUE(Derivative(x, u, ref, p).allFinite());
   EXPECT_TRUE(Jacobians(x, u, ref, p).df_dx.allFinite());

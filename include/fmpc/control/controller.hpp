@@ -40,6 +40,17 @@ struct StepResult {
   bool fallback = false;        ///< the force is the fallback, not this QP's answer
 };
 
+/// The state space of a controller's predicted trajectory.
+enum class PredictionSpace {
+  kFlat,      ///< columns are model::FlatState x_p = [e, ė, ψ̃, ψ̃̇, ṽ] (the FMPC)
+  kTracking,  ///< columns are model::State x = [e, ψ̃, ṽ, v_y, γ] (the LTV MPC)
+};
+
+/// A controller as the closed loop uses it (every controller the factory
+/// makes is one): Reset once, Step every T_s, Force at the allocation rate,
+/// and read the last StepResult and prediction. Implementations own all their
+/// storage (sized at construction); Step and Force are noexcept and do not
+/// allocate.
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -50,20 +61,27 @@ class Controller {
   /// Forgets the previous solution and locates m by a global projection.
   virtual void Reset(const Measurement& m) noexcept = 0;
 
-  /// One MPC sample.
+  /// One MPC sample at m (m.t is not used: the caller keeps the sample
+  /// period). Returns last().
   virtual const StepResult& Step(const Measurement& m) noexcept = 0;
 
   /// Forces to apply at m.t (called at the allocation rate, after Step at the
   /// sample instants). Default: the last Step's force, held.
   [[nodiscard]] virtual model::Input Force(const Measurement& m) noexcept;
 
+  /// The result of the last Step (zero force before the first).
   [[nodiscard]] const StepResult& last() const noexcept { return result_; }
 
-  /// Predicted trajectory of the last Step: column i = the state after i+1
-  /// samples (FMPC: flat states x_p; LTV: tracking states x), and its stations.
+  /// Predicted trajectory of the last Step that solved or fell back with a
+  /// finite model: 5 × H_p, column i = the prediction state after i+1
+  /// samples, in the space prediction_space() names (FMPC: flat states x_p;
+  /// LTV: tracking states x). Zero before the first Step.
   [[nodiscard]] virtual const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted()
       const noexcept = 0;
+  /// The stations s_1..s_Hp [m] of the columns of predicted().
   [[nodiscard]] virtual const Eigen::VectorXd& predicted_stations() const noexcept = 0;
+  /// What the columns of predicted() are.
+  [[nodiscard]] virtual PredictionSpace prediction_space() const noexcept = 0;
 
  protected:
   StepResult result_;

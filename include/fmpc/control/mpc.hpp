@@ -1,40 +1,70 @@
 // The two MPCs of the paper on one shared implementation (DESIGN.md §5, §6).
 //
-// MpcController holds everything they share: locating the measurement, the
+// Mpc<X, U> holds everything they share: locating the measurement, the
 // limits, the predicted stations s_{i+1} = s_i + T_s (ṽ_i + v_r(s_i)) along
 // the previous prediction (shifted one sample), the condensed QP (Horizon),
 // the soft-constraint families, the solve, the fallback and the predicted
-// trajectory. The two subclasses supply only what differs:
+// trajectory. It is written once for a prediction state type X and a
+// decision input type U; the tracked errors e, ψ̃, ṽ are read through X's
+// named accessors (model::State and model::FlatState both have e(), psi(),
+// v()). The two subclasses supply only what differs:
 //
-//  FmpcController — prediction model: the exact ZOH Brunovsky model of the
-//    flat state x_p = [e, ė, ψ̃, ψ̃̇, ṽ] (constant, so H is built and factorised
-//    once at construction); input: the flat input ν (reference 0); rows: the
-//    yaw rate (11), exact and linear in x_p, and the lateral velocity (12),
-//    linearised along the previous predicted flat trajectory; output: ν_0
-//    mapped to forces by (15)-(17) — once per sample (held) or at every
-//    allocation step with the latest state (continuous flat feedforward).
-//  LtvController — prediction model: the nonlinear model (3)-(7) with v_x
-//    measured, linearised along the previous predicted trajectory and
-//    discretised exactly (or by forward Euler), so H is rebuilt and
-//    refactorised every sample; input: the forces u, reference u*_i from
-//    (15)-(17) at zero error at the predicted s_i; rows: v_y and γ directly.
+//  FmpcController = Mpc<FlatState, FlatInput> — prediction model: the exact
+//    ZOH Brunovsky model of the flat state x_p = [e, ė, ψ̃, ψ̃̇, ṽ] (constant,
+//    so H is built and factorised once at construction); decision input: the
+//    flat input ν (nominal ν = 0); rows: the yaw rate (11), exact and linear
+//    in x_p, and the lateral velocity (12), linearised along the previous
+//    predicted flat trajectory; output: ν_0 mapped to forces by (15)-(17) —
+//    once per sample (held) or at every allocation step with the latest
+//    state (continuous flat feedforward).
+//  LtvController = Mpc<State, Input> — prediction model: the nonlinear model
+//    (3)-(7) with v_x measured, linearised along the previous predicted
+//    trajectory and discretised exactly (or by forward Euler), so H is rebuilt
+//    and refactorised every sample; decision input: the forces u, nominal
+//    u*_i from (15)-(17) at zero error at the predicted s_i; rows: v_y and γ
+//    directly.
+//
+// Model/Data split (Pinocchio's Model/Data, Drake's System/Context):
+//  - MpcModel (`const MpcModel model_`) is everything fixed at construction:
+//    the name, the checked options (horizon structure H_p, H_c, T_s, limits,
+//    weights, QP settings), the reference, the road μ, the enabled
+//    constraint families and the weights q, r, ρ. The FMPC also keeps its
+//    constant Brunovsky model as a const member.
+//  - MpcData (`MpcData data_`) is everything a sample writes, sized once at
+//    construction: the linearisation and predicted trajectories, the
+//    references along them, the previous solution (the warm start of the
+//    linearisation and the fallback), the condensing workspace (Horizon) and
+//    the QP solver.
+//  - Step() only calls a const member function Sample(m, data_, result_): the
+//    compiler checks that a sample writes nothing but MpcData and the
+//    StepResult. Reset() writes MpcData too.
+//  The one place where the split is not expressed by types is inside the two
+//  workspace objects: Horizon keeps its structure (H_p, H_c, families,
+//  tracked rows) as fixed members next to its per-sample matrices, and
+//  qp::QpSolver keeps the factor of H next to its iteration workspace and
+//  warm start. For the FMPC, Φ, Γ, H and the factor are written once at
+//  construction (Horizon::SetConstantModel, BuildHessian, QpSolver::SetHessian)
+//  and never again: its UpdateModel() does nothing, and a sample only writes
+//  the Horizon's free response, gradient and constraint rows and the solver's
+//  constraint matrix, bounds and iterates. The LTV MPC rewrites all of them
+//  every sample.
 #pragma once
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "fmpc/control/controller.hpp"
+#include "fmpc/control/discretize.hpp"
 #include "fmpc/control/horizon.hpp"
 #include "fmpc/control/options.hpp"
 #include "fmpc/qp/qp_solver.hpp"
 
 namespace fmpc::control {
 
-/// Gravitational acceleration used by the limits [m/s²].
-inline constexpr double kGravity = 9.81;
-
 /// The soft limits {v_y,max [m/s], γ_max [rad/s]} for measured v_x [m/s] on
-/// road friction mu: vy_factor·v·μg and yaw_rate_factor·μg/v, v = max(|v_x|, min_speed).
+/// road friction mu: vy_factor·v·μg and yaw_rate_factor·μg/v, v = max(|v_x|,
+/// min_speed), g = vehicle::kGravity.
 [[nodiscard]] std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu,
                                                double vx) noexcept;
 
@@ -47,81 +77,120 @@ struct StateRow {
   double b = 0.0;
 };
 
+/// The constant part of an MPC: set at construction, read by every sample.
+struct MpcModel {
+  std::string name;              ///< "fmpc", "fmpc_held" or "ltv"
+  ControllerOptions options;     ///< checked (ranges and Validate) at construction
+  model::Reference reference;    ///< path, speed profile, model parameters
+  double mu = 1.0;               ///< road friction used by the limits [-]
+  std::vector<Family> families;  ///< the enabled soft-constraint families, slack order
+  Eigen::Vector3d q;             ///< weights on e², ψ̃², ṽ² (units in options.hpp)
+  Eigen::Vector3d r;             ///< weights on the decision input's components
+  Eigen::VectorXd rho;           ///< L1 penalty per family (options.limits.slack_penalty)
+};
+
+/// The mutable part of an MPC: everything a sample writes, sized at
+/// construction (a sample does not allocate). Columns i of the trajectories
+/// are prediction states X (the FMPC: x_p; the LTV MPC: x).
+struct MpcData {
+  MpcData(const MpcModel& model, std::array<int, 3> tracked);
+
+  Horizon horizon;         ///< condensing workspace: step models, Φ, Γ, D, H, g, C, l, u
+  qp::QpSolver qp;         ///< factor of H, iteration workspace, warm start
+  double s_prev = 0.0;     ///< station of the last located measurement [m]
+  double vx = 0.0;         ///< measured v_x of this sample [m/s]
+  bool have_prev = false;  ///< z_prev and predicted are a usable previous solution
+  Eigen::Matrix<double, 5, Eigen::Dynamic> xbar;  ///< linearisation states x̄_i, i = 0..Hp
+  Eigen::Matrix3Xd ubar;                          ///< linearisation inputs ū_i, i = 0..Hp−1
+  std::vector<model::ReferencePoint> refs;        ///< reference at s_i, i = 0..Hp
+  Eigen::Matrix3Xd u_ref;                         ///< nominal decision inputs, i = 0..Hp−1
+  Eigen::VectorXd z;       ///< decision vector applied this sample [U_0..U_{Hc−1}, ξ]
+  Eigen::VectorXd z_prev;  ///< z of the previous sample
+  Eigen::Matrix<double, 5, Eigen::Dynamic> predicted;  ///< x_1..x_Hp of the applied z
+  Eigen::VectorXd stations_next;                       ///< s_1..s_Hp [m]
+};
+
+/// What the two MPCs share that does not depend on their vector types:
+/// the model, the data, and the accessors (tests and tools use these).
 class MpcController : public Controller {
  public:
   void Reset(const Measurement& m) noexcept override;
-  const StepResult& Step(const Measurement& m) noexcept override;
   [[nodiscard]] const Eigen::Matrix<double, 5, Eigen::Dynamic>& predicted()
       const noexcept override {
-    return predicted_;
+    return data_.predicted;
   }
   [[nodiscard]] const Eigen::VectorXd& predicted_stations() const noexcept override {
-    return stations_next_;
+    return data_.stations_next;
   }
-  [[nodiscard]] std::string_view name() const noexcept override { return name_; }
+  [[nodiscard]] std::string_view name() const noexcept override { return model_.name; }
 
-  [[nodiscard]] const Horizon& horizon() const noexcept { return horizon_; }
-  [[nodiscard]] const qp::QpSolver& qp() const noexcept { return qp_; }
-  [[nodiscard]] const model::Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] const MpcModel& model() const noexcept { return model_; }
+  [[nodiscard]] const MpcData& data() const noexcept { return data_; }
+  [[nodiscard]] const Horizon& horizon() const noexcept { return data_.horizon; }
+  [[nodiscard]] const qp::QpSolver& qp() const noexcept { return data_.qp; }
+  [[nodiscard]] const model::Reference& reference() const noexcept { return model_.reference; }
   /// Limits for a measured v_x: {v_y,max, γ_max}.
   [[nodiscard]] std::array<double, 2> Limits(double vx) const noexcept;
 
  protected:
-  /// `tracked`: indices of e, ψ̃, ṽ in the prediction state.
+  /// Checks the options (InputError) and sizes the data. `tracked`: the
+  /// indices of e, ψ̃, ṽ in the prediction state (for the Horizon's cost);
+  /// q, r: the state and input weights.
   MpcController(std::string name, const ControllerOptions& options, model::Reference reference,
                 double road_mu, std::array<int, 3> tracked, const Eigen::Vector3d& q,
-                const Eigen::Vector3d& r, bool flat);
+                const Eigen::Vector3d& r);
 
-  /// The prediction state of a located measurement (x_p or x).
-  [[nodiscard]] virtual Vector5d PredictionState(const model::Location& loc) const noexcept = 0;
-  /// Input that means "follow the reference" at ref (FMPC: ν = 0; LTV: u*).
-  [[nodiscard]] virtual Eigen::Vector3d ReferenceInput(
-      const model::ReferencePoint& ref) const noexcept = 0;
-  /// Next state of the prediction model from x under input u held for T_s at
-  /// reference ref (the cold-start roll-out).
-  [[nodiscard]] virtual Vector5d Propagate(const Vector5d& x, const Eigen::Vector3d& u,
-                                           const model::ReferencePoint& ref) const noexcept = 0;
-  /// Sets the step models along (x̄_i, ū_i, r_i), i = 0..Hp−1, condenses and
-  /// refactorises (LTV); nothing for a constant model. Returns false if the
-  /// model is not finite.
-  virtual bool UpdateModel() noexcept = 0;
-  /// The |v_y| and |γ| rows at step i from the linearisation point x̄ and r.
-  [[nodiscard]] virtual StateRow LimitRow(Family family, const Vector5d& xbar,
-                                          const model::ReferencePoint& ref) const noexcept = 0;
-  /// Forces for the first input u_0 of the solution at the measurement.
-  [[nodiscard]] virtual model::Input ToForce(const Eigen::Vector3d& u0,
-                                             const model::Location& loc) const noexcept = 0;
-
-  // Shared state the subclasses read.
-  ControllerOptions options_;
-  model::Reference reference_;
-  double mu_;
-  Horizon horizon_;
-  qp::QpSolver qp_;
-  Eigen::Vector3d q_, r_;
-  Eigen::Matrix<double, 5, Eigen::Dynamic> xbar_;  ///< linearisation states, i = 0..Hp
-  Eigen::Matrix3Xd ubar_;                          ///< linearisation inputs, i = 0..Hp−1
-  std::vector<model::ReferencePoint> refs_;        ///< reference at s_i, i = 0..Hp
-  double vx_ = 0.0;                                ///< measured v_x of this sample
-
- private:
-  void BuildLinearisationPoints(const Vector5d& x0, const model::ReferencePoint& r0) noexcept;
-  void SetConstraintRows() noexcept;
-
-  std::string name_;
-  bool flat_;  ///< the decision inputs are flat inputs ν (reported in StepResult)
-  std::array<int, 3> tracked_;
-  std::vector<Family> families_;
-  Eigen::VectorXd rho_;
-  Eigen::Matrix3Xd u_ref_;
-  Eigen::VectorXd z_, z_prev_;
-  bool have_prev_ = false;
-  double s_prev_ = 0.0;
-  Eigen::Matrix<double, 5, Eigen::Dynamic> predicted_;  ///< x_1..x_Hp of the applied solution
-  Eigen::VectorXd stations_next_;                       ///< s_1..s_Hp
+  const MpcModel model_;
+  MpcData data_;
 };
 
-class FmpcController final : public MpcController {
+/// The shared MPC sample for prediction state X (model::FlatState or
+/// model::State) and decision input U (model::FlatInput or model::Input).
+template <class X, class U>
+class Mpc : public MpcController {
+ public:
+  const StepResult& Step(const Measurement& m) noexcept final;
+  [[nodiscard]] PredictionSpace prediction_space() const noexcept final;
+
+ protected:
+  Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
+      double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r);
+
+  /// The prediction state of a located measurement.
+  [[nodiscard]] virtual X PredictionState(const model::Location& loc) const noexcept = 0;
+  /// The decision input that follows the reference at ref: the input the
+  /// cost's R term pulls towards, the cold-start roll-out applies and a
+  /// fallback without a previous solution uses (FMPC: ν = 0, since the
+  /// feedforward is inside the flat map; LTV: the forces u* =
+  /// model::ReferenceInput(ref)).
+  [[nodiscard]] virtual U NominalDecisionInput(const model::ReferencePoint& ref) const noexcept = 0;
+  /// Next state of the prediction model from x under input u held for T_s at
+  /// reference ref with measured v_x [m/s] (the cold-start roll-out).
+  [[nodiscard]] virtual X Propagate(const X& x, const U& u, const model::ReferencePoint& ref,
+                                    double vx) const noexcept = 0;
+  /// Sets the step models along (x̄_i, ū_i, r_i), i = 0..Hp−1, of `data`,
+  /// condenses and refactorises (LTV); nothing for a constant model. Returns
+  /// false if the model is not finite.
+  virtual bool UpdateModel(MpcData& data) const noexcept = 0;
+  /// The |v_y| and |γ| rows at a step from its linearisation point x̄ and r.
+  [[nodiscard]] virtual StateRow LimitRow(Family family, const X& xbar,
+                                          const model::ReferencePoint& ref) const noexcept = 0;
+  /// Forces for the first decision input u_0 of the solution at the measurement.
+  [[nodiscard]] virtual model::Input ToForce(const U& u0,
+                                             const model::Location& loc) const noexcept = 0;
+
+ private:
+  /// One sample: writes only `data` and `res`.
+  void Sample(const Measurement& m, MpcData& data, StepResult& res) const noexcept;
+  void BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0,
+                                MpcData& data) const noexcept;
+  void SetConstraintRows(MpcData& data) const noexcept;
+};
+
+extern template class Mpc<model::FlatState, model::FlatInput>;
+extern template class Mpc<model::State, model::Input>;
+
+class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
  public:
   /// Throws InputError for invalid options.
   FmpcController(const ControllerOptions& options, model::Reference reference, double road_mu);
@@ -136,35 +205,34 @@ class FmpcController final : public MpcController {
   [[nodiscard]] static DiscreteAffine<5, 3> BrunovskyModel(double sample_time) noexcept;
 
  private:
-  Vector5d PredictionState(const model::Location& loc) const noexcept override;
-  Eigen::Vector3d ReferenceInput(const model::ReferencePoint& ref) const noexcept override;
-  Vector5d Propagate(const Vector5d& x, const Eigen::Vector3d& u,
-                     const model::ReferencePoint& ref) const noexcept override;
-  bool UpdateModel() noexcept override { return true; }
-  StateRow LimitRow(Family family, const Vector5d& xbar,
+  model::FlatState PredictionState(const model::Location& loc) const noexcept override;
+  model::FlatInput NominalDecisionInput(const model::ReferencePoint& ref) const noexcept override;
+  model::FlatState Propagate(const model::FlatState& x, const model::FlatInput& u,
+                             const model::ReferencePoint& ref, double vx) const noexcept override;
+  bool UpdateModel(MpcData&) const noexcept override { return true; }
+  StateRow LimitRow(Family family, const model::FlatState& xbar,
                     const model::ReferencePoint& ref) const noexcept override;
-  model::Input ToForce(const Eigen::Vector3d& u0,
+  model::Input ToForce(const model::FlatInput& u0,
                        const model::Location& loc) const noexcept override;
 
-  DiscreteAffine<5, 3> model_;
-  double s_force_ = 0.0;  ///< station of the last Force() location
+  const DiscreteAffine<5, 3> brunovsky_;  ///< the constant prediction model
+  double s_force_ = 0.0;  ///< station of the last Force() location (Force's own data)
 };
 
-class LtvController final : public MpcController {
+class LtvController final : public Mpc<model::State, model::Input> {
  public:
   /// Throws InputError for invalid options.
   LtvController(const ControllerOptions& options, model::Reference reference, double road_mu);
 
  private:
-  Vector5d PredictionState(const model::Location& loc) const noexcept override;
-  Eigen::Vector3d ReferenceInput(const model::ReferencePoint& ref) const noexcept override;
-  Vector5d Propagate(const Vector5d& x, const Eigen::Vector3d& u,
-                     const model::ReferencePoint& ref) const noexcept override;
-  bool UpdateModel() noexcept override;
-  StateRow LimitRow(Family family, const Vector5d& xbar,
+  model::State PredictionState(const model::Location& loc) const noexcept override;
+  model::Input NominalDecisionInput(const model::ReferencePoint& ref) const noexcept override;
+  model::State Propagate(const model::State& x, const model::Input& u,
+                         const model::ReferencePoint& ref, double vx) const noexcept override;
+  bool UpdateModel(MpcData& data) const noexcept override;
+  StateRow LimitRow(Family family, const model::State& xbar,
                     const model::ReferencePoint& ref) const noexcept override;
-  model::Input ToForce(const Eigen::Vector3d& u0,
-                       const model::Location& loc) const noexcept override;
+  model::Input ToForce(const model::Input& u0, const model::Location& loc) const noexcept override;
 };
 
 }  // namespace fmpc::control

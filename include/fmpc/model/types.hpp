@@ -7,41 +7,152 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <type_traits>
 
 namespace fmpc::model {
 
-/// Tracking state x = [e, ψ̃, ṽ, v_y, γ]  (paper (1)):
-/// lateral error [m], heading error ψ̃ = ψ − ψ_p − ψ_pv [rad], speed error
-/// ṽ = V − v_r [m/s], body lateral velocity at the CG [m/s], yaw rate [rad/s].
-using State = Eigen::Matrix<double, 5, 1>;
-inline constexpr Eigen::Index kE = 0;
-inline constexpr Eigen::Index kPsi = 1;
-inline constexpr Eigen::Index kV = 2;
-inline constexpr Eigen::Index kVy = 3;
-inline constexpr Eigen::Index kGamma = 4;
+namespace internal {
 
-/// Flat state x_p = [e, ė, ψ̃, ψ̃̇, ṽ]  (paper (22)) [m, m/s, rad, rad/s, m/s].
-/// Same Eigen type as State (so the two cannot be overloaded on): functions
-/// name which one they take.
-using FlatState = Eigen::Matrix<double, 5, 1>;
-inline constexpr Eigen::Index kFlatE = 0;
-inline constexpr Eigen::Index kFlatDe = 1;
-inline constexpr Eigen::Index kFlatPsi = 2;
-inline constexpr Eigen::Index kFlatDpsi = 3;
-inline constexpr Eigen::Index kFlatV = 4;
+/// A column vector of N named coordinates that is a type of its own: an
+/// Eigen::Matrix<double, N, 1> (all of Eigen's arithmetic stays available,
+/// and an expression of any vectors converts to it), but a NamedVector of
+/// another `Kind` does not convert, so a State cannot be passed for a
+/// FlatState nor an Input for a FlatInput, and functions can overload on
+/// them. Arithmetic yields plain Eigen expressions: `xp + dxp` is accepted
+/// wherever a FlatState is. Default-constructed: zero. The derived types add
+/// the named accessors and the index constants kX (the maps and the
+/// condensing code use the indices; everything else the accessors).
+template <class Kind, int N>
+class NamedVector : public Eigen::Matrix<double, N, 1> {
+ public:
+  using Base = Eigen::Matrix<double, N, 1>;
+
+  NamedVector() : Base(Base::Zero()) {}
+  /// The N coordinates in order.
+  template <class... T>
+  requires(sizeof...(T) == N && N > 1 && (std::is_convertible_v<T, double> && ...))
+      NamedVector(T... values)
+      : Base() {  // NOLINT(google-explicit-constructor)
+    Eigen::Index i = 0;
+    ((this->coeffRef(i++) = static_cast<double>(values)), ...);
+  }
+  /// From an Eigen expression with N rows and one column.
+  template <class Other>
+  NamedVector(const Eigen::MatrixBase<Other>& other)  // NOLINT(google-explicit-constructor)
+      : Base(other) {}
+  template <class Other>
+  NamedVector& operator=(const Eigen::MatrixBase<Other>& other) {
+    Base::operator=(other);
+    return *this;
+  }
+  /// A vector of another kind is not this one.
+  template <class OtherKind>
+  requires(!std::is_same_v<OtherKind, Kind>) NamedVector(const NamedVector<OtherKind, N>&)
+  = delete;
+  template <class OtherKind>
+  requires(!std::is_same_v<OtherKind, Kind>) NamedVector& operator=(
+      const NamedVector<OtherKind, N>&) = delete;
+};
+
+}  // namespace internal
+
+/// Tracking state x = [e, ψ̃, ṽ, v_y, γ]  (paper (1)).
+struct State : internal::NamedVector<State, 5> {
+  using NamedVector::NamedVector;
+  using NamedVector::operator=;
+
+  static constexpr Eigen::Index kE = 0;
+  static constexpr Eigen::Index kPsi = 1;
+  static constexpr Eigen::Index kV = 2;
+  static constexpr Eigen::Index kVy = 3;
+  static constexpr Eigen::Index kGamma = 4;
+
+  /// Lateral error e [m], positive left of the path.
+  double& e() { return (*this)(kE); }
+  [[nodiscard]] double e() const { return (*this)(kE); }
+  /// Heading error ψ̃ = ψ − ψ_p − ψ_pv [rad].
+  double& psi() { return (*this)(kPsi); }
+  [[nodiscard]] double psi() const { return (*this)(kPsi); }
+  /// Speed error ṽ = V − v_r [m/s].
+  double& v() { return (*this)(kV); }
+  [[nodiscard]] double v() const { return (*this)(kV); }
+  /// Body lateral velocity at the CG v_y [m/s].
+  double& vy() { return (*this)(kVy); }
+  [[nodiscard]] double vy() const { return (*this)(kVy); }
+  /// Yaw rate γ [rad/s].
+  double& gamma() { return (*this)(kGamma); }
+  [[nodiscard]] double gamma() const { return (*this)(kGamma); }
+};
+
+/// Flat state x_p = [e, ė, ψ̃, ψ̃̇, ṽ]  (paper (22)). e, ψ̃ and ṽ are the
+/// same tracking errors as in State (other indices).
+struct FlatState : internal::NamedVector<FlatState, 5> {
+  using NamedVector::NamedVector;
+  using NamedVector::operator=;
+
+  static constexpr Eigen::Index kE = 0;
+  static constexpr Eigen::Index kDe = 1;
+  static constexpr Eigen::Index kPsi = 2;
+  static constexpr Eigen::Index kDpsi = 3;
+  static constexpr Eigen::Index kV = 4;
+
+  /// Lateral error e [m].
+  double& e() { return (*this)(kE); }
+  [[nodiscard]] double e() const { return (*this)(kE); }
+  /// Lateral error rate ė [m/s].
+  double& de() { return (*this)(kDe); }
+  [[nodiscard]] double de() const { return (*this)(kDe); }
+  /// Heading error ψ̃ [rad].
+  double& psi() { return (*this)(kPsi); }
+  [[nodiscard]] double psi() const { return (*this)(kPsi); }
+  /// Heading error rate ψ̃̇ [rad/s].
+  double& dpsi() { return (*this)(kDpsi); }
+  [[nodiscard]] double dpsi() const { return (*this)(kDpsi); }
+  /// Speed error ṽ [m/s].
+  double& v() { return (*this)(kV); }
+  [[nodiscard]] double v() const { return (*this)(kV); }
+};
 
 /// Input u = [F_x, F_y, M_z]: resultant force and yaw moment on the body, body
-/// frame, at the CG [N, N, N m]  (paper (2)).
-using Input = Eigen::Vector3d;
-inline constexpr Eigen::Index kFx = 0;
-inline constexpr Eigen::Index kFy = 1;
-inline constexpr Eigen::Index kMz = 2;
+/// frame, at the CG  (paper (2)).
+struct Input : internal::NamedVector<Input, 3> {
+  using NamedVector::NamedVector;
+  using NamedVector::operator=;
 
-/// Flat input ν = [ë, ψ̃̈, ṽ̇]  [m/s², rad/s², m/s²]  (paper (23)).
-using FlatInput = Eigen::Vector3d;
-inline constexpr Eigen::Index kNuE = 0;
-inline constexpr Eigen::Index kNuPsi = 1;
-inline constexpr Eigen::Index kNuV = 2;
+  static constexpr Eigen::Index kFx = 0;
+  static constexpr Eigen::Index kFy = 1;
+  static constexpr Eigen::Index kMz = 2;
+
+  /// Longitudinal force F_x [N].
+  double& fx() { return (*this)(kFx); }
+  [[nodiscard]] double fx() const { return (*this)(kFx); }
+  /// Lateral force F_y [N].
+  double& fy() { return (*this)(kFy); }
+  [[nodiscard]] double fy() const { return (*this)(kFy); }
+  /// Yaw moment M_z [N m].
+  double& mz() { return (*this)(kMz); }
+  [[nodiscard]] double mz() const { return (*this)(kMz); }
+};
+
+/// Flat input ν = [ë, ψ̃̈, ṽ̇]  (paper (23)).
+struct FlatInput : internal::NamedVector<FlatInput, 3> {
+  using NamedVector::NamedVector;
+  using NamedVector::operator=;
+
+  static constexpr Eigen::Index kDde = 0;
+  static constexpr Eigen::Index kDdpsi = 1;
+  static constexpr Eigen::Index kDv = 2;
+
+  /// Lateral error acceleration ë = ν_e [m/s²].
+  double& dde() { return (*this)(kDde); }
+  [[nodiscard]] double dde() const { return (*this)(kDde); }
+  /// Heading error acceleration ψ̃̈ = ν_ψ [rad/s²].
+  double& ddpsi() { return (*this)(kDdpsi); }
+  [[nodiscard]] double ddpsi() const { return (*this)(kDdpsi); }
+  /// Speed error rate ṽ̇ = ν_v [m/s²].
+  double& dv() { return (*this)(kDv); }
+  [[nodiscard]] double dv() const { return (*this)(kDv); }
+};
 
 /// Everything the model needs about the reference at station s. Filled by the
 /// caller from its path and speed profile (the model knows no geometry); the
