@@ -19,11 +19,11 @@ void HorizonOptions::Validate() const {
   }
 }
 
-Horizon::Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int families)
+Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, int families)
     : hp_(options.prediction_steps),
       hc_(options.control_steps),
       families_(families),
-      tracked_(tracked),
+      tracked_{tracked.e, tracked.psi, tracked.v},
       input_cost_(options.input_cost),
       a_(static_cast<std::size_t>(hp_)),
       b_(static_cast<std::size_t>(hp_)),
@@ -40,7 +40,7 @@ Horizon::Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int 
       block_count_(hc_) {
   options.Validate();
   FMPC_DEMAND(families >= 0);
-  for (int t : tracked) FMPC_DEMAND(t >= 0 && t < 5);
+  for (int t : tracked_) FMPC_DEMAND(t >= 0 && t < 5);
   // How many weighted inputs use each block (input blocking).
   block_count_.setZero();
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;

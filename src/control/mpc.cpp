@@ -32,13 +32,6 @@ const ControllerOptions& Checked(const ControllerOptions& options) {
   return options;
 }
 
-// Where the prediction state X keeps the tracked errors e, ψ̃, ṽ (the rows
-// the Horizon's Q weights weigh).
-template <class X>
-constexpr std::array<int, 3> TrackedErrors() {
-  return {static_cast<int>(X::kE), static_cast<int>(X::kPsi), static_cast<int>(X::kV)};
-}
-
 MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Reference reference,
                    double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
   const ControllerOptions& checked = Checked(options);
@@ -64,7 +57,7 @@ std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu, double v
   return {limits.vy_factor * v * mug, limits.yaw_rate_factor * mug / v};
 }
 
-MpcData::MpcData(const MpcModel& model, std::array<int, 3> tracked)
+MpcData::MpcData(const MpcModel& model, TrackedRows tracked)
     : horizon(model.options.horizon, tracked, static_cast<int>(model.families.size())),
       qp(horizon.num_variables(), horizon.num_rows(), model.options.qp),
       xbar(Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, horizon.hp() + 1)),
@@ -77,7 +70,7 @@ MpcData::MpcData(const MpcModel& model, std::array<int, 3> tracked)
       stations_next(Eigen::VectorXd::Zero(horizon.hp())) {}
 
 MpcController::MpcController(std::string name, const ControllerOptions& options,
-                             model::Reference reference, double road_mu, std::array<int, 3> tracked,
+                             model::Reference reference, double road_mu, TrackedRows tracked,
                              const Eigen::Vector3d& q, const Eigen::Vector3d& r)
     : model_(MakeModel(std::move(name), options, std::move(reference), road_mu, q, r)),
       data_(model_, tracked) {
@@ -104,8 +97,8 @@ void MpcController::Reset(const Measurement& m) noexcept {
 template <class X, class U>
 Mpc<X, U>::Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
                double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r)
-    : MpcController(std::move(name), options, std::move(reference), road_mu, TrackedErrors<X>(), q,
-                    r) {}
+    : MpcController(std::move(name), options, std::move(reference), road_mu, TrackedRows::Of<X>(),
+                    q, r) {}
 
 template <class X, class U>
 PredictionSpace Mpc<X, U>::prediction_space() const noexcept {

@@ -24,7 +24,7 @@ struct Problem {
   Eigen::Matrix3Xd u_ref;
   Eigen::Vector3d q{2.0, 3.0, 0.5}, r{0.1, 0.2, 0.3};
   Eigen::VectorXd rho = Eigen::VectorXd::Constant(2, 1e3);
-  std::array<int, 3> tracked{0, 2, 4};
+  TrackedRows tracked{0, 2, 4};
 
   explicit Problem(int hp, int hc, InputCostHorizon cost = InputCostHorizon::kPrediction) {
     options.prediction_steps = hp;
@@ -52,9 +52,10 @@ struct Problem {
   }
   double Cost(const Eigen::VectorXd& z) const {
     const auto x = Simulate(z);
+    const int rows[3] = {tracked.e, tracked.psi, tracked.v};
     double j = 0;
     for (int i = 1; i <= options.prediction_steps; ++i) {
-      for (int k = 0; k < 3; ++k) j += 0.5 * q(k) * x[i](tracked[k]) * x[i](tracked[k]);
+      for (int k = 0; k < 3; ++k) j += 0.5 * q(k) * x[i](rows[k]) * x[i](rows[k]);
     }
     const int weighted = options.input_cost == InputCostHorizon::kPrediction
                              ? options.prediction_steps

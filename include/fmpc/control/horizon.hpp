@@ -61,11 +61,31 @@ struct HorizonOptions {
   void Validate() const;
 };
 
+/// The rows t_k of the prediction state that the cost weighs, in the order
+/// of the weights q: the tracked errors e, ψ̃, ṽ. Of<X>() reads them from a
+/// typed state (model::State or model::FlatState, which both name them kE,
+/// kPsi, kV).
+struct TrackedRows {
+  int e = 0;    ///< row of the lateral error e (weight q(0))
+  int psi = 0;  ///< row of the heading error ψ̃ (weight q(1))
+  int v = 0;    ///< row of the speed error ṽ (weight q(2))
+
+  template <class X>
+  [[nodiscard]] static constexpr TrackedRows Of() noexcept {
+    return {static_cast<int>(X::kE), static_cast<int>(X::kPsi), static_cast<int>(X::kV)};
+  }
+};
+
+/// The condensing workspace of one MPC. Its structure (H_p, H_c, the
+/// families, the tracked rows, the input-cost horizon) is fixed at
+/// construction; the step models, the condensed matrices and the QP arrays
+/// are rewritten by the calls below.
 class Horizon {
  public:
-  /// `tracked` = the three state indices whose squares the Q weights weigh;
-  /// `families` = number of soft-constraint families (one slack each).
-  Horizon(const HorizonOptions& options, std::array<int, 3> tracked, int families);
+  /// `tracked` = the three state rows whose squares the Q weights weigh (each
+  /// in 0..4); `families` = number of soft-constraint families (one slack
+  /// each). Throws InputError if options.Validate() does.
+  Horizon(const HorizonOptions& options, TrackedRows tracked, int families);
 
   int hp() const { return hp_; }
   int hc() const { return hc_; }
@@ -114,9 +134,9 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
-  int hp_, hc_, families_;
-  std::array<int, 3> tracked_;
-  InputCostHorizon input_cost_;
+  const int hp_, hc_, families_;
+  const std::array<int, 3> tracked_;  // rows t_0..t_2 of TrackedRows, in the order of q
+  const InputCostHorizon input_cost_;
   std::vector<Matrix5d> a_;
   std::vector<Matrix53d> b_;
   std::vector<Vector5d> d_;

@@ -93,7 +93,7 @@ struct MpcModel {
 /// construction (a sample does not allocate). Columns i of the trajectories
 /// are prediction states X (the FMPC: x_p; the LTV MPC: x).
 struct MpcData {
-  MpcData(const MpcModel& model, std::array<int, 3> tracked);
+  MpcData(const MpcModel& model, TrackedRows tracked);
 
   Horizon horizon;         ///< condensing workspace: step models, Φ, Γ, D, H, g, C, l, u
   qp::QpSolver qp;         ///< factor of H, iteration workspace, warm start
@@ -133,11 +133,11 @@ class MpcController : public Controller {
   [[nodiscard]] std::array<double, 2> Limits(double vx) const noexcept;
 
  protected:
-  /// Checks the options (InputError) and sizes the data. `tracked`: the
-  /// indices of e, ψ̃, ṽ in the prediction state (for the Horizon's cost);
+  /// Checks the options (InputError) and sizes the data. `tracked`: the rows
+  /// of e, ψ̃, ṽ in the prediction state (for the Horizon's cost);
   /// q, r: the state and input weights.
   MpcController(std::string name, const ControllerOptions& options, model::Reference reference,
-                double road_mu, std::array<int, 3> tracked, const Eigen::Vector3d& q,
+                double road_mu, TrackedRows tracked, const Eigen::Vector3d& q,
                 const Eigen::Vector3d& r);
 
   const MpcModel model_;
