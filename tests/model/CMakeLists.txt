@@ -1,3 +1,4 @@
 fmpc_add_test(NAME model_tests
-  SOURCES sideslip_test.cpp tracking_model_test.cpp flat_maps_test.cpp exactness_test.cpp
+  SOURCES types_test.cpp sideslip_test.cpp tracking_model_test.cpp flat_maps_test.cpp
+          exactness_test.cpp
   DEPS fmpc::model)
