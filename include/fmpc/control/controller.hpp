@@ -1,5 +1,6 @@
 // The controller interface shared by the FMPC and the LTV MPC (DESIGN.md §5,
-// §6): a measurement in, global forces u = [F_x, F_y, M_z] out.
+// §6), and the only one the closed loop uses: a measurement in, body-frame
+// resultant forces u = [F_x, F_y, M_z] at the CG out.
 //
 //   controller.Reset(m0);                     // start of a run (global projection)
 //   every T_s:  const StepResult& r = controller.Step(m);      // one MPC sample
@@ -27,6 +28,8 @@ struct Measurement {
   model::BodyMeasurement body;
 };
 
+/// What one Step decided, and the numbers it used (for logs and metrics).
+/// Copyable, no heap.
 struct StepResult {
   model::Input force = model::Input::Zero();               ///< u to apply now [N, N, N m]
   model::FlatInput flat_input = model::FlatInput::Zero();  ///< ν_0 (FMPC); zeros for the LTV MPC
