@@ -21,15 +21,22 @@ static_assert(!std::is_assignable_v<FlatInput&, const Input&>);
 static_assert(std::is_convertible_v<Eigen::Matrix<double, 5, 1>, State>);
 static_assert(std::is_convertible_v<Eigen::Matrix<double, 5, 1>, FlatState>);
 static_assert(std::is_convertible_v<Eigen::Vector3d, Input>);
+static_assert(!std::is_convertible_v<Eigen::Vector3d, State>);  // sizes must match
+static_assert(!std::is_convertible_v<Eigen::Matrix<double, 5, 1>, Input>);
 static_assert(sizeof(State) == 5 * sizeof(double) && sizeof(Input) == 3 * sizeof(double));
 
 // Overloads on the two states pick by type.
 int Kind(const State&) { return 1; }
 int Kind(const FlatState&) { return 2; }
 
+int Size(const State&) { return 5; }
+int Size(const Input&) { return 3; }
+
 TEST(Types, OverloadsPickTheStateKind) {
   EXPECT_EQ(Kind(State()), 1);
   EXPECT_EQ(Kind(FlatState()), 2);
+  EXPECT_EQ(Size(Eigen::Vector3d::Zero()), 3);  // a plain expression picks by size
+  EXPECT_EQ(Size(Eigen::Matrix<double, 5, 1>::Zero()), 5);
 }
 
 TEST(Types, AccessorsNameTheCoordinates) {

@@ -7,51 +7,61 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <concepts>
 #include <type_traits>
 
 namespace fmpc::model {
 
 namespace internal {
 
+/// An Eigen expression type that may be an N × 1 column (sizes known at
+/// compile time must match, so that overloads on vectors of different sizes
+/// stay unambiguous for plain Eigen arguments).
+template <class E, int N>
+concept ColumnOfSize = (E::RowsAtCompileTime == N || E::RowsAtCompileTime == Eigen::Dynamic) &&
+                       (E::ColsAtCompileTime == 1 || E::ColsAtCompileTime == Eigen::Dynamic);
+
+template <class A, class B>
+concept OtherThan = !std::is_same_v<A, B>;
+
 /// A column vector of N named coordinates that is a type of its own: an
 /// Eigen::Matrix<double, N, 1> (all of Eigen's arithmetic stays available,
-/// and an expression of any vectors converts to it), but a NamedVector of
-/// another `Kind` does not convert, so a State cannot be passed for a
-/// FlatState nor an Input for a FlatInput, and functions can overload on
-/// them. Arithmetic yields plain Eigen expressions: `xp + dxp` is accepted
-/// wherever a FlatState is. Default-constructed: zero. The derived types add
-/// the named accessors and the index constants kX (the maps and the
-/// condensing code use the indices; everything else the accessors).
+/// and an N × 1 expression converts to it), but a NamedVector of another
+/// `Kind` does not convert, so a State cannot be passed for a FlatState nor
+/// an Input for a FlatInput, and functions can overload on them. Arithmetic
+/// yields plain Eigen expressions: `xp + dxp` is accepted wherever a
+/// FlatState is. Default-constructed: zero. The derived types add the named
+/// accessors and the index constants kX (the maps and the condensing code use
+/// the indices; everything else the accessors).
 template <class Kind, int N>
 class NamedVector : public Eigen::Matrix<double, N, 1> {
  public:
   using Base = Eigen::Matrix<double, N, 1>;
 
   NamedVector() : Base(Base::Zero()) {}
-  /// The N coordinates in order.
-  template <class... T>
-  requires(sizeof...(T) == N && N > 1 && (std::is_convertible_v<T, double> && ...))
-      NamedVector(T... values)
-      : Base() {  // NOLINT(google-explicit-constructor)
-    Eigen::Index i = 0;
-    ((this->coeffRef(i++) = static_cast<double>(values)), ...);
+  /// The N coordinates in order (N ≥ 2).
+  template <std::convertible_to<double>... T>
+  NamedVector(double first, double second, T... rest) : Base() {
+    static_assert(sizeof...(T) + 2 == N, "one value per coordinate");
+    this->coeffRef(0) = first;
+    this->coeffRef(1) = second;
+    Eigen::Index i = 2;
+    ((this->coeffRef(i++) = static_cast<double>(rest)), ...);
   }
   /// From an Eigen expression with N rows and one column.
-  template <class Other>
+  template <ColumnOfSize<N> Other>
   NamedVector(const Eigen::MatrixBase<Other>& other)  // NOLINT(google-explicit-constructor)
       : Base(other) {}
-  template <class Other>
+  template <ColumnOfSize<N> Other>
   NamedVector& operator=(const Eigen::MatrixBase<Other>& other) {
     Base::operator=(other);
     return *this;
   }
   /// A vector of another kind is not this one.
-  template <class OtherKind>
-  requires(!std::is_same_v<OtherKind, Kind>) NamedVector(const NamedVector<OtherKind, N>&)
-  = delete;
-  template <class OtherKind>
-  requires(!std::is_same_v<OtherKind, Kind>) NamedVector& operator=(
-      const NamedVector<OtherKind, N>&) = delete;
+  template <OtherThan<Kind> OtherKind>
+  NamedVector(const NamedVector<OtherKind, N>&) = delete;
+  template <OtherThan<Kind> OtherKind>
+  NamedVector& operator=(const NamedVector<OtherKind, N>&) = delete;
 };
 
 }  // namespace internal
