@@ -15,9 +15,9 @@ void FillRow(LogRow& row, const RowSources& src) noexcept {
   const model::Location& loc = *src.location;
   row.s = loc.projection.s;
   row.e = loc.projection.e;
-  row.heading_error = loc.states.x(model::kPsi);
-  row.speed_error = loc.states.x(model::kV);
-  row.v_tangential = loc.states.x(model::kV) + loc.ref.v;
+  row.heading_error = loc.states.x.psi();
+  row.speed_error = loc.states.x.v();
+  row.v_tangential = loc.states.x.v() + loc.ref.v;
   row.v_ref = loc.ref.v;
   row.psi_path = loc.ref.psi_p;
   row.psi_ref = loc.ref.psi_p + loc.ref.psi_pv;
@@ -25,9 +25,9 @@ void FillRow(LogRow& row, const RowSources& src) noexcept {
   row.vy_limit = src.limits[0];
   row.yaw_rate_limit = src.limits[1];
 
-  row.fx_cmd = src.command(0);
-  row.fy_cmd = src.command(1);
-  row.mz_cmd = src.command(2);
+  row.fx_cmd = src.command.fx();
+  row.fy_cmd = src.command.fy();
+  row.mz_cmd = src.command.mz();
 
   if (src.controller != nullptr) {
     const control::StepResult& last = src.controller->last();

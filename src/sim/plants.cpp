@@ -107,11 +107,11 @@ class ModelExact final : public Plant {
   void Reset(const InitialOptions& initial, const model::ReferencePoint& r0, double vx0) override {
     const double theta = initial.heading_error;
     model::State x;
-    x(model::kE) = initial.e;
-    x(model::kPsi) = theta - r0.psi_pv;
-    x(model::kV) = vx0 * std::cos(theta) - initial.vy * std::sin(theta) - r0.v;
-    x(model::kVy) = initial.vy;
-    x(model::kGamma) = initial.yaw_rate;
+    x.e() = initial.e;
+    x.psi() = theta - r0.psi_pv;
+    x.v() = vx0 * std::cos(theta) - initial.vy * std::sin(theta) - r0.v;
+    x.vy() = initial.vy;
+    x.gamma() = initial.yaw_rate;
     plant_.Reset(initial.s, x);
   }
 
@@ -127,9 +127,9 @@ class ModelExact final : public Plant {
     const Eigen::Vector2d a = plant_.Accelerometer(u);
     row.ax = a(0);
     row.ay = a(1);
-    row.fx = u(0);
-    row.fy = u(1);
-    row.mz = u(2);
+    row.fx = u.fx();
+    row.fy = u.fy();
+    row.mz = u.mz();
   }
 
   bool Advance(const ForceLaw& force, const Environment&) noexcept override {
