@@ -82,6 +82,11 @@ struct MetricRows {
   void Field(const char* key, const double& v, const FieldSpec&) {
     rows.emplace_back(key, Cell(v));
   }
+  template <class E, std::size_t N>
+  void Choice(const char* key, const E& v, std::span<const ChoiceName<E>, N> names,
+              const FieldSpec&) {
+    rows.emplace_back(key, ChoiceToName(v, names));
+  }
 };
 
 // Metrics table: one row per metric, one column per run.

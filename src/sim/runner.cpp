@@ -53,9 +53,9 @@ const char* RunLabel(std::string_view name) noexcept {
   return entry != nullptr ? entry->label : "?";
 }
 
-ScenarioRunner::ScenarioRunner(const Scenario& scenario)
-    : scenario_(scenario), rates_(RatesOf(scenario_)) {
-  scenario_.Validate();
+ScenarioRunner::ScenarioRunner(const Scenario& scenario) : scenario_(scenario) {
+  CheckOptions(scenario_);  // ranges of every section and the cross-section checks
+  rates_ = RatesOf(scenario_);
   auto path = std::make_shared<const geometry::Path>(geometry::BuildPath(scenario_.path));
   auto speed = std::make_shared<const geometry::SpeedProfile>(
       geometry::BuildSpeedProfile(scenario_.speed, *path));
@@ -186,7 +186,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress)
 
   out.metrics = ComputeMetrics(out.rows);
   out.metrics.completed = Completed(*ended);
-  out.metrics.termination = ChoiceToName(*ended, std::span(kTerminationNames));
+  out.metrics.termination = *ended;
   out.metrics.wall_time_s = wall;
   return out;
 }

@@ -18,6 +18,10 @@
 namespace fmpc::sim {
 namespace {
 
+const char* TerminationName(const Metrics& m) {
+  return ChoiceToName(m.termination, std::span(kTerminationNames));
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kSanitized = true;
 #else
@@ -124,7 +128,7 @@ TEST_P(ShippedScenarioTest, Completes) {
   const Scenario sc = io::LoadScenario(name, sets);
   const ScenarioRunner runner(sc);
   const RunOutput out = runner.Run(kind);
-  EXPECT_TRUE(out.metrics.completed) << name << ": " << out.metrics.termination;
+  EXPECT_TRUE(out.metrics.completed) << name << ": " << TerminationName(out.metrics);
   EXPECT_EQ(out.metrics.qp_failures, 0) << name;
   EXPECT_GT(out.metrics.distance_m, 10.0);
   for (const LogRow& row : out.rows) {
@@ -154,7 +158,7 @@ INSTANTIATE_TEST_SUITE_P(HeldForces, ShippedScenarioTest,
 
 TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   const ScenarioRunner runner(io::LoadScenario("double_lane_change"));
-  EXPECT_EQ(runner.Run("fmpc_held").metrics.termination, "left_corridor");
+  EXPECT_EQ(runner.Run("fmpc_held").metrics.termination, Termination::kLeftCorridor);
   const ScenarioRunner measured(
       io::LoadScenario("double_lane_change", {"allocation.force_feedback=measured"}));
   EXPECT_TRUE(measured.Run("fmpc_held").metrics.completed);
@@ -230,7 +234,7 @@ TEST(ClosedLoop, LoopUsesNoHeap) {
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {
   const ScenarioRunner runner(io::LoadScenario("step_steer", {"maneuver.steer_deg=2"}));
   const RunOutput out = runner.Run("open_loop");
-  EXPECT_TRUE(out.metrics.completed) << out.metrics.termination;
+  EXPECT_TRUE(out.metrics.completed) << TerminationName(out.metrics);
   EXPECT_NEAR(out.rows.back().delta[0], 2.0 * M_PI / 180.0, 1e-3);
   EXPECT_NEAR(out.rows.back().delta[2], 0.0, 1e-12);
   EXPECT_GT(out.rows.back().yaw_rate, 0.1);  // steady left turn
@@ -242,7 +246,7 @@ TEST(ClosedLoop, DivergedRunIsReportedNotCompleted) {
   const ScenarioRunner runner(io::LoadScenario("paper", {"road.mu=0.1"}));
   const RunOutput out = runner.Run("ltv");
   EXPECT_FALSE(out.metrics.completed);
-  EXPECT_NE(out.metrics.termination, "finished");
+  EXPECT_NE(out.metrics.termination, Termination::kFinished);
   EXPECT_FALSE(out.rows.empty());
 }
 

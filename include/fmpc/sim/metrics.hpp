@@ -6,9 +6,31 @@
 #include <string>
 #include <vector>
 
+#include "fmpc/common/options.hpp"
 #include "fmpc/sim/log.hpp"
 
 namespace fmpc::sim {
+
+/// How a run ended (summary.json `termination`; the checks are EndCheck's,
+/// termination.hpp).
+enum class Termination {
+  kFinished,            ///< duration reached, open path's end passed or laps driven
+  kDurationBeforeLaps,  ///< duration ran out before sim.laps laps (still completed)
+  kDiverged,            ///< |e| > sim.max_lateral_error
+  kLeftCorridor,        ///< the CG left the road corridor
+  kNonFinite,           ///< the plant state became non-finite
+};
+inline constexpr ChoiceName<Termination> kTerminationNames[] = {
+    {"finished", Termination::kFinished},
+    {"duration_before_laps", Termination::kDurationBeforeLaps},
+    {"diverged", Termination::kDiverged},
+    {"left_corridor", Termination::kLeftCorridor},
+    {"non_finite", Termination::kNonFinite}};
+
+/// A run that ended this way completed (nothing went wrong).
+[[nodiscard]] constexpr bool Completed(Termination t) noexcept {
+  return t == Termination::kFinished || t == Termination::kDurationBeforeLaps;
+}
 
 /// Summary of one per-MPC-step quantity (unit of the quantity).
 struct Statistics {
@@ -39,10 +61,8 @@ struct Metrics {
   int qp_failures = 0;     ///< MPC steps whose QP status was not "solved"
   int fallbacks = 0;       ///< MPC steps that applied the fallback command
   bool completed = false;  ///< false: diverged, left the corridor or non-finite
-  /// "finished"; "duration_before_laps" (sim.duration ran out before sim.laps
-  /// laps; still completed); not completed: "left_corridor", "diverged", "non_finite"
-  std::string termination;
-  double distance_m = 0;  ///< distance travelled along the path
+  Termination termination = Termination::kFinished;  ///< why the run ended
+  double distance_m = 0;                             ///< distance travelled along the path
   double sim_time_s = 0;
   double wall_time_s = 0;
 
@@ -80,7 +100,8 @@ struct Metrics {
             {.unit = "-", .doc = "MPC steps that applied the fallback command"});
     v.Field("completed", self.completed,
             {.doc = "false: diverged, left the corridor or non-finite"});
-    v.Field("termination", self.termination, {.doc = "why the run ended"});
+    v.Choice("termination", self.termination, std::span(kTerminationNames),
+             {.doc = "why the run ended"});
     v.Field("distance_m", self.distance_m,
             {.unit = "m", .doc = "distance travelled along the path"});
     v.Field("sim_time_s", self.sim_time_s, {.unit = "s", .doc = "simulated time"});

@@ -5,7 +5,8 @@
 // end passed (finished), sim.laps laps driven on a closed path (finished), the
 // last step of sim.duration (finished, or duration_before_laps when laps were
 // asked for and not driven). A non-finite state ends it as non_finite. A new
-// end condition is one case here and its check in EndCheck::After.
+// end condition is one case of Termination (metrics.hpp) and its check in
+// EndCheck::After.
 #pragma once
 
 #include <optional>
@@ -13,28 +14,10 @@
 #include "fmpc/common/options.hpp"
 #include "fmpc/geometry/path.hpp"
 #include "fmpc/sim/log.hpp"
+#include "fmpc/sim/metrics.hpp"
 #include "fmpc/sim/scenario.hpp"
 
 namespace fmpc::sim {
-
-enum class Termination {
-  kFinished,            ///< duration reached, open path's end passed or laps driven
-  kDurationBeforeLaps,  ///< duration ran out before sim.laps laps (still completed)
-  kDiverged,            ///< |e| > sim.max_lateral_error
-  kLeftCorridor,        ///< the CG left the road corridor
-  kNonFinite,           ///< the plant state became non-finite
-};
-inline constexpr ChoiceName<Termination> kTerminationNames[] = {
-    {"finished", Termination::kFinished},
-    {"duration_before_laps", Termination::kDurationBeforeLaps},
-    {"diverged", Termination::kDiverged},
-    {"left_corridor", Termination::kLeftCorridor},
-    {"non_finite", Termination::kNonFinite}};
-
-/// A run that ended this way completed (nothing went wrong).
-[[nodiscard]] constexpr bool Completed(Termination t) noexcept {
-  return t == Termination::kFinished || t == Termination::kDurationBeforeLaps;
-}
 
 /// The end conditions of one run, fed every logged row.
 class EndCheck {
