@@ -64,19 +64,15 @@ double UpperBound(double v) { return v >= kInfiniteBound ? kInf : v; }
 }  // namespace
 
 const char* ToString(QpStatus status) noexcept {
-  switch (status) {
-    case QpStatus::kSolved:
-      return "solved";
-    case QpStatus::kMaxIterations:
-      return "max_iterations";
-    case QpStatus::kPrimalInfeasible:
-      return "primal_infeasible";
-    case QpStatus::kDualInfeasible:
-      return "dual_infeasible";
-    case QpStatus::kNonConvex:
-      return "non_convex";
-    case QpStatus::kNumericalFailure:
-      return "numerical_failure";
+  static constexpr ChoiceName<QpStatus> kNames[] = {
+      {"solved", QpStatus::kSolved},
+      {"max_iterations", QpStatus::kMaxIterations},
+      {"primal_infeasible", QpStatus::kPrimalInfeasible},
+      {"dual_infeasible", QpStatus::kDualInfeasible},
+      {"non_convex", QpStatus::kNonConvex},
+      {"numerical_failure", QpStatus::kNumericalFailure}};
+  for (const auto& [name, value] : kNames) {
+    if (value == status) return name;
   }
   return "numerical_failure";
 }
