@@ -118,7 +118,8 @@ void ScenarioRunner::Check(std::string_view name, const char* key) const {
   }
 }
 
-RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress) const {
+RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
+                              const std::atomic<bool>* stop) const {
   Check(name);
   const Scenario& sc = scenario_;
   const model::Reference& ref = *reference_;
@@ -169,6 +170,10 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress)
 
     ended = end.After(row, k);
     if (ended) break;
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
+      ended = Termination::kInterrupted;
+      break;
+    }
     if (progress && t >= next_progress) {
       progress(t, sc.sim.duration);
       next_progress = t + kProgressInterval;

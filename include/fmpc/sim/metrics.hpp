@@ -19,13 +19,15 @@ enum class Termination {
   kDiverged,            ///< |e| > sim.max_lateral_error
   kLeftCorridor,        ///< the CG left the road corridor
   kNonFinite,           ///< the plant state became non-finite
+  kInterrupted,         ///< stopped early on request (Run's stop flag; SIGINT/SIGTERM in the CLI)
 };
 inline constexpr ChoiceName<Termination> kTerminationNames[] = {
     {"finished", Termination::kFinished},
     {"duration_before_laps", Termination::kDurationBeforeLaps},
     {"diverged", Termination::kDiverged},
     {"left_corridor", Termination::kLeftCorridor},
-    {"non_finite", Termination::kNonFinite}};
+    {"non_finite", Termination::kNonFinite},
+    {"interrupted", Termination::kInterrupted}};
 
 /// A run that ended this way completed (nothing went wrong).
 [[nodiscard]] constexpr bool Completed(Termination t) noexcept {

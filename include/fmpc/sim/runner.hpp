@@ -12,6 +12,7 @@
 // corridor (not completed); the rows up to the end are kept either way.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <span>
@@ -66,7 +67,13 @@ class ScenarioRunner {
   void Check(std::string_view name, const char* key = "--controller") const;
 
   /// One closed-loop (or open-loop) run of the controller called `name`.
-  [[nodiscard]] RunOutput Run(std::string_view name, const ProgressFn& progress = {}) const;
+  /// `stop` (optional): read once per allocation step (one relaxed atomic
+  /// load, no allocation); when it reads true the run ends after the step
+  /// just logged with Termination::kInterrupted (not completed), its rows and
+  /// metrics covering the time simulated so far. A null or never-set flag
+  /// changes nothing (results bit-identical).
+  [[nodiscard]] RunOutput Run(std::string_view name, const ProgressFn& progress = {},
+                              const std::atomic<bool>* stop = nullptr) const;
 
   [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
   [[nodiscard]] const model::Reference& reference() const noexcept { return *reference_; }
