@@ -1,10 +1,15 @@
 #include "fmpc/scenario/results.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string_view>
+#include <system_error>
+#include <vector>
 
 #include "fmpc/io/files.hpp"
 
@@ -124,25 +129,107 @@ void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
   WriteFileAtomic(path, json.str());
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// True for a manifest entry the tool may remove: a relative path of plain
+// names (no "..", ".", root or empty part), not the manifest itself.
+bool IsSafeEntry(const fs::path& rel) {
+  if (rel.empty() || rel.has_root_path() || rel == kManifestName) return false;
+  for (const fs::path& part : rel) {
+    if (part.empty() || part == "." || part == "..") return false;
+  }
+  return true;
+}
+
+// True when every folder between `dir` and `dir/rel` is a real folder (no
+// symbolic link), so that removing `dir/rel` cannot reach outside `dir`.
+bool ParentsAreFolders(const fs::path& dir, const fs::path& rel) {
+  fs::path at = dir;
+  for (const fs::path& part : rel.parent_path()) {
+    at /= part;
+    std::error_code ec;
+    if (fs::symlink_status(at, ec).type() != fs::file_type::directory) return false;
+  }
+  return true;
+}
+
+// The entries of dir/.fmpc-manifest ("#" lines are comments); none when the
+// manifest is missing or not a regular file.
+std::vector<std::string> ReadManifest(const fs::path& dir) {
+  std::vector<std::string> entries;
+  const fs::path path = dir / kManifestName;
+  std::error_code ec;
+  if (fs::symlink_status(path, ec).type() != fs::file_type::regular) return entries;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line[0] != '#') entries.push_back(line);
+  }
+  return entries;
+}
+
+void WriteManifest(const fs::path& dir, const std::vector<std::string>& entries) {
+  std::string text =
+      "# fmpc results manifest (docs/outputs.md): the files fmpc wrote in this folder.\n"
+      "# A later run into this folder removes only these; anything else is never touched.\n";
+  for (const std::string& entry : entries) text += entry + '\n';
+  WriteFileAtomic((dir / kManifestName).string(), text);
+}
+
+// Removes dir/<entry> for each safe entry naming a regular file reached
+// through real folders only; then each folder an entry lay in, if empty.
+void RemoveListed(const fs::path& dir, std::vector<std::string> entries) {
+  // summary.json first: its absence says the folder is incomplete.
+  std::stable_partition(entries.begin(), entries.end(),
+                        [](const std::string& e) { return e == "summary.json"; });
+  std::vector<fs::path> folders;
+  for (const std::string& entry : entries) {
+    const fs::path rel = fs::path(entry).lexically_normal();
+    if (!IsSafeEntry(rel) || !ParentsAreFolders(dir, rel)) continue;
+    std::error_code ec;
+    if (fs::symlink_status(dir / rel, ec).type() != fs::file_type::regular) continue;
+    fs::remove(dir / rel, ec);
+    for (fs::path p = rel.parent_path(); !p.empty(); p = p.parent_path()) folders.push_back(p);
+  }
+  std::sort(folders.begin(), folders.end(), [](const fs::path& a, const fs::path& b) {
+    return std::distance(a.begin(), a.end()) > std::distance(b.begin(), b.end());
+  });
+  for (const fs::path& folder : folders) {
+    std::error_code ec;
+    if (fs::is_empty(dir / folder, ec) && !ec) fs::remove(dir / folder, ec);  // only if empty
+  }
+}
+
+}  // namespace
+
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
                   std::span<const sim::RunOutput> runs) {
-  namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
-  // A reused folder must not describe earlier runs: the summary goes first (its
-  // absence says "incomplete"), then the report, the figures and the CSVs of
-  // controllers not in this run. Only files of the results format are touched.
-  fs::remove(fs::path(dir) / "summary.json", ec);
-  fs::remove(fs::path(dir) / "report.html", ec);
-  fs::remove_all(fs::path(dir) / "figures", ec);
-  for (const std::string_view name : sim::RunNames()) {
-    fs::remove(fs::path(dir) / (std::string(name) + ".csv"), ec);
+  // This run's files, in writing order (summary.json last: its presence says
+  // the folder is complete).
+  std::vector<std::string> outputs;
+  for (const sim::RunOutput& run : runs) outputs.push_back(run.controller + ".csv");
+  outputs.emplace_back("reference.csv");
+  outputs.emplace_back("summary.json");
+  // A reused folder must not describe earlier runs, and must keep every file
+  // the tool did not write: remove exactly what the manifest lists. The
+  // manifest names the union first, so an interruption before the end leaves
+  // nothing of ours unlisted.
+  std::vector<std::string> listed = ReadManifest(dir);
+  RemoveListed(dir, listed);
+  for (const std::string& output : outputs) {
+    if (std::find(listed.begin(), listed.end(), output) == listed.end()) listed.push_back(output);
   }
+  WriteManifest(dir, listed);
   for (const sim::RunOutput& run : runs) WriteRunCsv(dir + "/" + run.controller + ".csv", run.rows);
   WriteReferenceCsv(dir + "/reference.csv", runner.ReferenceTable());
-  // summary.json last: its presence says the folder is complete.
   WriteSummaryJson(dir + "/summary.json", runner.scenario(), runs);
+  WriteManifest(dir, outputs);
 }
 
 }  // namespace fmpc::io

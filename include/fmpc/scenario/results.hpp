@@ -33,10 +33,20 @@ void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRo
 void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
                       std::span<const sim::RunOutput> runs);
 
+/// The manifest of a results folder: `dir/.fmpc-manifest`, one path per line
+/// relative to `dir` ('#' lines are comments), naming every file fmpc (and
+/// its figure script) wrote there. Written atomically.
+inline constexpr const char* kManifestName = ".fmpc-manifest";
+
 /// Writes a whole results folder: <controller>.csv per run, reference.csv,
-/// summary.json. Creates `dir` if needed; first removes what an earlier run
-/// may have left there (summary.json, report.html, figures/, the CSVs of
-/// every controller name), so the folder describes only these runs. Throws
+/// summary.json and the manifest. Creates `dir` if needed. A reused folder
+/// first loses exactly the files its manifest lists (an earlier run's CSVs,
+/// summary, report.html and figures, so the folder describes only these
+/// runs), and only those that are regular files reached through real folders
+/// of `dir` (an entry that is absolute, holds "..", or passes a symbolic link
+/// is ignored); a folder such an entry lay in (figures/) is removed only when
+/// left empty. Every other file stays untouched; a file named like one of
+/// this run's outputs (e.g. a foreign `fmpc.csv`) is replaced. Throws
 /// std::runtime_error if it cannot write.
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
                   std::span<const sim::RunOutput> runs);
