@@ -8,9 +8,13 @@ docs/outputs.md), writes DIR/figures/<name>.png and .svg and DIR/report.html,
 each under a temporary name renamed when complete, then prints
 "report: <absolute path>" (unless --quiet).
 
+Records the files it wrote in DIR/.fmpc-manifest (docs/outputs.md), so that
+a later `fmpc run` into DIR removes exactly those and nothing of the user's.
+
 Exit status: 0 done; 2 bad results folder (the message names the file, line
 and column); 3 matplotlib or numpy missing (the message says how to install
-them); 1 anything else.
+them); 4 the folder could not be written (the message names the cause and
+the file); 130 interrupted (SIGINT; no temporary left); 1 anything else.
 """
 
 import sys
@@ -23,8 +27,43 @@ import time  # noqa: E402
 
 EXIT_BAD_INPUT = 2
 EXIT_MISSING_DEPENDENCY = 3
+EXIT_WRITE_FAILED = 4  # could not write into the folder; the one-line message names the cause
 INSTALL_HINT = ("install them with `sudo apt-get install python3-matplotlib python3-numpy` "
                 "(or `make deps` in the fmpc source tree)")
+
+
+MANIFEST = ".fmpc-manifest"
+
+
+def describe_os_error(err):
+    """One line naming the cause and, when known, the file: 'No space left on
+    device (writing out/paper/figures/path.png)'."""
+    cause = err.strerror or str(err) or type(err).__name__
+    return f"{cause} (writing {err.filename})" if err.filename else cause
+
+
+def update_manifest(directory, written, removed):
+    """Adds `written` to and drops `removed` from DIR/.fmpc-manifest (the files
+    fmpc wrote in the folder, docs/outputs.md), atomically."""
+    path = os.path.join(directory, MANIFEST)
+    header, entries = [], []
+    if os.path.isfile(path) and not os.path.islink(path):
+        with open(path, encoding="utf-8", errors="replace") as f:
+            for line in f.read().splitlines():
+                (header if line.startswith("#") else entries).append(line)
+    if not header:
+        header = ["# fmpc results manifest (docs/outputs.md): the files fmpc wrote in this folder.",
+                  "# A later run into this folder removes only these; anything else is never touched."]
+    entries = [e for e in entries if e and e not in removed]
+    entries += [w for w in written if w not in entries]
+    tmp = os.path.join(directory, f"{MANIFEST}.tmp-{os.getpid()}")
+    try:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write("\n".join(header + entries) + "\n")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def main(argv):
@@ -76,9 +115,17 @@ def main(argv):
         report = None
         if not args.no_html:
             report = fmpc_html.write_report(results, figures, fmpc_figures.colour_of(results))
+        drawn = {stem for stem, _ in figures}
+        written = [f"figures/{stem}.{fmt}" for stem in drawn for fmt in formats]
+        removed = [f"figures/{stem}.{fmt}" for stem, _, _ in fmpc_figures.FIGURES
+                   if stem not in drawn for fmt in fmpc_figures.FORMATS]  # write_figures removed them
+        update_manifest(args.dir, sorted(written) + (["report.html"] if report else []), removed)
     except OSError as err:
-        print(f"fmpc: cannot write into {args.dir}: {err.filename}: {err.strerror}", file=sys.stderr)
-        return 1
+        print(f"fmpc: figures not written: {describe_os_error(err)}", file=sys.stderr)
+        return EXIT_WRITE_FAILED
+    except KeyboardInterrupt:  # SIGINT (fmpc forwards SIGINT/SIGTERM): temporaries are removed
+        print("fmpc: figures interrupted", file=sys.stderr)
+        return 130
     done = time.perf_counter()
     if log:
         log(f"loaded {len(results.runs)} run(s) in {loaded - start:.2f} s, "

@@ -1,5 +1,6 @@
 // fmpc run, fmpc compare, fmpc scenarios (DESIGN.md §11, docs/cli.md).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "fmpc/scenario/results.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
+#include "interrupt.hpp"
 #include "progress.hpp"
 
 namespace fmpc::cli {
@@ -103,7 +105,12 @@ void PrintTable(const std::vector<sim::RunOutput>& runs) {
   }
 }
 
+// Exit status (docs/cli.md): 0 done; 1 figures requested but not written (the
+// CSVs and summary.json are complete); 130/143 interrupted by SIGINT/SIGTERM
+// (the runs so far are written, the summary says "interrupted"). Input errors
+// (2) and write errors (1) are thrown to main.
 int Execute(const RunArgs& args, const std::vector<std::string>& names) {
+  CatchInterrupts();
   const sim::Scenario scenario = io::LoadScenario(args.scenario, args.sets);
   const sim::ScenarioRunner runner(scenario);
   for (const std::string& name : names) runner.Check(name);  // all before any run
@@ -113,9 +120,12 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
   // taken a couple of seconds): simulated time done out of duration x runs.
   const double duration = scenario.sim.duration;
   ProgressBar bar(scenario.name, duration * static_cast<double>(names.size()));
+  const std::atomic<bool>& stop = StopRequested();
   for (const std::string& name : names) {
     const double offset = duration * static_cast<double>(runs.size());
-    runs.push_back(runner.Run(name, [&bar, offset](double t, double) { bar.Update(offset + t); }));
+    runs.push_back(runner.Run(
+        name, [&bar, offset](double t, double) { bar.Update(offset + t); }, &stop));
+    if (stop.load()) break;  // the runs not started are left out
   }
   bar.Finish();
   io::WriteResults(dir, runner, runs);
@@ -124,8 +134,18 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
     PrintTable(runs);
     std::printf("results: %s\n", dir.c_str());
   }
-  if (!args.no_figures) WriteFigures(dir, false, !args.quiet);
-  return 0;
+  if (const int interrupted = InterruptExitCode(); interrupted != 0) {
+    std::fflush(stdout);
+    std::fprintf(stderr,
+                 "fmpc: interrupted (signal %d): results so far in %s (summary.json: "
+                 "\"termination\": \"interrupted\"), figures not drawn\n",
+                 interrupted - 128, dir.c_str());
+    return interrupted;
+  }
+  if (args.no_figures) return 0;
+  const int figures = WriteFigures(dir, false, !args.quiet);
+  if (const int interrupted = InterruptExitCode(); interrupted != 0) return interrupted;
+  return figures == kFiguresOk ? 0 : 1;  // WriteFigures named the cause
 }
 
 void AddCommon(CLI::App& sub, RunArgs& args) {

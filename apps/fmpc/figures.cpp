@@ -1,5 +1,6 @@
 #include "figures.hpp"
 
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "fmpc/io/files.hpp"
+#include "interrupt.hpp"
 
 extern char** environ;
 
@@ -23,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kScript = "python/fmpc_report.py";
+constexpr int kScriptWriteFailed = 4;  // fmpc_report.py EXIT_WRITE_FAILED
 constexpr const char* kDefaultPython = "/usr/bin/python3";
 constexpr const char* kInstallHint =
     "install it with `sudo apt-get install python3 python3-matplotlib python3-numpy` (or `make "
@@ -96,7 +99,13 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
     return kFiguresFailed;
   }
   int status = 0;
+  bool forwarded = false;
   while (::waitpid(pid, &status, 0) < 0) {
+    if (errno == EINTR && StopRequested().load() && !forwarded) {
+      ::kill(pid, SIGINT);  // the script removes its temporaries on KeyboardInterrupt
+      forwarded = true;
+      continue;
+    }
     if (errno != EINTR) {
       std::fprintf(stderr, "fmpc: figures: waiting for %s failed: %s\n", python.c_str(),
                    std::strerror(errno));
@@ -122,6 +131,8 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
     case kFiguresBadInput:
     case kFiguresMissingDeps:
       return code;  // the script printed the file/line or the install hint
+    case kScriptWriteFailed:
+      return kFiguresFailed;  // the script named the cause (e.g. no space left) in one line
     default:
       std::fprintf(stderr, "fmpc: figures not written: %s exited with status %d\n", script.c_str(),
                    code);
