@@ -143,7 +143,7 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
     return interrupted;
   }
   if (args.no_figures) return 0;
-  const int figures = WriteFigures(dir, false, !args.quiet);
+  const int figures = WriteFigures(dir, false, !args.quiet, &stop);
   if (const int interrupted = InterruptExitCode(); interrupted != 0) return interrupted;
   return figures == kFiguresOk ? 0 : 1;  // WriteFigures named the cause
 }

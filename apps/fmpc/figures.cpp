@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "fmpc/io/files.hpp"
-#include "interrupt.hpp"
 
 extern char** environ;
 
@@ -61,7 +60,8 @@ std::string FindReportScript() {
   return {};
 }
 
-int WriteFigures(const std::string& results_dir, bool verbose, bool print_report) {
+int WriteFigures(const std::string& results_dir, bool verbose, bool print_report,
+                 const std::atomic<bool>* stop) {
   const std::string script = FindReportScript();
   if (script.empty()) {
     std::fprintf(stderr,
@@ -101,7 +101,7 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
   int status = 0;
   bool forwarded = false;
   while (::waitpid(pid, &status, 0) < 0) {
-    if (errno == EINTR && StopRequested().load() && !forwarded) {
+    if (errno == EINTR && stop != nullptr && stop->load() && !forwarded) {
       ::kill(pid, SIGINT);  // the script removes its temporaries on KeyboardInterrupt
       forwarded = true;
       continue;

@@ -4,11 +4,13 @@
 // summary.json; `fmpc plot DIR` calls it on an existing folder.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 namespace fmpc::cli {
 
-/// Return values of WriteFigures, equal to the exit statuses of the script.
+/// Return values of WriteFigures, equal to the exit statuses of the script
+/// (but for its 4, "could not write, cause printed", returned as kFiguresFailed).
 inline constexpr int kFiguresOk = 0;
 inline constexpr int kFiguresFailed = 1;    ///< script not found, crashed, or could not write
 inline constexpr int kFiguresBadInput = 2;  ///< results folder unusable (message names file:line)
@@ -28,6 +30,10 @@ std::string FindReportScript();
 /// stdout; on failure the reason and the fix (e.g. `apt-get install
 /// python3-matplotlib` or `make deps`) on stderr. Never throws.
 /// print_report = false (the tool's --quiet): the "report:" line is left out.
-int WriteFigures(const std::string& results_dir, bool verbose, bool print_report = true);
+/// `stop` (optional, the flag of interrupt.hpp): when it is set while the
+/// script runs (a signal interrupted the wait), the script gets one SIGINT
+/// (it removes its temporaries and exits) and is waited for.
+int WriteFigures(const std::string& results_dir, bool verbose, bool print_report = true,
+                 const std::atomic<bool>* stop = nullptr);
 
 }  // namespace fmpc::cli
