@@ -10,6 +10,7 @@ FiguresTest and ScriptTest run the script as fmpc does (a subprocess of
 """
 
 import csv
+import errno
 import hashlib
 import html.parser
 import math
@@ -506,6 +507,27 @@ class ScriptTest(unittest.TestCase):
                          sorted(s + ".png" for s in ALL_FIGURES))
         with open(os.path.join(d, "report.html"), encoding="utf-8") as f:
             self.assertIn("summary.json not found", f.read())
+
+    def test_manifest_lists_what_the_script_wrote(self):
+        d = os.path.join(self.tmp, "manifest")
+        shutil.copytree(self.base, d)
+        with open(os.path.join(d, ".fmpc-manifest"), "w", encoding="utf-8") as f:
+            f.write("# fmpc results manifest\nfmpc.csv\n")
+        proc = run_script(d, "--formats", "png")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        with open(os.path.join(d, ".fmpc-manifest"), encoding="utf-8") as f:
+            entries = [line for line in f.read().splitlines() if not line.startswith("#")]
+        self.assertEqual(sorted(entries), sorted(["fmpc.csv", "report.html"]
+                                                 + [f"figures/{s}.png" for s in ALL_FIGURES]))
+        self.assertFalse([n for n in os.listdir(d) if ".tmp" in n])
+
+    def test_write_failure_is_one_clean_line(self):
+        import fmpc_report
+        full = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # no filename, as on close()
+        self.assertEqual(fmpc_report.describe_os_error(full), "No space left on device")
+        named = OSError(errno.EACCES, os.strerror(errno.EACCES), "/x/figures/path.png")
+        self.assertEqual(fmpc_report.describe_os_error(named),
+                         "Permission denied (writing /x/figures/path.png)")
 
     def test_diverged_run_still_plots(self):
         d = os.path.join(self.tmp, "diverged")
