@@ -14,7 +14,7 @@ a later `fmpc run` into DIR removes exactly those and nothing of the user's.
 Exit status: 0 done; 2 bad results folder (the message names the file, line
 and column); 3 matplotlib or numpy missing (the message says how to install
 them); 4 the folder could not be written (the message names the cause and
-the file); 130 interrupted (SIGINT; no temporary left); 1 anything else.
+the file); 130 interrupted (SIGINT or SIGTERM; no temporary left); 1 anything else.
 """
 
 import sys
@@ -23,6 +23,7 @@ sys.dont_write_bytecode = True  # never leave __pycache__ in the source tree or 
 
 import argparse  # noqa: E402
 import os  # noqa: E402
+import signal  # noqa: E402
 import time  # noqa: E402
 
 EXIT_BAD_INPUT = 2
@@ -66,7 +67,17 @@ def update_manifest(directory, written, removed):
             os.remove(tmp)
 
 
+def _interrupted(signum, frame):
+    """SIGINT/SIGTERM: raise KeyboardInterrupt once, so that the temporaries are
+    removed; further signals are ignored so they cannot cut that cleanup short."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
 def main(argv):
+    signal.signal(signal.SIGINT, _interrupted)
+    signal.signal(signal.SIGTERM, _interrupted)
     parser = argparse.ArgumentParser(
         prog="fmpc_report.py", description="Figures and report.html of an fmpc results folder.")
     parser.add_argument("dir", help="results folder written by fmpc run / fmpc compare")
@@ -123,9 +134,12 @@ def main(argv):
     except OSError as err:
         print(f"fmpc: figures not written: {describe_os_error(err)}", file=sys.stderr)
         return EXIT_WRITE_FAILED
-    except KeyboardInterrupt:  # SIGINT (fmpc forwards SIGINT/SIGTERM): temporaries are removed
-        print("fmpc: figures interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt:  # list the figures already in place, so a later run removes them
+        present = [f"figures/{stem}.{fmt}" for stem, _, _ in fmpc_figures.FIGURES
+                   for fmt in fmpc_figures.FORMATS
+                   if os.path.isfile(os.path.join(args.dir, "figures", f"{stem}.{fmt}"))]
+        update_manifest(args.dir, present, [])
+        raise
     done = time.perf_counter()
     if log:
         log(f"loaded {len(results.runs)} run(s) in {loaded - start:.2f} s, "
@@ -136,4 +150,8 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except KeyboardInterrupt:  # SIGINT/SIGTERM (fmpc forwards its own): temporaries are removed
+        print("fmpc: figures interrupted", file=sys.stderr)
+        sys.exit(130)

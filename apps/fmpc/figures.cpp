@@ -112,6 +112,7 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
       return kFiguresFailed;
     }
   }
+  if (forwarded) return kFiguresFailed;  // interrupted: the script said so itself
   if (!WIFEXITED(status)) {
     std::fprintf(stderr, "fmpc: figures not written: %s %s was killed by signal %d\n",
                  python.c_str(), script.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
