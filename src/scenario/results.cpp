@@ -217,11 +217,14 @@ void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
   outputs.emplace_back("reference.csv");
   outputs.emplace_back("summary.json");
   // A reused folder must not describe earlier runs, and must keep every file
-  // the tool did not write: remove exactly what the manifest lists. The
-  // manifest names the union first, so an interruption before the end leaves
-  // nothing of ours unlisted.
+  // the tool did not write: remove exactly what the manifest lists, and
+  // summary.json (an output name, replaced anyway) first even when unlisted,
+  // so no old summary describes new CSVs. The manifest names the union before
+  // writing, so an interruption before the end leaves nothing of ours unlisted.
   std::vector<std::string> listed = ReadManifest(dir);
-  RemoveListed(dir, listed);
+  std::vector<std::string> doomed = listed;
+  doomed.emplace_back("summary.json");
+  RemoveListed(dir, doomed);
   for (const std::string& output : outputs) {
     if (std::find(listed.begin(), listed.end(), output) == listed.end()) listed.push_back(output);
   }

@@ -40,14 +40,14 @@ inline constexpr const char* kManifestName = ".fmpc-manifest";
 
 /// Writes a whole results folder: <controller>.csv per run, reference.csv,
 /// summary.json and the manifest. Creates `dir` if needed. A reused folder
-/// first loses exactly the files its manifest lists (an earlier run's CSVs,
-/// summary, report.html and figures, so the folder describes only these
-/// runs), and only those that are regular files reached through real folders
-/// of `dir` (an entry that is absolute, holds "..", or passes a symbolic link
-/// is ignored); a folder such an entry lay in (figures/) is removed only when
-/// left empty. Every other file stays untouched; a file named like one of
-/// this run's outputs (e.g. a foreign `fmpc.csv`) is replaced. Throws
-/// std::runtime_error if it cannot write.
+/// first loses its summary.json, then exactly the files its manifest lists
+/// (an earlier run's CSVs, report.html and figures, so the folder describes
+/// only these runs), and only those that are regular files reached through
+/// real folders of `dir` (an entry that is absolute, holds "..", or passes a
+/// symbolic link is ignored); a folder such an entry lay in (figures/) is
+/// removed only when left empty. Every other file stays untouched; a file
+/// named like one of this run's outputs (e.g. a foreign `fmpc.csv`) is
+/// replaced. Throws std::runtime_error if it cannot write.
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
                   std::span<const sim::RunOutput> runs);
 
