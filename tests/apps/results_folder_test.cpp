@@ -209,7 +209,7 @@ void ExpectInterruptedSummary(const fs::path& out) {
   const YAML::Node m = summary["runs"][0]["metrics"];
   EXPECT_FALSE(m["completed"].as<bool>());
   EXPECT_EQ(m["termination"].as<std::string>(), "interrupted");
-  EXPECT_GT(m["sim_time_s"].as<double>(), 0.0);
+  EXPECT_GE(m["sim_time_s"].as<double>(), 0.0);  // 0 if the signal came during loading
   EXPECT_LT(m["sim_time_s"].as<double>(), 3600.0);
 }
 
