@@ -1,5 +1,6 @@
 #include "figures.hpp"
 
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kScript = "python/fmpc_report.py";
+constexpr int kScriptWriteFailed = 4;  // fmpc_report.py EXIT_WRITE_FAILED
 constexpr const char* kDefaultPython = "/usr/bin/python3";
 constexpr const char* kInstallHint =
     "install it with `sudo apt-get install python3 python3-matplotlib python3-numpy` (or `make "
@@ -58,7 +60,8 @@ std::string FindReportScript() {
   return {};
 }
 
-int WriteFigures(const std::string& results_dir, bool verbose, bool print_report) {
+int WriteFigures(const std::string& results_dir, bool verbose, bool print_report,
+                 const std::atomic<bool>* stop) {
   const std::string script = FindReportScript();
   if (script.empty()) {
     std::fprintf(stderr,
@@ -96,13 +99,20 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
     return kFiguresFailed;
   }
   int status = 0;
+  bool forwarded = false;
   while (::waitpid(pid, &status, 0) < 0) {
+    if (errno == EINTR && stop != nullptr && stop->load() && !forwarded) {
+      ::kill(pid, SIGINT);  // the script removes its temporaries on KeyboardInterrupt
+      forwarded = true;
+      continue;
+    }
     if (errno != EINTR) {
       std::fprintf(stderr, "fmpc: figures: waiting for %s failed: %s\n", python.c_str(),
                    std::strerror(errno));
       return kFiguresFailed;
     }
   }
+  if (forwarded) return kFiguresFailed;  // interrupted: the script said so itself
   if (!WIFEXITED(status)) {
     std::fprintf(stderr, "fmpc: figures not written: %s %s was killed by signal %d\n",
                  python.c_str(), script.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
@@ -122,6 +132,8 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
     case kFiguresBadInput:
     case kFiguresMissingDeps:
       return code;  // the script printed the file/line or the install hint
+    case kScriptWriteFailed:
+      return kFiguresFailed;  // the script named the cause (e.g. no space left) in one line
     default:
       std::fprintf(stderr, "fmpc: figures not written: %s exited with status %d\n", script.c_str(),
                    code);
