@@ -1,3 +1,3 @@
 fmpc_add_module(NAME common
-  SOURCES error.cpp
+  SOURCES error.cpp text.cpp
   DEPS Eigen3::Eigen)

@@ -5,8 +5,19 @@
 #include <cstdlib>
 
 #include "fmpc/common/demand.hpp"
+#include "fmpc/common/text.hpp"
 
 namespace fmpc {
+
+InputError::InputError(std::string_view message)
+    : std::invalid_argument(EchoText(message, std::string_view::npos)) {}
+
+std::string Quoted(std::string_view text) {
+  std::string s = "'";
+  s += EchoText(text);
+  s += '\'';
+  return s;
+}
 
 std::string FormatInputError(const InputLocation& where, std::string_view expected,
                              std::string_view found) {

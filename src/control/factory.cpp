@@ -48,7 +48,7 @@ std::unique_ptr<Controller> MakeController(std::string_view name, const Controll
     std::string names;
     for (const ControllerEntry& e : kControllers)
       names += (names.empty() ? "" : ", ") + std::string(e.name);
-    ThrowInputError({"", 0, key}, "one of " + names, "'" + std::string(name) + "'");
+    ThrowInputError({"", 0, key}, "one of " + names, Quoted(name));
   }
   return entry->make(options, reference, road_mu);
 }

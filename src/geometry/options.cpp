@@ -115,8 +115,7 @@ void PathOptions::Validate() const {
     no_list("y", y.size(), "waypoints");
   }
   if (type != PathType::kTrack && !file.empty()) {
-    ThrowInputError({"", 0, "file"}, std::string("no file for type '") + name + "'",
-                    "'" + file + "'");
+    ThrowInputError({"", 0, "file"}, std::string("no file for type '") + name + "'", Quoted(file));
   }
   switch (type) {
     case PathType::kSegments:

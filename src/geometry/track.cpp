@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
+#include "fmpc/common/text.hpp"
 #include "fmpc/geometry/builders.hpp"
 #include "tolerances.hpp"
 
@@ -37,7 +38,8 @@ std::vector<Row> ReadRows(const std::string& file) {
   std::vector<Row> rows;
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {
-    const std::string_view content = Trim(text);
+    // A leading byte-order mark is allowed (spreadsheet exports write one).
+    const std::string_view content = Trim(line == 1 ? WithoutBom(text) : std::string_view(text));
     if (content.empty() || content.front() == '#') continue;
     std::vector<std::string_view> fields;
     std::size_t start = 0;
@@ -51,20 +53,20 @@ std::vector<Row> ReadRows(const std::string& file) {
     if (fields.size() != 4) {
       ThrowInputError({file, line, ""},
                       "4 comma-separated numbers x_m,y_m,w_tr_right_m,w_tr_left_m",
-                      std::to_string(fields.size()) + " fields '" + std::string(content) + "'");
+                      std::to_string(fields.size()) + " fields " + Quoted(content));
     }
     double value[4];
     for (int c = 0; c < 4; ++c) {
       const std::string_view f = fields[c];
       const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value[c]);
       if (f.empty() || ec != std::errc() || end != f.data() + f.size()) {
-        ThrowInputError({file, line, kColumns[c]}, "a number", "'" + std::string(f) + "'");
+        ThrowInputError({file, line, kColumns[c]}, "a number", Quoted(f));
       }
       if (!std::isfinite(value[c])) {
-        ThrowInputError({file, line, kColumns[c]}, "a finite number", "'" + std::string(f) + "'");
+        ThrowInputError({file, line, kColumns[c]}, "a finite number", Quoted(f));
       }
       if (c >= 2 && value[c] < 0.0) {
-        ThrowInputError({file, line, kColumns[c]}, "a track width >= 0", std::string(f));
+        ThrowInputError({file, line, kColumns[c]}, "a track width >= 0", Quoted(f));
       }
     }
     const Row row{value[0], value[1], value[2], value[3], line};

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "fmpc/common/error.hpp"
+#include "fmpc/common/text.hpp"
 
 namespace fmpc::io {
 
@@ -22,6 +23,16 @@ bool IsInside(const fs::path& path, const fs::path& dir) {
   const fs::path rel =
       fs::weakly_canonical(path, path_ec).lexically_relative(fs::weakly_canonical(dir, dir_ec));
   return !path_ec && !dir_ec && !rel.empty() && *rel.begin() != "..";
+}
+
+// A found file's path, which must be UTF-8 text: it is echoed into summary.json.
+std::string Found(const fs::path& path, const std::string& key) {
+  std::string text = path.string();
+  if (InvalidUtf8At(text) != std::string_view::npos) {
+    ThrowInputError({"", 0, key}, "a file path in UTF-8 (it is written into summary.json)",
+                    Quoted(text));
+  }
+  return text;
 }
 
 }  // namespace
@@ -58,24 +69,24 @@ std::string ResolveDataFile(const std::string& name, const std::string& base_dir
     return fs::is_regular_file(p, ec);
   };
   const fs::path given(name);
-  if (try_path(given)) return given.string();
+  if (try_path(given)) return Found(given, key);
   if (given.is_relative()) {
     if (!base_dir.empty() && try_path(fs::path(base_dir) / given)) {
-      return (fs::path(base_dir) / given).string();
+      return Found(fs::path(base_dir) / given, key);
     }
     // In the shipped data: as named from the data folder (tracks/Monza.csv),
     // then inside the kind's subfolder (Monza.csv, c_class).
     const fs::path from_data = fs::path(DataDir()) / given;
-    if (try_path(from_data)) return from_data.string();
+    if (try_path(from_data)) return Found(from_data, key);
     const fs::path shipped = fs::path(DataDir()) / subdir / given;
-    if (try_path(shipped)) return shipped.string();
+    if (try_path(shipped)) return Found(shipped, key);
     if (!extension.empty()) {
       fs::path with_ext = shipped;
       with_ext += extension;
-      if (try_path(with_ext)) return with_ext.string();
+      if (try_path(with_ext)) return Found(with_ext, key);
     }
   }
-  ThrowInputError({"", 0, key}, "an existing file (tried " + tried + ")", "'" + name + "'");
+  ThrowInputError({"", 0, key}, "an existing file (tried " + tried + ")", Quoted(name));
 }
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {

@@ -1,9 +1,12 @@
 #include "fmpc/io/options_yaml.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <limits>
 #include <sstream>
+
+#include "fmpc/common/text.hpp"
 
 namespace fmpc::io {
 
@@ -18,6 +21,48 @@ bool ParseNumber(const std::string& text, double& out) {
   return res.ec == std::errc() && res.ptr == last && std::isfinite(out);
 }
 
+// 1-based line of byte `offset` in `text`.
+int LineOf(std::string_view text, std::size_t offset) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + offset, '\n'));
+}
+
+// Rejects text that is not UTF-8 (it would reach summary.json and the terminal).
+void RequireUtf8(std::string_view text, const InputLocation& where, const std::string& what) {
+  const std::size_t bad = InvalidUtf8At(text);
+  if (bad == std::string_view::npos) return;
+  // The line holding the byte: its number and column for a file, and its text
+  // (up to 20 bytes either side) for the excerpt.
+  const std::size_t newline = text.rfind('\n', bad);
+  const std::size_t begin = newline == std::string_view::npos ? 0 : newline + 1;
+  const std::size_t end = std::min(text.find('\n', bad), text.size());
+  InputLocation at = where;
+  std::string column;
+  if (!at.file.empty() && at.file != "--set") {
+    at.line = LineOf(text, bad);
+    column = " at column " + std::to_string(bad - begin + 1);
+  }
+  const std::size_t first = std::max(begin, bad >= 20 ? bad - 20 : 0);
+  ThrowInputError(at, what + " in UTF-8",
+                  "the byte " + EchoText(text.substr(bad, 1)) + column + " in " +
+                      Quoted(text.substr(first, std::min(end, bad + 20) - first)));
+}
+
+// The 1-based line of the `---` that starts the second document: the last
+// marker line at or before the second document's first node.
+int SecondDocumentLine(std::string_view text, const YAML::Node& second) {
+  const int limit = second.Mark().line >= 0 ? second.Mark().line + 1 : LineOf(text, text.size());
+  int found = 0, line = 1;
+  for (std::size_t start = 0; start <= text.size() && line <= limit; ++line) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::string_view l = text.substr(start, end - start);
+    if (l.substr(0, 3) == "---" && (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r')) {
+      found = line;
+    }
+    start = end + 1;
+  }
+  return found;
+}
+
 }  // namespace
 
 YAML::Node ParseYamlFile(const std::string& file) {
@@ -25,12 +70,18 @@ YAML::Node ParseYamlFile(const std::string& file) {
   if (!in) {
     ThrowInputError({file, 0, ""}, "a readable YAML file", "no such file or no permission");
   }
-  std::stringstream text;
-  text << in.rdbuf();
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  RequireUtf8(WithoutBom(text), {file, 0, ""}, "text");
   try {
-    YAML::Node root = YAML::Load(text.str());
-    if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
-    return root;
+    std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      ThrowInputError({file, SecondDocumentLine(text, documents[1]), ""}, "one YAML document",
+                      "a second document starting with '---'");
+    }
+    if (documents.empty() || documents[0].IsNull()) return YAML::Node(YAML::NodeType::Map);
+    return documents[0];
   } catch (const YAML::Exception& e) {
     ThrowInputError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""}, "valid YAML",
                     "a syntax error (" + e.msg + ")");
@@ -41,10 +92,12 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, YamlSource& 
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     ThrowInputError({"--set", 0, ""}, "KEY=VALUE with a dotted KEY such as road.mu=0.6",
-                    "'" + assignment + "'");
+                    Quoted(assignment));
   }
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
+  RequireUtf8(key, {"--set", 0, ""}, "a key");
+  RequireUtf8(value, {"--set", 0, key}, "a value");
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (true) {
@@ -59,19 +112,19 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, YamlSource& 
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const std::string& part = parts[i];
     if (part.empty()) {
-      ThrowInputError({"--set", 0, key}, "a dotted key without empty parts", "'" + key + "'");
+      ThrowInputError({"--set", 0, key}, "a dotted key without empty parts", Quoted(key));
     }
     const bool last = i + 1 == parts.size();
     if (node.IsScalar()) {
       ThrowInputError({"--set", 0, key}, "a path through sections",
-                      "a scalar at '" + parts[i - 1] + "'");
+                      "a scalar at " + Quoted(parts[i - 1]));
     }
     if (node.IsSequence()) {
       std::size_t index = 0;
       const auto res = std::from_chars(part.data(), part.data() + part.size(), index);
       if (res.ec != std::errc() || res.ptr != part.data() + part.size() || index >= node.size()) {
         ThrowInputError({"--set", 0, key}, "a list index below " + std::to_string(node.size()),
-                        "'" + part + "'");
+                        Quoted(part));
       }
       YAML::Node child = node[index];
       if (last) {
@@ -107,7 +160,8 @@ std::string YamlReader::Join(const std::string& key) const {
 std::string YamlReader::Where(const YAML::Node& node, const std::string& dotted) const {
   if (!dotted.empty()) {
     const auto it = source_.overridden.find(dotted);
-    if (it != source_.overridden.end()) return "--set " + dotted + "=" + it->second + ": ";
+    if (it != source_.overridden.end())
+      return "--set " + dotted + "=" + EchoText(it->second) + ": ";
   }
   std::string where = source_.file;
   const int line = node.Mark().line;
@@ -119,7 +173,7 @@ std::string YamlReader::OverridesOfSection() const {
   std::string list;
   for (const auto& [key, value] : source_.overridden) {
     if (prefix_.empty() || key.rfind(prefix_ + ".", 0) == 0) {
-      list += (list.empty() ? "" : ", ") + ("--set " + key + "=" + value);
+      list += (list.empty() ? "" : ", ") + ("--set " + key + "=" + EchoText(value));
     }
   }
   return list.empty() ? "" : " (with " + list + ")";
@@ -132,7 +186,7 @@ void YamlReader::Fail(const std::string& dotted, const YAML::Node& node,
 
 std::string YamlReader::Describe(const YAML::Node& node) {
   if (!node || node.IsNull()) return "nothing";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsScalar()) return Quoted(node.Scalar());
   if (node.IsSequence()) return "a list";
   if (node.IsMap()) return "a map";
   return "an unknown node";
@@ -163,8 +217,8 @@ double YamlReader::Number(const std::string& key, const YAML::Node& node,
   const std::string expected = ExpectedNumberText(spec, "a number");
   const std::string text = ScalarText(key, node, expected);
   double value = 0.0;
-  if (!ParseNumber(text, value)) Fail(Join(key), node, expected, "'" + text + "'");
-  if (!InRange(value, spec)) Fail(Join(key), node, expected, text);
+  if (!ParseNumber(text, value)) Fail(Join(key), node, expected, Quoted(text));
+  if (!InRange(value, spec)) Fail(Join(key), node, expected, EchoText(text));
   return value;
 }
 
@@ -179,7 +233,7 @@ void YamlReader::Field(const char* key, int& value, const FieldSpec& spec) {
   const std::string expected = ExpectedNumberText(spec, "an integer");
   const double number = Number(key, node, spec);
   if (number != std::floor(number) || std::abs(number) > std::numeric_limits<int>::max()) {
-    Fail(Join(key), node, expected, "'" + node.Scalar() + "'");
+    Fail(Join(key), node, expected, Quoted(node.Scalar()));
   }
   value = static_cast<int>(number);
 }
@@ -193,7 +247,7 @@ void YamlReader::Field(const char* key, bool& value, const FieldSpec& spec) {
   } else if (text == "false") {
     value = false;
   } else {
-    Fail(Join(key), node, "true or false", "'" + text + "'");
+    Fail(Join(key), node, "true or false", Quoted(text));
   }
 }
 
@@ -220,14 +274,14 @@ void YamlReader::Finish() const {
     const std::string key = entry.first.Scalar();
     if (!keys.insert(key).second) {  // yaml-cpp keeps the first of repeated keys silently
       throw InputError(Where(entry.first, Join(key)) + Join(key) +
-                       ": expected each key once in a section, got '" + key + "' again");
+                       ": expected each key once in a section, got " + Quoted(key) + " again");
     }
     if (seen_.count(key) == 0) {
       std::string known;
       for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
       throw InputError(Where(entry.first, Join(key)) + Join(key) +
-                       ": expected a known key (one of: " + known + "), got unknown key '" + key +
-                       "'");
+                       ": expected a known key (one of: " + known + "), got unknown key " +
+                       Quoted(key));
     }
   }
 }

@@ -11,19 +11,12 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
+#include "fmpc/common/text.hpp"
 
 namespace fmpc::qp {
 namespace {
 
 constexpr long kMaxSize = 100000;  // sanity limit on n, m and nnz counts
-
-// 'token' (built by append: GCC 12 warns falsely on "'" + std::string + "'").
-std::string Quoted(std::string_view token) {
-  std::string s;
-  s.reserve(token.size() + 2);
-  s.append(1, '\'').append(token).append(1, '\'');
-  return s;
-}
 
 class LineReader {
  public:
@@ -94,12 +87,13 @@ class LineReader {
   }
 
   std::string Joined() const {
-    std::string s = "'";
+    std::string s;
     for (std::size_t i = 0; i < tokens_.size(); ++i) {
       if (i > 0) s += ' ';
       s += tokens_[i];
+      if (s.size() > 4 * kEchoLimit) break;  // enough for the echo; a line may be megabytes
     }
-    return s + "'";
+    return Quoted(s);
   }
 
   const std::vector<std::string_view>& tokens() const { return tokens_; }
@@ -126,7 +120,7 @@ void ReadTriplets(LineReader& in, const std::string& key, Eigen::MatrixXd& mat,
     const long i = in.Integer(key + " row", t[0], 0, rows - 1);
     const long j = in.Integer(key + " column", t[1], 0, cols - 1);
     const double value = in.Number(key + " value", t[2]);
-    if (!std::isfinite(value)) in.Fail(key + " value", "a finite number", std::string(t[2]));
+    if (!std::isfinite(value)) in.Fail(key + " value", "a finite number", Quoted(t[2]));
     if (lines(i, j) != 0) {
       in.Fail(key, "one entry per (row, col)",
               "a second entry (" + std::to_string(i) + ", " + std::to_string(j) +
@@ -151,7 +145,7 @@ void ReadVector(LineReader& in, const std::string& key, Eigen::VectorXd& vec,
 }  // namespace
 
 QpProblem ParseQpProblem(std::string_view text, const std::string& source) {
-  LineReader in(text, source);
+  LineReader in(WithoutBom(text), source);  // a leading byte-order mark is allowed
   QpProblem p;
   p.name = std::string(in.Expect("name", true));
   const long n = in.Integer("n", in.Expect("n", true), 1, kMaxSize);

@@ -236,5 +236,25 @@ TEST(TrackCsv, RejectsMalformedFiles) {
               HasSubstr("/nonexistent/track.csv: expected a readable track CSV file"));
 }
 
+// Issue 15 item 8: a leading byte-order mark is accepted; a field's bytes are
+// echoed escaped and cut, never raw.
+TEST(TrackCsv, AcceptsABomAndEchoesFieldsSafely) {
+  const std::string rows = "0,0,5,5\n5,0,5,5\n5,5,5,5\n0,5,5,5\n";
+  const Path with_bom =
+      LoadTrackCsv(testing::WriteTempFile("bom.csv", "\xEF\xBB\xBF" + rows), {1.0, 0.2});
+  const Path without = LoadTrackCsv(testing::WriteTempFile("plain.csv", rows), {1.0, 0.2});
+  EXPECT_EQ(with_bom.length(), without.length());
+  const std::string esc = ErrorOf(
+      [] { (void)LoadTrackCsv(testing::WriteTempFile("esc.csv", "0,0,5,5\n1,\x1b[2J,5,5\n")); });
+  EXPECT_THAT(esc, HasSubstr(":2: y_m: expected a number, got '\\x1b[2J'"));
+  EXPECT_EQ(esc.find('\x1b'), std::string::npos);
+  const std::string cut = ErrorOf([] {
+    (void)LoadTrackCsv(testing::WriteTempFile("long.csv", "0,0,5,5," + std::string(1 << 20, 'x')));
+  });
+  EXPECT_THAT(cut, HasSubstr("got 5 fields '0,0,5,5,xxx"));
+  EXPECT_THAT(cut, HasSubstr("\xE2\x80\xA6'"));
+  EXPECT_LT(cut.size(), 400u);
+}
+
 }  // namespace
 }  // namespace fmpc::geometry

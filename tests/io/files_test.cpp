@@ -1,11 +1,15 @@
 #include "fmpc/io/files.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
+
+#include "fmpc/common/error.hpp"
 
 namespace fmpc::io {
 namespace {
@@ -50,6 +54,22 @@ TEST(DataDir, EnvironmentOverrides) {
 TEST(DataDir, EmptyEnvironmentIsIgnored) {
   const DataDirEnv env("");
   EXPECT_TRUE(std::filesystem::equivalent(DataDir(), FMPC_SOURCE_DIR));
+}
+
+// Issue 15 item 2: a found file's path is echoed into summary.json (the
+// scenario's name, vehicle_file, path.file), so it must be UTF-8 text.
+TEST(ResolveDataFile, RejectsAPathThatIsNotUtf8) {
+  const std::string dir = ::testing::TempDir() + "/caf\xE9";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/s.yaml") << "name: x\n";
+  try {
+    (void)ResolveDataFile(dir + "/s.yaml", "", "scenarios", ".yaml", "SCENARIO");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("SCENARIO: expected a file path in UTF-8"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("caf\\xe9/s.yaml'"));
+  }
+  EXPECT_THROW((void)ResolveDataFile("s.yaml", dir, "tracks", ".csv", "path.file"), InputError);
 }
 
 }  // namespace

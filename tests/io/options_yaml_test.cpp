@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fmpc/common/text.hpp"
 #include "fmpc/io/json.hpp"
 #include "fmpc/io/options_doc.hpp"
 
@@ -167,6 +168,66 @@ TEST(OptionsYaml, FileErrors) {
     EXPECT_THAT(e.what(), HasSubstr("bad.yaml:"));
     EXPECT_THAT(e.what(), HasSubstr("valid YAML"));
   }
+}
+
+// Issue 15 item 2: text that is not UTF-8 would reach summary.json; it is
+// rejected where it enters, naming the file and line or the --set key.
+TEST(OptionsYaml, RejectsTextThatIsNotUtf8) {
+  EXPECT_THAT(ErrorOf("", {"name=caf\xE9"}),
+              HasSubstr("--set: name: expected a value in UTF-8, got the byte \\xe9"));
+  EXPECT_THAT(ErrorOf("", {"na\xE9me=x"}), HasSubstr("--set: expected a key in UTF-8"));
+  EXPECT_EQ(Read("", {"name=caf\xC3\xA9"}).name, "caf\xC3\xA9");
+  const std::string path = ::testing::TempDir() + "/latin1.yaml";
+  std::ofstream(path) << "flag: true\nname: \"caf\xE9\"\n";
+  Outer out;
+  try {
+    LoadOptionsFile(path, out);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("latin1.yaml:2: expected text in UTF-8, got the byte \\xe9"
+                                    " at column 11"));
+  }
+  // A leading byte-order mark is not an error.
+  std::ofstream(path, std::ios::trunc) << "\xEF\xBB\xBFname: caf\xC3\xA9\n";
+  LoadOptionsFile(path, out);
+  EXPECT_EQ(out.name, "caf\xC3\xA9");
+}
+
+// Issue 15 item 5: a second document was silently ignored.
+TEST(OptionsYaml, RejectsASecondDocumentNamingItsLine) {
+  const std::string path = ::testing::TempDir() + "/two_docs.yaml";
+  Outer out;
+  for (const char* text :
+       {"name: a\nflag: true\n---\nflag: false\n", "---\nname: a\nflag: true\n---\n"}) {
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      LoadOptionsFile(path, out);
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("two_docs.yaml:" + std::string(text[0] == '-' ? "4" : "3") +
+                                      ": expected one YAML document, got a second document"));
+    }
+  }
+  // One document with its optional markers is fine.
+  std::ofstream(path, std::ios::trunc) << "---\nname: b\n...\n";
+  LoadOptionsFile(path, out);
+  EXPECT_EQ(out.name, "b");
+}
+
+// Issue 15 item 8: echoed input is escaped and cut.
+TEST(OptionsYaml, EchoedValuesAreEscapedAndCut) {
+  const std::string esc = ErrorOf("road:\n  mu: \"\\e[31mred\"\n");
+  EXPECT_THAT(esc, HasSubstr("test.yaml:2: road.mu: expected a number in [0.05, 2], got "
+                             "'\\x1b[31mred'"));
+  EXPECT_EQ(esc.find('\x1b'), std::string::npos);
+  const std::string set = ErrorOf("", {"road.mu=\x1b[2J"});
+  EXPECT_THAT(set, HasSubstr("--set road.mu=\\x1b[2J: road.mu"));
+  EXPECT_EQ(set.find('\x1b'), std::string::npos);
+  const std::string long_value(100000, '9');
+  const std::string cut = ErrorOf("", {"road.count=" + long_value});
+  EXPECT_THAT(cut, HasSubstr("got '" + std::string(kEchoLimit, '9') + "\xE2\x80\xA6'"));
+  EXPECT_LT(cut.size(), 400u);
+  EXPECT_THAT(ErrorOf("\x01key: 1\n"), HasSubstr("got unknown key '\\x01key'"));
 }
 
 TEST(OptionsYaml, JsonRoundTripOfEffectiveSettings) {

@@ -99,6 +99,24 @@ TEST(QpProblemFile, ErrorsNameFileAndLine) {
   ExpectParseError(Replace(kHs21, "end\n", "end\n7\n"), 27, {"nothing after 'end'", "'7'"});
 }
 
+// Issue 15 item 8: a leading byte-order mark is accepted; a bad line is
+// echoed escaped and cut (a 5 MB line was echoed in full).
+TEST(QpProblemFile, AcceptsABomAndEchoesLinesSafely) {
+  const QpProblem p = ParseQpProblem(std::string("\xEF\xBB\xBF") + kHs21, "t.txt");
+  EXPECT_EQ(p.n(), 2);
+  std::string huge = "9";
+  for (int i = 0; i < 1'000'000; ++i) huge += " 12345";
+  try {
+    (void)ParseQpProblem(Replace(kHs21, "n 2", "n " + huge), "t.txt");
+    ADD_FAILURE() << "no InputError";
+  } catch (const fmpc::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("t.txt:3: n: expected a line 'n <value>', got 'n 9 12345"));
+    EXPECT_THAT(e.what(), HasSubstr("\xE2\x80\xA6'"));
+    EXPECT_LT(std::string(e.what()).size(), 400u);
+  }
+  ExpectParseError(Replace(kHs21, "n 2", "n \x1b[2J"), 3, {"got '\\x1b[2J'"});
+}
+
 TEST(QpProblemFile, MissingFileIsAnInputError) {
   try {
     (void)ReadQpProblemFile("/nonexistent/x.txt");

@@ -30,14 +30,15 @@ struct YamlSource {
   std::map<std::string, std::string> overridden;  ///< dotted key -> raw value from --set
 };
 
-/// Parses a YAML file. Throws InputError (file, line) on a missing file or a
-/// syntax error; an empty file gives an empty map.
+/// Parses a YAML file. Throws InputError (file, line) on a missing file, a
+/// syntax error, text that is not UTF-8 (a leading byte-order mark is allowed)
+/// or a second document (the line of its `---`); an empty file gives an empty map.
 YAML::Node ParseYamlFile(const std::string& file);
 
 /// Applies one "KEY=VALUE" override (dotted path into nested maps; a numeric
 /// component indexes a list) to `root`, creating maps as needed, and records
-/// it in `source`. Throws InputError for a malformed assignment or a path
-/// through a scalar.
+/// it in `source`. Throws InputError for a malformed assignment, a key or
+/// value that is not UTF-8, or a path through a scalar.
 void ApplyOverride(YAML::Node& root, const std::string& assignment, YamlSource& source);
 
 namespace internal {
@@ -65,7 +66,7 @@ class YamlReader {
         return;
       }
     }
-    Fail(Join(key), node, "one of " + NameList(names), "'" + text + "'");
+    Fail(Join(key), node, "one of " + NameList(names), Quoted(text));
   }
 
   template <class T>
