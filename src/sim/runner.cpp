@@ -23,11 +23,22 @@ bool Finite(const control::Measurement& m) {
          std::isfinite(b.vy) && std::isfinite(b.yaw_rate);
 }
 
+// How far before an open path's first station the start may project [m]
+// (rounding of a start at s = 0).
+constexpr double kStartTolerance = 1e-9;
+
 constexpr double kProgressInterval = 0.1;  // s of simulated time between progress calls
 
 // Rows for up to 5 min at 1 ms up front; longer runs grow the log (logging is
 // outside the control loop's no-allocation contract).
 constexpr long kReservedRows = 300001;
+
+// Puts the plant at the scenario's start (the CG at initial.e from the
+// reference point at initial.s; vx < 0 means the reference speed there).
+void ResetToStart(Plant& plant, const Scenario& sc, const model::Reference& ref) {
+  const model::ReferencePoint r0 = ref.At(sc.initial.s);
+  plant.Reset(sc.initial, r0, sc.initial.vx < 0 ? r0.v : sc.initial.vx);
+}
 
 }  // namespace
 
@@ -80,6 +91,21 @@ ScenarioRunner::ScenarioRunner(const Scenario& scenario) : scenario_(scenario) {
                         NumberText(p.corridor().width_left(s0)) + "] m",
                     NumberText(e0));
   }
+  // The start as the run locates it (a global projection of the plant's
+  // initial pose) must fall on an open path's stations: a start projected past
+  // the end would end the run before its first step.
+  if (!p.closed()) {
+    const std::unique_ptr<Plant> plant = MakePlant(scenario_, *reference_, rates_);
+    ResetToStart(*plant, scenario_, *reference_);
+    const double s_start = reference_->LocateGlobal(plant->Measure(0.0).body).projection.s;
+    if (!(s_start >= -kStartTolerance && s_start <= p.length())) {
+      ThrowInputError({"", 0, "initial.s, initial.e"},
+                      "a start that projects onto the path, at a station in [0, " +
+                          NumberText(p.length()) + "] m",
+                      "(s, e) = (" + NumberText(scenario_.initial.s) + ", " + NumberText(e0) +
+                          ") m projecting to station " + NumberText(s_start) + " m");
+    }
+  }
 }
 
 std::vector<ReferenceRow> ScenarioRunner::ReferenceTable(double spacing) const {
@@ -114,7 +140,7 @@ void ScenarioRunner::Check(std::string_view name, const char* key) const {
     std::string names;
     for (const std::string_view n : RunNames())
       names += (names.empty() ? "" : ", ") + std::string(n);
-    ThrowInputError({"", 0, key}, "one of " + names, "'" + std::string(name) + "'");
+    ThrowInputError({"", 0, key}, "one of " + names, Quoted(name));
   }
 }
 
@@ -132,8 +158,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress)
   RunOutput out{std::string(name), RunLabel(name), {}, {}};
   out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps + 1, kReservedRows)));
 
-  const model::ReferencePoint r0 = ref.At(sc.initial.s);
-  plant->Reset(sc.initial, r0, sc.initial.vx < 0 ? r0.v : sc.initial.vx);
+  ResetToStart(*plant, sc, ref);
   if (controller) controller->Reset(sensor.Noisy(plant->Measure(0.0)));
   double s_log = ref.LocateGlobal(plant->Measure(0.0).body).projection.s;
   model::Input u = model::Input::Zero();

@@ -5,6 +5,13 @@
 namespace fmpc::sim {
 
 std::optional<Termination> EndCheck::After(const LogRow& row, long k) noexcept {
+  const std::optional<Termination> ended = Condition(row, k);
+  // The first row is the start: a run that "completes" there simulated nothing.
+  if (ended && k == 0 && Completed(*ended)) return Termination::kNothingSimulated;
+  return ended;
+}
+
+std::optional<Termination> EndCheck::Condition(const LogRow& row, long k) noexcept {
   if (std::abs(row.e) > sim_.max_lateral_error) return Termination::kDiverged;
   const auto& corridor = path_.corridor();
   if (corridor.bounded() &&

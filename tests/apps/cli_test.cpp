@@ -131,6 +131,35 @@ TEST(Cli, ScenarioFileErrorsNameFileAndLine) {
   EXPECT_THAT(r.err, HasSubstr("speed.v0"));
 }
 
+// Issue 15 items 2, 5, 6, 8 end to end: exit 2 and nothing written.
+TEST(Cli, BadInputTextAndStartExitTwoAndWriteNothing) {
+  const fs::path d = FreshDir("bad_text");
+  Result r = Fmpc("run paper --set description=$(printf 'caf\\351') --out " + d.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--set: description: expected a value in UTF-8"));
+  r = Fmpc("run paper --set road.mu=$(printf '\\033[2J') --out " + d.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("got '\\x1b[2J'"));
+  EXPECT_EQ(r.err.find('\x1b'), std::string::npos);
+  r = Fmpc(
+      "run paper --set initial.e=50 --set path.width_left=0 --set path.width_right=0 "
+      "--set sim.max_lateral_error=100 --out " +
+      d.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("initial.s, initial.e: expected a start that projects"));
+  fs::create_directories(d);
+  const fs::path f = d / "two.yaml";
+  std::ofstream(f) << "name: two\ndescription: \"caf\xE9\"\n";
+  r = Fmpc("run " + f.string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("two.yaml:2: expected text in UTF-8"));
+  std::ofstream(f, std::ios::trunc) << "name: two\n---\nroad: {mu: 0.1}\n";
+  r = Fmpc("run " + f.string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("two.yaml:2: expected one YAML document"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 TEST(Cli, DivergedRunStillWritesItsSummaryAndExitsZero) {
   const fs::path d = FreshDir("diverged");
   const Result r =

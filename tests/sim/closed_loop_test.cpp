@@ -1,5 +1,6 @@
 // Closed-loop behaviour: the exact linearisation demonstrated on the
 // model-exact plant, the shipped scenarios, termination and determinism.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -248,6 +249,30 @@ TEST(ClosedLoop, DivergedRunIsReportedNotCompleted) {
   EXPECT_FALSE(out.metrics.completed);
   EXPECT_NE(out.metrics.termination, Termination::kFinished);
   EXPECT_FALSE(out.rows.empty());
+}
+
+// Issue 15 item 6: with no corridor, initial.e = 50 puts the start beside the
+// curve, projecting past the path's end; the run "completed" with 0 s simulated.
+TEST(ClosedLoop, StartProjectingOffThePathIsBadInput) {
+  const std::vector<std::string> far = {"initial.e=50", "path.width_left=0", "path.width_right=0",
+                                        "sim.max_lateral_error=100"};
+  for (const char* plant : {"sim.plant=twin_track", "sim.plant=kinodynamic"}) {
+    std::vector<std::string> sets = far;
+    sets.emplace_back(plant);
+    const Scenario sc = io::LoadScenario("paper", sets);
+    try {
+      const ScenarioRunner runner(sc);
+      ADD_FAILURE() << plant << ": no InputError";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("initial.s, initial.e: expected a start that "
+                                                 "projects onto the path, at a station in "
+                                                 "[0, 278.8] m, got (s, e) = (0, 50) m"));
+    }
+  }
+  // An offset that stays beside the path's stations is still a run.
+  const std::vector<std::string> near = {"initial.e=4", "path.width_left=0", "path.width_right=0",
+                                         "sim.duration=0.5"};
+  EXPECT_NO_THROW(ScenarioRunner(io::LoadScenario("paper", near)).Run("fmpc"));
 }
 
 TEST(ClosedLoop, RunsAreDeterministicWithNoiseAndDelay) {

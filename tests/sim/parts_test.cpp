@@ -182,6 +182,25 @@ TEST(EndCheck, OpenPathDivergenceCorridorAndEnd) {
   EXPECT_FALSE(Completed(Termination::kDiverged));
   EXPECT_FALSE(Completed(Termination::kLeftCorridor));
   EXPECT_FALSE(Completed(Termination::kNonFinite));
+  EXPECT_FALSE(Completed(Termination::kNothingSimulated));
+}
+
+// Issue 15 item 6: a run that would complete at its first row simulated no
+// time and is not completed.
+TEST(EndCheck, NothingSimulatedIsNeverCompleted) {
+  const geometry::Segment line[] = {geometry::Line(100.0)};
+  const geometry::Path path = geometry::BuildSegmentPath({}, line);
+  SimOptions sim;
+  EndCheck past_end(sim, path, 0.001, 1000);
+  EXPECT_EQ(past_end.After(Row(100.5, 0, 10), 0), Termination::kNothingSimulated);
+  EndCheck no_steps(sim, path, 0.001, 0);
+  EXPECT_EQ(no_steps.After(Row(10, 0, 10), 0), Termination::kNothingSimulated);
+  EndCheck later(sim, path, 0.001, 1000);
+  EXPECT_FALSE(later.After(Row(99.9, 0, 10), 0).has_value());
+  EXPECT_EQ(later.After(Row(100.5, 0, 10), 1), Termination::kFinished);
+  sim.max_lateral_error = 1.0;  // a failure at the first row stays what it is
+  EndCheck diverged(sim, path, 0.001, 1000);
+  EXPECT_EQ(diverged.After(Row(10, 2, 10), 0), Termination::kDiverged);
 }
 
 // On a closed circle of length L at constant speed V the distance after row k

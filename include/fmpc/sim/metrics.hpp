@@ -19,13 +19,15 @@ enum class Termination {
   kDiverged,            ///< |e| > sim.max_lateral_error
   kLeftCorridor,        ///< the CG left the road corridor
   kNonFinite,           ///< the plant state became non-finite
+  kNothingSimulated,    ///< the run would have ended at its first row (no time simulated)
 };
 inline constexpr ChoiceName<Termination> kTerminationNames[] = {
     {"finished", Termination::kFinished},
     {"duration_before_laps", Termination::kDurationBeforeLaps},
     {"diverged", Termination::kDiverged},
     {"left_corridor", Termination::kLeftCorridor},
-    {"non_finite", Termination::kNonFinite}};
+    {"non_finite", Termination::kNonFinite},
+    {"nothing_simulated", Termination::kNothingSimulated}};
 
 /// A run that ended this way completed (nothing went wrong).
 [[nodiscard]] constexpr bool Completed(Termination t) noexcept {

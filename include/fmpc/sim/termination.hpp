@@ -4,7 +4,9 @@
 // (diverged), the CG outside the road corridor (left_corridor), an open path's
 // end passed (finished), sim.laps laps driven on a closed path (finished), the
 // last step of sim.duration (finished, or duration_before_laps when laps were
-// asked for and not driven). A non-finite state ends it as non_finite. A new
+// asked for and not driven). A non-finite state ends it as non_finite. A run
+// that would complete at its first row (k = 0: no time simulated, e.g. a start
+// past an open path's end) ends as nothing_simulated, not completed. A new
 // end condition is one case of Termination (metrics.hpp) and its check in
 // EndCheck::After.
 #pragma once
@@ -31,6 +33,9 @@ class EndCheck {
   [[nodiscard]] std::optional<Termination> After(const LogRow& row, long k) noexcept;
 
  private:
+  // The end conditions in order, without the rule for k = 0.
+  [[nodiscard]] std::optional<Termination> Condition(const LogRow& row, long k) noexcept;
+
   const SimOptions& sim_;
   const geometry::Path& path_;
   double ta_;
