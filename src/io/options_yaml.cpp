@@ -160,8 +160,13 @@ std::string YamlReader::Join(const std::string& key) const {
 std::string YamlReader::Where(const YAML::Node& node, const std::string& dotted) const {
   if (!dotted.empty()) {
     const auto it = source_.overridden.find(dotted);
-    if (it != source_.overridden.end())
+    if (it != source_.overridden.end()) {
       return "--set " + dotted + "=" + EchoText(it->second) + ": ";
+    }
+    // A section that only an override made (--set nosuch.key=1): blame that override.
+    for (const auto& [key, value] : source_.overridden) {
+      if (key.rfind(dotted + ".", 0) == 0) return "--set " + key + "=" + EchoText(value) + ": ";
+    }
   }
   std::string where = source_.file;
   const int line = node.Mark().line;

@@ -146,6 +146,14 @@ TEST(OptionsYaml, SetErrorsNameTheAssignment) {
               HasSubstr("a list index below 1"));
 }
 
+// Issue 15 item 9: an unknown section made by --set named the file, not the --set.
+TEST(OptionsYaml, UnknownSectionFromSetNamesTheSet) {
+  EXPECT_THAT(ErrorOf("road:\n  mu: 0.5\n", {"nosuch.key=1"}),
+              HasSubstr("--set nosuch.key=1: nosuch: expected a known key"));
+  EXPECT_THAT(ErrorOf("road:\n  mu: 0.5\n", {"road.nosuch.key=1"}),
+              HasSubstr("--set road.nosuch.key=1: road.nosuch: expected a known key"));
+}
+
 TEST(OptionsYaml, SetIndexesLists) {
   const Outer out = Read("items: [{length: 1}, {length: 2}]\n", {"items.1.length=7"});
   EXPECT_EQ(out.items[1].length, 7.0);
