@@ -102,7 +102,13 @@ Path LoadTrackCsv(const std::string& file, const TrackOptions& options) {
     y[i] = rows[i].y;
   }
   const double smoothing = options.smoothing > 0.0 ? options.smoothing : kDefaultTrackSmoothing;
-  Path centre = BuildWaypointPath(x, y, true, smoothing, options.spacing);
+  Path centre = [&] {
+    try {
+      return BuildWaypointPath(x, y, true, smoothing, options.spacing);
+    } catch (const InputError& e) {  // e.g. a cusp of the smoothed line: name the file
+      throw InputError(file + ": " + e.what());
+    }
+  }();
 
   // Corridor: each raw point projected onto the smoothed line (walking along
   // the track); its boundaries lie w_left to the left and w_right to the right

@@ -236,6 +236,14 @@ TEST(TrackCsv, RejectsMalformedFiles) {
               HasSubstr("/nonexistent/track.csv: expected a readable track CSV file"));
 }
 
+// Issue 15 item 9: a cusp of the smoothed line named no file.
+TEST(TrackCsv, ErrorsOfTheSmoothedLineNameTheFile) {
+  const std::string file =
+      testing::WriteTempFile("cusp.csv", "0,0,5,5\n100,0,5,5\n0,1,5,5\n100,2,5,5\n");
+  EXPECT_THAT(ErrorOf([&] { (void)LoadTrackCsv(file, {.smoothing = 0.1}); }),
+              HasSubstr(file + ": smoothing: expected a smoothed curve without cusps"));
+}
+
 // Issue 15 item 8: a leading byte-order mark is accepted; a field's bytes are
 // echoed escaped and cut, never raw.
 TEST(TrackCsv, AcceptsABomAndEchoesFieldsSafely) {
