@@ -25,7 +25,7 @@ qp::QpSolverKind ParseSolver(std::string name) {
   for (const auto& [key, kind] : qp::QpSettings::kSolverNames) {
     if (name == key) return kind;
   }
-  ThrowInputError({"", 0, "--solver"}, "active_set or interior_point", "'" + name + "'");
+  ThrowInputError({"", 0, "--solver"}, "active_set or interior_point", Quoted(name));
 }
 
 int Execute(const QpArgs& args) {

@@ -36,7 +36,7 @@ std::string ParseName(std::string name, const char* key) {
   if (std::find(names.begin(), names.end(), name) != names.end()) return name;
   std::string list;
   for (const std::string_view n : names) list += (list.empty() ? "" : ", ") + std::string(n);
-  ThrowInputError({"", 0, key}, "one of " + list + " (open-loop also accepted)", "'" + name + "'");
+  ThrowInputError({"", 0, key}, "one of " + list + " (open-loop also accepted)", Quoted(name));
 }
 
 std::vector<std::string> ParseNames(const std::string& list) {

@@ -20,6 +20,7 @@ enum class Termination {
   kLeftCorridor,        ///< the CG left the road corridor
   kNonFinite,           ///< the plant state became non-finite
   kInterrupted,         ///< stopped early on request (Run's stop flag; SIGINT/SIGTERM in the CLI)
+  kNothingSimulated,    ///< the run would have ended at its first row (no time simulated)
 };
 inline constexpr ChoiceName<Termination> kTerminationNames[] = {
     {"finished", Termination::kFinished},
@@ -27,7 +28,8 @@ inline constexpr ChoiceName<Termination> kTerminationNames[] = {
     {"diverged", Termination::kDiverged},
     {"left_corridor", Termination::kLeftCorridor},
     {"non_finite", Termination::kNonFinite},
-    {"interrupted", Termination::kInterrupted}};
+    {"interrupted", Termination::kInterrupted},
+    {"nothing_simulated", Termination::kNothingSimulated}};
 
 /// A run that ended this way completed (nothing went wrong).
 [[nodiscard]] constexpr bool Completed(Termination t) noexcept {
