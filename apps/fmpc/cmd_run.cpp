@@ -3,13 +3,16 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "figures.hpp"
 #include "fmpc/common/error.hpp"
+#include "fmpc/geometry/options.hpp"
 #include "fmpc/scenario/results.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
@@ -105,6 +108,48 @@ void PrintTable(const std::vector<sim::RunOutput>& runs) {
   }
 }
 
+// The simulated time a run is expected to take [s], the progress scale: a
+// closed path with sim.laps drives laps x L, an open path from initial.s to its
+// end, each at the reference speed (the time integral of ds / v_r over the
+// reference.csv table); capped by sim.duration, which also bounds a closed path
+// without laps.
+double ExpectedSimTime(const sim::ScenarioRunner& runner) {
+  const sim::Scenario& sc = runner.scenario();
+  const geometry::Path& path = runner.reference().path();
+  const double distance =
+      path.closed() ? sc.sim.laps * path.length() : std::max(path.length() - sc.initial.s, 0.0);
+  if (distance <= 0.0) return sc.sim.duration;
+  const std::vector<sim::ReferenceRow> rows = runner.ReferenceTable();
+  double lap_time = 0.0, lap_from = path.closed() ? 0.0 : sc.initial.s;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double a = std::max(rows[i - 1].s, lap_from), b = rows[i].s;
+    const double v = 0.5 * (rows[i - 1].v_ref + rows[i].v_ref);
+    if (b > a) lap_time += v > 1e-3 ? (b - a) / v : sc.sim.duration;
+  }
+  const double time = path.closed() ? lap_time * sc.sim.laps : lap_time;
+  return std::isfinite(time) && time > 0.0 ? std::min(time, sc.sim.duration) : sc.sim.duration;
+}
+
+// The header: the effective scenario (after --set) and the overrides echoed.
+void PrintHeader(const sim::ScenarioRunner& runner, const std::vector<std::string>& sets,
+                 double expected) {
+  const sim::Scenario& sc = runner.scenario();
+  const geometry::Path& path = runner.reference().path();
+  std::printf("scenario: %s  (%s)\n", sc.name.c_str(), sc.description.c_str());
+  std::string where = sc.path.file.empty() ? "" : " " + sc.path.file;
+  std::printf("  path: %s%s, %s, L = %.1f m; speed: %s; vehicle: %s; road.mu = %g\n",
+              ChoiceToName(sc.path.type, std::span(geometry::kPathTypeNames)), where.c_str(),
+              path.closed() ? "closed" : "open", path.length(),
+              ChoiceToName(sc.speed.type, std::span(geometry::kSpeedTypeNames)),
+              sc.vehicle_file.c_str(), sc.road.mu);
+  std::printf("  sim: duration %g s, laps %g, expected %.1f s simulated per run\n", sc.sim.duration,
+              sc.sim.laps, expected);
+  std::string list;
+  for (const std::string& s : sets) list += (list.empty() ? "" : " ") + s;
+  std::printf("  overrides: %s\n", list.empty() ? "none" : list.c_str());
+  std::fflush(stdout);
+}
+
 // Exit status (docs/cli.md): 0 done; 1 figures requested but not written (the
 // CSVs and summary.json are complete); 130/143 interrupted by SIGINT/SIGTERM
 // (the runs so far are written, the summary says "interrupted"). Input errors
@@ -116,21 +161,27 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
   for (const std::string& name : names) runner.Check(name);  // all before any run
   const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
   std::vector<sim::RunOutput> runs;
-  // One bar over all runs (shown only on a terminal and once the command has
-  // taken a couple of seconds): simulated time done out of duration x runs.
-  const double duration = scenario.sim.duration;
-  ProgressBar bar(scenario.name, duration * static_cast<double>(names.size()));
+  const double expected = ExpectedSimTime(runner);
+  if (!args.quiet) PrintHeader(runner, args.sets, expected);
+  // One progress indicator per run (none with --quiet; a bar on a terminal,
+  // plain lines elsewhere, once the run has taken a couple of seconds):
+  // simulated time done out of the expected time.
   const std::atomic<bool>& stop = StopRequested();
   for (const std::string& name : names) {
-    const double offset = duration * static_cast<double>(runs.size());
+    ProgressBar::Options options;
+    if (args.quiet) options.stream = nullptr;
+    if (const char* delay = std::getenv("FMPC_PROGRESS_DELAY_S")) {
+      options.delay_s = std::strtod(delay, nullptr);  // docs/cli.md; for tests and logs
+    }
+    ProgressBar bar(scenario.name + " " + name, expected, options);
     runs.push_back(runner.Run(
-        name, [&bar, offset](double t, double) { bar.Update(offset + t); }, &stop));
+        name, [&bar, expected](double t, double) { bar.Update(std::min(t, expected)); }, &stop));
+    bar.Finish();
     if (stop.load()) break;  // the runs not started are left out
   }
-  bar.Finish();
+  if (!args.quiet) std::fprintf(stderr, "fmpc: writing results to %s...\n", dir.c_str());
   io::WriteResults(dir, runner, runs);
   if (!args.quiet) {
-    std::printf("scenario: %s  (%s)\n", scenario.name.c_str(), scenario.description.c_str());
     PrintTable(runs);
     std::printf("results: %s\n", dir.c_str());
   }
@@ -143,6 +194,7 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
     return interrupted;
   }
   if (args.no_figures) return 0;
+  if (!args.quiet) std::fprintf(stderr, "fmpc: drawing figures in %s...\n", dir.c_str());
   const int figures = WriteFigures(dir, false, !args.quiet, &stop);
   if (const int interrupted = InterruptExitCode(); interrupted != 0) return interrupted;
   return figures == kFiguresOk ? 0 : 1;  // WriteFigures named the cause

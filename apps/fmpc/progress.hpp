@@ -1,7 +1,9 @@
-// Progress indicator on stderr for long runs (race-track laps):
+// Progress indicator on stderr for long runs (race-track laps). On a terminal
+// a bar redrawn in place, at most every 0.1 s:
 //   "\r lap [=============>                ] 42% t=12.3/30.0 s"
-// drawn at most every 0.1 s, only once the run has lasted 2 s, and only when
-// stderr is a terminal (silent in pipes, logs and CI).
+// elsewhere (pipes, logs, CI) a plain line at most every 5 s:
+//   "fmpc: paper fmpc 42 % (4.2 / 10.0 s simulated)\n"
+// Either only once the run has lasted 2 s.
 #pragma once
 
 #include <chrono>
@@ -13,11 +15,13 @@ namespace fmpc::cli {
 class ProgressBar {
  public:
   struct Options {
-    std::FILE* stream = stderr;    ///< where the bar is drawn
-    bool only_on_terminal = true;  ///< silent unless isatty(fileno(stream))
-    double delay_s = 2.0;          ///< first draw after this much wall time [s]
-    double interval_s = 0.1;       ///< minimum wall time between draws [s]
-    int width = 30;                ///< bar width [characters]
+    std::FILE* stream = stderr;      ///< where the bar is drawn
+    bool only_on_terminal = true;    ///< the bar only if isatty(fileno(stream)); else lines
+    bool lines_off_terminal = true;  ///< not a terminal: plain lines (false: silent)
+    double line_interval_s = 5.0;    ///< plain lines: minimum wall time between lines [s]
+    double delay_s = 2.0;            ///< first draw after this much wall time [s]
+    double interval_s = 0.1;         ///< minimum wall time between draws [s]
+    int width = 30;                  ///< bar width [characters]
   };
 
   /// `total`: the amount of work, e.g. the simulated duration [s].
@@ -36,15 +40,19 @@ class ProgressBar {
 
   /// The text drawn for `done`, without the leading '\r'.
   std::string Line(double done) const;
+  /// The plain line written for `done` off a terminal, without the '\n'.
+  std::string PlainLine(double done) const;
 
  private:
   int Format(char* buffer, int size, double done) const noexcept;
+  int FormatPlain(char* buffer, int size, double done) const noexcept;
   void Draw() noexcept;
 
   std::string label_;
   double total_;
   Options options_;
   bool enabled_;
+  bool lines_;  ///< plain lines instead of the bar
   bool drawn_ = false;
   bool finished_ = false;
   double done_ = 0.0;

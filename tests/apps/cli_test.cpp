@@ -29,7 +29,7 @@ std::string Slurp(const fs::path& p) {
 }
 
 // Runs `fmpc ARGS` (no figures unless asked) and captures stdout and stderr.
-Result Fmpc(const std::string& args) {
+Result Fmpc(const std::string& args, const std::string& env = "") {
   // One folder per test: ctest runs the tests of this file in parallel.
   const fs::path dir =
       fs::path(::testing::TempDir()) /
@@ -37,7 +37,7 @@ Result Fmpc(const std::string& args) {
   fs::create_directories(dir);
   const fs::path out = dir / "stdout", err = dir / "stderr";
   const std::string cmd =
-      std::string(FMPC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+      env + std::string(FMPC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   Result r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -158,6 +158,54 @@ TEST(Cli, BadInputTextAndStartExitTwoAndWriteNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("two.yaml:2: expected one YAML document"));
   EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// Issue 14: the header shows the effective scenario and echoes --set.
+TEST(Cli, HeaderShowsTheEffectiveScenarioAndTheOverrides) {
+  const fs::path d = FreshDir("header");
+  Result r =
+      Fmpc("run paper --set road.mu=0.3 --set sim.duration=1 --no-figures --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("road.mu = 0.3"));
+  EXPECT_THAT(r.out, HasSubstr("overrides: road.mu=0.3 sim.duration=1"));
+  EXPECT_THAT(r.out, HasSubstr("path: segments, open"));
+  EXPECT_THAT(r.out, HasSubstr("expected 1.0 s simulated"));  // capped by sim.duration
+  EXPECT_THAT(r.err, HasSubstr("fmpc: writing results to " + d.string()));
+  r = Fmpc("run paper --controller ltv --no-figures --out " + d.string());
+  EXPECT_THAT(r.out, HasSubstr("overrides: none"));
+  r = Fmpc(
+      "run racetrack --set path.file=tracks/Spa.csv --set sim.duration=0.5 --no-figures "
+      "--out " +
+      d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("tracks/Spa.csv, closed"));  // the file actually driven
+  EXPECT_THAT(r.out, HasSubstr("overrides: path.file=tracks/Spa.csv sim.duration=0.5"));
+  r = Fmpc("run paper --set sim.duration=1 --no-figures --quiet --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");  // --quiet: no header, no progress, no "writing results"
+}
+
+// Issue 14: off a terminal, progress is plain lines scaled to the expected
+// simulated time (here one lap of a 20 m circle at 10 m/s: 4π s, well under
+// sim.duration), never a '\r' bar. FMPC_PROGRESS_DELAY_S=0 shows the first
+// line at once instead of after 2 s of wall time.
+TEST(Cli, ProgressIsPlainLinesScaledToTheLapWhenNotATerminal) {
+  const fs::path d = FreshDir("progress");
+  fs::create_directories(d);
+  const fs::path f = d / "circle.yaml";
+  std::ofstream(f) << "name: circle\npath:\n  type: segments\n  closed: true\n  segments:\n"
+                      "    - {type: arc, radius: 20, angle_deg: 360}\n"
+                      "speed:\n  type: constant\n  v0: 10\ninitial:\n  vx: 10\n"
+                      "sim:\n  duration: 600\n  laps: 1\n";
+  const Result r = Fmpc("run " + f.string() + " --no-figures --out " + (d / "out").string(),
+                        "FMPC_PROGRESS_DELAY_S=0 ");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("path: segments, closed, L = 125.7 m"));
+  EXPECT_THAT(r.out, HasSubstr("expected 12.6 s simulated per run"));
+  EXPECT_THAT(r.err, HasSubstr("fmpc: circle fmpc 0 % (0.0 / 12.6 s simulated)\n"));
+  EXPECT_THAT(r.err, HasSubstr("fmpc: circle fmpc 100 % (12.6 / 12.6 s simulated)\n"));
+  EXPECT_EQ(r.err.find('\r'), std::string::npos);
 }
 
 TEST(Cli, DivergedRunStillWritesItsSummaryAndExitsZero) {

@@ -55,11 +55,43 @@ TEST(ProgressBar, DrawsWithCarriageReturnAndEndsTheLine) {
   std::fclose(f);
 }
 
-TEST(ProgressBar, SilentWhenStreamIsNotATerminal) {
+TEST(ProgressBar, PlainLinesWhenStreamIsNotATerminal) {
   std::FILE* f = std::tmpfile();  // a regular file: isatty() is false
   ASSERT_NE(f, nullptr);
   ProgressBar::Options o = Forced(f);
   o.only_on_terminal = true;
+  o.line_interval_s = 0.0;
+  {
+    ProgressBar bar("paper fmpc", 10.0, o);
+    EXPECT_EQ(bar.PlainLine(4.2), "fmpc: paper fmpc 42 % (4.2 / 10.0 s simulated)");
+    bar.Update(4.2);
+    bar.Update(10.0);
+  }  // the destructor writes the last state once more, no '\r' anywhere
+  EXPECT_EQ(Contents(f),
+            "fmpc: paper fmpc 42 % (4.2 / 10.0 s simulated)\n"
+            "fmpc: paper fmpc 100 % (10.0 / 10.0 s simulated)\n"
+            "fmpc: paper fmpc 100 % (10.0 / 10.0 s simulated)\n");
+  std::fclose(f);
+  f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  o.stream = f;
+  o.line_interval_s = 3600.0;  // rate-limited: only the first update and the end
+  {
+    ProgressBar bar("run", 10.0, o);
+    for (int i = 1; i <= 1000; ++i) bar.Update(i * 0.01);
+  }
+  EXPECT_EQ(Contents(f),
+            "fmpc: run 0 % (0.0 / 10.0 s simulated)\n"
+            "fmpc: run 100 % (10.0 / 10.0 s simulated)\n");
+  std::fclose(f);
+}
+
+TEST(ProgressBar, SilentWhenNotATerminalAndLinesOff) {
+  std::FILE* f = std::tmpfile();  // a regular file: isatty() is false
+  ASSERT_NE(f, nullptr);
+  ProgressBar::Options o = Forced(f);
+  o.only_on_terminal = true;
+  o.lines_off_terminal = false;
   {
     ProgressBar bar("run", 10.0, o);
     bar.Update(5.0);
