@@ -157,7 +157,13 @@ void PrintHeader(const sim::ScenarioRunner& runner, const std::vector<std::strin
 int Execute(const RunArgs& args, const std::vector<std::string>& names) {
   CatchInterrupts();
   const sim::Scenario scenario = io::LoadScenario(args.scenario, args.sets);
-  const sim::ScenarioRunner runner(scenario);
+  const sim::ScenarioRunner runner = [&] {
+    try {
+      return sim::ScenarioRunner(scenario);
+    } catch (const InputError& e) {
+      io::LocateScenarioError(args.scenario, args.sets, e);  // adds the file and line
+    }
+  }();
   for (const std::string& name : names) runner.Check(name);  // all before any run
   const std::string dir = args.out.empty() ? "out/" + scenario.name : args.out;
   std::vector<sim::RunOutput> runs;

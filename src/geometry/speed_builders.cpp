@@ -112,14 +112,39 @@ SpeedProfile Sine(const SpeedOptions& o, const Path& path) {
 SpeedProfile Table(const SpeedOptions& o, const Path& path) {
   const bool periodic = path.closed();
   const double period = path.length();
-  const std::vector<double>& s = o.table_s;
-  const std::vector<double>& v = o.table_v;
+  // Closed: a last station at L (to 1e-9 L, e.g. L as printed in full) is the
+  // lap's start again. With a station at 0 too, its speed must be the same
+  // and it is dropped; else it becomes the station at 0.
+  std::vector<double> s_lap, v_lap;
+  const std::size_t last = o.table_s.size() - 1;  // CheckOptions: at least 2 stations
+  const bool at_lap_end =
+      periodic && o.table_s[last] >= period && o.table_s[last] <= period + 1e-9 * period;
+  if (at_lap_end) {
+    if (o.table_s[0] == 0.0) {
+      if (o.table_v[last] != o.table_v[0]) {
+        ThrowInputError({"", 0, "table_v[" + std::to_string(last) + "]"},
+                        "the speed at s = 0 (table_v[0] = " + NumberText(o.table_v[0]) +
+                            " m/s): table_s[" + std::to_string(last) + "] is the lap length",
+                        NumberText(o.table_v[last]));
+      }
+      s_lap.assign(o.table_s.begin(), o.table_s.end() - 1);
+      v_lap.assign(o.table_v.begin(), o.table_v.end() - 1);
+    } else {
+      s_lap.push_back(0.0);
+      v_lap.push_back(o.table_v[last]);
+      s_lap.insert(s_lap.end(), o.table_s.begin(), o.table_s.end() - 1);
+      v_lap.insert(v_lap.end(), o.table_v.begin(), o.table_v.end() - 1);
+    }
+  }
+  const std::vector<double>& s = at_lap_end ? s_lap : o.table_s;
+  const std::vector<double>& v = at_lap_end ? v_lap : o.table_v;
   const int n = static_cast<int>(s.size());
   if (periodic) {
     for (int i = 0; i < n; ++i) {
       if (!(s[i] >= 0.0 && s[i] < period)) {
-        ThrowInputError({"", 0, "table_s[" + std::to_string(i) + "]"},
-                        "a station in [0, " + NumberText(period) + ") (closed path)",
+        const int index = at_lap_end && o.table_s[0] != 0.0 ? i - 1 : i;  // as written
+        ThrowInputError({"", 0, "table_s[" + std::to_string(index) + "]"},
+                        "a station in [0, " + NumberText(period) + "] (closed path; L is 0 again)",
                         NumberText(s[i]));
       }
     }

@@ -1,6 +1,7 @@
 #include "fmpc/io/options_yaml.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <fstream>
 #include <limits>
@@ -182,6 +183,55 @@ std::string YamlReader::OverridesOfSection() const {
     }
   }
   return list.empty() ? "" : " (with " + list + ")";
+}
+
+void YamlReader::Relocate(const InputError& error, bool keep_unlocated) const {
+  const std::string what = error.what();
+  const std::size_t colon = what.find(": ");
+  const std::string key = colon == std::string::npos ? "" : what.substr(0, colon);
+  // Walk KEY's components (".name", ".N" or "[N]") down from this section.
+  YAML::Node at, mark;  // mark: the node whose line is shown (a map entry's key)
+  at.reset(node_);
+  mark.reset(node_);
+  std::string dotted = prefix_;  // the override form of KEY (".N" indices)
+  const bool found = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '.' || c == '[' ||
+           c == ']';
+  });
+  for (std::size_t i = 0; found && i < key.size();) {
+    const std::size_t end = std::min(key.find_first_of(".[]", i), key.size());
+    const std::string part = key.substr(i, end - i);
+    i = end + 1;
+    if (part.empty()) continue;
+    const YAML::Node& here = at;  // const: lookups never insert
+    bool stepped = false;
+    if (here.IsMap()) {
+      for (const auto& entry : here) {
+        if (entry.first.IsScalar() && entry.first.Scalar() == part) {
+          mark.reset(entry.first);
+          at.reset(entry.second);
+          stepped = true;
+          break;
+        }
+      }
+    } else if (here.IsSequence() && part.size() < 9 &&
+               part.find_first_not_of("0123456789") == std::string::npos &&
+               std::stoul(part) < here.size()) {
+      at.reset(here[std::stoul(part)]);
+      mark.reset(at);
+      stepped = true;
+    }
+    if (!stepped) break;  // not written (a default): the deepest node that is
+    dotted += (dotted.empty() ? "" : ".") + part;
+  }
+  if (!found) {
+    if (keep_unlocated) throw error;
+    throw InputError(Where(node_) + (prefix_.empty() ? "" : prefix_ + ": ") + what +
+                     OverridesOfSection());
+  }
+  const std::string where = Where(mark, dotted);
+  throw InputError(where + Join(key) + what.substr(colon) +
+                   (where.rfind("--set ", 0) == 0 ? "" : OverridesOfSection()));
 }
 
 void YamlReader::Fail(const std::string& dotted, const YAML::Node& node,

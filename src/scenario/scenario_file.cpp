@@ -15,15 +15,16 @@ std::string ResolveScenarioFile(const std::string& name_or_file) {
   return ResolveDataFile(name_or_file, "", "scenarios", ".yaml", "SCENARIO");
 }
 
-sim::Scenario LoadScenario(const std::string& name_or_file,
-                           const std::vector<std::string>& overrides) {
-  const std::string file = ResolveScenarioFile(name_or_file);
+namespace {
+
+// The scenario file's tree with the overrides applied (recorded in `source`).
+YAML::Node ReadTree(const std::string& file, const std::vector<std::string>& overrides,
+                    YamlSource& source) {
   YAML::Node root = ParseYamlFile(file);
   if (!root.IsMap()) {
     ThrowInputError({file, root.Mark().line + 1, ""}, "a map of scenario sections",
                     "a " + std::string(root.IsSequence() ? "list" : "scalar"));
   }
-  YamlSource source{file, {}};
   // `vehicle: NAME` is short for `vehicle: {file: NAME}`; the long form lets
   // --set vehicle.KEY=VALUE override one parameter.
   if (root["vehicle"] && root["vehicle"].IsScalar()) {
@@ -32,6 +33,29 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
     root["vehicle"] = expanded;
   }
   for (const std::string& assignment : overrides) ApplyOverride(root, assignment, source);
+  return root;
+}
+
+}  // namespace
+
+void LocateScenarioError(const std::string& name_or_file, const std::vector<std::string>& overrides,
+                         const InputError& error) {
+  YAML::Node root;
+  YamlSource source{"", {}};
+  try {
+    source.file = ResolveScenarioFile(name_or_file);
+    root = ReadTree(source.file, overrides, source);
+  } catch (const InputError&) {
+    throw error;  // the file no longer reads: the message as it was
+  }
+  internal::YamlReader(root, "", source).Relocate(error, true);
+}
+
+sim::Scenario LoadScenario(const std::string& name_or_file,
+                           const std::vector<std::string>& overrides) {
+  const std::string file = ResolveScenarioFile(name_or_file);
+  YamlSource source{file, {}};
+  YAML::Node root = ReadTree(file, overrides, source);
 
   sim::Scenario scenario;
   scenario.name = fs::path(file).stem().string();

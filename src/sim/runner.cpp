@@ -68,8 +68,13 @@ ScenarioRunner::ScenarioRunner(const Scenario& scenario) : scenario_(scenario) {
   CheckOptions(scenario_);  // ranges of every section and the cross-section checks
   rates_ = RatesOf(scenario_);
   auto path = std::make_shared<const geometry::Path>(geometry::BuildPath(scenario_.path));
-  auto speed = std::make_shared<const geometry::SpeedProfile>(
-      geometry::BuildSpeedProfile(scenario_.speed, *path));
+  std::shared_ptr<const geometry::SpeedProfile> speed;
+  try {  // the checks that need the path (a closed path's stations): keys under speed.
+    speed = std::make_shared<const geometry::SpeedProfile>(
+        geometry::BuildSpeedProfile(scenario_.speed, *path));
+  } catch (const InputError& e) {
+    throw InputError(std::string("speed.") + e.what());
+  }
   reference_ = std::make_unique<model::Reference>(
       path, speed,
       control::ModelParamsFor(scenario_.vehicle, scenario_.reference.sideslip_amendment,

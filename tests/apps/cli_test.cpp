@@ -208,6 +208,67 @@ TEST(Cli, ProgressIsPlainLinesScaledToTheLapWhenNotATerminal) {
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
 }
 
+// Issue 14: errors of values checked against the path name file, line and
+// the dotted key; a closed-path table may end at L (the same as 0).
+TEST(Cli, PathDependentErrorsNameFileLineAndKey) {
+  const fs::path d = FreshDir("table_errors");
+  fs::create_directories(d);
+  const fs::path f = d / "table.yaml";
+  const std::string circle =
+      "name: table\n"                                                        // 1
+      "path:\n"                                                              // 2
+      "  type: segments\n"                                                   // 3
+      "  closed: true\n"                                                     // 4
+      "  segments:\n"                                                        // 5
+      "    - {type: arc, radius: 20, angle_deg: 360}\n"                      // 6
+      "initial:\n"                                                           // 7
+      "  vx: 10\n"                                                           // 8
+      "sim:\n"                                                               // 9
+      "  duration: 0.5\n"                                                    // 10
+      "speed:\n"                                                             // 11
+      "  type: table\n"                                                      // 12
+      "  table_s:\n"                                                         // 13
+      "    - 0\n"                                                            // 14
+      "    - 50\n"                                                           // 15
+      "    - 100\n";                                                         // 16
+  std::ofstream(f) << circle << "    - 126\n  table_v: [10, 11, 12, 10]\n";  // 17, 18
+  Result r = Fmpc("run " + f.string() + " --no-figures --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("table.yaml:17: speed.table_s[3]: expected a station in [0, "
+                               "125.66370614359172] (closed path; L is 0 again), got 126"));
+  std::ofstream(f, std::ios::trunc) << circle << "    - 125.66370614359172\n"
+                                    << "  table_v: [10, 11, 12, 10]\n";
+  r = Fmpc("run " + f.string() + " --no-figures --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 0) << r.err;  // a station at L: the lap's start again
+  r = Fmpc("run " + f.string() + " --set speed.table_v.3=11 --no-figures --out " +
+           (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--set speed.table_v.3=11: speed.table_v[3]: expected the speed "
+                               "at s = 0"));
+  std::ofstream(f, std::ios::trunc) << circle << "  table_v:\n    - 10\n    - 11\n";
+  r = Fmpc("run " + f.string() + " --no-figures --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("table.yaml:17: speed.table_v: expected 3 speeds"));
+}
+
+// Issue 14: a name that is not shipped gets the closest shipped one and the list.
+TEST(Cli, UnknownShippedNamesSuggestTheClosestAndListTheShipped) {
+  Result r = Fmpc("run paper --set vehicle=bmw320i");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("got 'bmw320i'; did you mean 'bmw_320i'?; shipped vehicles: "
+                               "bmw_320i, c_class"));
+  r = Fmpc("run racetrack --set path.file=Nurburgring");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("path.file: expected an existing file"));
+  EXPECT_THAT(r.err, HasSubstr("shipped tracks: Hockenheim, Monza, Silverstone, Spa"));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("did you mean")));  // nothing close
+  r = Fmpc("run racetrack --set path.file=monza");
+  EXPECT_THAT(r.err, HasSubstr("did you mean 'Monza'?"));
+  r = Fmpc("run papr");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("did you mean 'paper'?; shipped scenarios: double_lane_change"));
+}
+
 TEST(Cli, DivergedRunStillWritesItsSummaryAndExitsZero) {
   const fs::path d = FreshDir("diverged");
   const Result r =

@@ -122,10 +122,10 @@ TEST(OptionsYaml, RejectsNanTextAndFractionalIntegers) {
   EXPECT_THAT(ErrorOf("items: [{length: -1}]\n"), HasSubstr("items.0.length"));
 }
 
-TEST(OptionsYaml, ValidateErrorsGetFileAndSection) {
-  const std::string msg = ErrorOf("road:\n  count: 7\n");
-  EXPECT_THAT(msg, HasSubstr("test.yaml"));
-  EXPECT_THAT(msg, HasSubstr("road: count: expected not 7, got 7"));
+TEST(OptionsYaml, ValidateErrorsGetFileLineAndDottedKey) {
+  // The line of the key the check names, the key dotted from the root.
+  EXPECT_THAT(ErrorOf("road:\n  mu: 1\n  count: 7\n"),
+              HasSubstr("test.yaml:3: road.count: expected not 7, got 7"));
 }
 
 TEST(OptionsYaml, SetOverridesAndCreatesSections) {

@@ -149,7 +149,8 @@ inline constexpr ChoiceName<SpeedType> kSpeedTypeNames[] = {
 ///              (C³ in v²/2, so the end speed stays exactly v1)
 ///   sine       v = v0 + amplitude·sin(2π s / wavelength + phase)
 ///   table      C² cubic spline through (table_s, table_v): v' = 0 at both ends (open),
-///              periodic on a closed path
+///              periodic on a closed path, stations in [0, L] (a last station at L,
+///              to 1e-9 L, is s = 0 again: same speed as a station at 0, or it is one)
 ///   curvature  largest v with v ≤ v_max, v²|κ| ≤ ay_max, ax_min ≤ v v' ≤ ax_max
 ///              (forward–backward pass in v²/2), smoothed over ±smoothing [m]
 ///              without leaving those limits

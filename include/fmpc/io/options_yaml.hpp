@@ -104,14 +104,23 @@ class YamlReader {
     reader.RunValidate(out);
   }
 
+  /// Rethrows `error`, a component's "KEY: expected ..." (KEY relative to this
+  /// section: "table_v", "table_s[3]", "segments.1.radius"), as
+  /// "FILE:LINE: PREFIX.KEY: expected ..." with LINE that of the deepest node
+  /// of KEY present in the section (its list item, else its key, else the
+  /// section), or "--set K=V: ..." when an override set it. A message that
+  /// does not start with such a key (letters, digits, '_', '.', '[', ']')
+  /// keeps the section's line and prefix, or is rethrown as it is with
+  /// `keep_unlocated`.
+  [[noreturn]] void Relocate(const InputError& error, bool keep_unlocated = false) const;
+
   template <class T>
   void RunValidate(const T& out) const {
     if constexpr (HasValidate<T>) {
       try {
         out.Validate();
-      } catch (const InputError& e) {  // add the file, section and overrides to the message
-        throw InputError(Where(node_) + (prefix_.empty() ? "" : prefix_ + ": ") + e.what() +
-                         OverridesOfSection());
+      } catch (const InputError& e) {  // add the file, line, section and overrides
+        Relocate(e);
       }
     }
   }

@@ -17,9 +17,19 @@
 #include <string>
 #include <vector>
 
+#include "fmpc/common/error.hpp"
 #include "fmpc/sim/scenario.hpp"
 
 namespace fmpc::io {
+
+/// Rethrows `error`, an InputError naming a scenario key from the root (as
+/// sim::ScenarioRunner throws: "speed.table_s[8]: expected ..."), with the
+/// file and line of that key in scenario `name_or_file` as LoadScenario reads
+/// it with `overrides` (or the --set that set it); unchanged if the file no
+/// longer reads.
+[[noreturn]] void LocateScenarioError(const std::string& name_or_file,
+                                      const std::vector<std::string>& overrides,
+                                      const InputError& error);
 
 /// The scenario, fully loaded and validated.
 sim::Scenario LoadScenario(const std::string& name_or_file,

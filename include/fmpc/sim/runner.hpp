@@ -58,7 +58,8 @@ using ProgressFn = std::function<void(double, double)>;
 class ScenarioRunner {
  public:
   /// Validates the scenario and builds the path, speed profile and reference.
-  /// Throws InputError naming the key.
+  /// Throws InputError naming the key (dotted from the scenario root, e.g.
+  /// "speed.table_s[8]: ..."; io::LocateScenarioError adds the file and line).
   explicit ScenarioRunner(const Scenario& scenario);
 
   /// Throws InputError naming `key` if `name` is no run name, or if it cannot
