@@ -2,10 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/common/text.hpp"
@@ -33,6 +36,48 @@ std::string Found(const fs::path& path, const std::string& key) {
                     Quoted(text));
   }
   return text;
+}
+
+// Levenshtein distance, case-insensitive (ASCII).
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      const std::size_t next = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+      diagonal = row[j];
+      row[j] = next;
+    }
+  }
+  return row[b.size()];
+}
+
+// "; did you mean 'NAME'?; shipped KIND: A, B" for a name not found: the shipped
+// names in DataDir()/subdir (files ending in `extension`, without it), the
+// closest suggested when its edit distance is at most max(2, length / 3).
+std::string ShippedHint(const std::string& name, const std::string& subdir,
+                        const std::string& extension) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(DataDir()) / subdir, ec)) {
+    if (entry.path().extension() == extension) names.push_back(entry.path().stem().string());
+  }
+  if (names.empty()) return "";
+  std::sort(names.begin(), names.end());
+  const std::string stem = fs::path(name).stem().string();
+  std::string best, list;
+  std::size_t best_distance = std::max<std::size_t>(2, stem.size() / 3) + 1;
+  for (const std::string& n : names) {
+    const std::size_t d = EditDistance(stem, n);
+    if (d < best_distance) best_distance = d, best = n;
+    list += (list.empty() ? "" : ", ") + n;
+  }
+  return (best.empty() ? "" : "; did you mean '" + best + "'?") + "; shipped " + subdir + ": " +
+         list;
 }
 
 }  // namespace
@@ -86,7 +131,8 @@ std::string ResolveDataFile(const std::string& name, const std::string& base_dir
       if (try_path(with_ext)) return Found(with_ext, key);
     }
   }
-  ThrowInputError({"", 0, key}, "an existing file (tried " + tried + ")", Quoted(name));
+  ThrowInputError({"", 0, key}, "an existing file (tried " + tried + ")",
+                  Quoted(name) + (extension.empty() ? "" : ShippedHint(name, subdir, extension)));
 }
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {

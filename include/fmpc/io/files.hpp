@@ -25,7 +25,9 @@ std::string DataDir();
 /// DataDir()/<subdir>/<name> with and without `extension` (so
 /// `path.file: tracks/Monza.csv` and `vehicle: c_class` find the shipped files
 /// from any folder). Throws InputError naming `key` and every place
-/// tried when none exists, or when the path found is not UTF-8 text.
+/// tried when none exists (plus the names shipped in DataDir()/<subdir> and,
+/// when one is within an edit distance of max(2, length / 3), "did you mean
+/// 'NAME'?"), or when the path found is not UTF-8 text.
 std::string ResolveDataFile(const std::string& name, const std::string& base_dir,
                             const std::string& subdir, const std::string& extension,
                             const std::string& key);
