@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <new>
 #include <string>
 
 #include "commands.hpp"
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
   } catch (const fmpc::InputError& e) {
     std::fprintf(stderr, "fmpc: %s\n", e.what());
     return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "fmpc: error: out of memory (the input is too large for this machine)\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fmpc: error: %s\n", e.what());
     return 1;

@@ -1,6 +1,11 @@
 #include "fmpc/common/text.hpp"
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "fmpc/common/error.hpp"
 
 namespace fmpc {
 
@@ -75,6 +80,38 @@ std::string EchoText(std::string_view text, std::size_t limit) {
     }
   }
   return out;
+}
+
+std::string ReadInputFile(const std::string& path, std::string_view what, std::uintmax_t limit) {
+  namespace fs = std::filesystem;
+  const InputLocation at{path, 0, ""};
+  const std::string expected = "a readable " + std::string(what);
+  const std::string bounded = "a " + std::string(what) + " of at most " +
+                              (limit % (1u << 20) == 0 ? std::to_string(limit >> 20) + " MiB"
+                                                       : std::to_string(limit) + " bytes");
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) ThrowInputError(at, expected, "no such file");
+  if (!fs::is_regular_file(status)) {
+    ThrowInputError(
+        at, "a regular " + std::string(what),
+        fs::is_directory(status) ? "a folder" : "a special file (device, FIFO, socket)");
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) ThrowInputError(at, expected, "a file whose size cannot be read");
+  if (size > limit) ThrowInputError(at, bounded, std::to_string(size) + " bytes");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowInputError(at, expected, "a file that cannot be opened (no permission)");
+  // Read at most `size` bytes: a file growing meanwhile is refused, not followed.
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size) {
+    ThrowInputError(at, expected, "a read error or a file that shrank while read");
+  }
+  if (in.peek() != std::char_traits<char>::eof()) {
+    ThrowInputError(at, expected, "a file that grew while read");
+  }
+  return text;
 }
 
 }  // namespace fmpc

@@ -2,8 +2,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -32,9 +32,7 @@ struct Row {
 };
 
 std::vector<Row> ReadRows(const std::string& file) {
-  std::ifstream in(file);
-  if (!in)
-    ThrowInputError({file, 0, ""}, "a readable track CSV file", "a file that cannot be opened");
+  std::istringstream in(ReadInputFile(file, "track CSV file"));
   std::vector<Row> rows;
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {

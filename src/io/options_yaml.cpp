@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -66,13 +65,7 @@ int SecondDocumentLine(std::string_view text, const YAML::Node& second) {
 }  // namespace
 
 YAML::Node ParseYamlFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) {
-    ThrowInputError({file, 0, ""}, "a readable YAML file", "no such file or no permission");
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = ReadInputFile(file, "YAML file");
   RequireUtf8(WithoutBom(text), {file, 0, ""}, "text");
   try {
     std::vector<YAML::Node> documents = YAML::LoadAll(text);

@@ -5,7 +5,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -150,6 +149,13 @@ QpProblem ParseQpProblem(std::string_view text, const std::string& source) {
   p.name = std::string(in.Expect("name", true));
   const long n = in.Integer("n", in.Expect("n", true), 1, kMaxSize);
   const long m = in.Integer("m", in.Expect("m", true), 0, kMaxSize);
+  // Dense storage: checked before anything of the problem is allocated.
+  if (n + m > kMaxQpFileDimension) {
+    in.Fail("m",
+            "n + m <= " + std::to_string(kMaxQpFileDimension) +
+                " (dense storage limit: (n + m)^2 doubles, 200 MB)",
+            "n + m = " + std::to_string(n) + " + " + std::to_string(m));
+  }
   p.bound_rows = static_cast<int>(in.Integer("bound_rows", in.Expect("bound_rows", true), 0, m));
   p.r = in.Number("r", in.Expect("r", true));
   if (!std::isfinite(p.r)) in.Fail("r", "a finite number", NumberText(p.r));
@@ -208,11 +214,7 @@ QpProblem ParseQpProblem(std::string_view text, const std::string& source) {
 }
 
 QpProblem ReadQpProblemFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) ThrowInputError({path, 0, ""}, "a readable QP problem file", "no such file");
-  std::ostringstream text;
-  text << file.rdbuf();
-  return ParseQpProblem(text.str(), path);
+  return ParseQpProblem(ReadInputFile(path, "QP problem file"), path);
 }
 
 QpProblemSolution SolveQpProblem(const QpProblem& problem, const QpSettings& settings) {

@@ -132,6 +132,23 @@ TEST(Cli, ScenarioFileErrorsNameFileAndLine) {
 }
 
 // Issue 15 items 2, 5, 6, 8 end to end: exit 2 and nothing written.
+// Input is bounded (issue 15 item 4): special files and oversized QP
+// dimensions exit 2 at once, naming the file and the limit.
+TEST(Cli, SpecialFilesAndOversizedInputExitTwo) {
+  Result r = Fmpc("qp /dev/zero");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("/dev/zero: expected a regular QP problem file"));
+  const fs::path d = FreshDir("big_qp");
+  fs::create_directories(d);
+  std::ofstream(d / "big.txt") << "name BIG\nn 100000\nm 0\nbound_rows 0\nr 0\n";
+  r = Fmpc("qp " + (d / "big.txt").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("big.txt:3: m: expected n + m <= 5000"));
+  r = Fmpc("run " + d.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr(d.string()));
+}
+
 TEST(Cli, BadInputTextAndStartExitTwoAndWriteNothing) {
   const fs::path d = FreshDir("bad_text");
   Result r = Fmpc("run paper --set description=$(printf 'caf\\351') --out " + d.string());

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "fmpc/common/error.hpp"
@@ -73,6 +75,41 @@ TEST(InputError, MessagesCarryNoRawControlBytes) {
   } catch (const InputError& thrown) {
     EXPECT_STREQ(thrown.what(), "t.csv:2: x_m: expected a number, got '\\x1b[2J'");
   }
+}
+
+// Input files are bounded (docs/reliability.md): a regular file of at most
+// the limit, checked before reading.
+TEST(ReadInputFile, ReadsARegularFileWithinTheLimit) {
+  const std::string path = ::testing::TempDir() + "/read_input_file.txt";
+  std::ofstream(path, std::ios::binary) << std::string("a\0b\n", 4);
+  EXPECT_EQ(ReadInputFile(path, "test file"), std::string("a\0b\n", 4));
+  EXPECT_EQ(ReadInputFile(path, "test file", 4), std::string("a\0b\n", 4));
+}
+
+void ExpectReadError(const std::string& path, std::uintmax_t limit,
+                     std::initializer_list<const char*> fragments) {
+  try {
+    (void)ReadInputFile(path, "test file", limit);
+    ADD_FAILURE() << "no InputError for " << path;
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(path + ": expected "));
+    for (const char* f : fragments) EXPECT_THAT(e.what(), ::testing::HasSubstr(f));
+  }
+}
+
+TEST(ReadInputFile, RefusesMissingSpecialAndOversizedFiles) {
+  ExpectReadError("/nonexistent/x.txt", kMaxInputFileBytes, {"no such file"});
+  ExpectReadError("/dev/zero", kMaxInputFileBytes,
+                  {"expected a regular test file", "a special file"});
+  ExpectReadError(::testing::TempDir(), kMaxInputFileBytes, {"a folder"});
+  const std::string path = ::testing::TempDir() + "/read_input_file_big.txt";
+  std::ofstream(path, std::ios::binary) << "12345";
+  ExpectReadError(path, 4, {"expected a test file of at most 4 bytes, got 5 bytes"});
+  // The stated limit in MiB; the check uses the size, not the content.
+  std::filesystem::resize_file(path, kMaxInputFileBytes + 1);
+  ExpectReadError(path, kMaxInputFileBytes,
+                  {"expected a test file of at most 64 MiB, got 67108865 bytes"});
+  std::filesystem::remove(path);
 }
 
 }  // namespace

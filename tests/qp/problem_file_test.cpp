@@ -127,5 +127,23 @@ TEST(QpProblemFile, MissingFileIsAnInputError) {
   }
 }
 
+// Dense storage is bounded before any allocation: n = 100000 in a tiny file
+// is refused at once, naming the limit (issue 15 item 4).
+TEST(QpProblemFile, DimensionsBeyondTheDenseLimitAreRefused) {
+  ExpectParseError(Replace(kHs21, "n 2", "n 100000"), 4,
+                   {"m: expected n + m <= 5000", "200 MB", "got n + m = 100000 + 3"});
+  ExpectParseError(Replace(kHs21, "m 3", "m 4999"), 4, {"got n + m = 2 + 4999"});
+  EXPECT_EQ(kMaxQpFileDimension, 5000);
+}
+
+TEST(QpProblemFile, SpecialFilesAreRefusedBeforeReading) {
+  try {
+    (void)ReadQpProblemFile("/dev/zero");
+    ADD_FAILURE() << "no InputError";
+  } catch (const fmpc::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/dev/zero: expected a regular QP problem file"));
+  }
+}
+
 }  // namespace
 }  // namespace fmpc::qp::testing

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -28,5 +29,18 @@ inline constexpr std::size_t kEchoLimit = 80;
 /// `limit` characters (code points, an escape counting as one) the rest is
 /// replaced by "…". Idempotent on its own output (for limit > the output's length).
 [[nodiscard]] std::string EchoText(std::string_view text, std::size_t limit = kEchoLimit);
+
+/// Largest input file any reader accepts (scenario and vehicle YAML, track
+/// CSV, QP problem files): 64 MiB. A larger file is refused before it is read.
+inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{64} << 20;
+
+/// The whole content of the input file `path` (bytes, unchanged). `what` names
+/// the kind of file for the message, e.g. "QP problem file". Throws InputError
+/// naming `path` when it does not exist or cannot be read, when it is not a
+/// regular file (a folder, /dev/zero, a FIFO: checked after following
+/// symlinks, before reading), or when it is larger than `limit` bytes (checked
+/// before reading; the message names the limit).
+[[nodiscard]] std::string ReadInputFile(const std::string& path, std::string_view what,
+                                        std::uintmax_t limit = kMaxInputFileBytes);
 
 }  // namespace fmpc

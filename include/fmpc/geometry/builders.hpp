@@ -96,7 +96,8 @@ inline constexpr double kDefaultTrackSmoothing = 6.0;
 /// corridor from the widths (interpolated linearly in s between the stations
 /// of the points projected onto the smoothed line). `file` is opened as given.
 /// Throws InputError "file:line: expected ..., got ..." for an unreadable
-/// file, a row without 4 comma-separated fields, a non-number, NaN/inf, a
+/// file, one that is not a regular file or is larger than kMaxInputFileBytes
+/// (64 MiB), a row without 4 comma-separated fields, a non-number, NaN/inf, a
 /// negative width, fewer than 3 points, or a point repeating its predecessor.
 [[nodiscard]] Path LoadTrackCsv(const std::string& file, const TrackOptions& options = {});
 

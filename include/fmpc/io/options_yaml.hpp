@@ -30,7 +30,8 @@ struct YamlSource {
   std::map<std::string, std::string> overridden;  ///< dotted key -> raw value from --set
 };
 
-/// Parses a YAML file. Throws InputError (file, line) on a missing file, a
+/// Parses a YAML file. Throws InputError (file, line) on a missing file, one
+/// that is not a regular file or is larger than kMaxInputFileBytes (64 MiB), a
 /// syntax error, text that is not UTF-8 (a leading byte-order mark is allowed)
 /// or a second document (the line of its `---`); an empty file gives an empty map.
 YAML::Node ParseYamlFile(const std::string& file);

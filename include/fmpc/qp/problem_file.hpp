@@ -29,9 +29,16 @@ struct QpProblem {
   [[nodiscard]] int m() const { return static_cast<int>(l.size()); }
 };
 
+/// Largest n + m of a problem file: the solvers store it densely (the
+/// interior point's KKT matrix holds (n + m)² doubles, 200 MB at the limit),
+/// so a larger problem is refused before any of it is allocated.
+inline constexpr long kMaxQpFileDimension = 5000;
+
 /// Reads a problem file. Throws InputError "FILE:LINE: KEY: expected X, got Y"
-/// for a missing file, bad syntax, indices out of range, duplicate or
-/// non-finite entries, an asymmetric P, l > u, or a missing section.
+/// for a missing file, one that is not a regular file or is larger than
+/// kMaxInputFileBytes (64 MiB; fmpc/common/text.hpp), bad syntax, n + m > kMaxQpFileDimension,
+/// indices out of range, duplicate or non-finite entries, an asymmetric P, l > u, or a missing
+/// section.
 [[nodiscard]] QpProblem ReadQpProblemFile(const std::string& path);
 
 /// Parses the text of a problem file; `source` names it in messages.
