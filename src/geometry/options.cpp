@@ -64,6 +64,12 @@ void ValidateSegment(const SegmentOptions& o, const std::string& at) {
                         "exactly one of length and angle_deg (> 0) for an arc",
                         o.length > 0.0 ? "both" : "neither");
       }
+      if (o.radius != 0.0 && !(std::abs(o.radius) >= 1.0 / kMaxSegmentCurvature)) {
+        ThrowInputError(
+            {"", 0, at + "radius"},
+            "an arc radius with |radius| >= " + NumberText(1.0 / kMaxSegmentCurvature) + " m",
+            NumberText(o.radius));
+      }
       RequireUnset(at + "kappa_start", o.kappa_start, name);
       RequireUnset(at + "kappa_end", o.kappa_end, name);
       return;

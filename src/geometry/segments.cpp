@@ -40,12 +40,15 @@ Path BuildSegmentPath(const Pose2& start, std::span<const Segment> segments, boo
     ThrowInputError({"", 0, "start"}, "a finite start pose", "a NaN or inf");
   }
   if (segments.empty()) ThrowInputError({"", 0, "segments"}, "at least one segment", "none");
+  double total = 0.0;  // [m] length of segments 0..i
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const Segment& g = segments[i];
     if (!(g.length > 0.0) || !std::isfinite(g.length)) {
       ThrowInputError({"", 0, SegmentKey(i, "length")}, "a finite length > 0",
                       NumberText(g.length));
     }
+    total += g.length;
+    internal::CheckNodeCount(total, spacing, SegmentKey(i, "length"));
     if (!std::isfinite(g.kappa_start)) {
       ThrowInputError({"", 0, SegmentKey(i, "kappa_start")}, "a finite curvature",
                       NumberText(g.kappa_start));

@@ -226,6 +226,7 @@ std::vector<PathSample> ResampleByArcLength(const QuinticCurve& curve, double sp
     }
   }
   const double length = arc.back();
+  CheckNodeCount(length, spacing, "sample_spacing");
   const std::size_t count = IntervalCount(length, spacing);
   std::vector<PathSample> nodes;
   nodes.reserve(count + 1);

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <string>
 
+#include "fmpc/common/error.hpp"
 #include "fmpc/common/options.hpp"
 #include "fmpc/geometry/builders.hpp"
 
@@ -12,6 +14,18 @@ namespace fmpc::geometry::internal {
 
 /// Throws InputError (key sample_spacing) unless spacing is inside kSpacingSpec.
 inline void CheckSpacing(double spacing) { CheckNumber("sample_spacing", spacing, kSpacingSpec); }
+
+/// Throws InputError (key `key`) when a table of `length` at `spacing` would
+/// have more than kMaxPathNodes nodes; checked before anything is allocated.
+inline void CheckNodeCount(double length, double spacing, const std::string& key) {
+  if (!(length / spacing <= kMaxPathNodes)) {
+    ThrowInputError(
+        {"", 0, key},
+        "a path of at most " + NumberText(kMaxPathNodes) + " nodes (length / " + "sample_spacing)",
+        NumberText(std::ceil(length / spacing)) + " nodes (" + NumberText(length) + " m at " +
+            NumberText(spacing) + " m)");
+  }
+}
 
 /// Number of equal intervals of at most `spacing` covering `length` (>= 1).
 inline std::size_t IntervalCount(double length, double spacing) {

@@ -73,6 +73,9 @@ Path BuildWaypointPath(std::span<const double> x, std::span<const double> y, boo
     if (i == n && !closed) break;
     chords += std::hypot(x[i % n] - x[i - 1], y[i % n] - y[i - 1]);
   }
+  // The smoothed line is about as long as its polygon: a table too large is
+  // refused before the curve is fitted and resampled.
+  internal::CheckNodeCount(chords, spacing, "sample_spacing");
   const double mean_chord = chords / static_cast<double>(closed ? n : n - 1);
   const double ell = std::max(smoothing, kMinSmoothingPerChord * mean_chord);
   const double lambda = std::pow(ell, 6) / mean_chord;

@@ -143,7 +143,7 @@ TEST(GeometryOptions, ValidateNamesTheField) {
   EXPECT_THAT(segment_error({.type = SegmentType::kClothoid, .length = 3, .curvature = 1}),
               HasSubstr("curvature: expected 0 (not used by type 'clothoid')"));
   EXPECT_THAT(segment_check({.type = SegmentType::kClothoid, .length = std::nan("")}),
-              HasSubstr("length: expected a number >= 0 [m], got nan"));
+              HasSubstr("length: expected a number in [0, 1e+05] [m], got nan"));
   EXPECT_THAT(segment_check({.type = SegmentType::kArc, .radius = 5, .angle_deg = -9}),
               HasSubstr("angle_deg: expected a number in [0, 3600] [deg], got -9"));
 
@@ -217,6 +217,10 @@ TEST(GeometryOptions, ValidateNamesTheField) {
               HasSubstr("s1: expected a ramp end station > s0"));
   EXPECT_EQ(speed_error(SpeedOptions{}), "no error");
   EXPECT_EQ(speed_check(SpeedOptions{}), "no error");
+  // Curvature bounded (issue 15 item 9): a tiny radius names radius, not a node.
+  SegmentOptions tiny{.type = SegmentType::kArc, .length = 3, .radius = 1e-9};
+  EXPECT_THAT(ErrorOf([&] { tiny.Validate(); }),
+              HasSubstr("radius: expected an arc radius with |radius| >= 0.1 m, got 1e-09"));
 }
 
 }  // namespace

@@ -231,5 +231,19 @@ TEST(SegmentPath, RejectsBadInput) {
   EXPECT_THAT(ErrorOf([] { (void)ArcByAngle(0.0, 1.0); }), HasSubstr("curvature"));
 }
 
+// The node table is bounded before it is allocated (issue 15 item 4): the
+// segment where length / spacing passes kMaxPathNodes is named, at once.
+TEST(SegmentPath, RefusesTablesBeyondTheNodeLimit) {
+  const std::vector<Segment> long_path{Line(6e5), Line(5e5)};
+  EXPECT_THAT(ErrorOf([&] { (void)BuildSegmentPath({}, long_path, false, 0.5); }),
+              HasSubstr("segments[1].length: expected a path of at most 2e+06 nodes"));
+  const Segment huge = Line(1e300);
+  EXPECT_THAT(ErrorOf([&] {
+                (void)BuildSegmentPath({}, {&huge, 1});
+              }),
+              HasSubstr("segments[0].length: expected a path of at most"));
+  (void)BuildSegmentPath({}, long_path, false, 1.0);  // 1.1e6 nodes: within the limit
+}
+
 }  // namespace
 }  // namespace fmpc::geometry

@@ -321,6 +321,14 @@ TEST(WaypointSpline, RejectsBadInput) {
               HasSubstr("smoothing"));
   EXPECT_THAT(ErrorOf([&] { (void)BuildWaypointPath(three, three, false, 0.0, 20.0); }),
               HasSubstr("sample_spacing"));
+  // A 1e7 m radius circle: refused before fitting (it would take minutes).
+  std::vector<double> cx7, cy7;
+  for (int i = 0; i < 8; ++i) {
+    cx7.push_back(1e7 * std::cos(i * kPi / 4));
+    cy7.push_back(1e7 * std::sin(i * kPi / 4));
+  }
+  EXPECT_THAT(ErrorOf([&] { (void)BuildWaypointPath(cx7, cy7, true, 0.0, 10.0); }),
+              HasSubstr("sample_spacing: expected a path of at most 2e+06 nodes"));
 }
 
 }  // namespace

@@ -19,6 +19,17 @@ inline constexpr double kDefaultSpacing = 0.1;
 /// The accepted node spacings of the path table, [0.001, 10] m: the one
 /// listing of that range (PathOptions::sample_spacing lists it, the builders
 /// check their `spacing` against it).
+/// Most nodes of a path table (≈ 130 MB): a path whose length / spacing asks
+/// for more is refused before its table is allocated.
+inline constexpr double kMaxPathNodes = 2e6;
+
+/// Largest length of one segment [m] (path.segments.N.length).
+inline constexpr double kMaxSegmentLength = 1e5;
+
+/// Largest |curvature| of a segment [1/m] (radius >= 0.1 m): path.segments.N
+/// curvature, kappa_start, kappa_end, and 1 / radius.
+inline constexpr double kMaxSegmentCurvature = 10.0;
+
 inline constexpr FieldSpec kSpacingSpec{
     .unit = "m", .doc = "node spacing of the path table", .min = 0.001, .max = 10.0};
 
@@ -58,7 +69,9 @@ struct Segment {
 /// the start (1e-6 m, heading mod 2π within 1e-6 rad); the seam is then a
 /// joint like any other.
 /// Throws InputError: no segments, length <= 0, non-finite values, spacing
-/// outside kSpacingSpec, or a closed path that does not close.
+/// outside kSpacingSpec, a closed path that does not close, or more than
+/// kMaxPathNodes nodes (key: the length of the segment where the total
+/// length / spacing exceeds it).
 [[nodiscard]] Path BuildSegmentPath(const Pose2& start, std::span<const Segment> segments,
                                     bool closed = false, double spacing = kDefaultSpacing);
 
@@ -73,7 +86,9 @@ struct Segment {
 /// length at `spacing` [m]. Two open waypoints give a straight line.
 /// Throws InputError: sizes differ, < 2 points (closed: < 3), NaN/inf,
 /// coincident consecutive points (< 1e-6 m apart; closed: also last/first),
-/// a cusp in the smoothed curve, spacing outside kSpacingSpec.
+/// a cusp in the smoothed curve, spacing outside kSpacingSpec, or more than
+/// kMaxPathNodes nodes (the polygon's length / spacing before fitting, the
+/// smoothed line's after).
 [[nodiscard]] Path BuildWaypointPath(std::span<const double> x, std::span<const double> y,
                                      bool closed, double smoothing,
                                      double spacing = kDefaultSpacing);

@@ -46,19 +46,33 @@ struct SegmentOptions {
     v.Choice("type", self.type, std::span<const ChoiceName<SegmentType>>(kSegmentTypeNames),
              {.doc = "line | arc | clothoid", .required = true});
     v.Field("length", self.length,
-            {.unit = "m", .doc = "arc length (arc: or angle_deg)", .min = 0.0});
-    v.Field("radius", self.radius,
-            {.unit = "m", .doc = "arc radius, signed, + turns left (or curvature)"});
+            {.unit = "m",
+             .doc = "arc length (arc: or angle_deg); a path has at most 2e6 nodes",
+             .min = 0.0,
+             .max = kMaxSegmentLength});
+    v.Field(
+        "radius", self.radius,
+        {.unit = "m", .doc = "arc radius, signed, + turns left, |radius| >= 0.1 (or curvature)"});
     v.Field("curvature", self.curvature,
-            {.unit = "1/m", .doc = "arc curvature, signed, + turns left (or radius)"});
+            {.unit = "1/m",
+             .doc = "arc curvature, signed, + turns left (or radius)",
+             .min = -kMaxSegmentCurvature,
+             .max = kMaxSegmentCurvature});
     v.Field("angle_deg", self.angle_deg,
             {.unit = "deg",
              .doc = "arc turning angle magnitude (or length)",
              .min = 0.0,
              .max = 3600.0});
     v.Field("kappa_start", self.kappa_start,
-            {.unit = "1/m", .doc = "clothoid start curvature, + left"});
-    v.Field("kappa_end", self.kappa_end, {.unit = "1/m", .doc = "clothoid end curvature, + left"});
+            {.unit = "1/m",
+             .doc = "clothoid start curvature, + left",
+             .min = -kMaxSegmentCurvature,
+             .max = kMaxSegmentCurvature});
+    v.Field("kappa_end", self.kappa_end,
+            {.unit = "1/m",
+             .doc = "clothoid end curvature, + left",
+             .min = -kMaxSegmentCurvature,
+             .max = kMaxSegmentCurvature});
   }
   /// Throws InputError naming the field: a line/clothoid needs length > 0; an
   /// arc exactly one of radius/curvature (non-zero) and exactly one of
