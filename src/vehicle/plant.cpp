@@ -93,14 +93,24 @@ Plant::Plant(const VehicleParams& params, const PlantOptions& options)
     const char* axle = front ? "torque_front" : "torque_rear";
     // Wheel spin against the damped slip: λ = (R²/I_w + 4/m) C_x(F_z) / v_low, plus
     // the fading brake at standstill, λ = T_brake / (I_w ω_fade).
-    const double wheel = (r * r / params_.wheel_inertia + 4.0 / params_.mass) *
-                         LongitudinalStiffness(params_.tyre, fz_max) / params_.slip.v_low_long;
+    const double cx = LongitudinalStiffness(params_.tyre, fz_max);
+    const double wheel =
+        (r * r / params_.wheel_inertia + 4.0 / params_.mass) * cx / params_.slip.v_low_long;
+    const double cx_v = cx / params_.slip.v_low_long;
     const double brake = t.brake_torque_max / (params_.wheel_inertia * t.brake_fade_speed);
-    const double need_v_low =
-        wheel * params_.slip.v_low_long / std::max(kRk4RealLimit / dt - brake, 1e-9);
-    CheckStable(wheel + brake, dt, "slip.v_low_long",
-                "slip.v_low_long >= " + NumberText(need_v_low) + " m/s (or a larger " +
-                    std::string(axle) + ".brake_fade_speed)");
+    const double rate_limit = kRk4RealLimit / dt;
+    if (brake < rate_limit) {  // a larger v_low_long damps the wheel mode enough
+      CheckStable(wheel + brake, dt, "slip.v_low_long",
+                  "slip.v_low_long >= " +
+                      NumberText(wheel * params_.slip.v_low_long / (rate_limit - brake)) +
+                      " m/s (or a larger " + std::string(axle) + ".brake_fade_speed)");
+    } else {  // the brake alone is too fast: only a heavier wheel (or slower fade) helps
+      const double need_inertia = (r * r * cx_v + t.brake_torque_max / t.brake_fade_speed) /
+                                  std::max(rate_limit - 4.0 / params_.mass * cx_v, 1e-9);
+      CheckStable(wheel + brake, dt, "wheel_inertia",
+                  "wheel_inertia >= " + NumberText(need_inertia) + " kg m^2 (or a larger " +
+                      std::string(axle) + ".brake_fade_speed)");
+    }
     CheckStable(1.0 / t.time_constant, dt,
                 front ? "torque_front.time_constant" : "torque_rear.time_constant",
                 "a time constant >= " + NumberText(dt / kRk4RealLimit) + " s");

@@ -346,6 +346,20 @@ TEST(PlantRealTime, ConstructionRejectsAStepTooLargeForTheFastModes) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("slip.v_low_long"), std::string::npos) << e.what();
   }
+  // A wheel so light that its brake mode alone is too fast (issue 15 item 9):
+  // the message names wheel_inertia and a value that passes, not v_low_long.
+  VehicleParams light = p;
+  light.wheel_inertia = 1e-3;
+  try {
+    Plant plant(light, PlantOptions{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("wheel_inertia: expected wheel_inertia >= "), std::string::npos) << what;
+    const double need = std::stod(what.substr(what.find(">= ") + 3));
+    light.wheel_inertia = need * 1.001;
+    EXPECT_NO_THROW(Plant(light, PlantOptions{})) << need;
+  }
   VehicleParams slow_steer = p;
   slow_steer.steer_front.time_constant = 1e-4;
   EXPECT_THROW(Plant(slow_steer, PlantOptions{}), InputError);

@@ -363,8 +363,10 @@ void VehicleParams::VisitFields(Self& self, V& v) {
   v.Field("mass", self.mass, {.unit = "kg", .doc = "total mass", .min = 1.0, .max = 1e5});
   v.Field("yaw_inertia", self.yaw_inertia,
           {.unit = "kg m^2", .doc = "yaw moment of inertia", .min = 1.0, .max = 1e6});
-  v.Field("lf", self.lf, {.unit = "m", .doc = "CG to front axle", .min = 0.0, .max = 10.0});
-  v.Field("lr", self.lr, {.unit = "m", .doc = "CG to rear axle", .min = 0.0, .max = 10.0});
+  v.Field("lf", self.lf,
+          {.unit = "m", .doc = "CG to front axle", .min = 0.0, .max = 10.0, .min_exclusive = true});
+  v.Field("lr", self.lr,
+          {.unit = "m", .doc = "CG to rear axle", .min = 0.0, .max = 10.0, .min_exclusive = true});
   v.Field("cg_height", self.cg_height, {.unit = "m", .doc = "CG height", .min = 0.0, .max = 5.0});
   v.Field("track_front", self.track_front,
           {.unit = "m", .doc = "front track width", .min = 0.1, .max = 5.0});
