@@ -11,22 +11,15 @@
 #include <sstream>
 #include <string>
 
+#include "support/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = fmpc::testing::CliResult;
+using fmpc::testing::Slurp;
 
 // Runs `fmpc ARGS` (no figures unless asked) and captures stdout and stderr.
 Result Fmpc(const std::string& args, const std::string& env = "") {
@@ -34,16 +27,7 @@ Result Fmpc(const std::string& args, const std::string& env = "") {
   const fs::path dir =
       fs::path(::testing::TempDir()) /
       (std::string("cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  fs::create_directories(dir);
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd =
-      env + std::string(FMPC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int raw = std::system(cmd.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
+  return fmpc::testing::RunCli(FMPC_CLI, args, dir, env);
 }
 
 fs::path FreshDir(const std::string& name) {

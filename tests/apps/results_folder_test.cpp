@@ -19,23 +19,16 @@
 #include <thread>
 #include <vector>
 
+#include "support/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = fmpc::testing::CliResult;
+using fmpc::testing::Slurp;
 
 void Put(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
@@ -54,15 +47,7 @@ fs::path FreshDir() {
 
 // Runs `[env] fmpc ARGS` and captures stdout and stderr into `log_dir`.
 Result Fmpc(const std::string& args, const fs::path& log_dir, const std::string& env = "") {
-  const fs::path out = log_dir / "stdout", err = log_dir / "stderr";
-  const std::string cmd =
-      env + " " + std::string(FMPC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int raw = std::system(cmd.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
+  return fmpc::testing::RunCli(FMPC_CLI, args, log_dir, env);
 }
 
 std::vector<std::string> Manifest(const fs::path& dir) {
