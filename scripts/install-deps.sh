@@ -16,6 +16,11 @@ packages=(
   clang-format clang-tidy                 # formatting and lint checks in CI
   python3 python3-numpy python3-matplotlib  # figures (Debian's /usr/bin/python3)
   chromium                                # headless screenshot test of report.html
+  python3-pytest python3-pandas           # Python package tests; pandas DataFrames from fmpc.run
+  pybind11-dev python3-pybind11           # the Python package (import fmpc)
+  python3-distributed                     # fmpc sweep --dask (Dask distributed cluster)
+  libtinyxml2-dev                         # GPX path files
+  clang-14 libclang-rt-14-dev             # libFuzzer targets of every reader (scripts/fuzz.sh)
 )
 
 missing=()
