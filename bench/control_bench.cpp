@@ -13,6 +13,7 @@
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
+#include "fmpc/vehicle/params.hpp"
 
 namespace {
 
@@ -47,16 +48,20 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
   return ms;
 }
 
-template <class Controller>
+// kPaper: the paper-faithful controller (PaperOptions); otherwise every
+// feature on (offset-free, force limits and rates, resistance feedforward)
+// with the C-class vehicle's capability.
+template <class Controller, bool kPaper>
 void StepBenchmark(benchmark::State& state) {
-  control::ControllerOptions o;
+  control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
   const model::Reference ref = BenchReference();
   // Heap held by the controller (workspace, QP and condensed matrices included),
   // as glibc's heap reports it (mallinfo2) rather than counted by hand.
   const std::size_t heap_before = mallinfo2().uordblks;
-  Controller c(o, ref, 1.0);
+  Controller c(o, ref, 1.0,
+               kPaper ? control::VehicleCapability{} : control::CapabilityOf(vehicle::VehicleParams{}));
   const std::size_t heap_bytes = mallinfo2().uordblks - heap_before;
   const auto ms = Measurements(ref);
   c.Reset(ms[0]);
@@ -70,8 +75,18 @@ void StepBenchmark(benchmark::State& state) {
   state.counters["qp_iterations"] = c.last().qp.iterations;
 }
 
-void BM_FmpcStep(benchmark::State& state) { StepBenchmark<control::FmpcController>(state); }
-void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController>(state); }
+// BM_FmpcStep, BM_LtvStep: the paper's controllers (fmpc_paper, ltv_paper);
+// BM_FmpcFullStep, BM_LtvFullStep: the full ones (fmpc, ltv).
+void BM_FmpcStep(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, true>(state);
+}
+void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController, true>(state); }
+void BM_FmpcFullStep(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, false>(state);
+}
+void BM_LtvFullStep(benchmark::State& state) {
+  StepBenchmark<control::LtvController, false>(state);
+}
 
 BENCHMARK(BM_FmpcStep)
     ->Args({10, 1})
@@ -79,11 +94,13 @@ BENCHMARK(BM_FmpcStep)
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FmpcFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 
 // The FMPC's continuous flat feedforward at the allocation rate (projection +
 // (15)-(17)), the per-millisecond cost between MPC samples.
 void BM_FmpcFeedforward(benchmark::State& state) {
-  control::ControllerOptions o;
+  control::ControllerOptions o = control::PaperOptions({});
   const model::Reference ref = BenchReference();
   control::FmpcController c(o, ref, 1.0);
   const auto ms = Measurements(ref);
@@ -109,9 +126,7 @@ void BM_PaperScenario(benchmark::State& state) {
   state.SetLabel(std::string(name));
 }
 BENCHMARK(BM_PaperScenario)
-    ->Arg(0)  // fmpc
-    ->Arg(1)  // fmpc_held
-    ->Arg(2)  // ltv
+    ->DenseRange(0, 4)  // fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper (RunNames order)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

@@ -25,7 +25,7 @@ namespace {
 struct RunArgs {
   std::string scenario = "paper";
   std::string controller = "fmpc";
-  std::string controllers = "fmpc,fmpc_held,ltv";
+  std::string controllers = "fmpc_paper,ltv_paper,fmpc,ltv";
   std::string out;
   std::vector<std::string> sets;
   bool no_figures = false;
@@ -222,7 +222,7 @@ const CommandRegistrar kRun({
         [](CLI::App& sub) {
           auto args = std::make_shared<RunArgs>();
           AddCommon(sub, *args);
-          sub.add_option("--controller", args->controller, "fmpc | fmpc_held | ltv | open-loop")
+          sub.add_option("--controller", args->controller, "fmpc | ltv | fmpc_paper | fmpc_paper_held | ltv_paper | open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, {ParseName(args->controller, "--controller")}); });
@@ -238,7 +238,7 @@ const CommandRegistrar kCompare({
           auto args = std::make_shared<RunArgs>();
           AddCommon(sub, *args);
           sub.add_option("--controllers", args->controllers,
-                         "comma-separated list of fmpc, fmpc_held, ltv, open-loop")
+                         "comma-separated list of fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, ParseNames(args->controllers)); });

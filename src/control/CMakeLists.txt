@@ -1,3 +1,4 @@
 fmpc_add_module(NAME control
-  SOURCES horizon.cpp controller.cpp mpc.cpp allocation.cpp factory.cpp
+  SOURCES horizon.cpp controller.cpp mpc.cpp allocation.cpp factory.cpp estimator.cpp
+    force_limits.cpp
   DEPS fmpc::common fmpc::model fmpc::qp fmpc::vehicle Eigen3::Eigen)

@@ -10,23 +10,31 @@ namespace fmpc::control {
 
 namespace {
 
-template <FlatApplication kApplication>
-std::unique_ptr<Controller> MakeFmpc(const ControllerOptions& options,
-                                     const model::Reference& reference, double road_mu) {
-  ControllerOptions o = options;
+// The paper-faithful controllers run with every feature of the full ones off.
+template <FlatApplication kApplication, bool kPaper>
+std::unique_ptr<Controller> MakeFmpc(const char* name, const ControllerOptions& options,
+                                     const model::Reference& reference, double road_mu,
+                                     const VehicleCapability& capability) {
+  ControllerOptions o = kPaper ? PaperOptions(options) : options;
   o.fmpc.application = kApplication;
-  return std::make_unique<FmpcController>(o, reference, road_mu);
+  return std::make_unique<FmpcController>(o, reference, road_mu, capability, name);
 }
 
-std::unique_ptr<Controller> MakeLtv(const ControllerOptions& options,
-                                    const model::Reference& reference, double road_mu) {
-  return std::make_unique<LtvController>(options, reference, road_mu);
+template <bool kPaper>
+std::unique_ptr<Controller> MakeLtv(const char* name, const ControllerOptions& options,
+                                    const model::Reference& reference, double road_mu,
+                                    const VehicleCapability& capability) {
+  return std::make_unique<LtvController>(kPaper ? PaperOptions(options) : options, reference,
+                                         road_mu, capability, name);
 }
 
 constexpr ControllerEntry kControllers[] = {
-    {"fmpc", "FMPC (continuous flat feedforward)", &MakeFmpc<FlatApplication::kContinuous>},
-    {"fmpc_held", "FMPC (forces held for T_s)", &MakeFmpc<FlatApplication::kHeld>},
-    {"ltv", "LTV MPC", &MakeLtv},
+    {"fmpc", "FMPC", &MakeFmpc<FlatApplication::kContinuous, false>},
+    {"ltv", "LTV MPC", &MakeLtv<false>},
+    {"fmpc_paper", "FMPC (paper)", &MakeFmpc<FlatApplication::kContinuous, true>},
+    {"fmpc_paper_held", "FMPC (paper, forces held for T_s)",
+     &MakeFmpc<FlatApplication::kHeld, true>},
+    {"ltv_paper", "LTV MPC (paper)", &MakeLtv<true>},
 };
 
 }  // namespace
@@ -42,7 +50,7 @@ const ControllerEntry* FindController(std::string_view name) noexcept {
 
 std::unique_ptr<Controller> MakeController(std::string_view name, const ControllerOptions& options,
                                            const model::Reference& reference, double road_mu,
-                                           const char* key) {
+                                           const VehicleCapability& capability, const char* key) {
   const ControllerEntry* entry = FindController(name);
   if (entry == nullptr) {
     std::string names;
@@ -50,7 +58,7 @@ std::unique_ptr<Controller> MakeController(std::string_view name, const Controll
       names += (names.empty() ? "" : ", ") + std::string(e.name);
     ThrowInputError({"", 0, key}, "one of " + names, Quoted(name));
   }
-  return entry->make(options, reference, road_mu);
+  return entry->make(entry->name, options, reference, road_mu, capability);
 }
 
 model::ModelParams ModelParamsFor(const vehicle::VehicleParams& vehicle, bool sideslip_amendment,

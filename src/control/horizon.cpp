@@ -19,10 +19,10 @@ void HorizonOptions::Validate() const {
   }
 }
 
-Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, int families)
+Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayout layout)
     : hp_(options.prediction_steps),
       hc_(options.control_steps),
-      families_(families),
+      layout_(layout),
       tracked_{tracked.e, tracked.psi, tracked.v},
       input_cost_(options.input_cost),
       a_(static_cast<std::size_t>(hp_)),
@@ -39,7 +39,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, int familie
       u_(num_rows()),
       block_count_(hc_) {
   CheckOptions(options);  // ranges and Validate(), as for a file
-  FMPC_DEMAND(families >= 0);
+  FMPC_DEMAND(layout.families >= 0 && layout.rate_rows >= 0 && layout.input_rows >= 0);
   for (int t : tracked_) FMPC_DEMAND(t >= 0 && t < 5);
   // How many weighted inputs use each block (input blocking).
   block_count_.setZero();
@@ -47,14 +47,23 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, int familie
   for (int i = 0; i < weighted; ++i) ++block_count_(Block(i));
   // Constant part of the constraint matrix: slack columns and slack bounds.
   c_.setZero();
-  for (int f = 0; f < families_; ++f) {
+  const int families = layout_.families;
+  for (int f = 0; f < families; ++f) {
     const int slack = 3 * hc_ + f;
     for (int i = 0; i < hp_; ++i) {
       const int row = 2 * (f * hp_ + i);
-      c_(row, slack) = -1.0;     // a x_i + b − ξ ≤ lim
-      c_(row + 1, slack) = 1.0;  // a x_i + b + ξ ≥ −lim
+      c_(row, slack) = -1.0;     // a x_i + b − ξ ≤ hi
+      c_(row + 1, slack) = 1.0;  // a x_i + b + ξ ≥ lo
     }
-    c_(2 * families_ * hp_ + f, slack) = 1.0;  // ξ_f ≥ 0
+    c_(2 * families * hp_ + f, slack) = 1.0;  // ξ_f ≥ 0
+  }
+  if (layout_.rate_rows > 0) {
+    const int slack = 3 * hc_ + families;
+    for (int k = 0; k < layout_.rate_rows; ++k) {
+      c_(RateRow(k), slack) = -1.0;
+      c_(RateRow(k) + 1, slack) = 1.0;
+    }
+    c_(RateRow(layout_.rate_rows), slack) = 1.0;  // ξ_r ≥ 0
   }
   ClearConstraints();
   phi_.setZero();
@@ -118,11 +127,15 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
 
 void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
                             const Eigen::Vector3d& q, const Eigen::Vector3d& r,
-                            const Eigen::Ref<const Eigen::VectorXd>& rho) {
-  FMPC_DEMAND(u_ref.cols() >= hp_ && rho.size() == families_);
+                            const Eigen::Ref<const Eigen::VectorXd>& rho,
+                            const Eigen::Vector3d& input_offset) {
+  FMPC_DEMAND(u_ref.cols() >= hp_ && rho.size() == slacks());
   const int nu = 3 * hc_;
   free_.noalias() = phi_ * x0;
   free_ += dstack_;
+  if (!input_offset.isZero(0.0)) {
+    for (int j = 0; j < hc_; ++j) free_.noalias() += gamma_.middleCols<3>(3 * j) * input_offset;
+  }
   g_.setZero();
   auto gu = g_.head(nu);
   for (int i = 0; i < hp_; ++i) {
@@ -135,33 +148,76 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
   }
-  g_.tail(families_) = rho;
+  g_.tail(slacks()) = rho;
+}
+
+int Horizon::RateRow(int k) const {
+  return 2 * layout_.families * hp_ + layout_.families + 2 * k;
+}
+
+int Horizon::InputRow(int k) const {
+  return RateRow(layout_.rate_rows) + (layout_.rate_rows > 0 ? 1 : 0) + k;
 }
 
 void Horizon::ClearConstraints() {
-  const int rows = 2 * families_ * hp_;
-  for (int row = 0; row < rows; row += 2) {
-    c_.row(row).head(3 * hc_).setZero();
-    c_.row(row + 1).head(3 * hc_).setZero();
-    l_(row) = -kInf;
-    u_(row) = kInf;
-    l_(row + 1) = -kInf;
-    u_(row + 1) = kInf;
+  const int nu = 3 * hc_;
+  auto clear_pairs = [&](int first, int pairs) {
+    for (int row = first; row < first + 2 * pairs; row += 2) {
+      c_.row(row).head(nu).setZero();
+      c_.row(row + 1).head(nu).setZero();
+      l_(row) = -kInf;
+      u_(row) = kInf;
+      l_(row + 1) = -kInf;
+      u_(row + 1) = kInf;
+    }
+  };
+  const int families = layout_.families;
+  clear_pairs(0, families * hp_);
+  l_.segment(2 * families * hp_, families).setZero();
+  u_.segment(2 * families * hp_, families).setConstant(kInf);
+  if (layout_.rate_rows > 0) {
+    clear_pairs(RateRow(0), layout_.rate_rows);
+    l_(RateRow(layout_.rate_rows)) = 0.0;
+    u_(RateRow(layout_.rate_rows)) = kInf;
   }
-  l_.tail(families_).setZero();
-  u_.tail(families_).setConstant(kInf);
+  for (int k = 0; k < layout_.input_rows; ++k) {
+    c_.row(InputRow(k)).head(nu).setZero();
+    l_(InputRow(k)) = -kInf;
+    u_(InputRow(k)) = kInf;
+  }
 }
 
-void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double limit) {
-  FMPC_DEMAND(f >= 0 && f < families_ && i >= 1 && i <= hp_);
+void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double lo, double hi) {
+  FMPC_DEMAND(f >= 0 && f < layout_.families && i >= 1 && i <= hp_);
   const int row = 2 * (f * hp_ + (i - 1));
   const int nu = 3 * hc_;
   const int srow = 5 * (i - 1);
   c_.row(row).head(nu).noalias() = a * gamma_.middleRows<5>(srow);
   c_.row(row + 1).head(nu) = c_.row(row).head(nu);
   const double offset = a.dot(free_.segment<5>(srow)) + b;
-  u_(row) = limit - offset;
-  l_(row + 1) = -limit - offset;
+  u_(row) = hi - offset;
+  l_(row + 1) = lo - offset;
+}
+
+void Horizon::SetRateRow(int k, int j, const Eigen::RowVector3d& w,
+                         const Eigen::RowVector3d& w_prev, double lo, double hi) {
+  FMPC_DEMAND(k >= 0 && k < layout_.rate_rows && j >= 0 && j < hc_);
+  const int row = RateRow(k);
+  c_.row(row).head(3 * hc_).setZero();
+  c_.block<1, 3>(row, 3 * j) = w;
+  if (j > 0) c_.block<1, 3>(row, 3 * (j - 1)) = -w_prev;
+  c_.row(row + 1).head(3 * hc_) = c_.row(row).head(3 * hc_);
+  u_(row) = hi;
+  l_(row + 1) = lo;
+}
+
+void Horizon::SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, double hi) {
+  FMPC_DEMAND(k >= 0 && k < layout_.input_rows && j >= 0 && j < hc_);
+  const int row = InputRow(k);
+  c_.row(row).head(3 * hc_).setZero();
+  c_.block<1, 3>(row, 3 * j) = w;
+  l_(row) = lo;
+  u_(row) = hi;
 }
 
 void Horizon::Predict(const Eigen::Ref<const Eigen::VectorXd>& z,

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <type_traits>
 
 #include "fmpc/common/error.hpp"
+#include "fmpc/control/estimator.hpp"
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/model/tracking_model.hpp"
 #include "fmpc/vehicle/params.hpp"
@@ -14,17 +16,26 @@ namespace fmpc::control {
 
 namespace {
 
-std::vector<Family> EnabledFamilies(const LimitOptions& limits) {
+std::vector<Family> EnabledFamilies(const ControllerOptions& options,
+                                    const model::Reference& reference) {
+  const LimitOptions& limits = options.limits;
   std::vector<Family> families;
   if (limits.lateral_velocity) families.push_back(Family::kLateralVelocity);
   if (limits.yaw_rate) families.push_back(Family::kYawRate);
   if (limits.max_lateral_error > 0) families.push_back(Family::kLateralError);
   if (limits.max_heading_error > 0) families.push_back(Family::kHeadingError);
   if (limits.max_speed_error > 0) families.push_back(Family::kSpeedError);
+  if (limits.corridor && reference.path().corridor().bounded()) {
+    families.push_back(Family::kCorridor);
+  }
   return families;
 }
 
 constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-start roll-out
+
+// Anti-windup bound of the disturbance estimate, in acceleration units
+// [m/s², rad/s²] per channel (scaled like the channels).
+constexpr double kMaxDisturbance = 30.0;
 
 // The options after the same checks a scenario file gets (ranges, Validate).
 const ControllerOptions& Checked(const ControllerOptions& options) {
@@ -32,24 +43,88 @@ const ControllerOptions& Checked(const ControllerOptions& options) {
   return options;
 }
 
+bool RateLimited(const LimitOptions& limits) {
+  return limits.forces && (limits.force_rate > 0 || limits.moment_rate > 0);
+}
+
 MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Reference reference,
-                   double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+                   double road_mu, const VehicleCapability& capability, int force_steps,
+                   const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& dist_b,
+                   const Eigen::Vector3d& dist_scale) {
   const ControllerOptions& checked = Checked(options);
-  std::vector<Family> families = EnabledFamilies(checked.limits);
+  const LimitOptions& limits = checked.limits;
+  std::vector<Family> families = EnabledFamilies(checked, reference);
   const auto n = static_cast<Eigen::Index>(families.size());
+  const int hc = checked.horizon.control_steps;
+  const int steps = limits.forces ? force_steps : 0;
+  HorizonLayout layout{static_cast<int>(n), RateLimited(limits) ? 3 * hc : 0,
+                       steps * (limits.polygon_sides / 2 + 2)};
+  Eigen::VectorXd rho(layout.slacks());
+  rho.head(n).setConstant(limits.slack_penalty);
+  if (layout.rate_rows > 0) rho(n) = limits.rate_penalty;
+  // The estimator: d a random walk of intensity σ_d per √s in acceleration
+  // units, scaled to the channels; the residual's noise from the two
+  // measurements it differences, V = σ_m² (I + A Aᵀ) ≈ 2 σ_m² I.
+  const double ts = checked.horizon.sample_time;
+  const EstimatorOptions& est = checked.estimator;
+  const Eigen::Vector3d w_diag =
+      (est.disturbance_std * est.disturbance_std * ts) * dist_scale.cwiseAbs2();
+  const Matrix5d v = 2.0 * est.measurement_std * est.measurement_std * Matrix5d::Identity();
+  const Eigen::Matrix<double, 3, 5> gain =
+      checked.offset_free
+          ? DesignDisturbanceGain(dist_b, Eigen::Matrix3d(w_diag.asDiagonal()), v).gain
+          : Eigen::Matrix<double, 3, 5>::Zero();
   return {std::move(name),
           checked,
           std::move(reference),
           road_mu,
+          capability,
           std::move(families),
+          steps,
+          layout,
           q,
           r,
-          Eigen::VectorXd::Constant(n, checked.limits.slack_penalty)};
+          std::move(rho),
+          PolygonNormals(limits.polygon_sides),
+          gain,
+          kMaxDisturbance * dist_scale};
+}
+
+template <class X>
+model::Location LocationOf(const X& x, const model::ReferencePoint& ref) {
+  model::Location loc;
+  loc.projection.s = ref.s;
+  loc.projection.e = x.e();
+  loc.ref = ref;
+  if constexpr (std::is_same_v<X, model::FlatState>) {
+    loc.states.xp = x;
+    loc.states.x = model::FlatToState(x, ref);
+  } else {
+    loc.states.x = x;
+    loc.states.xp = model::StateToFlat(x, ref);
+  }
+  return loc;
 }
 
 }  // namespace
 
 // ---------------------------------------------------------------- shared
+
+void LimitOptions::Validate() const {
+  if (polygon_sides % 2 != 0) {
+    ThrowInputError({"", 0, "polygon_sides"}, "an even number of sides",
+                    std::to_string(polygon_sides));
+  }
+}
+
+ControllerOptions PaperOptions(ControllerOptions options) noexcept {
+  options.offset_free = false;
+  options.resistance_feedforward = false;
+  options.delay_compensation = false;
+  options.limits.forces = false;
+  options.limits.corridor = false;
+  return options;
+}
 
 std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu, double vx) noexcept {
   const double v = std::max(std::abs(vx), limits.min_speed);
@@ -58,7 +133,7 @@ std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu, double v
 }
 
 MpcData::MpcData(const MpcModel& model, TrackedRows tracked)
-    : horizon(model.options.horizon, tracked, static_cast<int>(model.families.size())),
+    : horizon(model.options.horizon, tracked, model.layout),
       qp(horizon.num_variables(), horizon.num_rows(), model.options.qp),
       xbar(Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, horizon.hp() + 1)),
       ubar(Eigen::Matrix3Xd::Zero(3, horizon.hp())),
@@ -67,12 +142,30 @@ MpcData::MpcData(const MpcModel& model, TrackedRows tracked)
       z(Eigen::VectorXd::Zero(horizon.num_variables())),
       z_prev(Eigen::VectorXd::Zero(horizon.num_variables())),
       predicted(Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, horizon.hp())),
-      stations_next(Eigen::VectorXd::Zero(horizon.hp())) {}
+      stations_next(Eigen::VectorXd::Zero(horizon.hp())),
+      force_maps(static_cast<std::size_t>(model.force_steps)) {
+  Reset();
+}
+
+void MpcData::Reset() {
+  have_prev = false;
+  z_prev.setZero();
+  qp.ResetWarmStart();
+  d_hat.setZero();
+  for (Eigen::Vector3d& a : applied) a.setZero();
+  have_y_prev = false;
+  force_prev.setZero();
+  have_force_prev = false;
+}
 
 MpcController::MpcController(std::string name, const ControllerOptions& options,
-                             model::Reference reference, double road_mu, TrackedRows tracked,
-                             const Eigen::Vector3d& q, const Eigen::Vector3d& r)
-    : model_(MakeModel(std::move(name), options, std::move(reference), road_mu, q, r)),
+                             model::Reference reference, double road_mu,
+                             const VehicleCapability& capability, TrackedRows tracked,
+                             int force_steps, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
+                             const Matrix53d& disturbance_b,
+                             const Eigen::Vector3d& disturbance_scale)
+    : model_(MakeModel(std::move(name), options, std::move(reference), road_mu, capability,
+                       force_steps, q, r, disturbance_b, disturbance_scale)),
       data_(model_, tracked) {
   if (!(road_mu > 0.0) || !std::isfinite(road_mu)) {
     ThrowInputError({"", 0, "road.mu"}, "a positive friction coefficient", NumberText(road_mu));
@@ -86,23 +179,62 @@ std::array<double, 2> MpcController::Limits(double vx) const noexcept {
 void MpcController::Reset(const Measurement& m) noexcept {
   result_.force.setZero();
   result_.flat_input.setZero();
+  result_.disturbance.setZero();
   result_.fallback = false;
   result_.qp = qp::QpSummary{};
-  data_.have_prev = false;
-  data_.z_prev.setZero();
-  data_.qp.ResetWarmStart();
+  data_.Reset();
   data_.s_prev = model_.reference.LocateGlobal(m.body).projection.s;
 }
 
 template <class X, class U>
 Mpc<X, U>::Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
-               double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r)
-    : MpcController(std::move(name), options, std::move(reference), road_mu, TrackedRows::Of<X>(),
-                    q, r) {}
+               double road_mu, const VehicleCapability& capability, int force_steps,
+               const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& disturbance_b,
+               const Eigen::Vector3d& disturbance_scale)
+    : MpcController(std::move(name), options, std::move(reference), road_mu, capability,
+                    TrackedRows::Of<X>(), force_steps, q, r, disturbance_b, disturbance_scale) {}
 
 template <class X, class U>
 PredictionSpace Mpc<X, U>::prediction_space() const noexcept {
   return std::is_same_v<X, model::FlatState> ? PredictionSpace::kFlat : PredictionSpace::kTracking;
+}
+
+template <class X, class U>
+void Mpc<X, U>::UpdateDisturbance(const Measurement& m, const X& y,
+                                  const model::ReferencePoint& ref, int delay,
+                                  MpcData& data) const noexcept {
+  const double ts = model_.options.horizon.sample_time;
+  // One sample between the two measurements: the residual of the input that
+  // acted between them (decided `delay` samples before the last one).
+  if (data.have_y_prev && std::abs(m.t - data.t_prev - ts) < 1e-6 * ts) {
+    const Eigen::Vector3d u = data.applied[static_cast<std::size_t>(delay)] + data.d_hat;
+    const X predicted = Propagate(X(data.y_prev), U(u), data.ref_prev, data.vx_prev);
+    const Vector5d residual = y - predicted;
+    if (residual.allFinite()) {
+      data.d_hat += model_.disturbance_gain * residual;
+      data.d_hat = data.d_hat.cwiseMax(-model_.disturbance_max).cwiseMin(model_.disturbance_max);
+    }
+  }
+  data.y_prev = y;
+  data.ref_prev = ref;
+  data.vx_prev = m.body.vx;
+  data.t_prev = m.t;
+  data.have_y_prev = true;
+}
+
+template <class X, class U>
+model::Location Mpc<X, U>::Present(const model::Location& loc, int delay,
+                                   const MpcData& data) const noexcept {
+  const double ts = model_.options.horizon.sample_time;
+  X x = PredictionState(loc);
+  model::ReferencePoint ref = loc.ref;
+  for (int j = delay - 1; j >= 0; --j) {
+    const Eigen::Vector3d u = data.applied[static_cast<std::size_t>(j)] + data.d_hat;
+    const double s_next = ref.s + ts * (x.v() + ref.v);
+    x = Propagate(x, U(u), ref, data.vx);
+    ref = model_.reference.At(s_next);
+  }
+  return LocationOf(x, ref);
 }
 
 template <class X, class U>
@@ -119,9 +251,9 @@ void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoin
       data.ubar.col(i) = data.z_prev.segment<3>(3 * data.horizon.Block(std::min(i + 1, hp - 1)));
       data.xbar.col(i + 1) = data.predicted.col(std::min(i + 1, hp - 1));
     } else {
-      data.ubar.col(i) = NominalDecisionInput(data.refs[k]);
-      data.xbar.col(i + 1) =
-          Propagate(X(data.xbar.col(i)), U(data.ubar.col(i)), data.refs[k], data.vx);
+      data.ubar.col(i) = NominalDecisionInput(data.refs[k]) - data.d_hat;
+      data.xbar.col(i + 1) = Propagate(X(data.xbar.col(i)), U(data.ubar.col(i) + data.d_hat),
+                                       data.refs[k], data.vx);
     }
     const double speed = X(data.xbar.col(i)).v() + data.refs[k].v;
     data.refs[k + 1] = model_.reference.At(data.refs[k].s + ts * speed);
@@ -132,16 +264,19 @@ template <class X, class U>
 void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
   const auto [vy_limit, yaw_limit] = Limits(data.vx);
   const LimitOptions& limits = model_.options.limits;
+  const geometry::Corridor& corridor = model_.reference.path().corridor();
+  const double half_width = model_.capability.half_width;
   data.horizon.ClearConstraints();
   for (int f = 0; f < static_cast<int>(model_.families.size()); ++f) {
     const Family family = model_.families[static_cast<std::size_t>(f)];
     for (int i = 1; i <= data.horizon.hp(); ++i) {
+      const model::ReferencePoint& ref = data.refs[static_cast<std::size_t>(i)];
       StateRow row;
       double limit = 0.0;
       switch (family) {
         case Family::kLateralVelocity:
         case Family::kYawRate:
-          row = LimitRow(family, X(data.xbar.col(i)), data.refs[static_cast<std::size_t>(i)]);
+          row = LimitRow(family, X(data.xbar.col(i)), ref);
           limit = family == Family::kYawRate ? yaw_limit : vy_limit;
           break;
         case Family::kLateralError:
@@ -156,8 +291,63 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
           row.a(X::kV) = 1.0;
           limit = limits.max_speed_error;
           break;
+        case Family::kCorridor: {
+          row.a(X::kE) = 1.0;
+          const double s = model_.reference.path().Wrap(ref.s);
+          const double hi = std::max(corridor.width_left(s) - half_width, 0.0);
+          const double lo = std::min(half_width - corridor.width_right(s), 0.0);
+          data.horizon.SetConstraint(f, i, row.a, row.b, lo, hi);
+          continue;
+        }
       }
-      data.horizon.SetConstraint(f, i, row.a, row.b, limit);
+      data.horizon.SetConstraint(f, i, row.a, row.b, -limit, limit);
+    }
+  }
+  SetForceRows(data);
+}
+
+template <class X, class U>
+void Mpc<X, U>::SetForceRows(MpcData& data) const noexcept {
+  if (model_.force_steps == 0) return;
+  const LimitOptions& limits = model_.options.limits;
+  const VehicleCapability& cap = model_.capability;
+  const model::ModelParams& p = model_.reference.params();
+  const double radius = model_.mu * p.mass * vehicle::kGravity;
+  const double side = radius * std::cos(std::numbers::pi / limits.polygon_sides);
+  const double mz_max = model_.mu * cap.yaw_moment_per_mu;
+  Horizon& h = data.horizon;
+  int k = 0;
+  for (int i = 0; i < model_.force_steps; ++i) {
+    const auto step = static_cast<std::size_t>(i);
+    const X xb(data.xbar.col(i));
+    ForceMap& fm = data.force_maps[step];
+    fm = ForceMapAt(xb, data.refs[step]);
+    const double speed = xb.v() + data.refs[step].v;
+    // Tyre force = net force + the resistance feedforward.
+    const double fres = model_.options.resistance_feedforward ? cap.Resistance(speed) : 0.0;
+    const Eigen::Vector3d n{fm.n(0) + fres, fm.n(1), fm.n(2)};
+    const int b = h.Block(i);
+    for (Eigen::Index q = 0; q < model_.polygon.rows(); ++q) {
+      const Eigen::RowVector3d w = model_.polygon(q, 0) * fm.w.row(0) + model_.polygon(q, 1) * fm.w.row(1);
+      const double offset = model_.polygon(q, 0) * n(0) + model_.polygon(q, 1) * n(1);
+      h.SetInputRow(k++, b, w, -side - offset, side - offset);
+    }
+    h.SetInputRow(k++, b, fm.w.row(2), -mz_max - n(2), mz_max - n(2));
+    h.SetInputRow(k++, b, fm.w.row(0), -cap.brake_force_max - n(0), cap.DriveForce(speed) - n(0));
+  }
+  if (h.layout().rate_rows == 0) return;
+  const double ts = model_.options.horizon.sample_time;
+  const Eigen::Vector3d rate{limits.force_rate * ts, limits.force_rate * ts,
+                             limits.moment_rate * ts};
+  int r = 0;
+  for (int j = 0; j < h.hc(); ++j) {
+    const ForceMap& now = data.force_maps[static_cast<std::size_t>(std::min(j, model_.force_steps - 1))];
+    for (int c = 0; c < 3; ++c, ++r) {
+      if (rate(c) <= 0 || (j == 0 && !data.have_force_prev)) continue;  // inactive row
+      const ForceMap& before =
+          data.force_maps[static_cast<std::size_t>(std::min(std::max(j - 1, 0), model_.force_steps - 1))];
+      const double shift = j == 0 ? data.force_prev(c) - now.n(c) : before.n(c) - now.n(c);
+      h.SetRateRow(r, j, now.w.row(c), before.w.row(c), shift - rate(c), shift + rate(c));
     }
   }
 }
@@ -169,22 +359,51 @@ const StepResult& Mpc<X, U>::Step(const Measurement& m) noexcept {
 }
 
 template <class X, class U>
+bool Mpc<X, U>::Decide(const qp::QpSummary& summary, MpcData& data) const noexcept {
+  const Horizon& horizon = data.horizon;
+  const bool fallback = summary.status != qp::QpStatus::kSolved || !data.qp.x().allFinite();
+  if (!fallback) {
+    data.z = data.qp.x();
+  } else if (data.have_prev) {
+    // The previous solution shifted by one sample, the last move held.
+    const int hc = horizon.hc();
+    for (int j = 0; j < hc; ++j)
+      data.z.segment<3>(3 * j) = data.z_prev.segment<3>(3 * std::min(j + 1, hc - 1));
+    data.z.tail(horizon.slacks()).setZero();
+  } else {
+    data.z.setZero();
+    for (int j = 0; j < horizon.hc(); ++j) {
+      data.z.segment<3>(3 * j) = NominalDecisionInput(data.refs[static_cast<std::size_t>(j)]);
+    }
+  }
+  return fallback;
+}
+
+template <class X, class U>
 void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) const noexcept {
   const auto start = std::chrono::steady_clock::now();
-  const model::Location loc = model_.reference.Locate(m.body, data.s_prev);
-  data.s_prev = loc.projection.s;
-  const X x0 = PredictionState(loc);
+  const ControllerOptions& o = model_.options;
+  const model::Location measured = model_.reference.Locate(m.body, data.s_prev);
+  data.s_prev = measured.projection.s;
   data.vx = m.body.vx;
+  const double ts = o.horizon.sample_time;
+  const int delay = static_cast<int>(
+      std::clamp(std::round(m.age / ts), 0.0, static_cast<double>(kMaxDelaySteps)));
+  if (o.offset_free) UpdateDisturbance(m, PredictionState(measured), measured.ref, delay, data);
+  const model::Location loc =
+      o.delay_compensation && delay > 0 ? Present(measured, delay, data) : measured;
+  const X x0 = PredictionState(loc);
   Horizon& horizon = data.horizon;
   const std::vector<model::ReferencePoint>& refs = data.refs;
 
   BuildLinearisationPoints(x0, loc.ref, data);
   bool ok = x0.allFinite() && UpdateModel(data);
   if (ok) {
+    // Target correction: the R term pulls towards the input that cancels d̂.
     for (int i = 0; i < horizon.hp(); ++i) {
-      data.u_ref.col(i) = NominalDecisionInput(refs[static_cast<std::size_t>(i)]);
+      data.u_ref.col(i) = NominalDecisionInput(refs[static_cast<std::size_t>(i)]) - data.d_hat;
     }
-    horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho);
+    horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho, data.d_hat);
     SetConstraintRows(data);
     ok = data.qp.UpdateConstraints(horizon.C());  // false (solver unchanged) if not finite
   }
@@ -194,21 +413,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
   } else {
     summary.status = qp::QpStatus::kNumericalFailure;
   }
-  bool fallback = summary.status != qp::QpStatus::kSolved || !data.qp.x().allFinite();
-  if (!fallback) {
-    data.z = data.qp.x();
-  } else if (data.have_prev) {
-    // The previous solution shifted by one sample, the last move held.
-    const int hc = horizon.hc();
-    for (int j = 0; j < hc; ++j)
-      data.z.segment<3>(3 * j) = data.z_prev.segment<3>(3 * std::min(j + 1, hc - 1));
-    data.z.tail(horizon.families()).setZero();
-  } else {
-    data.z.setZero();
-    for (int j = 0; j < horizon.hc(); ++j) {
-      data.z.segment<3>(3 * j) = NominalDecisionInput(refs[static_cast<std::size_t>(j)]);
-    }
-  }
+  bool fallback = Decide(summary, data);
 
   if (ok) {
     horizon.Predict(data.z, data.predicted);
@@ -226,6 +431,11 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     force = res.reference_force.allFinite() ? res.reference_force : model::Input::Zero();
     fallback = true;
   }
+  for (std::size_t j = data.applied.size() - 1; j > 0; --j) data.applied[j] = data.applied[j - 1];
+  data.applied[0] = u0;
+  data.force_prev = force;
+  data.have_force_prev = true;
+  if (o.resistance_feedforward) force.fx() += model_.capability.Resistance(data.vx);
   const auto [vy_limit, yaw_limit] = Limits(data.vx);
   res.force = force;
   if constexpr (std::is_same_v<U, model::FlatInput>) {
@@ -233,7 +443,8 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
   } else {
     res.flat_input.setZero();
   }
-  res.location = loc;
+  res.disturbance = data.d_hat;
+  res.location = measured;
   res.vx = data.vx;
   res.vy_limit = vy_limit;
   res.yaw_rate_limit = yaw_limit;
@@ -264,11 +475,15 @@ DiscreteAffine<5, 3> FmpcController::BrunovskyModel(double sample_time) noexcept
 }
 
 FmpcController::FmpcController(const ControllerOptions& options, model::Reference reference,
-                               double road_mu)
-    : Mpc(options.fmpc.application == FlatApplication::kHeld ? "fmpc_held" : "fmpc", options,
-          std::move(reference), road_mu,
+                               double road_mu, const VehicleCapability& capability,
+                               std::string name)
+    : Mpc(name.empty() ? (options.fmpc.application == FlatApplication::kHeld ? "fmpc_paper_held"
+                                                                             : "fmpc")
+                       : std::move(name),
+          options, std::move(reference), road_mu, capability, options.horizon.prediction_steps,
           Eigen::Vector3d(options.fmpc.q_e, options.fmpc.q_psi, options.fmpc.q_v),
-          Eigen::Vector3d(options.fmpc.r_e, options.fmpc.r_psi, options.fmpc.r_v)),
+          Eigen::Vector3d(options.fmpc.r_e, options.fmpc.r_psi, options.fmpc.r_v),
+          BrunovskyModel(options.horizon.sample_time).B, Eigen::Vector3d::Ones()),
       brunovsky_(BrunovskyModel(options.horizon.sample_time)) {
   // The prediction model is LTI: condense, build H and factorise it once.
   data_.horizon.SetConstantModel(brunovsky_.A, brunovsky_.B, brunovsky_.d);
@@ -302,6 +517,21 @@ model::Input FmpcController::ToForce(const model::FlatInput& u0,
   return model::FlatToInput(loc.states.xp, u0, loc.ref, model_.reference.params());
 }
 
+ForceMap FmpcController::ForceMapAt(const model::FlatState& xbar,
+                                    const model::ReferencePoint& ref) const noexcept {
+  // (15)-(17) are affine in ν at a given flat state: n = u(x̄, 0), column k
+  // of w = u(x̄, e_k) − n (exact).
+  const model::ModelParams& p = model_.reference.params();
+  ForceMap fm;
+  fm.n = model::FlatToInput(xbar, model::FlatInput::Zero(), ref, p);
+  for (int k = 0; k < 3; ++k) {
+    model::FlatInput e = model::FlatInput::Zero();
+    e(k) = 1.0;
+    fm.w.col(k) = model::FlatToInput(xbar, e, ref, p) - fm.n;
+  }
+  return fm;
+}
+
 void FmpcController::Reset(const Measurement& m) noexcept {
   MpcController::Reset(m);
   s_force_ = model_.reference.LocateGlobal(m.body).projection.s;
@@ -311,18 +541,35 @@ model::Input FmpcController::Force(const Measurement& m) noexcept {
   if (model_.options.fmpc.application == FlatApplication::kHeld) return result_.force;
   const model::Location loc = model_.reference.Locate(m.body, s_force_);
   s_force_ = loc.projection.s;
-  const model::Input u =
+  model::Input u =
       model::FlatToInput(loc.states.xp, result_.flat_input, loc.ref, model_.reference.params());
+  if (model_.options.resistance_feedforward) u.fx() += model_.capability.Resistance(m.body.vx);
   return u.allFinite() ? u : result_.force;
 }
 
 // ---------------------------------------------------------------- LTV MPC
 
+DiscreteAffine<5, 3> LtvController::DesignModel(const ControllerOptions& options,
+                                               const model::Reference& reference) {
+  const model::ReferencePoint ref = reference.At(0.0);
+  const model::ModelParams& p = reference.params();
+  const model::State x = model::State::Zero();
+  const model::Input u = model::ReferenceInput(ref, p);
+  const model::ModelJacobians j = model::Jacobians(x, u, ref, p, ref.v);
+  return Discretize<5, 3>(j.df_dx, j.df_du, Vector5d::Zero(), options.horizon.sample_time,
+                          options.ltv.discretization);
+}
+
 LtvController::LtvController(const ControllerOptions& options, model::Reference reference,
-                             double road_mu)
-    : Mpc("ltv", options, std::move(reference), road_mu,
+                             double road_mu, const VehicleCapability& capability,
+                             std::string name)
+    : Mpc(std::move(name), options, reference, road_mu, capability,
+          options.horizon.control_steps,
           Eigen::Vector3d(options.ltv.q_e, options.ltv.q_psi, options.ltv.q_v),
-          Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz)) {}
+          Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz),
+          DesignModel(options, reference).B,
+          Eigen::Vector3d(reference.params().mass, reference.params().mass,
+                          reference.params().yaw_inertia)) {}
 
 model::State LtvController::PredictionState(const model::Location& loc) const noexcept {
   return loc.states.x;
@@ -352,7 +599,7 @@ bool LtvController::UpdateModel(MpcData& data) const noexcept {
   for (int i = 0; i < data.horizon.hp(); ++i) {
     const auto& ref = data.refs[static_cast<std::size_t>(i)];
     const model::State xb = data.xbar.col(i);
-    const model::Input ub = data.ubar.col(i);
+    const model::Input ub = data.ubar.col(i) + data.d_hat;  // what the model sees
     const model::ModelJacobians j = model::Jacobians(xb, ub, ref, p, data.vx);
     // Affine term so that the linear model is exact at the linearisation point.
     const Vector5d c = model::Derivative(xb, ub, ref, p, data.vx) - j.df_dx * xb - j.df_du * ub;
@@ -375,6 +622,11 @@ StateRow LtvController::LimitRow(Family family, const model::State&,
 
 model::Input LtvController::ToForce(const model::Input& u0, const model::Location&) const noexcept {
   return u0;
+}
+
+ForceMap LtvController::ForceMapAt(const model::State&,
+                                   const model::ReferencePoint&) const noexcept {
+  return {};  // the decision input is the force
 }
 
 }  // namespace fmpc::control

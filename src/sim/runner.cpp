@@ -42,6 +42,15 @@ void ResetToStart(Plant& plant, const Scenario& sc, const model::Reference& ref)
 
 }  // namespace
 
+control::VehicleCapability CapabilityFor(const Scenario& sc) {
+  control::VehicleCapability c = control::CapabilityOf(sc.vehicle);
+  if (sc.sim.plant == PlantKind::kKinodynamic) {  // the tracking model has no resistances
+    c.drag = 0.0;
+    c.rolling_force = 0.0;
+  }
+  return c;
+}
+
 void SimOptions::Validate() const {
   if (allocation_period < dt * (1 - 1e-9)) {
     ThrowInputError({"", 0, "allocation_period"}, "at least dt (" + NumberText(dt) + " s)",
@@ -156,7 +165,9 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   const model::Reference& ref = *reference_;
   // Construction (allocates; throws InputError on bad options).
   const std::unique_ptr<control::Controller> controller =
-      name == kOpenLoop ? nullptr : control::MakeController(name, sc.controller, ref, sc.road.mu);
+      name == kOpenLoop
+          ? nullptr
+          : control::MakeController(name, sc.controller, ref, sc.road.mu, CapabilityFor(sc));
   const std::unique_ptr<Plant> plant = MakePlant(sc, ref, rates_);
   Sensor sensor(sc.sim);
   const Disturbances disturbances(sc);

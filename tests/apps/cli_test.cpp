@@ -42,12 +42,13 @@ TEST(Cli, CompareWritesTheResultsFolder) {
       Fmpc("compare paper_clothoid --set sim.duration=1 --no-figures --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("rms_lateral_error_m"));
-  for (const char* f : {"fmpc.csv", "fmpc_held.csv", "ltv.csv", "reference.csv", "summary.json"}) {
+  for (const char* f : {"fmpc_paper.csv", "ltv_paper.csv", "fmpc.csv", "ltv.csv", "reference.csv",
+                        "summary.json"}) {
     EXPECT_TRUE(fs::exists(d / f)) << f;
   }
   const YAML::Node summary = YAML::LoadFile((d / "summary.json").string());
   EXPECT_EQ(summary["scenario"].as<std::string>(), "paper_clothoid");
-  ASSERT_EQ(summary["runs"].size(), 3u);
+  ASSERT_EQ(summary["runs"].size(), 4u);
   const YAML::Node m = summary["runs"][0]["metrics"];
   for (const char* key : {"rms_lateral_error_m", "max_lateral_error_m", "rms_heading_error_rad",
                           "max_heading_error_rad", "rms_speed_error_mps", "max_speed_error_mps",

@@ -82,7 +82,7 @@ TEST_P(HorizonTest, CondensedQpEqualsTheMpcProblem) {
   const auto [hp, hc, cost] = GetParam();
   std::srand(hp * 100 + hc);
   const Problem p(hp, hc, cost);
-  Horizon h(p.options, p.tracked, 2);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
   Build(p, h);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(h.num_variables());
   const double j0 = p.Cost(zero);
@@ -113,13 +113,13 @@ INSTANTIATE_TEST_SUITE_P(Sizes, HorizonTest,
 TEST(Horizon, ConstraintRowsMatchTheirDefinition) {
   std::srand(7);
   const Problem p(8, 3);
-  Horizon h(p.options, p.tracked, 2);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
   Build(p, h);
   h.ClearConstraints();
   const RowVector5d a0 = RowVector5d::Random(), a1 = RowVector5d::Random();
   for (int i = 1; i <= 8; ++i) {
-    h.SetConstraint(0, i, a0, 0.3, 1.5);
-    if (i % 2 == 0) h.SetConstraint(1, i, a1, -0.2, 0.7);
+    h.SetConstraint(0, i, a0, 0.3, -1.5, 1.5);
+    if (i % 2 == 0) h.SetConstraint(1, i, a1, -0.2, -0.7, 0.7);
   }
   const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
   const auto x = p.Simulate(z);
@@ -141,15 +141,78 @@ TEST(Horizon, ConstraintRowsMatchTheirDefinition) {
   EXPECT_EQ(cz(h.num_rows() - 1), z(nu + 1));
 }
 
+TEST(Horizon, RateAndInputRowsMatchTheirDefinition) {
+  // Layout: 1 family, 4 rate rows (one slack), 3 hard input rows; C z for a
+  // random z against the rows' definitions, term by term.
+  std::srand(11);
+  const Problem p(6, 3);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 1, .rate_rows = 4, .input_rows = 3});
+  Build(p, h);
+  ASSERT_EQ(h.slacks(), 2);
+  ASSERT_EQ(h.num_variables(), 9 + 2);
+  ASSERT_EQ(h.num_rows(), 2 * 6 + 1 + 2 * 4 + 1 + 3);
+  h.ClearConstraints();
+  const Eigen::RowVector3d w0(0.5, -1.0, 2.0), w1(1.5, 0.25, -0.5), wp(-0.3, 0.7, 1.1);
+  h.SetConstraint(0, 2, RowVector5d::Random(), 0.1, -0.4, 0.9);  // asymmetric
+  h.SetRateRow(0, 0, w0, wp, -1.0, 2.0);  // block 0: no previous block
+  h.SetRateRow(3, 2, w1, wp, -0.5, 0.25);
+  h.SetInputRow(1, 1, w1, -3.0, 4.0);
+  const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
+  const Eigen::VectorXd cz = h.C() * z;
+  const double xi_rate = z(10);
+  const int rate0 = 2 * 6 + 1;
+  EXPECT_NEAR(cz(rate0), w0.dot(z.segment<3>(0)) - xi_rate, 1e-14);
+  EXPECT_NEAR(cz(rate0 + 1), w0.dot(z.segment<3>(0)) + xi_rate, 1e-14);
+  EXPECT_EQ(h.u()(rate0), 2.0);
+  EXPECT_EQ(h.l()(rate0 + 1), -1.0);
+  const double d3 = w1.dot(z.segment<3>(6)) - wp.dot(z.segment<3>(3));
+  EXPECT_NEAR(cz(rate0 + 6), d3 - xi_rate, 1e-14);
+  EXPECT_NEAR(cz(rate0 + 7), d3 + xi_rate, 1e-14);
+  EXPECT_EQ(h.u()(rate0 + 6), 0.25);
+  EXPECT_EQ(h.l()(rate0 + 7), -0.5);
+  // Unset rate pairs are inactive; the rate slack has its ξ ≥ 0 row.
+  EXPECT_EQ(h.u()(rate0 + 2), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(cz(rate0 + 8), xi_rate);
+  EXPECT_EQ(h.l()(rate0 + 8), 0.0);
+  const int input0 = rate0 + 9;
+  EXPECT_NEAR(cz(input0 + 1), w1.dot(z.segment<3>(3)), 1e-14);
+  EXPECT_EQ(h.l()(input0 + 1), -3.0);
+  EXPECT_EQ(h.u()(input0 + 1), 4.0);
+  EXPECT_EQ(h.l()(input0), -std::numeric_limits<double>::infinity());
+  // Clearing makes every row inactive again.
+  h.ClearConstraints();
+  EXPECT_EQ(h.u()(rate0 + 6), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(h.u()(input0 + 1), std::numeric_limits<double>::infinity());
+}
+
+TEST(Horizon, InputOffsetShiftsEveryAppliedInput) {
+  // x_{i+1} = A x_i + B (U_b(i) + d): the free response with offset d equals
+  // the prediction of U + (1 ⊗ d) without it.
+  std::srand(13);
+  const Problem p(7, 3);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
+  Build(p, h);
+  const Eigen::Vector3d d(0.3, -0.2, 0.5);
+  const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
+  Eigen::Matrix<double, 5, Eigen::Dynamic> with(5, 7), shifted(5, 7);
+  h.BuildGradient(p.x0, Eigen::Matrix3Xd::Zero(3, 7), p.q, p.r, p.rho, d);
+  h.Predict(z, with);
+  Eigen::VectorXd zs = z;
+  for (int j = 0; j < 3; ++j) zs.segment<3>(3 * j) += d;
+  h.BuildGradient(p.x0, Eigen::Matrix3Xd::Zero(3, 7), p.q, p.r, p.rho);
+  h.Predict(zs, shifted);
+  EXPECT_LT((with - shifted).norm(), 1e-12 * (1.0 + shifted.norm()));
+}
+
 TEST(Horizon, StepsUseNoHeap) {
   std::srand(9);
   const Problem p(10, 2);
-  Horizon h(p.options, p.tracked, 2);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
   Build(p, h);
   fmpc::testing::HeapCounter counter;
   Build(p, h);
   h.ClearConstraints();
-  h.SetConstraint(1, 4, RowVector5d::Ones(), 0.0, 1.0);
+  h.SetConstraint(1, 4, RowVector5d::Ones(), 0.0, -1.0, 1.0);
   EXPECT_EQ(counter.count(), 0u);
 }
 

@@ -40,9 +40,12 @@ Measurement At(const model::Reference& ref, double s, const model::State& x) {
   return {0.0, model::MeasurementFromState(x, ref.At(s))};
 }
 
-std::unique_ptr<MpcController> Make(const std::string& kind, const ControllerOptions& o,
+// kind: "fmpc", "ltv" (every feature as in o) or "fmpc_paper", "ltv_paper"
+// (PaperOptions(o)).
+std::unique_ptr<MpcController> Make(const std::string& kind, ControllerOptions o,
                                     model::Reference ref, double mu = 1.0) {
-  if (kind == "ltv") return std::make_unique<LtvController>(o, std::move(ref), mu);
+  if (kind.ends_with("_paper")) o = PaperOptions(o);
+  if (kind.starts_with("ltv")) return std::make_unique<LtvController>(o, std::move(ref), mu);
   return std::make_unique<FmpcController>(o, std::move(ref), mu);
 }
 
@@ -178,13 +181,14 @@ TEST_P(ContractTest, NonFiniteMeasurementGivesAFiniteFallback) {
   EXPECT_TRUE(r.fallback);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothControllers, ContractTest, ::testing::Values("fmpc", "ltv"));
+INSTANTIATE_TEST_SUITE_P(EveryMpc, ContractTest,
+                         ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv"));
 
 // Unconstrained FMPC with H_c = H_p is finite-horizon LQR on each integrator
 // chain: ν_0 = −K_0 x with K_0 from the backward Riccati recursion (computed
 // here independently of the condensing code).
 TEST(Fmpc, UnconstrainedEqualsFiniteHorizonRiccati) {
-  ControllerOptions o;
+  ControllerOptions o = PaperOptions({});
   o.horizon.prediction_steps = 12;
   o.horizon.control_steps = 12;
   o.limits.lateral_velocity = false;
@@ -234,7 +238,7 @@ TEST(Fmpc, UnconstrainedEqualsFiniteHorizonRiccati) {
 
 // The flat input maps back to forces by (15)-(17) at the current state.
 TEST(Fmpc, ForceIsTheFlatMapOfTheFirstMove) {
-  ControllerOptions o;
+  ControllerOptions o = PaperOptions({});
   const model::Reference ref = MakeReference(0.02);
   FmpcController c(o, ref, 1.0);
   model::State x;
@@ -251,7 +255,7 @@ TEST(Fmpc, ForceIsTheFlatMapOfTheFirstMove) {
   EXPECT_GT((c.Force(m2) - r.force).norm(), 1.0);
   o.fmpc.application = FlatApplication::kHeld;
   FmpcController held(o, ref, 1.0);
-  EXPECT_EQ(held.name(), "fmpc_held");
+  EXPECT_EQ(held.name(), "fmpc_paper_held");
   held.Reset(m);
   held.Step(m);
   EXPECT_EQ(held.Force(m2), held.last().force);
@@ -286,7 +290,7 @@ const StepResult& FirstStepOffTheLine(MpcController& c, const model::Reference& 
 // that linear model, and at the point itself the nonlinear model's one-step
 // flow to second order.
 TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
-  const ControllerOptions o;
+  const ControllerOptions o = PaperOptions({});
   const model::Reference ref = MakeReference(0.02);
   LtvController c(o, ref, 1.0);
   const StepResult& r = FirstStepOffTheLine(c, ref);
@@ -309,7 +313,7 @@ TEST(Ltv, StepModelMatchesTheLinearisedAndNonlinearFlow) {
 // integration of the model linearised at the linearisation point (the current
 // state and u* on a cold start), driven by the solution's u_0 — to 1e-9.
 TEST(Ltv, FirstPredictionIsTheExactLinearisedFlow) {
-  const ControllerOptions o;
+  const ControllerOptions o = PaperOptions({});
   const model::Reference ref = MakeReference(0.02);
   LtvController c(o, ref, 1.0);
   const StepResult& r = FirstStepOffTheLine(c, ref);
@@ -331,7 +335,7 @@ TEST(Ltv, FirstPredictionIsTheExactLinearisedFlow) {
 // A QP stopped at its iteration cap is never applied: the step falls back to
 // the previous solution shifted by one sample (H_c = 1: the same move).
 TEST_P(ContractTest, TruncatedQpFallsBackToTheShiftedPreviousSolution) {
-  ControllerOptions o;
+  ControllerOptions o = PaperOptions({});
   o.qp.max_iterations = 2;     // a cold start needs 2 (both slack bounds enter the active set)
   o.limits.vy_factor = 0.002;  // tight limits: the second state needs several active rows
   o.limits.yaw_rate_factor = 0.2;
@@ -354,7 +358,7 @@ TEST_P(ContractTest, TruncatedQpFallsBackToTheShiftedPreviousSolution) {
   EXPECT_TRUE(r.fallback);
   EXPECT_TRUE(r.force.allFinite());
   const model::Input expect =
-      GetParam() == "ltv"
+      GetParam().starts_with("ltv")
           ? previous
           : model::FlatToInput(r.location.states.xp, previous, r.location.ref, ref.params());
   EXPECT_LT((r.force - expect).norm(), 1e-9 * (1 + expect.norm()));
@@ -371,7 +375,7 @@ TEST(Mpc, ConstructionChecksOptionsLikeTheFileLoader) {
     }
     return "no error";
   };
-  ControllerOptions o;
+  ControllerOptions o = PaperOptions({});
   o.fmpc.q_e = -1.0;
   EXPECT_NE(message(o).find("fmpc.q_e"), std::string::npos) << message(o);
   o = {};
@@ -386,7 +390,7 @@ TEST(Mpc, ConstructionChecksOptionsLikeTheFileLoader) {
 }
 
 TEST(Mpc, LimitsFollowThePaper) {
-  ControllerOptions o;
+  ControllerOptions o = PaperOptions({});
   FmpcController c(o, MakeReference(0.0), 0.8);
   const auto [vy, gamma] = c.Limits(20.0);
   EXPECT_NEAR(vy, 0.02 * 20.0 * 0.8 * 9.81, 1e-12);

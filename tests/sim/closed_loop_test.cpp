@@ -54,7 +54,7 @@ struct ExactnessGap {
 // held = the force of (15)-(17) at each sample instant, held for T_s.
 ExactnessGap PlanVersusRealised(bool continuous) {
   const model::Reference ref = CurvedReference();
-  control::ControllerOptions o;
+  control::ControllerOptions o = control::PaperOptions({});
   o.horizon.prediction_steps = 10;
   o.horizon.control_steps = 10;  // a varying ν over the horizon
   o.limits.lateral_velocity = false;
@@ -142,7 +142,7 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenarioTest,
                          ::testing::Combine(::testing::Values("paper", "paper_clothoid",
                                                               "double_lane_change", "low_mu_curve",
                                                               "racetrack"),
-                                            ::testing::Values("fmpc", "ltv")),
+                                            ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv")),
                          [](const auto& param_info) {
                            return std::get<0>(param_info.param) + "_" +
                                   std::get<1>(param_info.param);
@@ -155,14 +155,14 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenarioTest,
 INSTANTIATE_TEST_SUITE_P(HeldForces, ShippedScenarioTest,
                          ::testing::Combine(::testing::Values("paper", "paper_clothoid",
                                                               "low_mu_curve"),
-                                            ::testing::Values("fmpc_held")));
+                                            ::testing::Values("fmpc_paper_held")));
 
 TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   const ScenarioRunner runner(io::LoadScenario("double_lane_change"));
-  EXPECT_EQ(runner.Run("fmpc_held").metrics.termination, Termination::kLeftCorridor);
+  EXPECT_EQ(runner.Run("fmpc_paper_held").metrics.termination, Termination::kLeftCorridor);
   const ScenarioRunner measured(
       io::LoadScenario("double_lane_change", {"allocation.force_feedback=measured"}));
-  EXPECT_TRUE(measured.Run("fmpc_held").metrics.completed);
+  EXPECT_TRUE(measured.Run("fmpc_paper_held").metrics.completed);
 }
 
 // On the model-exact plant the FMPC with continuous flat feedforward tracks
@@ -170,10 +170,10 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
 // the runner's kinodynamic path, stage-wise force law and logging.
 TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
   const ScenarioRunner runner(io::LoadScenario("paper", {"sim.plant=kinodynamic"}));
-  const RunOutput fmpc = runner.Run("fmpc");
+  const RunOutput fmpc = runner.Run("fmpc_paper");
   EXPECT_TRUE(fmpc.metrics.completed);
   EXPECT_LT(fmpc.metrics.max_speed_error_mps, 1e-6);
-  const RunOutput held = runner.Run("fmpc_held");
+  const RunOutput held = runner.Run("fmpc_paper_held");
   EXPECT_GT(held.metrics.max_speed_error_mps, 1e-3);  // holding the forces is not exact
   // The accelerometer of the model-exact plant reads F/m.
   const LogRow& row = fmpc.rows[3000];
@@ -183,7 +183,7 @@ TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
 TEST(ClosedLoop, NoiseAndDelayChangeTheRunAndSeedsDiffer) {
   const std::vector<std::string> base = {"sim.duration=3"};
   auto run = [](std::vector<std::string> sets) {
-    return ScenarioRunner(io::LoadScenario("paper", sets)).Run("fmpc");
+    return ScenarioRunner(io::LoadScenario("paper", sets)).Run("fmpc_paper");
   };
   auto with = [&](std::initializer_list<std::string> extra) {
     std::vector<std::string> sets = base;
@@ -224,7 +224,7 @@ TEST(ClosedLoop, LoopUsesNoHeap) {
     EXPECT_TRUE(out.metrics.completed) << scenario;
     return counter.count();
   };
-  for (const char* kind : {"fmpc", "fmpc_held", "ltv"}) {
+  for (const char* kind : {"fmpc_paper", "fmpc_paper_held", "ltv_paper"}) {
     const std::size_t short_run = heap_calls("paper", 2.0, kind);
     EXPECT_EQ(heap_calls("paper", 4.0, kind), short_run) << kind;
     EXPECT_GT(short_run, 0U);  // the counter sees the setup
@@ -245,7 +245,7 @@ TEST(ClosedLoop, OpenLoopStepSteerRuns) {
 TEST(ClosedLoop, DivergedRunIsReportedNotCompleted) {
   // A far too low friction for the curve: the car leaves the road.
   const ScenarioRunner runner(io::LoadScenario("paper", {"road.mu=0.1"}));
-  const RunOutput out = runner.Run("ltv");
+  const RunOutput out = runner.Run("ltv_paper");
   EXPECT_FALSE(out.metrics.completed);
   EXPECT_NE(out.metrics.termination, Termination::kFinished);
   EXPECT_FALSE(out.rows.empty());
@@ -272,15 +272,15 @@ TEST(ClosedLoop, StartProjectingOffThePathIsBadInput) {
   // An offset that stays beside the path's stations is still a run.
   const std::vector<std::string> near = {"initial.e=4", "path.width_left=0", "path.width_right=0",
                                          "sim.duration=0.5"};
-  EXPECT_NO_THROW(ScenarioRunner(io::LoadScenario("paper", near)).Run("fmpc"));
+  EXPECT_NO_THROW(ScenarioRunner(io::LoadScenario("paper", near)).Run("fmpc_paper"));
 }
 
 TEST(ClosedLoop, RunsAreDeterministicWithNoiseAndDelay) {
   const std::vector<std::string> sets = {"sim.noise.position=0.01", "sim.noise.yaw_rate=0.002",
                                          "sim.computation_delay=true", "sim.duration=4"};
   const ScenarioRunner runner(io::LoadScenario("paper", sets));
-  const RunOutput a = runner.Run("fmpc");
-  const RunOutput b = runner.Run("fmpc");
+  const RunOutput a = runner.Run("fmpc_paper");
+  const RunOutput b = runner.Run("fmpc_paper");
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (std::size_t k = 0; k < a.rows.size(); ++k) {
     ASSERT_EQ(a.rows[k].e, b.rows[k].e) << k;
@@ -295,7 +295,7 @@ TEST(ClosedLoop, MirroredScenarioGivesMirroredRun) {
   const ScenarioRunner right(io::LoadScenario(
       "paper_clothoid",
       {"sim.duration=5", "path.segments.1.kappa_end=-0.0166666667", "path.segments.2.radius=-60"}));
-  for (const char* kind : {"fmpc", "ltv"}) {
+  for (const char* kind : {"fmpc_paper", "ltv_paper"}) {
     const RunOutput a = left.Run(kind), b = right.Run(kind);
     ASSERT_EQ(a.rows.size(), b.rows.size());
     double worst = 0;

@@ -22,9 +22,9 @@ namespace {
 TEST(ControllerFactory, EveryEntryBuildsTheControllerOfItsName) {
   const ScenarioRunner runner(io::LoadScenario("paper"));
   const Scenario& sc = runner.scenario();
-  ASSERT_EQ(control::Controllers().size(), 3U);
+  ASSERT_EQ(control::Controllers().size(), 5U);
   for (const control::ControllerEntry& e : control::Controllers()) {
-    const auto c = control::MakeController(e.name, sc.controller, runner.reference(), sc.road.mu);
+    const auto c = control::MakeController(e.name, sc.controller, runner.reference(), sc.road.mu, CapabilityFor(sc));
     ASSERT_NE(c, nullptr);
     EXPECT_EQ(c->name(), e.name);
     EXPECT_EQ(control::FindController(e.name), &e);
@@ -35,13 +35,13 @@ TEST(ControllerFactory, UnknownNameNamesTheKeyAndTheChoices) {
   const ScenarioRunner runner(io::LoadScenario("paper"));
   const Scenario& sc = runner.scenario();
   try {
-    (void)control::MakeController("mpcc", sc.controller, runner.reference(), sc.road.mu,
+    (void)control::MakeController("mpcc", sc.controller, runner.reference(), sc.road.mu, {},
                                   "--controller");
     FAIL() << "no error";
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("--controller"), std::string::npos) << what;
-    EXPECT_NE(what.find("fmpc, fmpc_held, ltv"), std::string::npos) << what;
+    EXPECT_NE(what.find("fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper"), std::string::npos) << what;
     EXPECT_NE(what.find("'mpcc'"), std::string::npos) << what;
   }
   EXPECT_EQ(control::FindController("mpcc"), nullptr);

@@ -24,8 +24,11 @@ namespace fmpc::control {
 
 /// Full state feedback from the plant (paper assumption).
 struct Measurement {
-  double t = 0.0;  ///< time [s]
+  double t = 0.0;  ///< time the measurement was taken [s]
   model::BodyMeasurement body;
+  /// How old the measurement is when the force computed from it is applied
+  /// (a computation delay) [s]; the MPCs' delay compensation predicts over it.
+  double age = 0.0;
 };
 
 /// What one Step decided, and the numbers it used (for logs and metrics).
@@ -39,6 +42,9 @@ struct StepResult {
   double vy_limit = 0.0;        ///< v_y,max at this sample [m/s]
   double yaw_rate_limit = 0.0;  ///< γ_max at this sample [rad/s]
   qp::QpSummary qp;             ///< the QP solve of this sample
+  /// Estimated input disturbance d̂ in decision units (FMPC: flat inputs
+  /// [m/s², rad/s², m/s²]; LTV: [N, N, N m]); zeros unless offset-free.
+  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
   double step_time_us = 0.0;    ///< wall time of the whole Step (steady_clock) [µs]
   bool fallback = false;        ///< the force is the fallback, not this QP's answer
 };
@@ -58,7 +64,7 @@ class Controller {
  public:
   virtual ~Controller() = default;
 
-  /// "fmpc", "fmpc_held" or "ltv".
+  /// Its control::Controllers() name.
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
 
   /// Forgets the previous solution and locates m by a global projection.

@@ -1,6 +1,6 @@
 // Controllers by name: the one table a controller is added to.
 //
-//   auto c = control::MakeController("fmpc", options, reference, mu);
+//   auto c = control::MakeController("fmpc", options, reference, mu, CapabilityOf(vehicle));
 //   c->Reset(m0);  every T_s: c->Step(m);  every allocation step: c->Force(m);
 //
 // Names are the `--controller` names of the CLI and the `controller` field of
@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "fmpc/control/controller.hpp"
+#include "fmpc/control/force_limits.hpp"
 #include "fmpc/control/options.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/model/types.hpp"
@@ -22,11 +23,12 @@ namespace fmpc::control {
 
 /// One buildable controller.
 struct ControllerEntry {
-  const char* name;   ///< "fmpc", "fmpc_held", "ltv"
+  const char* name;   ///< "fmpc", "ltv", "fmpc_paper", "fmpc_paper_held", "ltv_paper"
   const char* label;  ///< human-readable, e.g. "LTV MPC"
-  /// Builds it (throws InputError for invalid options or road_mu ≤ 0).
-  std::unique_ptr<Controller> (*make)(const ControllerOptions& options,
-                                      const model::Reference& reference, double road_mu);
+  /// Builds it named `name` (throws InputError for invalid options or road_mu ≤ 0).
+  std::unique_ptr<Controller> (*make)(const char* name, const ControllerOptions& options,
+                                      const model::Reference& reference, double road_mu,
+                                      const VehicleCapability& capability);
 };
 
 /// Every controller, in the order the CLI lists them.
@@ -35,13 +37,16 @@ struct ControllerEntry {
 /// The entry called `name`, or nullptr.
 [[nodiscard]] const ControllerEntry* FindController(std::string_view name) noexcept;
 
-/// Builds the controller called `name` on `reference` for road friction
-/// road_mu [-]. Throws InputError naming `key` (the option that gave the name)
-/// and the valid names when `name` is unknown, or naming the bad option.
+/// Builds the controller called `name` on `reference` for the friction it
+/// assumes, road_mu [-] (the estimate), and the vehicle's capability (force
+/// limits, resistances; CapabilityOf). Throws InputError naming `key` (the
+/// option that gave the name) and the valid names when `name` is unknown, or
+/// naming the bad option.
 [[nodiscard]] std::unique_ptr<Controller> MakeController(std::string_view name,
                                                          const ControllerOptions& options,
                                                          const model::Reference& reference,
                                                          double road_mu,
+                                                         const VehicleCapability& capability,
                                                          const char* key = "controller");
 
 /// The tracking model's parameters for a vehicle: mass, yaw inertia and axle

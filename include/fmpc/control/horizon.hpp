@@ -76,22 +76,43 @@ struct TrackedRows {
   }
 };
 
+/// The constraint structure of a horizon, fixed at construction. Rows of C,
+/// in this order (the first two groups are the paper's):
+///   2·families·H_p  soft state rows, a pair per family and step 1..H_p
+///   families        ξ_f ≥ 0
+///   2·rate_rows     soft input rows sharing one slack ξ_r (force rates)
+///   1 if rate_rows  ξ_r ≥ 0
+///   input_rows      hard input rows (force limits)
+struct HorizonLayout {
+  int families = 0;    ///< soft state-constraint families (one slack each)
+  int rate_rows = 0;   ///< soft input rows (one shared slack when > 0)
+  int input_rows = 0;  ///< hard input rows
+
+  [[nodiscard]] int slacks() const { return families + (rate_rows > 0 ? 1 : 0); }
+};
+
 /// The condensing workspace of one MPC. Its structure (H_p, H_c, the
-/// families, the tracked rows, the input-cost horizon) is fixed at
+/// layout, the tracked rows, the input-cost horizon) is fixed at
 /// construction; the step models, the condensed matrices and the QP arrays
 /// are rewritten by the calls below.
 class Horizon {
  public:
   /// `tracked` = the three state rows whose squares the Q weights weigh (each
-  /// in 0..4); `families` = number of soft-constraint families (one slack
-  /// each). Checks `options` (CheckOptions); throws InputError naming the field.
-  Horizon(const HorizonOptions& options, TrackedRows tracked, int families);
+  /// in 0..4); `layout` = the constraint rows. Checks `options`
+  /// (CheckOptions); throws InputError naming the field.
+  Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayout layout);
 
   int hp() const { return hp_; }
   int hc() const { return hc_; }
-  int families() const { return families_; }
-  int num_variables() const { return 3 * hc_ + families_; }
-  int num_rows() const { return 2 * families_ * hp_ + families_; }
+  int families() const { return layout_.families; }
+  const HorizonLayout& layout() const { return layout_; }
+  /// Slack variables: one per family, one for the rate rows (the tail of z).
+  int slacks() const { return layout_.slacks(); }
+  int num_variables() const { return 3 * hc_ + slacks(); }
+  int num_rows() const {
+    return 2 * layout_.families * hp_ + layout_.families + 2 * layout_.rate_rows +
+           (layout_.rate_rows > 0 ? 1 : 0) + layout_.input_rows;
+  }
   /// Which block of U input i uses.
   int Block(int i) const { return i < hc_ ? i : hc_ - 1; }
 
@@ -106,16 +127,26 @@ class Horizon {
   /// Condense() when the model changed; it does not depend on x_0.
   void BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
 
-  /// Free response Φ x_0 + D and the gradient g for x_0, the input references
-  /// u*_i (column i of u_ref, i = 0..Hp−1), q, r and the slack penalties ρ.
+  /// Free response Φ x_0 + D + Γ (1 ⊗ d) and the gradient g for x_0, the
+  /// input references u*_i (column i of u_ref, i = 0..Hp−1), q, r, the slack
+  /// penalties ρ and a known input offset d added to every applied input
+  /// (x_{i+1} = A_i x_i + B_i (U_b(i) + d) + d_i; the offset-free MPCs' d̂).
   void BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
                      const Eigen::Vector3d& q, const Eigen::Vector3d& r,
-                     const Eigen::Ref<const Eigen::VectorXd>& rho);
+                     const Eigen::Ref<const Eigen::VectorXd>& rho,
+                     const Eigen::Vector3d& input_offset = Eigen::Vector3d::Zero());
 
-  /// Constraint family f at step i (1..Hp): |a x_i + b| ≤ limit + ξ_f. Uses the
-  /// free response of the last BuildGradient. A family left unset at some i
-  /// has limit +∞ there (the rows are inactive).
-  void SetConstraint(int f, int i, const RowVector5d& a, double b, double limit);
+  /// Constraint family f at step i (1..Hp): lo − ξ_f ≤ a x_i + b ≤ hi + ξ_f.
+  /// Uses the free response of the last BuildGradient. A family left unset at
+  /// some i is inactive there.
+  void SetConstraint(int f, int i, const RowVector5d& a, double b, double lo, double hi);
+  /// Soft input row k (0..rate_rows−1): lo − ξ_r ≤ w·U_j − w_prev·U_{j−1} ≤ hi + ξ_r,
+  /// with the U_{j−1} term absent for j = 0 (the caller moves the previous
+  /// applied input into lo, hi).
+  void SetRateRow(int k, int j, const Eigen::RowVector3d& w, const Eigen::RowVector3d& w_prev,
+                  double lo, double hi);
+  /// Hard input row k (0..input_rows−1): lo ≤ w·U_j ≤ hi.
+  void SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, double hi);
   /// Makes every constraint row inactive (call at the start of each step).
   void ClearConstraints();
 
@@ -134,7 +165,10 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
-  const int hp_, hc_, families_;
+  int RateRow(int k) const;   // first row of soft input pair k (k = rate_rows: its ξ_r ≥ 0 row)
+  int InputRow(int k) const;  // hard input row k
+  const int hp_, hc_;
+  const HorizonLayout layout_;
   const std::array<int, 3> tracked_;  // rows t_0..t_2 of TrackedRows, in the order of q
   const InputCostHorizon input_cost_;
   std::vector<Matrix5d> a_;

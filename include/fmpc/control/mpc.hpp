@@ -56,6 +56,7 @@
 
 #include "fmpc/control/controller.hpp"
 #include "fmpc/control/discretize.hpp"
+#include "fmpc/control/force_limits.hpp"
 #include "fmpc/control/horizon.hpp"
 #include "fmpc/control/options.hpp"
 #include "fmpc/qp/qp_solver.hpp"
@@ -69,7 +70,26 @@ namespace fmpc::control {
                                                double vx) noexcept;
 
 /// Soft-constraint families in the order of their slacks.
-enum class Family { kLateralVelocity, kYawRate, kLateralError, kHeadingError, kSpeedError };
+enum class Family {
+  kLateralVelocity,
+  kYawRate,
+  kLateralError,
+  kHeadingError,
+  kSpeedError,
+  kCorridor
+};
+
+/// Most samples a measurement may be late for delay compensation and the
+/// estimator (older ones are treated as this old).
+inline constexpr int kMaxDelaySteps = 4;
+
+/// The net force of a decision input at one prediction step: u = w U + n
+/// (FMPC: the flat maps (15)-(17) at the step's linearisation state, affine
+/// in ν; LTV: the identity).
+struct ForceMap {
+  Eigen::Matrix3d w = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+};
 
 /// An affine function a·x + b of the prediction state at one step.
 struct StateRow {
@@ -79,14 +99,20 @@ struct StateRow {
 
 /// The constant part of an MPC: set at construction, read by every sample.
 struct MpcModel {
-  std::string name;              ///< "fmpc", "fmpc_held" or "ltv"
-  ControllerOptions options;     ///< checked (ranges and Validate) at construction
-  model::Reference reference;    ///< path, speed profile, model parameters
-  double mu = 1.0;               ///< road friction used by the limits [-]
-  std::vector<Family> families;  ///< the enabled soft-constraint families, slack order
-  Eigen::Vector3d q;             ///< weights on e², ψ̃², ṽ² (units in options.hpp)
-  Eigen::Vector3d r;             ///< weights on the decision input's components
-  Eigen::VectorXd rho;           ///< L1 penalty per family (options.limits.slack_penalty)
+  std::string name;               ///< a control::Controllers() name
+  ControllerOptions options;      ///< checked (ranges and Validate) at construction
+  model::Reference reference;     ///< path, speed profile, model parameters
+  double mu = 1.0;                ///< friction the limits assume (the estimate) [-]
+  VehicleCapability capability;   ///< actuator totals, resistances, width
+  std::vector<Family> families;   ///< the enabled soft-constraint families, slack order
+  int force_steps = 0;            ///< prediction steps with force-limit rows (0: none)
+  HorizonLayout layout;           ///< the QP's constraint rows
+  Eigen::Vector3d q;              ///< weights on e², ψ̃², ṽ² (units in options.hpp)
+  Eigen::Vector3d r;              ///< weights on the decision input's components
+  Eigen::VectorXd rho;            ///< L1 penalty per slack (families, then the rate slack)
+  Eigen::Matrix<double, Eigen::Dynamic, 2> polygon;  ///< friction-polygon side normals
+  Eigen::Matrix<double, 3, 5> disturbance_gain;      ///< L of the estimator (offset_free)
+  Eigen::Vector3d disturbance_max;                   ///< anti-windup bound on |d̂| per channel
 };
 
 /// The mutable part of an MPC: everything a sample writes, sized at
@@ -94,6 +120,9 @@ struct MpcModel {
 /// are prediction states X (the FMPC: x_p; the LTV MPC: x).
 struct MpcData {
   MpcData(const MpcModel& model, TrackedRows tracked);
+
+  /// Forgets the previous solution, the estimate and the input history.
+  void Reset();
 
   Horizon horizon;         ///< condensing workspace: step models, Φ, Γ, D, H, g, C, l, u
   qp::QpSolver qp;         ///< factor of H, iteration workspace, warm start
@@ -108,6 +137,17 @@ struct MpcData {
   Eigen::VectorXd z_prev;  ///< z of the previous sample
   Eigen::Matrix<double, 5, Eigen::Dynamic> predicted;  ///< x_1..x_Hp of the applied z
   Eigen::VectorXd stations_next;                       ///< s_1..s_Hp [m]
+  std::vector<ForceMap> force_maps;                    ///< per force step (limits.forces)
+  // Offset-free estimation and delay compensation.
+  Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
+  /// Decision inputs applied: [0] the last sample's, [j] j samples earlier.
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
+  Vector5d y_prev = Vector5d::Zero();     ///< previous sample's measured prediction state
+  model::ReferencePoint ref_prev;         ///< its reference point
+  double vx_prev = 0.0, t_prev = 0.0;     ///< its v_x [m/s] and time stamp [s]
+  bool have_y_prev = false;               ///< y_prev is set
+  model::Input force_prev = model::Input::Zero();  ///< net force of the last sample
+  bool have_force_prev = false;
 };
 
 /// What the two MPCs share that does not depend on their vector types:
@@ -136,9 +176,13 @@ class MpcController : public Controller {
   /// Checks the options (InputError) and sizes the data. `tracked`: the rows
   /// of e, ψ̃, ṽ in the prediction state (for the Horizon's cost);
   /// q, r: the state and input weights.
+  /// disturbance_b: the B of the estimator design (the decision input's
+  /// one-sample effect); disturbance_scale: the channels' scale from
+  /// acceleration units (FMPC: 1; LTV: m, m, I_z).
   MpcController(std::string name, const ControllerOptions& options, model::Reference reference,
-                double road_mu, TrackedRows tracked, const Eigen::Vector3d& q,
-                const Eigen::Vector3d& r);
+                double road_mu, const VehicleCapability& capability, TrackedRows tracked,
+                int force_steps, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
+                const Matrix53d& disturbance_b, const Eigen::Vector3d& disturbance_scale);
 
   const MpcModel model_;
   MpcData data_;
@@ -154,7 +198,9 @@ class Mpc : public MpcController {
 
  protected:
   Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
-      double road_mu, const Eigen::Vector3d& q, const Eigen::Vector3d& r);
+      double road_mu, const VehicleCapability& capability, int force_steps,
+      const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& disturbance_b,
+      const Eigen::Vector3d& disturbance_scale);
 
   /// The prediction state of a located measurement.
   [[nodiscard]] virtual X PredictionState(const model::Location& loc) const noexcept = 0;
@@ -178,13 +224,25 @@ class Mpc : public MpcController {
   /// Forces for the first decision input u_0 of the solution at the measurement.
   [[nodiscard]] virtual model::Input ToForce(const U& u0,
                                              const model::Location& loc) const noexcept = 0;
+  /// The net force of a decision input at prediction state x̄ and reference r.
+  [[nodiscard]] virtual ForceMap ForceMapAt(const X& xbar,
+                                            const model::ReferencePoint& ref) const noexcept = 0;
 
  private:
   /// One sample: writes only `data` and `res`.
   void Sample(const Measurement& m, MpcData& data, StepResult& res) const noexcept;
+  /// The estimator update from the measured prediction state y at `ref`.
+  void UpdateDisturbance(const Measurement& m, const X& y, const model::ReferencePoint& ref,
+                         int delay, MpcData& data) const noexcept;
+  /// The measurement predicted over `delay` samples with the applied inputs.
+  [[nodiscard]] model::Location Present(const model::Location& loc, int delay,
+                                        const MpcData& data) const noexcept;
   void BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0,
                                 MpcData& data) const noexcept;
   void SetConstraintRows(MpcData& data) const noexcept;
+  void SetForceRows(MpcData& data) const noexcept;
+  /// The solution, the previous one shifted, or the nominal input.
+  bool Decide(const qp::QpSummary& summary, MpcData& data) const noexcept;
 };
 
 extern template class Mpc<model::FlatState, model::FlatInput>;
@@ -192,8 +250,10 @@ extern template class Mpc<model::State, model::Input>;
 
 class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
  public:
-  /// Throws InputError for invalid options.
-  FmpcController(const ControllerOptions& options, model::Reference reference, double road_mu);
+  /// Throws InputError for invalid options. `capability`: the vehicle's
+  /// force limits and resistances (default: none).
+  FmpcController(const ControllerOptions& options, model::Reference reference, double road_mu,
+                 const VehicleCapability& capability = {}, std::string name = "");
 
   void Reset(const Measurement& m) noexcept override;
 
@@ -214,6 +274,8 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
                     const model::ReferencePoint& ref) const noexcept override;
   model::Input ToForce(const model::FlatInput& u0,
                        const model::Location& loc) const noexcept override;
+  ForceMap ForceMapAt(const model::FlatState& xbar,
+                      const model::ReferencePoint& ref) const noexcept override;
 
   const DiscreteAffine<5, 3> brunovsky_;  ///< the constant prediction model
   double s_force_ = 0.0;  ///< station of the last Force() location (Force's own data)
@@ -221,8 +283,14 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
 
 class LtvController final : public Mpc<model::State, model::Input> {
  public:
-  /// Throws InputError for invalid options.
-  LtvController(const ControllerOptions& options, model::Reference reference, double road_mu);
+  /// Throws InputError for invalid options. `capability` as for the FMPC.
+  LtvController(const ControllerOptions& options, model::Reference reference, double road_mu,
+                const VehicleCapability& capability = {}, std::string name = "ltv");
+
+  /// The discretised model at zero error and the reference input at the
+  /// reference's start: the B the estimator is designed with.
+  [[nodiscard]] static DiscreteAffine<5, 3> DesignModel(const ControllerOptions& options,
+                                                       const model::Reference& reference);
 
  private:
   model::State PredictionState(const model::Location& loc) const noexcept override;
@@ -233,6 +301,8 @@ class LtvController final : public Mpc<model::State, model::Input> {
   StateRow LimitRow(Family family, const model::State& xbar,
                     const model::ReferencePoint& ref) const noexcept override;
   model::Input ToForce(const model::Input& u0, const model::Location& loc) const noexcept override;
+  ForceMap ForceMapAt(const model::State& xbar,
+                      const model::ReferencePoint& ref) const noexcept override;
 };
 
 }  // namespace fmpc::control

@@ -26,6 +26,18 @@ struct LimitOptions {
   double max_lateral_error = 0.0;  ///< [m]
   double max_heading_error = 0.0;  ///< [rad]
   double max_speed_error = 0.0;    ///< [m/s]
+  /// Force limits (hard, on every predicted force; docs/theory.md §8): a
+  /// polygon of polygon_sides inside the friction circle of the global
+  /// forces, |M_z| within what the tyres give, F_x within the motors' and
+  /// brakes' totals. Soft force-rate limits share one slack.
+  bool forces = true;
+  int polygon_sides = 8;          ///< sides of the friction polygon (even, its vertices on the circle)
+  double force_rate = 60000.0;    ///< |dF_x/dt|, |dF_y/dt| soft limit [N/s] (0 = none)
+  double moment_rate = 60000.0;   ///< |dM_z/dt| soft limit [N m/s] (0 = none)
+  double rate_penalty = 10.0;     ///< L1 penalty on the rate slack [1/N per sample]
+  /// Soft bounds on e from the path's corridor, less half the vehicle width
+  /// (paths without widths: none).
+  bool corridor = true;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -45,6 +57,43 @@ struct LimitOptions {
             {.unit = "rad", .doc = "soft bound on |heading error| (0 = off)", .min = 0.0});
     v.Field("max_speed_error", self.max_speed_error,
             {.unit = "m/s", .doc = "soft bound on |speed error| (0 = off)", .min = 0.0});
+    v.Field("forces", self.forces,
+            {.doc = "hard force limits: friction polygon, |M_z|, motor and brake totals"});
+    v.Field("polygon_sides", self.polygon_sides,
+            {.unit = "-", .doc = "sides of the friction polygon (even)", .min = 8, .max = 64});
+    v.Field("force_rate", self.force_rate,
+            {.unit = "N/s", .doc = "soft limit on |dF_x/dt|, |dF_y/dt| (0 = none)", .min = 0.0});
+    v.Field("moment_rate", self.moment_rate,
+            {.unit = "N m/s", .doc = "soft limit on |dM_z/dt| (0 = none)", .min = 0.0});
+    v.Field("rate_penalty", self.rate_penalty,
+            {.unit = "1/N", .doc = "L1 penalty on the force-rate slack", .min = 0.0, .max = 1e12});
+    v.Field("corridor", self.corridor,
+            {.doc = "soft bounds on e: the path's widths less half the vehicle width"});
+  }
+  void Validate() const;
+};
+
+/// The disturbance estimator of the offset-free MPCs (docs/theory.md §7): a
+/// steady-state Kalman filter of a constant input disturbance d on the three
+/// decision channels, seen through the one-step prediction residual of the
+/// measured state. Intensities in acceleration units (the LTV MPC's force
+/// channels are scaled by m, m, I_z).
+struct EstimatorOptions {
+  double disturbance_std = 2.0;   ///< random-walk intensity of d [m/s² /√s]
+  double measurement_std = 0.01;  ///< noise of every measured prediction state [SI unit]
+
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("disturbance_std", self.disturbance_std,
+            {.unit = "m/s^2/sqrt(s)",
+             .doc = "random-walk intensity of the estimated input disturbance",
+             .min = 1e-6,
+             .max = 1e3});
+    v.Field("measurement_std", self.measurement_std,
+            {.unit = "SI",
+             .doc = "noise of each measured state in the estimator design",
+             .min = 1e-9,
+             .max = 10.0});
   }
 };
 
@@ -105,15 +154,29 @@ struct LtvOptions {
 };
 
 /// Everything a controller is built from (one section `controller:` of a scenario).
+/// The feature switches of the full controllers `fmpc` and `ltv` are on by
+/// default; the paper-faithful `fmpc_paper`, `fmpc_paper_held` and
+/// `ltv_paper` run with all of them off (PaperOptions).
 struct ControllerOptions {
   HorizonOptions horizon;
   LimitOptions limits;
   FmpcOptions fmpc;
   LtvOptions ltv;
   qp::QpSettings qp;
+  EstimatorOptions estimator;
+  bool offset_free = true;             ///< disturbance estimate + target correction
+  bool resistance_feedforward = true;  ///< add drag and rolling resistance to F_x
+  bool delay_compensation = true;      ///< predict a delayed measurement to the present
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
+    v.Field("offset_free", self.offset_free,
+            {.doc = "estimate constant input disturbances and correct the target"});
+    v.Field("resistance_feedforward", self.resistance_feedforward,
+            {.doc = "feed forward the vehicle's drag and rolling resistance in F_x"});
+    v.Field("delay_compensation", self.delay_compensation,
+            {.doc = "predict a delayed measurement forward with the applied inputs"});
+    v.Section("estimator", self.estimator);
     v.Section("horizon", self.horizon);
     v.Section("limits", self.limits);
     v.Section("fmpc", self.fmpc);
@@ -121,5 +184,9 @@ struct ControllerOptions {
     v.Section("qp", self.qp);
   }
 };
+
+/// `options` with every feature of the full controllers off: the
+/// paper-faithful controllers of §5–6 (DESIGN.md §12).
+[[nodiscard]] ControllerOptions PaperOptions(ControllerOptions options) noexcept;
 
 }  // namespace fmpc::control

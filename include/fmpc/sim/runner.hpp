@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fmpc/control/force_limits.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/sim/log.hpp"
 #include "fmpc/sim/metrics.hpp"
@@ -39,6 +40,11 @@ inline constexpr std::string_view kOpenLoop = "open_loop";
 /// Human-readable label of a run name, e.g. "FMPC (continuous flat
 /// feedforward)"; "?" for an unknown name.
 [[nodiscard]] const char* RunLabel(std::string_view name) noexcept;
+
+/// What the scenario's controllers know of the vehicle: the nominal vehicle's
+/// force limits and resistances (none on the model-exact plant, which has no
+/// resistances).
+[[nodiscard]] control::VehicleCapability CapabilityFor(const Scenario& scenario);
 
 struct RunOutput {
   std::string controller;    ///< the run name (a controller or kOpenLoop)

@@ -41,7 +41,8 @@ class Sensor {
   /// itself, or with the computation delay the previous sample's (m at the
   /// first sample).
   [[nodiscard]] control::Measurement ForStep(const control::Measurement& m) noexcept {
-    const control::Measurement used = delay_ && have_previous_ ? previous_ : m;
+    control::Measurement used = delay_ && have_previous_ ? previous_ : m;
+    used.age = m.t - used.t;
     previous_ = m;
     have_previous_ = true;
     return used;

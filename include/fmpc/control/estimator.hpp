@@ -1,0 +1,38 @@
+// The offset-free MPCs' disturbance estimator (docs/theory.md §7).
+//
+// Both MPCs predict x⁺ = A x + B (u + d) + c with a constant input
+// disturbance d on their three decision channels (the FMPC: the flat inputs
+// of its three chains; the LTV MPC: F_x, F_y, M_z). The whole state is
+// measured, so the one-step residual of the measured state,
+//   r_k = y_k − (A y_{k−1} + B (u_{k−1} + d̂) + c) = B (d − d̂) + v_k,
+// is a measurement of d through B. With d a random walk, d⁺ = d + w,
+// w ~ N(0, W), and v ~ N(0, V), the steady-state Kalman filter of d is
+//   d̂ ← d̂ + L r,   L = P Bᵀ (B P Bᵀ + V)⁻¹,
+// P the stabilising solution of the discrete Riccati equation
+//   P = P − P Bᵀ (B P Bᵀ + V)⁻¹ B P + W
+// (the Kalman filter of the system d⁺ = d + w, r = B d + v). The error then
+// decays as d̃⁺ = (I − L B) d̃, whose eigenvalues lie in [0, 1) for a full
+// column rank B. The gain is designed once, at construction.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace fmpc::control {
+
+using Matrix3d = Eigen::Matrix3d;
+
+struct DisturbanceGain {
+  Eigen::Matrix<double, 3, 5> gain;  ///< L
+  Matrix3d covariance;               ///< P, the steady-state prior covariance of d
+  int iterations = 0;                ///< Riccati iterations to convergence
+};
+
+/// L and P for residual matrix b (5×3, full column rank), disturbance
+/// increment covariance w (3×3, positive definite) and residual noise
+/// covariance v (5×5, positive definite). Iterates the Riccati recursion from
+/// P = W to a relative change below 1e-13 (aborts on a non-finite result).
+[[nodiscard]] DisturbanceGain DesignDisturbanceGain(const Eigen::Matrix<double, 5, 3>& b,
+                                                    const Matrix3d& w,
+                                                    const Eigen::Matrix<double, 5, 5>& v);
+
+}  // namespace fmpc::control
