@@ -11,7 +11,14 @@
 #   --scenarios "A B"     shipped scenario names (default: every scenarios/*.yaml)
 #   --set KEY=VALUE       forwarded to every `fmpc compare` run (repeatable),
 #                         e.g. --set sim.plant=kinodynamic
-#   --controllers LIST    forwarded to `fmpc compare --controllers`
+#   --controllers LIST    the baseline's controller names, forwarded to
+#                         `fmpc compare --controllers` (default: fmpc,fmpc_held,ltv);
+#                         the new build gets the same list renamed by --names
+#   --names MAP           baseline=new controller names, comma-separated (default
+#                         fmpc=fmpc_paper,fmpc_held=fmpc_paper_held,ltv=ltv_paper: the
+#                         paper-faithful controllers were renamed after 3cce0b0);
+#                         the new build's files and summary entries are compared
+#                         under the baseline's names, and run labels are not compared
 #   --work DIR            results and the baseline build (default out/compare)
 #   --strict-keys         also fail on settings keys that only one build writes
 #
@@ -50,6 +57,8 @@ scenarios=""
 work=out/compare
 strict_keys=0
 extra=()
+controllers=fmpc,fmpc_held,ltv
+names_map=fmpc=fmpc_paper,fmpc_held=fmpc_paper_held,ltv=ltv_paper
 while (($#)); do
   case "$1" in
     --baseline) baseline=$2; shift 2 ;;
@@ -57,7 +66,8 @@ while (($#)); do
     --new-bin) new_bin=$2; shift 2 ;;
     --scenarios) scenarios=$2; shift 2 ;;
     --set) extra+=(--set "$2"); shift 2 ;;
-    --controllers) extra+=(--controllers "$2"); shift 2 ;;
+    --controllers) controllers=$2; shift 2 ;;
+    --names) names_map=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
     --strict-keys) strict_keys=1; shift ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -99,22 +109,41 @@ fi
 baseline_bin=$(realpath "$baseline_bin")
 
 # ---- run both ----------------------------------------------------------------
+declare -A rename=()
+IFS=, read -ra pairs <<<"$names_map"
+for pair in "${pairs[@]}"; do
+  [[ -n "$pair" ]] && rename[${pair%%=*}]=${pair#*=}
+done
+new_controllers=()
+IFS=, read -ra listed <<<"$controllers"
+for c in "${listed[@]}"; do new_controllers+=("${rename[$c]:-$c}"); done
+new_list=$(IFS=,; echo "${new_controllers[*]}")
 for scenario in $scenarios; do
   for side in baseline new; do
     bin=$baseline_bin
-    [[ $side == new ]] && bin=$new_bin
+    list=$controllers
+    if [[ $side == new ]]; then bin=$new_bin; list=$new_list; fi
     out="$work/$side/$scenario"
     rm -rf "$out"
-    "$bin" compare "$scenario" --out "$out" --no-figures --quiet "${extra[@]}"
+    "$bin" compare "$scenario" --out "$out" --no-figures --quiet --controllers "$list" "${extra[@]}"
+    if [[ $side == new ]]; then
+      for old in "${!rename[@]}"; do
+        new=${rename[$old]}
+        if [[ -f "$out/$new.csv" ]]; then mv "$out/$new.csv" "$out/$old.csv"; fi
+      done
+    fi
   done
 done
 
 # ---- compare -----------------------------------------------------------------
-STRICT_KEYS=$strict_keys /usr/bin/env python3 - "$work/baseline" "$work/new" $scenarios <<'EOF'
+STRICT_KEYS=$strict_keys NAMES_MAP=$names_map /usr/bin/env python3 - "$work/baseline" "$work/new" $scenarios <<'EOF'
 import json, os, sys
 
 base_root, new_root, scenarios = sys.argv[1], sys.argv[2], sys.argv[3:]
 strict_keys = os.environ.get("STRICT_KEYS") == "1"
+# new name -> baseline name, for the new build's runs[].controller and .csv
+RENAMED = {p.split("=", 1)[1]: p.split("=", 1)[0]
+           for p in os.environ.get("NAMES_MAP", "").split(",") if "=" in p}
 TIMING_METRICS = ("wall_time_s", "solve_time_us", "step_time_us")
 TIMING_COLUMNS = {"solve_time_us", "step_time_us"}
 
@@ -143,13 +172,29 @@ def load_json(path):
         return json.load(f, parse_float=str, parse_int=str)
 
 
+def renamed(doc):
+    """The new build's summary under the baseline's controller names."""
+    for run in doc.get("runs", []) if isinstance(doc, dict) else []:
+        name = run.get("controller")
+        if name in RENAMED:
+            run["controller"] = RENAMED[name]
+            if run.get("csv") == name + ".csv":
+                run["csv"] = RENAMED[name] + ".csv"
+    return doc
+
+
+def label_key(path):
+    parts = path.split(".")
+    return RENAMED and len(parts) == 2 and parts[0].startswith("runs[") and parts[1] == "label"
+
+
 def compare_json(a_path, b_path):
     a, b = {}, {}
     flatten(load_json(a_path), "", a)
-    flatten(load_json(b_path), "", b)
+    flatten(renamed(load_json(b_path)), "", b)
     diffs, added = [], []
     for k in sorted(set(a) | set(b)):
-        if timing_key(k):
+        if timing_key(k) or label_key(k):
             continue
         if k not in a or k not in b:
             where = "the baseline" if k in a else "the new build"
