@@ -60,8 +60,9 @@ void StepBenchmark(benchmark::State& state) {
   // Heap held by the controller (workspace, QP and condensed matrices included),
   // as glibc's heap reports it (mallinfo2) rather than counted by hand.
   const std::size_t heap_before = mallinfo2().uordblks;
-  Controller c(o, ref, 1.0,
-               kPaper ? control::VehicleCapability{} : control::CapabilityOf(vehicle::VehicleParams{}));
+  Controller c(
+      o, ref, 1.0,
+      kPaper ? control::VehicleCapability{} : control::CapabilityOf(vehicle::VehicleParams{}));
   const std::size_t heap_bytes = mallinfo2().uordblks - heap_before;
   const auto ms = Measurements(ref);
   c.Reset(ms[0]);
@@ -77,9 +78,7 @@ void StepBenchmark(benchmark::State& state) {
 
 // BM_FmpcStep, BM_LtvStep: the paper's controllers (fmpc_paper, ltv_paper);
 // BM_FmpcFullStep, BM_LtvFullStep: the full ones (fmpc, ltv).
-void BM_FmpcStep(benchmark::State& state) {
-  StepBenchmark<control::FmpcController, true>(state);
-}
+void BM_FmpcStep(benchmark::State& state) { StepBenchmark<control::FmpcController, true>(state); }
 void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController, true>(state); }
 void BM_FmpcFullStep(benchmark::State& state) {
   StepBenchmark<control::FmpcController, false>(state);

@@ -222,7 +222,8 @@ const CommandRegistrar kRun({
         [](CLI::App& sub) {
           auto args = std::make_shared<RunArgs>();
           AddCommon(sub, *args);
-          sub.add_option("--controller", args->controller, "fmpc | ltv | fmpc_paper | fmpc_paper_held | ltv_paper | open-loop")
+          sub.add_option("--controller", args->controller,
+                         "fmpc | ltv | fmpc_paper | fmpc_paper_held | ltv_paper | open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, {ParseName(args->controller, "--controller")}); });
@@ -238,7 +239,8 @@ const CommandRegistrar kCompare({
           auto args = std::make_shared<RunArgs>();
           AddCommon(sub, *args);
           sub.add_option("--controllers", args->controllers,
-                         "comma-separated list of fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, open-loop")
+                         "comma-separated list of fmpc, ltv, fmpc_paper, fmpc_paper_held, "
+                         "ltv_paper, open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, ParseNames(args->controllers)); });

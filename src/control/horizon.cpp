@@ -151,9 +151,7 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
   g_.tail(slacks()) = rho;
 }
 
-int Horizon::RateRow(int k) const {
-  return 2 * layout_.families * hp_ + layout_.families + 2 * k;
-}
+int Horizon::RateRow(int k) const { return 2 * layout_.families * hp_ + layout_.families + 2 * k; }
 
 int Horizon::InputRow(int k) const {
   return RateRow(layout_.rate_rows) + (layout_.rate_rows > 0 ? 1 : 0) + k;

@@ -252,8 +252,8 @@ void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoin
       data.xbar.col(i + 1) = data.predicted.col(std::min(i + 1, hp - 1));
     } else {
       data.ubar.col(i) = NominalDecisionInput(data.refs[k]) - data.d_hat;
-      data.xbar.col(i + 1) = Propagate(X(data.xbar.col(i)), U(data.ubar.col(i) + data.d_hat),
-                                       data.refs[k], data.vx);
+      data.xbar.col(i + 1) =
+          Propagate(X(data.xbar.col(i)), U(data.ubar.col(i) + data.d_hat), data.refs[k], data.vx);
     }
     const double speed = X(data.xbar.col(i)).v() + data.refs[k].v;
     data.refs[k + 1] = model_.reference.At(data.refs[k].s + ts * speed);
@@ -328,7 +328,8 @@ void Mpc<X, U>::SetForceRows(MpcData& data) const noexcept {
     const Eigen::Vector3d n{fm.n(0) + fres, fm.n(1), fm.n(2)};
     const int b = h.Block(i);
     for (Eigen::Index q = 0; q < model_.polygon.rows(); ++q) {
-      const Eigen::RowVector3d w = model_.polygon(q, 0) * fm.w.row(0) + model_.polygon(q, 1) * fm.w.row(1);
+      const Eigen::RowVector3d w =
+          model_.polygon(q, 0) * fm.w.row(0) + model_.polygon(q, 1) * fm.w.row(1);
       const double offset = model_.polygon(q, 0) * n(0) + model_.polygon(q, 1) * n(1);
       h.SetInputRow(k++, b, w, -side - offset, side - offset);
     }
@@ -341,11 +342,12 @@ void Mpc<X, U>::SetForceRows(MpcData& data) const noexcept {
                              limits.moment_rate * ts};
   int r = 0;
   for (int j = 0; j < h.hc(); ++j) {
-    const ForceMap& now = data.force_maps[static_cast<std::size_t>(std::min(j, model_.force_steps - 1))];
+    const ForceMap& now =
+        data.force_maps[static_cast<std::size_t>(std::min(j, model_.force_steps - 1))];
     for (int c = 0; c < 3; ++c, ++r) {
       if (rate(c) <= 0 || (j == 0 && !data.have_force_prev)) continue;  // inactive row
-      const ForceMap& before =
-          data.force_maps[static_cast<std::size_t>(std::min(std::max(j - 1, 0), model_.force_steps - 1))];
+      const ForceMap& before = data.force_maps[static_cast<std::size_t>(
+          std::min(std::max(j - 1, 0), model_.force_steps - 1))];
       const double shift = j == 0 ? data.force_prev(c) - now.n(c) : before.n(c) - now.n(c);
       h.SetRateRow(r, j, now.w.row(c), before.w.row(c), shift - rate(c), shift + rate(c));
     }
@@ -477,10 +479,10 @@ DiscreteAffine<5, 3> FmpcController::BrunovskyModel(double sample_time) noexcept
 FmpcController::FmpcController(const ControllerOptions& options, model::Reference reference,
                                double road_mu, const VehicleCapability& capability,
                                std::string name)
-    : Mpc(name.empty() ? (options.fmpc.application == FlatApplication::kHeld ? "fmpc_paper_held"
-                                                                             : "fmpc")
-                       : std::move(name),
-          options, std::move(reference), road_mu, capability, options.horizon.prediction_steps,
+    : Mpc(name.empty()
+              ? (options.fmpc.application == FlatApplication::kHeld ? "fmpc_paper_held" : "fmpc")
+              : std::move(name),
+          options, std::move(reference), road_mu, capability, options.horizon.control_steps,
           Eigen::Vector3d(options.fmpc.q_e, options.fmpc.q_psi, options.fmpc.q_v),
           Eigen::Vector3d(options.fmpc.r_e, options.fmpc.r_psi, options.fmpc.r_v),
           BrunovskyModel(options.horizon.sample_time).B, Eigen::Vector3d::Ones()),
@@ -550,7 +552,7 @@ model::Input FmpcController::Force(const Measurement& m) noexcept {
 // ---------------------------------------------------------------- LTV MPC
 
 DiscreteAffine<5, 3> LtvController::DesignModel(const ControllerOptions& options,
-                                               const model::Reference& reference) {
+                                                const model::Reference& reference) {
   const model::ReferencePoint ref = reference.At(0.0);
   const model::ModelParams& p = reference.params();
   const model::State x = model::State::Zero();
@@ -561,10 +563,8 @@ DiscreteAffine<5, 3> LtvController::DesignModel(const ControllerOptions& options
 }
 
 LtvController::LtvController(const ControllerOptions& options, model::Reference reference,
-                             double road_mu, const VehicleCapability& capability,
-                             std::string name)
-    : Mpc(std::move(name), options, reference, road_mu, capability,
-          options.horizon.control_steps,
+                             double road_mu, const VehicleCapability& capability, std::string name)
+    : Mpc(std::move(name), options, reference, road_mu, capability, options.horizon.control_steps,
           Eigen::Vector3d(options.ltv.q_e, options.ltv.q_psi, options.ltv.q_v),
           Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz),
           DesignModel(options, reference).B,

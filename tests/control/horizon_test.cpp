@@ -154,7 +154,7 @@ TEST(Horizon, RateAndInputRowsMatchTheirDefinition) {
   h.ClearConstraints();
   const Eigen::RowVector3d w0(0.5, -1.0, 2.0), w1(1.5, 0.25, -0.5), wp(-0.3, 0.7, 1.1);
   h.SetConstraint(0, 2, RowVector5d::Random(), 0.1, -0.4, 0.9);  // asymmetric
-  h.SetRateRow(0, 0, w0, wp, -1.0, 2.0);  // block 0: no previous block
+  h.SetRateRow(0, 0, w0, wp, -1.0, 2.0);                         // block 0: no previous block
   h.SetRateRow(3, 2, w1, wp, -0.5, 0.25);
   h.SetInputRow(1, 1, w1, -3.0, 4.0);
   const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());

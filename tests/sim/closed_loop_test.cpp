@@ -138,15 +138,14 @@ TEST_P(ShippedScenarioTest, Completes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenarioTest,
-                         ::testing::Combine(::testing::Values("paper", "paper_clothoid",
-                                                              "double_lane_change", "low_mu_curve",
-                                                              "racetrack"),
-                                            ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv")),
-                         [](const auto& param_info) {
-                           return std::get<0>(param_info.param) + "_" +
-                                  std::get<1>(param_info.param);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, ShippedScenarioTest,
+    ::testing::Combine(::testing::Values("paper", "paper_clothoid", "double_lane_change",
+                                         "low_mu_curve", "racetrack"),
+                       ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv")),
+    [](const auto& param_info) {
+      return std::get<0>(param_info.param) + "_" + std::get<1>(param_info.param);
+    });
 
 // The paper's way of applying the FMPC (forces held for T_s) completes every
 // scenario but the 80 km/h double lane change, where it leaves the corridor

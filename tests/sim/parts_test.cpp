@@ -24,7 +24,8 @@ TEST(ControllerFactory, EveryEntryBuildsTheControllerOfItsName) {
   const Scenario& sc = runner.scenario();
   ASSERT_EQ(control::Controllers().size(), 5U);
   for (const control::ControllerEntry& e : control::Controllers()) {
-    const auto c = control::MakeController(e.name, sc.controller, runner.reference(), sc.road.mu, CapabilityFor(sc));
+    const auto c = control::MakeController(e.name, sc.controller, runner.reference(), sc.road.mu,
+                                           CapabilityFor(sc));
     ASSERT_NE(c, nullptr);
     EXPECT_EQ(c->name(), e.name);
     EXPECT_EQ(control::FindController(e.name), &e);
@@ -41,7 +42,8 @@ TEST(ControllerFactory, UnknownNameNamesTheKeyAndTheChoices) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("--controller"), std::string::npos) << what;
-    EXPECT_NE(what.find("fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper"), std::string::npos) << what;
+    EXPECT_NE(what.find("fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper"), std::string::npos)
+        << what;
     EXPECT_NE(what.find("'mpcc'"), std::string::npos) << what;
   }
   EXPECT_EQ(control::FindController("mpcc"), nullptr);

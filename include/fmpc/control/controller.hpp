@@ -45,8 +45,8 @@ struct StepResult {
   /// Estimated input disturbance d̂ in decision units (FMPC: flat inputs
   /// [m/s², rad/s², m/s²]; LTV: [N, N, N m]); zeros unless offset-free.
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
-  double step_time_us = 0.0;    ///< wall time of the whole Step (steady_clock) [µs]
-  bool fallback = false;        ///< the force is the fallback, not this QP's answer
+  double step_time_us = 0.0;  ///< wall time of the whole Step (steady_clock) [µs]
+  bool fallback = false;      ///< the force is the fallback, not this QP's answer
 };
 
 /// The state space of a controller's predicted trajectory.

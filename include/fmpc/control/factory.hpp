@@ -42,12 +42,9 @@ struct ControllerEntry {
 /// limits, resistances; CapabilityOf). Throws InputError naming `key` (the
 /// option that gave the name) and the valid names when `name` is unknown, or
 /// naming the bad option.
-[[nodiscard]] std::unique_ptr<Controller> MakeController(std::string_view name,
-                                                         const ControllerOptions& options,
-                                                         const model::Reference& reference,
-                                                         double road_mu,
-                                                         const VehicleCapability& capability,
-                                                         const char* key = "controller");
+[[nodiscard]] std::unique_ptr<Controller> MakeController(
+    std::string_view name, const ControllerOptions& options, const model::Reference& reference,
+    double road_mu, const VehicleCapability& capability, const char* key = "controller");
 
 /// The tracking model's parameters for a vehicle: mass, yaw inertia and axle
 /// distances from `vehicle`; C_y = cornering_stiffness [N/rad] when > 0, else

@@ -23,14 +23,14 @@ namespace fmpc::control {
 
 struct VehicleCapability {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  double drive_force_max = kInf;  ///< Σ T_drive,max / R_e over driven wheels [N]
-  double drive_power_max = kInf;  ///< Σ P_drive,max over driven wheels [W]
-  double brake_force_max = kInf;  ///< Σ T_brake,max / R_e [N]
+  double drive_force_max = kInf;    ///< Σ T_drive,max / R_e over driven wheels [N]
+  double drive_power_max = kInf;    ///< Σ P_drive,max over driven wheels [W]
+  double brake_force_max = kInf;    ///< Σ T_brake,max / R_e [N]
   double yaw_moment_per_mu = kInf;  ///< Σ F_z,i r_i: the |M_z| limit is μ times this [N m]
-  double half_width = 0.0;        ///< half the vehicle width, for the corridor [m]
-  double drag = 0.0;              ///< ½ ρ C_d A [kg/m]
-  double rolling_force = 0.0;     ///< f_r m g [N]
-  double rolling_speed = 0.1;     ///< speed scale of the rolling-resistance sign [m/s]
+  double half_width = 0.0;          ///< half the vehicle width, for the corridor [m]
+  double drag = 0.0;                ///< ½ ρ C_d A [kg/m]
+  double rolling_force = 0.0;       ///< f_r m g [N]
+  double rolling_speed = 0.1;       ///< speed scale of the rolling-resistance sign [m/s]
 
   /// F_res(v_x) [N], the resistance the feedforward adds to F_x.
   [[nodiscard]] double Resistance(double vx) const noexcept;

@@ -99,17 +99,17 @@ struct StateRow {
 
 /// The constant part of an MPC: set at construction, read by every sample.
 struct MpcModel {
-  std::string name;               ///< a control::Controllers() name
-  ControllerOptions options;      ///< checked (ranges and Validate) at construction
-  model::Reference reference;     ///< path, speed profile, model parameters
-  double mu = 1.0;                ///< friction the limits assume (the estimate) [-]
-  VehicleCapability capability;   ///< actuator totals, resistances, width
-  std::vector<Family> families;   ///< the enabled soft-constraint families, slack order
-  int force_steps = 0;            ///< prediction steps with force-limit rows (0: none)
-  HorizonLayout layout;           ///< the QP's constraint rows
-  Eigen::Vector3d q;              ///< weights on e², ψ̃², ṽ² (units in options.hpp)
-  Eigen::Vector3d r;              ///< weights on the decision input's components
-  Eigen::VectorXd rho;            ///< L1 penalty per slack (families, then the rate slack)
+  std::string name;              ///< a control::Controllers() name
+  ControllerOptions options;     ///< checked (ranges and Validate) at construction
+  model::Reference reference;    ///< path, speed profile, model parameters
+  double mu = 1.0;               ///< friction the limits assume (the estimate) [-]
+  VehicleCapability capability;  ///< actuator totals, resistances, width
+  std::vector<Family> families;  ///< the enabled soft-constraint families, slack order
+  int force_steps = 0;           ///< prediction steps with force-limit rows (0: none)
+  HorizonLayout layout;          ///< the QP's constraint rows
+  Eigen::Vector3d q;             ///< weights on e², ψ̃², ṽ² (units in options.hpp)
+  Eigen::Vector3d r;             ///< weights on the decision input's components
+  Eigen::VectorXd rho;           ///< L1 penalty per slack (families, then the rate slack)
   Eigen::Matrix<double, Eigen::Dynamic, 2> polygon;  ///< friction-polygon side normals
   Eigen::Matrix<double, 3, 5> disturbance_gain;      ///< L of the estimator (offset_free)
   Eigen::Vector3d disturbance_max;                   ///< anti-windup bound on |d̂| per channel
@@ -142,10 +142,10 @@ struct MpcData {
   Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
   /// Decision inputs applied: [0] the last sample's, [j] j samples earlier.
   std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
-  Vector5d y_prev = Vector5d::Zero();     ///< previous sample's measured prediction state
-  model::ReferencePoint ref_prev;         ///< its reference point
-  double vx_prev = 0.0, t_prev = 0.0;     ///< its v_x [m/s] and time stamp [s]
-  bool have_y_prev = false;               ///< y_prev is set
+  Vector5d y_prev = Vector5d::Zero();              ///< previous sample's measured prediction state
+  model::ReferencePoint ref_prev;                  ///< its reference point
+  double vx_prev = 0.0, t_prev = 0.0;              ///< its v_x [m/s] and time stamp [s]
+  bool have_y_prev = false;                        ///< y_prev is set
   model::Input force_prev = model::Input::Zero();  ///< net force of the last sample
   bool have_force_prev = false;
 };
@@ -290,7 +290,7 @@ class LtvController final : public Mpc<model::State, model::Input> {
   /// The discretised model at zero error and the reference input at the
   /// reference's start: the B the estimator is designed with.
   [[nodiscard]] static DiscreteAffine<5, 3> DesignModel(const ControllerOptions& options,
-                                                       const model::Reference& reference);
+                                                        const model::Reference& reference);
 
  private:
   model::State PredictionState(const model::Location& loc) const noexcept override;

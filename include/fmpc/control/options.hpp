@@ -31,10 +31,10 @@ struct LimitOptions {
   /// forces, |M_z| within what the tyres give, F_x within the motors' and
   /// brakes' totals. Soft force-rate limits share one slack.
   bool forces = true;
-  int polygon_sides = 8;          ///< sides of the friction polygon (even, its vertices on the circle)
-  double force_rate = 60000.0;    ///< |dF_x/dt|, |dF_y/dt| soft limit [N/s] (0 = none)
-  double moment_rate = 60000.0;   ///< |dM_z/dt| soft limit [N m/s] (0 = none)
-  double rate_penalty = 10.0;     ///< L1 penalty on the rate slack [1/N per sample]
+  int polygon_sides = 8;  ///< sides of the friction polygon (even, its vertices on the circle)
+  double force_rate = 60000.0;   ///< |dF_x/dt|, |dF_y/dt| soft limit [N/s] (0 = none)
+  double moment_rate = 60000.0;  ///< |dM_z/dt| soft limit [N m/s] (0 = none)
+  double rate_penalty = 10.0;    ///< L1 penalty on the rate slack [1/N per sample]
   /// Soft bounds on e from the path's corridor, less half the vehicle width
   /// (paths without widths: none).
   bool corridor = true;
