@@ -2,8 +2,8 @@
 
 Everything the figures and the report need comes from the folder itself:
 `<controller>.csv` per run, `reference.csv` (optional) and `summary.json`
-(optional; without it the runs are the CSVs named fmpc, fmpc_held, ltv,
-open_loop). Bad content raises ResultsError whose message names the file, the
+(optional; without it the runs are the CSVs named fmpc, ltv, fmpc_paper,
+fmpc_paper_held, ltv_paper, open_loop). Bad content raises ResultsError whose message names the file, the
 line and the column, e.g. "DIR/fmpc.csv:17: column 'vy' (field 6): expected a
 number, got 'abc'".
 """
@@ -18,8 +18,10 @@ import numpy as np
 # is no summary.json, with the legend label used when summary.json has none.
 KNOWN_CONTROLLERS = {
     "fmpc": "FMPC",
-    "fmpc_held": "FMPC (forces held)",
     "ltv": "LTV MPC",
+    "fmpc_paper": "FMPC (paper)",
+    "fmpc_paper_held": "FMPC (paper, forces held)",
+    "ltv_paper": "LTV MPC (paper)",
     "open_loop": "open loop",
 }
 

@@ -27,7 +27,13 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       input_cost_(options.input_cost),
       a_(static_cast<std::size_t>(hp_)),
       b_(static_cast<std::size_t>(hp_)),
+      b1_(static_cast<std::size_t>(hp_), Matrix53d::Zero()),
       d_(static_cast<std::size_t>(hp_)),
+      lambda_(3, 3 * hc_),
+      carried_(5, 3 * hc_),
+      carried_next_(5, 3 * hc_),
+      psi_(5 * hp_, 3),
+      gd_(5 * hp_, 3),
       phi_(5 * hp_, 5),
       gamma_(5 * hp_, 3 * hc_),
       dstack_(5 * hp_),
@@ -68,22 +74,34 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   ClearConstraints();
   phi_.setZero();
   gamma_.setZero();
+  lambda_.setZero();
+  psi_.setZero();
+  gd_.setZero();
   dstack_.setZero();
   free_.setZero();
   h_.setZero();
   g_.setZero();
 }
 
-void Horizon::SetStepModel(int i, const Matrix5d& a, const Matrix53d& b, const Vector5d& d) {
+void Horizon::SetStepModel(int i, const Matrix5d& a, const Matrix53d& b, const Vector5d& d,
+                           const Matrix53d& b1) {
   FMPC_DEMAND(i >= 0 && i < hp_);
   a_[static_cast<std::size_t>(i)] = a;
   b_[static_cast<std::size_t>(i)] = b;
+  b1_[static_cast<std::size_t>(i)] = b1;
   d_[static_cast<std::size_t>(i)] = d;
 }
 
-void Horizon::SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d) {
-  for (int i = 0; i < hp_; ++i) SetStepModel(i, a, b, d);
+void Horizon::SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d,
+                               const Matrix53d& b1) {
+  for (int i = 0; i < hp_; ++i) SetStepModel(i, a, b, d, b1);
   Condense();
+}
+
+void Horizon::SetLag(const Eigen::Vector3d& alpha) {
+  FMPC_DEMAND((alpha.array() >= 0.0).all() && (alpha.array() < 1.0).all());
+  lag_ = true;
+  alpha_ = alpha;
 }
 
 void Horizon::Condense() {
@@ -107,6 +125,41 @@ void Horizon::Condense() {
       gamma_.block(row, 3 * blocks, 5, 3 * (hc_ - blocks)).setZero();
     }
     gamma_.block<5, 3>(row, 3 * Block(i)) += b_[k];
+    // A constant offset on every applied input: G_{i+1} = A_i G_i + B_i + B1_i.
+    if (i == 0) {
+      gd_.middleRows<5>(row) = b_[k] + b1_[k];
+    } else {
+      gd_.middleRows<5>(row) = a_[k] * gd_.middleRows<5>(row - 5) + b_[k] + b1_[k];
+    }
+  }
+  if (lag_) CondenseLag();
+}
+
+void Horizon::CondenseLag() {
+  // a_i = α^i a_0 + Λ_i U: Γ_{i+1} += B1_i Λ_i (and what A carries of the
+  // earlier terms), Ψ_{i+1} = A_i Ψ_i + B1_i diag(α^i),
+  // Λ_{i+1} = diag(α) Λ_i + diag(1 − α) E_b(i). Γ without the lag terms is
+  // already in gamma_; the lag terms are accumulated in a second pass.
+  lambda_.setZero();
+  carried_.setZero();  // the lag terms of Γ_i so far
+  Eigen::Vector3d alpha_i = Eigen::Vector3d::Ones();
+  for (int i = 0; i < hp_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const int row = 5 * i;
+    carried_next_.noalias() = a_[k] * carried_;
+    carried_next_.noalias() += b1_[k] * lambda_;
+    carried_.swap(carried_next_);
+    gamma_.middleRows<5>(row) += carried_;
+    const Matrix53d psi_term = b1_[k] * alpha_i.asDiagonal();
+    if (i == 0) {
+      psi_.middleRows<5>(row) = psi_term;
+    } else {
+      psi_.middleRows<5>(row) = a_[k] * psi_.middleRows<5>(row - 5) + psi_term;
+    }
+    lambda_.array().colwise() *= alpha_.array();
+    lambda_.middleCols<3>(3 * Block(i)) +=
+        Eigen::Matrix3d((Eigen::Vector3d::Ones() - alpha_).asDiagonal());
+    alpha_i = alpha_i.cwiseProduct(alpha_);
   }
 }
 
@@ -128,14 +181,13 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
 void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
                             const Eigen::Vector3d& q, const Eigen::Vector3d& r,
                             const Eigen::Ref<const Eigen::VectorXd>& rho,
-                            const Eigen::Vector3d& input_offset) {
+                            const Eigen::Vector3d& input_offset, const Eigen::Vector3d& lag_state) {
   FMPC_DEMAND(u_ref.cols() >= hp_ && rho.size() == slacks());
   const int nu = 3 * hc_;
   free_.noalias() = phi_ * x0;
   free_ += dstack_;
-  if (!input_offset.isZero(0.0)) {
-    for (int j = 0; j < hc_; ++j) free_.noalias() += gamma_.middleCols<3>(3 * j) * input_offset;
-  }
+  if (!input_offset.isZero(0.0)) free_.noalias() += gd_ * input_offset;
+  if (lag_) free_.noalias() += psi_ * lag_state;
   g_.setZero();
   auto gu = g_.head(nu);
   for (int i = 0; i < hp_; ++i) {

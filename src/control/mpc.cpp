@@ -50,7 +50,7 @@ bool RateLimited(const LimitOptions& limits) {
 MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Reference reference,
                    double road_mu, const VehicleCapability& capability, int force_steps,
                    const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& dist_b,
-                   const Eigen::Vector3d& dist_scale) {
+                   const Eigen::Vector3d& dist_scale, const Eigen::Vector3d& lag_tau) {
   const ControllerOptions& checked = Checked(options);
   const LimitOptions& limits = checked.limits;
   std::vector<Family> families = EnabledFamilies(checked, reference);
@@ -74,20 +74,24 @@ MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Re
       checked.offset_free
           ? DesignDisturbanceGain(dist_b, Eigen::Matrix3d(w_diag.asDiagonal()), v).gain
           : Eigen::Matrix<double, 3, 5>::Zero();
-  return {std::move(name),
-          checked,
-          std::move(reference),
-          road_mu,
-          capability,
-          std::move(families),
-          steps,
-          layout,
-          q,
-          r,
-          std::move(rho),
-          PolygonNormals(limits.polygon_sides),
-          gain,
-          kMaxDisturbance * dist_scale};
+  return {
+      std::move(name),
+      checked,
+      std::move(reference),
+      road_mu,
+      capability,
+      std::move(families),
+      steps,
+      layout,
+      q,
+      r,
+      std::move(rho),
+      PolygonNormals(limits.polygon_sides),
+      gain,
+      kMaxDisturbance * dist_scale,
+      checked.lag_model,
+      lag_tau,
+      checked.lag_model ? Eigen::Vector3d((-ts / lag_tau.array()).exp()) : Eigen::Vector3d::Zero()};
 }
 
 template <class X>
@@ -106,9 +110,38 @@ model::Location LocationOf(const X& x, const model::ReferencePoint& ref) {
   return loc;
 }
 
+// One sample of ẋ = A_c x + B_c a + c with the delivered input a lagging the
+// command u, τ ȧ + a = u, per channel: the 8-state model [x; a] discretised
+// (ZOH of u), split into x⁺ = A x + B0 u + B1 a + d and a⁺ = diag(α) a + ….
+struct LaggedStep {
+  Matrix5d a;
+  Matrix53d b0, b1;
+  Vector5d d;
+};
+LaggedStep Lagged(const Matrix5d& ac, const Matrix53d& bc, const Vector5d& c,
+                  const Eigen::Vector3d& tau, double ts, Discretization method) {
+  Eigen::Matrix<double, 8, 8> a8 = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 3> b8 = Eigen::Matrix<double, 8, 3>::Zero();
+  Eigen::Matrix<double, 8, 1> c8 = Eigen::Matrix<double, 8, 1>::Zero();
+  a8.topLeftCorner<5, 5>() = ac;
+  a8.topRightCorner<5, 3>() = bc;
+  a8.bottomRightCorner<3, 3>() = (-tau.cwiseInverse()).asDiagonal();
+  b8.bottomRows<3>() = tau.cwiseInverse().asDiagonal();
+  c8.head<5>() = c;
+  const auto d = Discretize<8, 3>(a8, b8, c8, ts, method);
+  return {d.A.topLeftCorner<5, 5>(), d.B.topRows<5>(), d.A.topRightCorner<5, 3>(), d.d.head<5>()};
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- shared
+
+Eigen::Vector3d MpcController::LagStep(const Eigen::Vector3d& lag,
+                                       const Eigen::Vector3d& command) const noexcept {
+  if (!model_.lag) return command;
+  return model_.lag_alpha.cwiseProduct(lag) +
+         (Eigen::Vector3d::Ones() - model_.lag_alpha).cwiseProduct(command);
+}
 
 void LimitOptions::Validate() const {
   if (polygon_sides % 2 != 0) {
@@ -121,6 +154,7 @@ ControllerOptions PaperOptions(ControllerOptions options) noexcept {
   options.offset_free = false;
   options.resistance_feedforward = false;
   options.delay_compensation = false;
+  options.lag_model = false;
   options.limits.forces = false;
   options.limits.corridor = false;
   return options;
@@ -153,6 +187,8 @@ void MpcData::Reset() {
   qp.ResetWarmStart();
   d_hat.setZero();
   for (Eigen::Vector3d& a : applied) a.setZero();
+  for (Eigen::Vector3d& a : lag_applied) a.setZero();
+  lag_state.setZero();
   have_y_prev = false;
   force_prev.setZero();
   have_force_prev = false;
@@ -163,9 +199,10 @@ MpcController::MpcController(std::string name, const ControllerOptions& options,
                              const VehicleCapability& capability, TrackedRows tracked,
                              int force_steps, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
                              const Matrix53d& disturbance_b,
-                             const Eigen::Vector3d& disturbance_scale)
+                             const Eigen::Vector3d& disturbance_scale,
+                             const Eigen::Vector3d& lag_tau)
     : model_(MakeModel(std::move(name), options, std::move(reference), road_mu, capability,
-                       force_steps, q, r, disturbance_b, disturbance_scale)),
+                       force_steps, q, r, disturbance_b, disturbance_scale, lag_tau)),
       data_(model_, tracked) {
   if (!(road_mu > 0.0) || !std::isfinite(road_mu)) {
     ThrowInputError({"", 0, "road.mu"}, "a positive friction coefficient", NumberText(road_mu));
@@ -187,12 +224,22 @@ void MpcController::Reset(const Measurement& m) noexcept {
 }
 
 template <class X, class U>
+void Mpc<X, U>::Reset(const Measurement& m) noexcept {
+  MpcController::Reset(m);
+  // The delivered input at the start: the one that keeps the reference.
+  data_.lag_state = NominalDecisionInput(model_.reference.At(data_.s_prev));
+}
+
+template <class X, class U>
 Mpc<X, U>::Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
                double road_mu, const VehicleCapability& capability, int force_steps,
                const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& disturbance_b,
-               const Eigen::Vector3d& disturbance_scale)
+               const Eigen::Vector3d& disturbance_scale, const Eigen::Vector3d& lag_tau)
     : MpcController(std::move(name), options, std::move(reference), road_mu, capability,
-                    TrackedRows::Of<X>(), force_steps, q, r, disturbance_b, disturbance_scale) {}
+                    TrackedRows::Of<X>(), force_steps, q, r, disturbance_b, disturbance_scale,
+                    lag_tau) {
+  if (model_.lag) data_.horizon.SetLag(model_.lag_alpha);
+}
 
 template <class X, class U>
 PredictionSpace Mpc<X, U>::prediction_space() const noexcept {
@@ -207,8 +254,9 @@ void Mpc<X, U>::UpdateDisturbance(const Measurement& m, const X& y,
   // One sample between the two measurements: the residual of the input that
   // acted between them (decided `delay` samples before the last one).
   if (data.have_y_prev && std::abs(m.t - data.t_prev - ts) < 1e-6 * ts) {
-    const Eigen::Vector3d u = data.applied[static_cast<std::size_t>(delay)] + data.d_hat;
-    const X predicted = Propagate(X(data.y_prev), U(u), data.ref_prev, data.vx_prev);
+    const auto k = static_cast<std::size_t>(delay);
+    const AppliedInput in{data.applied[k], data.lag_applied[k], data.d_hat};
+    const X predicted = Propagate(X(data.y_prev), in, data.ref_prev, data.vx_prev);
     const Vector5d residual = y - predicted;
     if (residual.allFinite()) {
       data.d_hat += model_.disturbance_gain * residual;
@@ -229,9 +277,9 @@ model::Location Mpc<X, U>::Present(const model::Location& loc, int delay,
   X x = PredictionState(loc);
   model::ReferencePoint ref = loc.ref;
   for (int j = delay - 1; j >= 0; --j) {
-    const Eigen::Vector3d u = data.applied[static_cast<std::size_t>(j)] + data.d_hat;
+    const auto k = static_cast<std::size_t>(j);
     const double s_next = ref.s + ts * (x.v() + ref.v);
-    x = Propagate(x, U(u), ref, data.vx);
+    x = Propagate(x, {data.applied[k], data.lag_applied[k], data.d_hat}, ref, data.vx);
     ref = model_.reference.At(s_next);
   }
   return LocationOf(x, ref);
@@ -244,6 +292,7 @@ void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoin
   const double ts = model_.options.horizon.sample_time;
   data.xbar.col(0) = x0;
   data.refs[0] = r0;
+  Eigen::Vector3d lag = data.lag_state;
   for (int i = 0; i < hp; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (data.have_prev) {
@@ -252,8 +301,9 @@ void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoin
       data.xbar.col(i + 1) = data.predicted.col(std::min(i + 1, hp - 1));
     } else {
       data.ubar.col(i) = NominalDecisionInput(data.refs[k]) - data.d_hat;
-      data.xbar.col(i + 1) =
-          Propagate(X(data.xbar.col(i)), U(data.ubar.col(i) + data.d_hat), data.refs[k], data.vx);
+      const AppliedInput in{data.ubar.col(i), lag, data.d_hat};
+      data.xbar.col(i + 1) = Propagate(X(data.xbar.col(i)), in, data.refs[k], data.vx);
+      lag = LagStep(lag, in.command);
     }
     const double speed = X(data.xbar.col(i)).v() + data.refs[k].v;
     data.refs[k + 1] = model_.reference.At(data.refs[k].s + ts * speed);
@@ -405,7 +455,8 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     for (int i = 0; i < horizon.hp(); ++i) {
       data.u_ref.col(i) = NominalDecisionInput(refs[static_cast<std::size_t>(i)]) - data.d_hat;
     }
-    horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho, data.d_hat);
+    horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho, data.d_hat,
+                          data.lag_state);
     SetConstraintRows(data);
     ok = data.qp.UpdateConstraints(horizon.C());  // false (solver unchanged) if not finite
   }
@@ -433,8 +484,13 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     force = res.reference_force.allFinite() ? res.reference_force : model::Input::Zero();
     fallback = true;
   }
-  for (std::size_t j = data.applied.size() - 1; j > 0; --j) data.applied[j] = data.applied[j - 1];
+  for (std::size_t j = data.applied.size() - 1; j > 0; --j) {
+    data.applied[j] = data.applied[j - 1];
+    data.lag_applied[j] = data.lag_applied[j - 1];
+  }
   data.applied[0] = u0;
+  data.lag_applied[0] = data.lag_state;
+  data.lag_state = LagStep(data.lag_state, u0);
   data.force_prev = force;
   data.have_force_prev = true;
   if (o.resistance_feedforward) force.fx() += model_.capability.Resistance(data.vx);
@@ -485,10 +541,27 @@ FmpcController::FmpcController(const ControllerOptions& options, model::Referenc
           options, std::move(reference), road_mu, capability, options.horizon.control_steps,
           Eigen::Vector3d(options.fmpc.q_e, options.fmpc.q_psi, options.fmpc.q_v),
           Eigen::Vector3d(options.fmpc.r_e, options.fmpc.r_psi, options.fmpc.r_v),
-          BrunovskyModel(options.horizon.sample_time).B, Eigen::Vector3d::Ones()),
-      brunovsky_(BrunovskyModel(options.horizon.sample_time)) {
+          BrunovskyModel(options.horizon.sample_time).B, Eigen::Vector3d::Ones(),
+          // The flat channels (ν_e, ν_ψ, ν_v) lag like F_y, M_z, F_x.
+          Eigen::Vector3d(options.lag.fy, options.lag.mz, options.lag.fx)),
+      brunovsky_(BrunovskyModel(options.horizon.sample_time)),
+      b0_(brunovsky_.B),
+      b1_(Matrix53d::Zero()) {
+  if (model_.lag) {  // the chains stay LTI with the lag states
+    Matrix5d ac = Matrix5d::Zero();
+    ac(model::FlatState::kE, model::FlatState::kDe) = 1.0;
+    ac(model::FlatState::kPsi, model::FlatState::kDpsi) = 1.0;
+    Matrix53d bc = Matrix53d::Zero();
+    bc(model::FlatState::kDe, model::FlatInput::kDde) = 1.0;
+    bc(model::FlatState::kDpsi, model::FlatInput::kDdpsi) = 1.0;
+    bc(model::FlatState::kV, model::FlatInput::kDv) = 1.0;
+    const LaggedStep l = Lagged(ac, bc, Vector5d::Zero(), model_.lag_tau,
+                                options.horizon.sample_time, Discretization::kExact);
+    b0_ = l.b0;
+    b1_ = l.b1;
+  }
   // The prediction model is LTI: condense, build H and factorise it once.
-  data_.horizon.SetConstantModel(brunovsky_.A, brunovsky_.B, brunovsky_.d);
+  data_.horizon.SetConstantModel(brunovsky_.A, b0_, brunovsky_.d, b1_);
   data_.horizon.BuildHessian(model_.q, model_.r);
   data_.qp.SetHessian(data_.horizon.H());
 }
@@ -501,9 +574,10 @@ model::FlatInput FmpcController::NominalDecisionInput(const model::ReferencePoin
   return model::FlatInput::Zero();  // ν = 0 follows the feedforward
 }
 
-model::FlatState FmpcController::Propagate(const model::FlatState& x, const model::FlatInput& u,
+model::FlatState FmpcController::Propagate(const model::FlatState& x, const AppliedInput& in,
                                            const model::ReferencePoint&, double) const noexcept {
-  return brunovsky_.A * x + brunovsky_.B * u;
+  if (!model_.lag) return brunovsky_.A * x + brunovsky_.B * (in.command + in.disturbance);
+  return brunovsky_.A * x + b0_ * in.command + b1_ * in.lag + brunovsky_.B * in.disturbance;
 }
 
 StateRow FmpcController::LimitRow(Family family, const model::FlatState& xbar,
@@ -535,7 +609,7 @@ ForceMap FmpcController::ForceMapAt(const model::FlatState& xbar,
 }
 
 void FmpcController::Reset(const Measurement& m) noexcept {
-  MpcController::Reset(m);
+  Mpc::Reset(m);
   s_force_ = model_.reference.LocateGlobal(m.body).projection.s;
 }
 
@@ -569,7 +643,8 @@ LtvController::LtvController(const ControllerOptions& options, model::Reference 
           Eigen::Vector3d(options.ltv.r_fx, options.ltv.r_fy, options.ltv.r_mz),
           DesignModel(options, reference).B,
           Eigen::Vector3d(reference.params().mass, reference.params().mass,
-                          reference.params().yaw_inertia)) {}
+                          reference.params().yaw_inertia),
+          Eigen::Vector3d(options.lag.fx, options.lag.fy, options.lag.mz)) {}
 
 model::State LtvController::PredictionState(const model::Location& loc) const noexcept {
   return loc.states.x;
@@ -579,16 +654,26 @@ model::Input LtvController::NominalDecisionInput(const model::ReferencePoint& re
   return model::ReferenceInput(ref, model_.reference.params());
 }
 
-model::State LtvController::Propagate(const model::State& x, const model::Input& u,
+model::State LtvController::Propagate(const model::State& x, const AppliedInput& in,
                                       const model::ReferencePoint& ref, double vx) const noexcept {
   const double h = model_.options.horizon.sample_time / kRolloutSubsteps;
   const auto& p = model_.reference.params();
+  // The delivered force at time t into the sample: the command (with the
+  // lag model: approached from the lag state, τ ȧ + a = u), plus d̂.
+  const Eigen::Array3d rate = model_.lag_tau.cwiseInverse().array();
+  auto force = [&](double t) -> model::Input {
+    if (!model_.lag) return in.command + in.disturbance;
+    const Eigen::Vector3d decay = (-rate * t).exp().matrix();
+    return in.command + decay.cwiseProduct(in.lag - in.command) + in.disturbance;
+  };
   model::State xs = x;
   for (int k = 0; k < kRolloutSubsteps; ++k) {
-    const model::State k1 = model::Derivative(xs, u, ref, p, vx);
-    const model::State k2 = model::Derivative(xs + 0.5 * h * k1, u, ref, p, vx);
-    const model::State k3 = model::Derivative(xs + 0.5 * h * k2, u, ref, p, vx);
-    const model::State k4 = model::Derivative(xs + h * k3, u, ref, p, vx);
+    const double t = k * h;
+    const model::Input u0 = force(t), u1 = force(t + 0.5 * h), u2 = force(t + h);
+    const model::State k1 = model::Derivative(xs, u0, ref, p, vx);
+    const model::State k2 = model::Derivative(xs + 0.5 * h * k1, u1, ref, p, vx);
+    const model::State k3 = model::Derivative(xs + 0.5 * h * k2, u1, ref, p, vx);
+    const model::State k4 = model::Derivative(xs + h * k3, u2, ref, p, vx);
     xs += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
   return xs;
@@ -603,9 +688,15 @@ bool LtvController::UpdateModel(MpcData& data) const noexcept {
     const model::ModelJacobians j = model::Jacobians(xb, ub, ref, p, data.vx);
     // Affine term so that the linear model is exact at the linearisation point.
     const Vector5d c = model::Derivative(xb, ub, ref, p, data.vx) - j.df_dx * xb - j.df_du * ub;
-    const auto d = Discretize<5, 3>(j.df_dx, j.df_du, c, model_.options.horizon.sample_time,
-                                    model_.options.ltv.discretization);
-    data.horizon.SetStepModel(i, d.A, d.B, d.d);
+    const double ts = model_.options.horizon.sample_time;
+    if (model_.lag) {
+      const LaggedStep l =
+          Lagged(j.df_dx, j.df_du, c, model_.lag_tau, ts, model_.options.ltv.discretization);
+      data.horizon.SetStepModel(i, l.a, l.b0, l.d, l.b1);
+    } else {
+      const auto d = Discretize<5, 3>(j.df_dx, j.df_du, c, ts, model_.options.ltv.discretization);
+      data.horizon.SetStepModel(i, d.A, d.B, d.d);
+    }
   }
   data.horizon.Condense();
   data.horizon.BuildHessian(model_.q, model_.r);

@@ -204,6 +204,38 @@ TEST(Horizon, InputOffsetShiftsEveryAppliedInput) {
   EXPECT_LT((with - shifted).norm(), 1e-12 * (1.0 + shifted.norm()));
 }
 
+TEST(Horizon, LaggedPredictionEqualsTheAugmentedRecursion) {
+  // x_{i+1} = A_i x_i + B_i U_b(i) + B1_i a_i + d_i + (B_i + B1_i) δ,
+  // a_{i+1} = α a_i + (1 − α) U_b(i): the condensed prediction from x_0, a_0
+  // and the offset δ against the recursion, step by step.
+  std::srand(17);
+  for (const int hc : {1, 3, 8}) {
+    const Problem p(8, hc);
+    Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
+    const Eigen::Vector3d alpha(0.3, 0.7, 0.05);
+    h.SetLag(alpha);
+    std::vector<Matrix53d> b1;
+    for (int i = 0; i < 8; ++i) {
+      b1.push_back(Matrix53d::Random());
+      h.SetStepModel(i, p.a[i], p.b[i], p.d[i], b1.back());
+    }
+    h.Condense();
+    const Eigen::Vector3d a0(0.4, -1.2, 0.8), offset(0.1, 0.2, -0.3);
+    h.BuildGradient(p.x0, p.u_ref, p.q, p.r, p.rho, offset, a0);
+    const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
+    Eigen::Matrix<double, 5, Eigen::Dynamic> states(5, 8);
+    h.Predict(z, states);
+    Vector5d x = p.x0;
+    Eigen::Vector3d a = a0;
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d u = p.Input(z, i);
+      x = p.a[i] * x + p.b[i] * u + b1[i] * a + p.d[i] + (p.b[i] + b1[i]) * offset;
+      a = alpha.cwiseProduct(a) + (Eigen::Vector3d::Ones() - alpha).cwiseProduct(u);
+      EXPECT_LT((states.col(i) - x).norm(), 1e-11 * (1.0 + x.norm())) << "hc " << hc << " i " << i;
+    }
+  }
+}
+
 TEST(Horizon, StepsUseNoHeap) {
   std::srand(9);
   const Problem p(10, 2);

@@ -116,25 +116,35 @@ class Horizon {
   /// Which block of U input i uses.
   int Block(int i) const { return i < hc_ ? i : hc_ - 1; }
 
-  /// Sets step i's model (i = 0 .. Hp−1). Call for every i, then Condense().
-  void SetStepModel(int i, const Matrix5d& a, const Matrix53d& b, const Vector5d& d);
+  /// Sets step i's model (i = 0 .. Hp−1): x_{i+1} = A x_i + B U_b(i) + B1 a_i + d,
+  /// a_i the lag state of the applied input (SetLag; b1 = 0 without a lag).
+  /// Call for every i, then Condense().
+  void SetStepModel(int i, const Matrix5d& a, const Matrix53d& b, const Vector5d& d,
+                    const Matrix53d& b1 = Matrix53d::Zero());
   /// The same model at every step (the FMPC): SetStepModel for all i + Condense().
-  void SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d);
-  /// Φ, Γ, D from the step models.
+  void SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d,
+                        const Matrix53d& b1 = Matrix53d::Zero());
+  /// A first-order lag of the applied input, per channel, sampled exactly:
+  /// a_{i+1} = α a_i + (1 − α) U_b(i) (docs/theory.md §9). Call once, before
+  /// the first Condense().
+  void SetLag(const Eigen::Vector3d& alpha);
+  /// Φ, Γ, D (and with a lag Ψ; always G) from the step models.
   void Condense();
 
   /// H from Γ, q (3 tracked-state weights) and R = diag(r). Call after
   /// Condense() when the model changed; it does not depend on x_0.
   void BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
 
-  /// Free response Φ x_0 + D + Γ (1 ⊗ d) and the gradient g for x_0, the
+  /// Free response Φ x_0 + D + G d and the gradient g for x_0, the
   /// input references u*_i (column i of u_ref, i = 0..Hp−1), q, r, the slack
   /// penalties ρ and a known input offset d added to every applied input
   /// (x_{i+1} = A_i x_i + B_i (U_b(i) + d) + d_i; the offset-free MPCs' d̂).
+  /// With a lag, the free response also has Ψ a_0 for the lag state a_0.
   void BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
                      const Eigen::Vector3d& q, const Eigen::Vector3d& r,
                      const Eigen::Ref<const Eigen::VectorXd>& rho,
-                     const Eigen::Vector3d& input_offset = Eigen::Vector3d::Zero());
+                     const Eigen::Vector3d& input_offset = Eigen::Vector3d::Zero(),
+                     const Eigen::Vector3d& lag_state = Eigen::Vector3d::Zero());
 
   /// Constraint family f at step i (1..Hp): lo − ξ_f ≤ a x_i + b ≤ hi + ξ_f.
   /// Uses the free response of the last BuildGradient. A family left unset at
@@ -165,6 +175,7 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
+  void CondenseLag();         // the lag terms of Γ and Ψ (Condense with SetLag)
   int RateRow(int k) const;   // first row of soft input pair k (k = rate_rows: its ξ_r ≥ 0 row)
   int InputRow(int k) const;  // hard input row k
   const int hp_, hc_;
@@ -173,7 +184,16 @@ class Horizon {
   const InputCostHorizon input_cost_;
   std::vector<Matrix5d> a_;
   std::vector<Matrix53d> b_;
+  std::vector<Matrix53d> b1_;  // lag-state input of each step (zero without a lag)
   std::vector<Vector5d> d_;
+  bool lag_ = false;
+  Eigen::Vector3d alpha_ = Eigen::Vector3d::Zero();
+  Eigen::MatrixXd lambda_;  // 3 × 3Hc: the lag state's dependence on U (Condense's scratch)
+  Eigen::MatrixXd carried_, carried_next_;  // 5 × 3Hc: the lag terms of Γ_i (scratch)
+  Eigen::Matrix<double, Eigen::Dynamic, 3>
+      psi_;  // 5Hp × 3: the states' dependence on the initial lag state a_0
+  Eigen::Matrix<double, Eigen::Dynamic, 3>
+      gd_;                  // 5Hp × 3: on a constant input offset d added to every applied input
   Eigen::MatrixXd phi_;     // 5Hp × 5
   Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
   Eigen::VectorXd dstack_;  // 5Hp

@@ -83,6 +83,16 @@ enum class Family {
 /// estimator (older ones are treated as this old).
 inline constexpr int kMaxDelaySteps = 4;
 
+/// What drives the prediction model over one sample: the decision input
+/// commanded, the lag state of the delivered input at the start (the lag
+/// model; without it the delivered input is the command) and the estimated
+/// input disturbance added to what is delivered.
+struct AppliedInput {
+  Eigen::Vector3d command = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lag = Eigen::Vector3d::Zero();
+  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
+};
+
 /// The net force of a decision input at one prediction step: u = w U + n
 /// (FMPC: the flat maps (15)-(17) at the step's linearisation state, affine
 /// in ν; LTV: the identity).
@@ -110,9 +120,12 @@ struct MpcModel {
   Eigen::Vector3d q;             ///< weights on e², ψ̃², ṽ² (units in options.hpp)
   Eigen::Vector3d r;             ///< weights on the decision input's components
   Eigen::VectorXd rho;           ///< L1 penalty per slack (families, then the rate slack)
-  Eigen::Matrix<double, Eigen::Dynamic, 2> polygon;  ///< friction-polygon side normals
-  Eigen::Matrix<double, 3, 5> disturbance_gain;      ///< L of the estimator (offset_free)
-  Eigen::Vector3d disturbance_max;                   ///< anti-windup bound on |d̂| per channel
+  Eigen::Matrix<double, Eigen::Dynamic, 2> polygon;     ///< friction-polygon side normals
+  Eigen::Matrix<double, 3, 5> disturbance_gain;         ///< L of the estimator (offset_free)
+  Eigen::Vector3d disturbance_max;                      ///< anti-windup bound on |d̂| per channel
+  bool lag = false;                                     ///< options.lag_model
+  Eigen::Vector3d lag_tau = Eigen::Vector3d::Zero();    ///< lag time constants, decision order [s]
+  Eigen::Vector3d lag_alpha = Eigen::Vector3d::Zero();  ///< exp(−T_s/τ) per decision channel
 };
 
 /// The mutable part of an MPC: everything a sample writes, sized at
@@ -140,8 +153,11 @@ struct MpcData {
   std::vector<ForceMap> force_maps;                    ///< per force step (limits.forces)
   // Offset-free estimation and delay compensation.
   Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
-  /// Decision inputs applied: [0] the last sample's, [j] j samples earlier.
+  /// Decision inputs applied: [0] the last sample's, [j] j samples earlier,
+  /// and the lag state when each began.
   std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> lag_applied{};
+  Eigen::Vector3d lag_state = Eigen::Vector3d::Zero();  ///< delivered input now (lag model)
   Vector5d y_prev = Vector5d::Zero();              ///< previous sample's measured prediction state
   model::ReferencePoint ref_prev;                  ///< its reference point
   double vx_prev = 0.0, t_prev = 0.0;              ///< its v_x [m/s] and time stamp [s]
@@ -179,10 +195,17 @@ class MpcController : public Controller {
   /// disturbance_b: the B of the estimator design (the decision input's
   /// one-sample effect); disturbance_scale: the channels' scale from
   /// acceleration units (FMPC: 1; LTV: m, m, I_z).
+  /// lag_tau: the lag time constants of the decision channels [s].
   MpcController(std::string name, const ControllerOptions& options, model::Reference reference,
                 double road_mu, const VehicleCapability& capability, TrackedRows tracked,
                 int force_steps, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
-                const Matrix53d& disturbance_b, const Eigen::Vector3d& disturbance_scale);
+                const Matrix53d& disturbance_b, const Eigen::Vector3d& disturbance_scale,
+                const Eigen::Vector3d& lag_tau);
+
+  /// The lag state after one sample of `command` (the command itself
+  /// without the lag model).
+  [[nodiscard]] Eigen::Vector3d LagStep(const Eigen::Vector3d& lag,
+                                        const Eigen::Vector3d& command) const noexcept;
 
   const MpcModel model_;
   MpcData data_;
@@ -195,12 +218,14 @@ class Mpc : public MpcController {
  public:
   const StepResult& Step(const Measurement& m) noexcept final;
   [[nodiscard]] PredictionSpace prediction_space() const noexcept final;
+  /// Also starts the lag state at the nominal input of the start.
+  void Reset(const Measurement& m) noexcept override;
 
  protected:
   Mpc(std::string name, const ControllerOptions& options, model::Reference reference,
       double road_mu, const VehicleCapability& capability, int force_steps,
       const Eigen::Vector3d& q, const Eigen::Vector3d& r, const Matrix53d& disturbance_b,
-      const Eigen::Vector3d& disturbance_scale);
+      const Eigen::Vector3d& disturbance_scale, const Eigen::Vector3d& lag_tau);
 
   /// The prediction state of a located measurement.
   [[nodiscard]] virtual X PredictionState(const model::Location& loc) const noexcept = 0;
@@ -210,10 +235,11 @@ class Mpc : public MpcController {
   /// feedforward is inside the flat map; LTV: the forces u* =
   /// model::ReferenceInput(ref)).
   [[nodiscard]] virtual U NominalDecisionInput(const model::ReferencePoint& ref) const noexcept = 0;
-  /// Next state of the prediction model from x under input u held for T_s at
-  /// reference ref with measured v_x [m/s] (the cold-start roll-out).
-  [[nodiscard]] virtual X Propagate(const X& x, const U& u, const model::ReferencePoint& ref,
-                                    double vx) const noexcept = 0;
+  /// Next state of the prediction model from x over T_s under `input` at
+  /// reference ref with measured v_x [m/s] (the cold-start roll-out, the
+  /// estimator's residual, delay compensation).
+  [[nodiscard]] virtual X Propagate(const X& x, const AppliedInput& input,
+                                    const model::ReferencePoint& ref, double vx) const noexcept = 0;
   /// Sets the step models along (x̄_i, ū_i, r_i), i = 0..Hp−1, of `data`,
   /// condenses and refactorises (LTV); nothing for a constant model. Returns
   /// false if the model is not finite.
@@ -267,7 +293,7 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
  private:
   model::FlatState PredictionState(const model::Location& loc) const noexcept override;
   model::FlatInput NominalDecisionInput(const model::ReferencePoint& ref) const noexcept override;
-  model::FlatState Propagate(const model::FlatState& x, const model::FlatInput& u,
+  model::FlatState Propagate(const model::FlatState& x, const AppliedInput& input,
                              const model::ReferencePoint& ref, double vx) const noexcept override;
   bool UpdateModel(MpcData&) const noexcept override { return true; }
   StateRow LimitRow(Family family, const model::FlatState& xbar,
@@ -277,7 +303,9 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
   ForceMap ForceMapAt(const model::FlatState& xbar,
                       const model::ReferencePoint& ref) const noexcept override;
 
-  const DiscreteAffine<5, 3> brunovsky_;  ///< the constant prediction model
+  const DiscreteAffine<5, 3> brunovsky_;  ///< the constant prediction model (no lag)
+  /// With the lag model: x⁺ = A x + B0 ν + B1 a (B0 = B, B1 = 0 without).
+  Matrix53d b0_, b1_;
   double s_force_ = 0.0;  ///< station of the last Force() location (Force's own data)
 };
 
@@ -295,7 +323,7 @@ class LtvController final : public Mpc<model::State, model::Input> {
  private:
   model::State PredictionState(const model::Location& loc) const noexcept override;
   model::Input NominalDecisionInput(const model::ReferencePoint& ref) const noexcept override;
-  model::State Propagate(const model::State& x, const model::Input& u,
+  model::State Propagate(const model::State& x, const AppliedInput& input,
                          const model::ReferencePoint& ref, double vx) const noexcept override;
   bool UpdateModel(MpcData& data) const noexcept override;
   StateRow LimitRow(Family family, const model::State& xbar,

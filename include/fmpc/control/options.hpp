@@ -154,6 +154,27 @@ struct LtvOptions {
 };
 
 /// Everything a controller is built from (one section `controller:` of a scenario).
+/// The first-order lag per force channel the lag-aware MPCs predict with
+/// (docs/theory.md §9): the allocation and actuators deliver a force command
+/// u as τ u̇_a + u_a = u. Defaults: measured on the twin-track plant behind
+/// the default allocation (docs/allocation.md §5: a 1 Hz sine per channel at
+/// the start of `paper`, τ = tan(phase)/ω).
+struct LagOptions {
+  double fx = 0.022;  ///< τ of F_x [s]
+  double fy = 0.053;  ///< τ of F_y [s]
+  double mz = 0.048;  ///< τ of M_z [s]
+
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("fx", self.fx,
+            {.unit = "s", .doc = "lag time constant of F_x", .min = 1e-4, .max = 2.0});
+    v.Field("fy", self.fy,
+            {.unit = "s", .doc = "lag time constant of F_y", .min = 1e-4, .max = 2.0});
+    v.Field("mz", self.mz,
+            {.unit = "s", .doc = "lag time constant of M_z", .min = 1e-4, .max = 2.0});
+  }
+};
+
 /// The feature switches of the full controllers `fmpc` and `ltv` are on by
 /// default; the paper-faithful `fmpc_paper`, `fmpc_paper_held` and
 /// `ltv_paper` run with all of them off (PaperOptions).
@@ -164,7 +185,12 @@ struct ControllerOptions {
   LtvOptions ltv;
   qp::QpSettings qp;
   EstimatorOptions estimator;
-  bool offset_free = true;             ///< disturbance estimate + target correction
+  LagOptions lag;
+  bool offset_free = true;  ///< disturbance estimate + target correction
+  /// Predict with the force channels' lag. Off by default: on the
+  /// twin-track plant the first-order model of the allocation's response
+  /// makes tracking worse (docs/results.md §7), so it is an option.
+  bool lag_model = false;
   bool resistance_feedforward = true;  ///< add drag and rolling resistance to F_x
   bool delay_compensation = true;      ///< predict a delayed measurement to the present
 
@@ -176,7 +202,10 @@ struct ControllerOptions {
             {.doc = "feed forward the vehicle's drag and rolling resistance in F_x"});
     v.Field("delay_compensation", self.delay_compensation,
             {.doc = "predict a delayed measurement forward with the applied inputs"});
+    v.Field("lag_model", self.lag_model,
+            {.doc = "predict with a first-order lag per force channel (controller.lag)"});
     v.Section("estimator", self.estimator);
+    v.Section("lag", self.lag);
     v.Section("horizon", self.horizon);
     v.Section("limits", self.limits);
     v.Section("fmpc", self.fmpc);
