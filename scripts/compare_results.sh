@@ -13,7 +13,8 @@
 #                         e.g. --set sim.plant=kinodynamic
 #   --controllers LIST    forwarded to `fmpc compare --controllers`
 #   --work DIR            results and the baseline build (default out/compare)
-#   --strict-keys         also fail on settings keys that only one build writes
+#   --strict-keys         also fail on settings keys and CSV columns that only one
+#                         build writes
 #
 # The baseline is built once in a git worktree of COMMIT (detached) at
 # DIR/baseline-<sha>/src, with its own build folder DIR/baseline-<sha>/build
@@ -29,7 +30,10 @@
 #                 runs[].metrics.step_time_us.{mean,p50,p99,max}
 #   *.csv:        the columns solve_time_us and step_time_us
 # Every other value is compared as the exact text the binary wrote (numbers
-# included), so the check is bit-identical at the printed precision.
+# included), so the check is bit-identical at the printed precision. CSV
+# columns are matched by name: a column that only one build writes (a log
+# column added or removed) is listed but not counted as a difference unless
+# --strict-keys; every column both write is compared.
 # summary.json's `settings` echoes the options (inputs, not results): a key
 # that only one build writes (an option added, renamed or removed) is listed
 # but not counted as a difference unless --strict-keys; a changed value of a
@@ -167,28 +171,37 @@ def compare_csv(a_path, b_path):
         b = f.read().splitlines()
     if not a or not b:
         return ([] if a == b else ["one file is empty"]), []
-    if a[0] != b[0]:
-        return [f"header differs: {a[0]!r} vs {b[0]!r}"], []
-    header = a[0].split(",")
-    keep = [i for i, name in enumerate(header) if name not in TIMING_COLUMNS]
-    diffs = []
+    ha, hb = a[0].split(","), b[0].split(",")
+    if len(set(ha)) != len(ha) or len(set(hb)) != len(hb):
+        return [f"repeated column names: {a[0]!r} vs {b[0]!r}"], []
+    # Columns only one build writes (added or removed) are listed, not compared
+    # (a failure with --strict-keys); the columns both write are compared by name.
+    only = [f"column {n}: only in the baseline" for n in ha if n not in hb] + [
+        f"column {n}: only in the new build" for n in hb if n not in ha]
+    common = [n for n in ha if n in hb and n not in TIMING_COLUMNS]
+    ia = {n: i for i, n in enumerate(ha)}
+    ib = {n: i for i, n in enumerate(hb)}
+    pairs = [(name, ia[name], ib[name]) for name in common]
+    diffs = list(only) if strict_keys else []
+    added = [] if strict_keys else only
     if len(a) != len(b):
         diffs.append(f"{len(a) - 1} vs {len(b) - 1} rows")
+    same_layout = ha == hb
     for row, (la, lb) in enumerate(zip(a[1:], b[1:]), start=1):
-        if la == lb:
+        if same_layout and la == lb:
             continue
         ca, cb = la.split(","), lb.split(",")
-        if len(ca) != len(cb):
+        if len(ca) != len(ha) or len(cb) != len(hb):
             diffs.append(f"row {row}: {len(ca)} vs {len(cb)} fields")
             continue
-        for i in keep:
-            if ca[i] != cb[i]:
-                diffs.append(f"row {row} {header[i]}: {ca[i]} vs {cb[i]}")
+        for name, i, j in pairs:
+            if ca[i] != cb[j]:
+                diffs.append(f"row {row} {name}: {ca[i]} vs {cb[j]}")
                 break
         if len(diffs) >= 5:
             diffs.append("...")
             break
-    return diffs, []
+    return diffs, added
 
 
 compared = identical = different = 0

@@ -1,3 +1,4 @@
 fmpc_add_module(NAME sim
-  SOURCES metrics.cpp kinodynamic_plant.cpp plants.cpp termination.cpp logger.cpp runner.cpp
+  SOURCES metrics.cpp disturbance.cpp kinodynamic_plant.cpp plants.cpp termination.cpp logger.cpp
+    runner.cpp
   DEPS fmpc::common fmpc::geometry fmpc::model fmpc::vehicle fmpc::control)

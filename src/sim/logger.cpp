@@ -29,6 +29,15 @@ void FillRow(LogRow& row, const RowSources& src) noexcept {
   row.fy_cmd = src.command.fy();
   row.mz_cmd = src.command.mz();
 
+  if (src.environment != nullptr) {
+    const Environment& env = *src.environment;
+    row.dist_fy = env.side_force;
+    row.dist_mz = env.yaw_moment;
+    row.road_mu = env.mu;
+    row.grade = env.grade;
+    row.bank = env.bank;
+  }
+
   if (src.controller != nullptr) {
     const control::StepResult& last = src.controller->last();
     row.solve_time_us = last.qp.solve_time_us;

@@ -6,6 +6,7 @@
 #include "fmpc/sim/plant.hpp"
 #include "fmpc/vehicle/maneuver.hpp"
 #include "fmpc/vehicle/plant.hpp"
+#include "fmpc/vehicle/tyre.hpp"
 
 namespace fmpc::sim {
 
@@ -23,16 +24,17 @@ int Ratio(double large, double small, const char* key, const char* of) {
   return static_cast<int>(n);
 }
 
-// The twin-track plant behind the control allocation (or the manoeuvre). The
-// allocation works with the scenario's road.mu (the controller's estimate);
-// the tyres see the environment's μ.
+// The twin-track plant (of PlantVehicle) behind the control allocation (or
+// the manoeuvre). The allocation works with the nominal vehicle and the
+// estimated μ; the tyres see the environment's μ.
 class TwinTrack final : public Plant {
  public:
   TwinTrack(const Scenario& sc, const Rates& rates)
-      : vehicle_(sc.vehicle),
-        mu_(sc.road.mu),
+      : vehicle_(PlantVehicle(sc)),
+        mu_(EstimatedMu(sc)),
+        mu_start_(sc.road.MuAt(sc.initial.s)),
         steps_(rates.plant_steps),
-        plant_(sc.vehicle, vehicle::PlantOptions{.step = sc.sim.dt}),
+        plant_(vehicle_, vehicle::PlantOptions{.step = sc.sim.dt}),
         allocator_(sc.vehicle, sc.allocation, rates.allocation_period),
         maneuver_(sc.maneuver) {}
 
@@ -43,7 +45,7 @@ class TwinTrack final : public Plant {
     vehicle::PlantState ps = vehicle::RollingState(vehicle_, vx0, x0, y0, psi0);
     ps.vy = initial.vy;
     ps.yaw_rate = initial.yaw_rate;
-    plant_.Reset(ps, mu_);
+    plant_.Reset(ps, mu_start_);
     allocator_.Reset();
   }
 
@@ -83,14 +85,15 @@ class TwinTrack final : public Plant {
   bool Advance(const ForceLaw&, const Environment& env) noexcept override {
     bool ok = true;
     for (int j = 0; j < steps_; ++j) {
-      ok = plant_.Step(command_, env.mu) != vehicle::PlantStatus::kNonFinite && ok;
+      ok = plant_.Step(command_, env) != vehicle::PlantStatus::kNonFinite && ok;
     }
     return ok;
   }
 
  private:
-  vehicle::VehicleParams vehicle_;
-  double mu_;
+  vehicle::VehicleParams vehicle_;  // the plant's (PlantVehicle)
+  double mu_;                       // the allocation's estimate
+  double mu_start_;                 // the true μ at the start
   int steps_;
   vehicle::Plant plant_;
   control::Allocator allocator_;
@@ -101,8 +104,11 @@ class TwinTrack final : public Plant {
 // The tracking model itself, driven by the forces (model-exact).
 class ModelExact final : public Plant {
  public:
-  ModelExact(const Scenario& sc, const model::Reference& reference, const Rates& rates)
-      : dt_(sc.sim.dt), steps_(rates.plant_steps), plant_(reference) {}
+  ModelExact(const Scenario& sc, const model::Reference& reference, const Rates& rates,
+             const vehicle::VehicleParams& vehicle)
+      : dt_(sc.sim.dt),
+        steps_(rates.plant_steps),
+        plant_(reference, vehicle.mass, vehicle.yaw_inertia) {}
 
   void Reset(const InitialOptions& initial, const model::ReferencePoint& r0, double vx0) override {
     const double theta = initial.heading_error;
@@ -132,7 +138,8 @@ class ModelExact final : public Plant {
     row.mz = u.mz();
   }
 
-  bool Advance(const ForceLaw& force, const Environment&) noexcept override {
+  bool Advance(const ForceLaw& force, const Environment& env) noexcept override {
+    plant_.set_environment(env);
     for (int j = 0; j < steps_; ++j) plant_.Step(force, dt_);
     return true;  // a non-finite state is caught by the next Measure
   }
@@ -155,13 +162,34 @@ Rates RatesOf(const Scenario& sc) {
   return r;
 }
 
+vehicle::VehicleParams PlantVehicle(const Scenario& sc) {
+  const PlantOptions& p = sc.plant;
+  vehicle::VehicleParams v = sc.vehicle;
+  if (!(v.lf + p.cg_shift > 0.0 && v.lr - p.cg_shift > 0.0)) {
+    ThrowInputError({"", 0, "plant.cg_shift"},
+                    "a shift that keeps the CG between the axles, in (" + NumberText(-v.lf) + ", " +
+                        NumberText(v.lr) + ") m",
+                    NumberText(p.cg_shift));
+  }
+  v.mass *= p.mass_scale;
+  v.yaw_inertia *= p.yaw_inertia_scale;
+  v.lf += p.cg_shift;
+  v.lr -= p.cg_shift;
+  v.tyre = vehicle::WithCorneringStiffnessScale(v.tyre, p.cornering_stiffness_scale);
+  const bool differs = p.mass_scale != 1.0 || p.yaw_inertia_scale != 1.0 ||
+                       p.cornering_stiffness_scale != 1.0 || p.cg_shift != 0.0;
+  // Heavier or stiffer: the low-speed slip floors grow with the fast modes so
+  // that RK4 at sim.dt stays stable (they act only below those speeds).
+  return differs ? vehicle::WithStableSlipFloors(v, sc.sim.dt) : v;
+}
+
 std::unique_ptr<Plant> MakePlant(const Scenario& scenario, const model::Reference& reference,
                                  const Rates& rates) {
   switch (scenario.sim.plant) {
     case PlantKind::kTwinTrack:
       return std::make_unique<TwinTrack>(scenario, rates);
     case PlantKind::kKinodynamic:
-      return std::make_unique<ModelExact>(scenario, reference, rates);
+      return std::make_unique<ModelExact>(scenario, reference, rates, PlantVehicle(scenario));
   }
   return nullptr;
 }

@@ -49,7 +49,10 @@ void SimOptions::Validate() const {
   }
 }
 
-void Scenario::Validate() const { (void)RatesOf(*this); }
+void Scenario::Validate() const {
+  (void)RatesOf(*this);
+  (void)PlantVehicle(*this);
+}
 
 std::vector<std::string_view> RunNames() {
   std::vector<std::string_view> names;
@@ -156,7 +159,8 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   const model::Reference& ref = *reference_;
   // Construction (allocates; throws InputError on bad options).
   const std::unique_ptr<control::Controller> controller =
-      name == kOpenLoop ? nullptr : control::MakeController(name, sc.controller, ref, sc.road.mu);
+      name == kOpenLoop ? nullptr
+                        : control::MakeController(name, sc.controller, ref, EstimatedMu(sc));
   const std::unique_ptr<Plant> plant = MakePlant(sc, ref, rates_);
   Sensor sensor(sc.sim);
   const Disturbances disturbances(sc);
@@ -193,9 +197,10 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     // Log the state at t with the commands decided at t.
     const model::Location loc = ref.Locate(truth.body, s_log);
     s_log = loc.projection.s;
-    FillRow(row,
-            {t, &truth, &loc, control::SoftLimits(sc.controller.limits, sc.road.mu, truth.body.vx),
-             u, controller.get()});
+    const Environment env = disturbances.At(t, s_log, loc.ref.psi_p);
+    FillRow(row, {t, &truth, &loc,
+                  control::SoftLimits(sc.controller.limits, EstimatedMu(sc), truth.body.vx), u,
+                  controller.get(), &env});
     plant->Log(row, u);
 
     ended = end.After(row, k);
@@ -210,8 +215,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     }
     // Continuous flat feedforward sees the state at every RK4 stage of the
     // model-exact plant; with measurement noise the force is held.
-    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()},
-                        disturbances.At(t, row.s))) {
+    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()}, env)) {
       ended = Termination::kNonFinite;
     }
   }

@@ -74,6 +74,53 @@ PlantState RollingState(const VehicleParams& params, double vx, double x, double
   return s;
 }
 
+namespace {
+
+// The plant's fast modes (docs/vehicle.md §3.5), the slip-damped ones at a
+// slip floor of 1 m/s (their rate scales with 1 / floor).
+struct FastModes {
+  double cx = 0.0;                // C_x at the worst load [N]
+  double wheel_v = 0.0;           // wheel spin against the damped slip, λ v_low_long [m/s²]
+  double lateral_v = 0.0;         // lateral/yaw against the damped slip angle, λ v_low_lat [m/s²]
+  std::array<double, 2> brake{};  // fading brake at standstill, front and rear, λ [1/s]
+};
+
+FastModes FastModesOf(const VehicleParams& p) {
+  const std::array<double, kNumWheels> fz = StaticWheelLoads(p);
+  const double fz_max = kLoadMargin * *std::max_element(fz.begin(), fz.end());
+  const double r = p.wheel_radius;
+  FastModes f;
+  // Wheel spin: λ = (R²/I_w + 4/m) C_x(F_z) / v_low; the brake: λ = T_brake / (I_w ω_fade).
+  f.cx = LongitudinalStiffness(p.tyre, fz_max);
+  f.wheel_v = (r * r / p.wheel_inertia + 4.0 / p.mass) * f.cx;
+  for (const int axle : {0, 1}) {
+    const TorqueActuatorParams& t = axle == 0 ? p.torque_front : p.torque_rear;
+    f.brake[axle] = t.brake_torque_max / (p.wheel_inertia * t.brake_fade_speed);
+  }
+  // Lateral/yaw: λ = Σ C_y(F_z) (1/m + x_i²/I_z) / v_low_lat.
+  const double cy_max = CorneringStiffness(p.tyre, fz_max);
+  for (int i = 0; i < kNumWheels; ++i) {
+    f.lateral_v += cy_max * (1.0 / p.mass + p.WheelX(i) * p.WheelX(i) / p.yaw_inertia);
+  }
+  return f;
+}
+
+}  // namespace
+
+VehicleParams WithStableSlipFloors(const VehicleParams& params, double step) {
+  const FastModes f = FastModesOf(params);
+  const double rate_limit = kRk4RealLimit / step;
+  constexpr double kMargin = 1.0 + 1e-9;  // strictly inside the limit after rounding
+  VehicleParams p = params;
+  for (const double brake : f.brake) {
+    if (brake < rate_limit) {  // else no floor helps (the constructor says what does)
+      p.slip.v_low_long = std::max(p.slip.v_low_long, kMargin * f.wheel_v / (rate_limit - brake));
+    }
+  }
+  p.slip.v_low_lat = std::max(p.slip.v_low_lat, kMargin * f.lateral_v / rate_limit);
+  return p;
+}
+
 Plant::Plant(const VehicleParams& params, const PlantOptions& options)
     : params_(params), options_(options), tyre_(params.tyre) {
   CheckOptions(params_);
@@ -86,18 +133,14 @@ Plant::Plant(const VehicleParams& params, const PlantOptions& options)
   }
 
   // Fast modes of the plant and the step they allow (docs/vehicle.md §3.5).
-  const double fz_max = kLoadMargin * *std::max_element(fz_static_.begin(), fz_static_.end());
+  const FastModes modes = FastModesOf(params_);
   const double r = params_.wheel_radius;
   for (const bool front : {true, false}) {
     const TorqueActuatorParams& t = front ? params_.torque_front : params_.torque_rear;
     const char* axle = front ? "torque_front" : "torque_rear";
-    // Wheel spin against the damped slip: λ = (R²/I_w + 4/m) C_x(F_z) / v_low, plus
-    // the fading brake at standstill, λ = T_brake / (I_w ω_fade).
-    const double cx = LongitudinalStiffness(params_.tyre, fz_max);
-    const double wheel =
-        (r * r / params_.wheel_inertia + 4.0 / params_.mass) * cx / params_.slip.v_low_long;
-    const double cx_v = cx / params_.slip.v_low_long;
-    const double brake = t.brake_torque_max / (params_.wheel_inertia * t.brake_fade_speed);
+    const double wheel = modes.wheel_v / params_.slip.v_low_long;
+    const double cx_v = modes.cx / params_.slip.v_low_long;
+    const double brake = modes.brake[front ? 0 : 1];
     const double rate_limit = kRk4RealLimit / dt;
     if (brake < rate_limit) {  // a larger v_low_long damps the wheel mode enough
       CheckStable(wheel + brake, dt, "slip.v_low_long",
@@ -120,12 +163,7 @@ Plant::Plant(const VehicleParams& params, const PlantOptions& options)
                 "a time constant >= " + NumberText(dt / kRk4RealLimit) + " s");
   }
   // Lateral/yaw motion against the damped slip angle at standstill.
-  double lateral = 0.0;
-  const double cy_max = CorneringStiffness(params_.tyre, fz_max);
-  for (int i = 0; i < kNumWheels; ++i) {
-    lateral += cy_max * (1.0 / params_.mass + wheel_x_[i] * wheel_x_[i] / params_.yaw_inertia);
-  }
-  lateral /= params_.slip.v_low_lat;
+  const double lateral = modes.lateral_v / params_.slip.v_low_lat;
   CheckStable(lateral, dt, "slip.v_low_lat",
               "slip.v_low_lat >= " +
                   NumberText(lateral * params_.slip.v_low_lat * dt / kRk4RealLimit) + " m/s");
@@ -144,20 +182,24 @@ void Plant::Reset(const PlantState& state, double mu) {
   }
   x_ = x;
   state_ = state;
-  mu_ = mu;
+  env_ = Environment{.mu = mu};
   time_ = 0.0;
   for (int i = 0; i < kNumWheels; ++i) {
     steer_cmd_[i] = state.steer[i];
     torque_cmd_[i] = state.torque[i];
   }
-  Evaluate(x_, mu_, true, kin_);
+  Evaluate(x_, env_, true, kin_);
   UpdateOutput();
 }
 
-void Plant::Evaluate(const StateVector& x, double mu, bool partials, Kinetics& k) const noexcept {
+void Plant::Evaluate(const StateVector& x, const Environment& env, bool partials,
+                     Kinetics& k) const noexcept {
   const VehicleParams& p = params_;
   const double vx = x[kVx], vy = x[kVy], gamma = x[kGamma];
   const double length = p.wheelbase();
+  const double mu = env.mu;
+  // The weight's share normal to the road (1 on a flat road).
+  const double load_factor = std::cos(env.grade) * std::cos(env.bank);
 
   // Quasi-static load transfer from the (lagged) ground forces; aero drag acts at
   // the CG height and pitches nothing.
@@ -169,7 +211,7 @@ void Plant::Evaluate(const StateVector& x, double mu, bool partials, Kinetics& k
 
   k.fx = k.fy = k.mz = 0.0;
   for (int i = 0; i < kNumWheels; ++i) {
-    const double fz = std::max(fz_static_[i] + dfz[i], 0.0);
+    const double fz = std::max(fz_static_[i] * load_factor + dfz[i], 0.0);
     // Wheel-centre velocity in the body frame, then in the wheel frame.
     const double ub = vx - gamma * wheel_y_[i];
     const double vb = vy + gamma * wheel_x_[i];
@@ -208,19 +250,21 @@ void Plant::Evaluate(const StateVector& x, double mu, bool partials, Kinetics& k
   k.drag = 0.5 * p.air_density * p.drag_area * vx * std::abs(vx);
   // Smooth sign of v_x: z / sqrt(1 + z²), z = v_x / rolling_speed.
   const double z = vx / p.slip.rolling_speed;
-  k.rolling = p.rolling_resistance * p.mass * kGravity * z / std::sqrt(1.0 + z * z);
+  k.rolling = p.rolling_resistance * p.mass * kGravity * load_factor * z / std::sqrt(1.0 + z * z);
 }
 
-void Plant::Derivative(const StateVector& x, const Kinetics& k, StateVector& dx) const noexcept {
+void Plant::Derivative(const StateVector& x, const Kinetics& k, const Environment& env,
+                       StateVector& dx) const noexcept {
   const VehicleParams& p = params_;
   const double psi = x[kPsi], vx = x[kVx], vy = x[kVy], gamma = x[kGamma];
   const double cpsi = std::cos(psi), spsi = std::sin(psi);
+  const SlopeGravity g = GravityOnSlope(env.grade, env.bank, psi - env.road_heading);
   dx[kX] = vx * cpsi - vy * spsi;
   dx[kY] = vx * spsi + vy * cpsi;
   dx[kPsi] = gamma;
-  dx[kVx] = (k.fx - k.drag - k.rolling) / p.mass + vy * gamma;
-  dx[kVy] = k.fy / p.mass - vx * gamma;
-  dx[kGamma] = k.mz / p.yaw_inertia;
+  dx[kVx] = (k.fx - k.drag - k.rolling) / p.mass + g.ax + vy * gamma;
+  dx[kVy] = (k.fy + env.side_force) / p.mass + g.ay - vx * gamma;
+  dx[kGamma] = (k.mz + env.yaw_moment) / p.yaw_inertia;
   for (int i = 0; i < kNumWheels; ++i) {
     dx[kOmega + i] = (k.wheel_torque[i] - p.wheel_radius * k.tyre[i].fx) / p.wheel_inertia;
     const SteerActuatorParams& sa = p.Steer(i);
@@ -233,13 +277,26 @@ void Plant::Derivative(const StateVector& x, const Kinetics& k, StateVector& dx)
   dx[kLoadFy] = (k.fy - x[kLoadFy]) / tau;
 }
 
-PlantStatus Plant::Step(const ActuatorCommand& cmd, double mu) noexcept {
-  PlantStatus status = PlantStatus::kOk;
-  if (!(mu >= 0.0)) {  // NaN or negative: keep the previous μ
-    mu = mu_;
+Environment Plant::Sanitized(const Environment& in, PlantStatus& status) const noexcept {
+  Environment env = in;
+  if (!(env.mu >= 0.0)) {  // NaN or negative: keep the previous μ
+    env.mu = env_.mu;
     status = PlantStatus::kInvalidInput;
   }
-  mu = std::min(mu, kMuMax);
+  env.mu = std::min(env.mu, kMuMax);
+  for (auto field : {&Environment::side_force, &Environment::yaw_moment, &Environment::grade,
+                     &Environment::bank, &Environment::road_heading}) {
+    if (!std::isfinite(env.*field)) {
+      env.*field = env_.*field;
+      status = PlantStatus::kInvalidInput;
+    }
+  }
+  return env;
+}
+
+PlantStatus Plant::Step(const ActuatorCommand& cmd, const Environment& environment) noexcept {
+  PlantStatus status = PlantStatus::kOk;
+  const Environment env = Sanitized(environment, status);
   for (int i = 0; i < kNumWheels; ++i) {
     const SteerActuatorParams& sa = params_.Steer(i);
     const TorqueActuatorParams& ta = params_.Torque(i);
@@ -257,31 +314,34 @@ PlantStatus Plant::Step(const ActuatorCommand& cmd, double mu) noexcept {
     torque_cmd_[i] =
         std::clamp(torque, -ta.brake_torque_max, ta.driven ? ta.drive_torque_max : 0.0);
   }
-  if (mu != mu_) Evaluate(x_, mu, false, kin_);  // the cached first stage used the old μ
+  // The cached first stage used the old μ and slope.
+  if (env.mu != env_.mu || env.grade != env_.grade || env.bank != env_.bank) {
+    Evaluate(x_, env, false, kin_);
+  }
 
   const double h = options_.step;
   StateVector k1, k2, k3, k4, xs;
-  Derivative(x_, kin_, k1);
+  Derivative(x_, kin_, env, k1);
   xs = x_ + 0.5 * h * k1;
-  Evaluate(xs, mu, false, stage_kin_);
-  Derivative(xs, stage_kin_, k2);
+  Evaluate(xs, env, false, stage_kin_);
+  Derivative(xs, stage_kin_, env, k2);
   xs = x_ + 0.5 * h * k2;
-  Evaluate(xs, mu, false, stage_kin_);
-  Derivative(xs, stage_kin_, k3);
+  Evaluate(xs, env, false, stage_kin_);
+  Derivative(xs, stage_kin_, env, k3);
   xs = x_ + h * k3;
-  Evaluate(xs, mu, false, stage_kin_);
-  Derivative(xs, stage_kin_, k4);
+  Evaluate(xs, env, false, stage_kin_);
+  Derivative(xs, stage_kin_, env, k4);
   xs = x_ + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 
   if (!xs.allFinite()) {
-    Evaluate(x_, mu_, true, kin_);  // restore the cache for the unchanged state
+    Evaluate(x_, env_, true, kin_);  // restore the cache for the unchanged state
     return PlantStatus::kNonFinite;
   }
   x_ = xs;
-  mu_ = mu;
+  env_ = env;
   time_ += h;
   state_ = Unpack(x_);
-  Evaluate(x_, mu_, true, kin_);
+  Evaluate(x_, env_, true, kin_);
   UpdateOutput();
   return status;
 }
@@ -306,11 +366,11 @@ void Plant::UpdateOutput() noexcept {
   }
   o.resultant = Eigen::Vector3d(kin_.fx, kin_.fy, kin_.mz);
   o.ax = (kin_.fx - kin_.drag - kin_.rolling) / params_.mass;
-  o.ay = kin_.fy / params_.mass;
-  o.yaw_accel = kin_.mz / params_.yaw_inertia;
+  o.ay = (kin_.fy + env_.side_force) / params_.mass;  // gravity is not sensed
+  o.yaw_accel = (kin_.mz + env_.yaw_moment) / params_.yaw_inertia;
   o.drag = kin_.drag;
   o.rolling = kin_.rolling;
-  o.mu = mu_;
+  o.mu = env_.mu;
 }
 
 }  // namespace fmpc::vehicle

@@ -167,6 +167,13 @@ TyreForces BrushTyre::Evaluate(double fz, double kappa, double alpha, double mu)
   return {fx, fy, dfx_dkappa, dfy_dalpha};
 }
 
+TyreParams WithCorneringStiffnessScale(const TyreParams& tyre, double scale) noexcept {
+  TyreParams scaled = tyre;
+  scaled.magic_formula.p_ky1 *= scale;
+  scaled.brush.cy *= scale;
+  return scaled;
+}
+
 double CorneringStiffness(const TyreParams& tyre, double fz) noexcept {
   return Tyre(tyre).Evaluate(fz, 0.0, 0.0, tyre.mu_nominal).dfy_dalpha;
 }

@@ -1,3 +1,3 @@
 fmpc_add_test(NAME sim_tests
-  SOURCES metrics_test.cpp closed_loop_test.cpp parts_test.cpp
+  SOURCES metrics_test.cpp closed_loop_test.cpp parts_test.cpp disturbance_test.cpp
   DEPS fmpc::sim fmpc::scenario)

@@ -1,5 +1,5 @@
 fmpc_add_test(NAME vehicle_tests
-  SOURCES tyre_test.cpp plant_test.cpp maneuver_test.cpp params_test.cpp
+  SOURCES tyre_test.cpp plant_test.cpp maneuver_test.cpp params_test.cpp mismatch_test.cpp
   DEPS fmpc::vehicle)
 
 # The shipped vehicle files, loaded through the YAML reader (a higher layer;

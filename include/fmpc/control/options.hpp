@@ -106,6 +106,7 @@ struct LtvOptions {
 
 /// Everything a controller is built from (one section `controller:` of a scenario).
 struct ControllerOptions {
+  double mu_estimate = 0.0;  ///< μ the controller, MPC limits and allocation assume; 0: road.mu
   HorizonOptions horizon;
   LimitOptions limits;
   FmpcOptions fmpc;
@@ -114,6 +115,11 @@ struct ControllerOptions {
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
+    v.Field("mu_estimate", self.mu_estimate,
+            {.unit = "-",
+             .doc = "friction the controller, MPC limits and allocation assume (0: road.mu)",
+             .min = 0.0,
+             .max = 2.0});
     v.Section("horizon", self.horizon);
     v.Section("limits", self.limits);
     v.Section("fmpc", self.fmpc);

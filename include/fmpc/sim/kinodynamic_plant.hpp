@@ -8,6 +8,15 @@
 // velocities v_x (consistent with x), v_y, γ, so that projecting that pose
 // back gives s and x again (exactly while |e| < 1/|κ|).
 //
+// The plant's own mass and yaw inertia (plant.mass_scale, yaw_inertia_scale)
+// may differ from the reference's model; cg_shift and the tyres do not enter
+// model (3)-(7). The environment adds a body wrench to the input:
+//   F_x + m a_x,g,   F_y + F_side + m a_y,g,   M_z + M_ext
+// with (a_x,g, a_y,g) = GravityOnSlope(grade, bank, θ) (vehicle/environment.hpp),
+// θ = ψ̃ + ψ_pv the heading relative to the path tangent; on a straight path
+// at θ = 0 that is (F_x − m g sin(grade), F_y + F_side − m g cos(grade) sin(bank)).
+// μ is ignored (no tyres).
+//
 // Step integrates with classical RK4 over dt, calling the force law at every
 // stage: a controller's Force(measurement) makes the input a continuous
 // function of the state (continuous flat feedforward), a held force makes it
@@ -17,12 +26,22 @@
 #include "fmpc/control/controller.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/model/types.hpp"
+#include "fmpc/vehicle/environment.hpp"
 
 namespace fmpc::sim {
 
 class KinodynamicPlant {
  public:
-  explicit KinodynamicPlant(const model::Reference& reference) noexcept : reference_(reference) {}
+  /// The plant of the reference's own model (mass, yaw inertia).
+  explicit KinodynamicPlant(const model::Reference& reference) noexcept
+      : KinodynamicPlant(reference, reference.params().mass, reference.params().yaw_inertia) {}
+  /// A plant of mass [kg] and yaw_inertia [kg m²] tracking `reference` (kept
+  /// by reference).
+  KinodynamicPlant(const model::Reference& reference, double mass, double yaw_inertia) noexcept;
+
+  /// The environment the following steps integrate in (held; default: flat
+  /// road, still air).
+  void set_environment(const vehicle::Environment& environment) noexcept { env_ = environment; }
 
   /// State at station s [m] with tracking state x.
   void Reset(double s, const model::State& x) noexcept;
@@ -52,7 +71,10 @@ class KinodynamicPlant {
   [[nodiscard]] control::Measurement measurement() const noexcept {
     return MeasurementOf(y_, time_);
   }
-  /// Accelerometer at the CG for force u: [F_x/m, F_y/m] [m/s²].
+  [[nodiscard]] double mass() const noexcept { return params_.mass; }                ///< [kg]
+  [[nodiscard]] double yaw_inertia() const noexcept { return params_.yaw_inertia; }  ///< [kg m²]
+  /// Accelerometer at the CG for force u: [F_x/m, (F_y + F_side)/m] [m/s²]
+  /// (gravity is not sensed).
   [[nodiscard]] Eigen::Vector2d Accelerometer(const model::Input& u) const noexcept;
 
  private:
@@ -61,6 +83,8 @@ class KinodynamicPlant {
   void Derivative(const Vec6& y, const model::Input& u, Vec6& dy) const noexcept;
 
   const model::Reference& reference_;
+  model::ModelParams params_;  // the reference's, with the plant's mass and yaw inertia
+  vehicle::Environment env_;
   Vec6 y_ = Vec6::Zero();
   double time_ = 0.0;
 };

@@ -34,6 +34,9 @@ struct LogRow {
   int mpc_step = 0;                             ///< 1 where a new MPC solve happened
   std::string_view status = "open_loop";        ///< latest solve status name
   int fallback = 0;                             ///< 1 when the command is a fallback
+  double dist_fy = 0, dist_mz = 0;              ///< external side force [N], yaw moment [N m]
+  double road_mu = 0;                           ///< true μ under the vehicle
+  double grade = 0, bank = 0;                   ///< road slope [rad]
 
   /// The columns in CSV order, in the one visitor style of
   /// fmpc/common/options.hpp: v.Field(column, value, FieldSpec) with a double,
@@ -89,6 +92,13 @@ struct LogRow {
     v.Field("status", self.status, {.doc = "status name of the latest solve"});
     v.Field("fallback", self.fallback,
             {.unit = "-", .doc = "1 when the command is the fallback, else 0"});
+    v.Field("dist_fy", self.dist_fy,
+            {.unit = "N", .doc = "external side force at the CG (disturbance), + left"});
+    v.Field("dist_mz", self.dist_mz,
+            {.unit = "N m", .doc = "external yaw moment (disturbance), + counter-clockwise"});
+    v.Field("road_mu", self.road_mu, {.unit = "-", .doc = "true road friction under the CG"});
+    v.Field("grade", self.grade, {.unit = "rad", .doc = "road grade, + uphill"});
+    v.Field("bank", self.bank, {.unit = "rad", .doc = "road bank, + left side up"});
   }
 
  private:

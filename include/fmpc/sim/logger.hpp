@@ -7,6 +7,7 @@
 //   limits           vy_limit, yaw_rate_limit            (at the true v_x)
 //   command          fx_cmd, fy_cmd, mz_cmd              (the controller's forces)
 //   controller       solve_time_us, step_time_us, qp_iterations, status, fallback
+//   environment      dist_fy, dist_mz, road_mu, grade, bank   (Disturbances::At)
 //   plant            ax, ay, fx, fy, mz and the wheels   (Plant::Log)
 //   runner           mpc_step
 //
@@ -19,17 +20,19 @@
 #include "fmpc/control/controller.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/model/types.hpp"
+#include "fmpc/sim/disturbance.hpp"
 #include "fmpc/sim/log.hpp"
 
 namespace fmpc::sim {
 
 struct RowSources {
-  double t = 0.0;                                   ///< time [s]
-  const control::Measurement* truth = nullptr;      ///< true state
-  const model::Location* location = nullptr;        ///< truth located on the reference
-  std::array<double, 2> limits{};                   ///< {v_y,max, γ_max} at the true v_x
+  double t = 0.0;                               ///< time [s]
+  const control::Measurement* truth = nullptr;  ///< true state
+  const model::Location* location = nullptr;    ///< truth located on the reference
+  std::array<double, 2> limits{};  ///< {v_y,max, γ_max} at the true v_x (estimated μ)
   model::Input command = model::Input::Zero();      ///< commanded global forces
   const control::Controller* controller = nullptr;  ///< nullptr for an open-loop run
+  const Environment* environment = nullptr;         ///< the plant's surroundings (nullptr: none)
 };
 
 /// Writes every column but the plant's and mpc_step.

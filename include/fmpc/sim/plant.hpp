@@ -14,6 +14,10 @@
 //   ok = plant.Advance(force_law, environment);   integrate one allocation period
 // Measure, Command, Log and Advance are noexcept and allocation-free.
 //
+// The plant may differ from the controller's model (PlantVehicle below), and
+// it integrates in the environment the runner hands to Advance (the true μ,
+// side wind, grade and bank: disturbance.hpp).
+//
 // A new plant: a class implementing Plant, its case in MakePlant (both in
 // src/sim/plants.cpp) and its name in kPlantKindNames (scenario.hpp).
 #pragma once
@@ -26,6 +30,7 @@
 #include "fmpc/sim/disturbance.hpp"
 #include "fmpc/sim/log.hpp"
 #include "fmpc/sim/scenario.hpp"
+#include "fmpc/vehicle/params.hpp"
 
 namespace fmpc::sim {
 
@@ -78,8 +83,19 @@ class Plant {
   virtual bool Advance(const ForceLaw& force, const Environment& environment) noexcept = 0;
 };
 
+/// The vehicle the plants simulate: the scenario's (nominal) vehicle with
+/// plant.* applied: mass × mass_scale, I_z × yaw_inertia_scale, every tyre's
+/// cornering stiffness × cornering_stiffness_scale (WithCorneringStiffnessScale),
+/// l_f + cg_shift and l_r − cg_shift (wheelbase kept; the static loads follow).
+/// A plant that differs also gets its slip floors raised where its faster
+/// modes need it for RK4 at sim.dt (vehicle::WithStableSlipFloors).
+/// The controller, the allocation and the MPC limits keep scenario.vehicle.
+/// Throws InputError naming plant.cg_shift when the CG leaves the wheelbase.
+[[nodiscard]] vehicle::VehicleParams PlantVehicle(const Scenario& scenario);
+
 /// The plant sim.plant names, for `reference` (kept by reference: it must
-/// outlive the plant).
+/// outlive the plant). Both take PlantVehicle(scenario): the twin-track plant
+/// all of it, the model-exact plant its mass and yaw inertia.
 [[nodiscard]] std::unique_ptr<Plant> MakePlant(const Scenario& scenario,
                                                const model::Reference& reference,
                                                const Rates& rates);

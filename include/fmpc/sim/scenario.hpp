@@ -4,16 +4,19 @@
 //
 //   name, description
 //   vehicle:    file (a vehicles/*.yaml name or path) + any VehicleParams key as an override
-//   road:       RoadOptions
+//   road:       RoadOptions (friction, patches, grade, bank)
 //   path:       geometry::PathOptions       speed: geometry::SpeedOptions
 //   reference:  ReferenceOptions (sideslip amendment)
 //   initial:    InitialOptions
 //   controller: control::ControllerOptions  allocation: control::AllocationOptions
 //   sim:        SimOptions                  maneuver: vehicle::ManeuverOptions (open loop)
+//   plant:      PlantOptions (plant/model mismatch)
+//   disturbance: DisturbanceOptions (side wind)
 #pragma once
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "fmpc/common/options.hpp"
 #include "fmpc/control/allocation.hpp"
@@ -24,13 +27,99 @@
 
 namespace fmpc::sim {
 
-struct RoadOptions {
-  double mu = 1.0;  ///< tyre-road friction coefficient, uniform [-]
+/// Range of a road friction coefficient [-] (road.mu, a patch's mu).
+inline constexpr FieldSpec kRoadMuSpec{
+    .unit = "-", .doc = "tyre-road friction coefficient", .min = 0.05, .max = 2.0};
+
+/// A stretch of road with its own friction: μ = mu for s_start <= s < s_end.
+struct FrictionPatch {
+  double s_start = 0.0;  ///< first station of the patch [m]
+  double s_end = 0.0;    ///< station where the patch ends [m]
+  double mu = 1.0;       ///< friction on the patch [-]
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
-    v.Field("mu", self.mu,
-            {.unit = "-", .doc = "tyre-road friction coefficient", .min = 0.05, .max = 2.0});
+    v.Field("s_start", self.s_start,
+            {.unit = "m", .doc = "station where the patch starts", .min = 0.0, .required = true});
+    v.Field("s_end", self.s_end,
+            {.unit = "m", .doc = "station where the patch ends (> s_start)", .required = true});
+    FieldSpec mu = kRoadMuSpec;
+    mu.doc = "friction on the patch";
+    mu.required = true;
+    v.Field("mu", self.mu, mu);
+  }
+};
+
+/// The road: friction (uniform, with patches by station) and slope.
+struct RoadOptions {
+  double mu = 1.0;                     ///< tyre-road friction coefficient off the patches [-]
+  double grade = 0.0;                  ///< grade θ, + uphill along the path [rad]
+  double bank = 0.0;                   ///< bank φ, + left side up [rad]
+  std::vector<FrictionPatch> patches;  ///< friction patches by station, in order, disjoint
+
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mu", self.mu, kRoadMuSpec);
+    v.Field("grade", self.grade,
+            {.unit = "rad", .doc = "road grade, + uphill", .min = -0.5, .max = 0.5});
+    v.Field("bank", self.bank,
+            {.unit = "rad", .doc = "road bank, + left side up", .min = -0.5, .max = 0.5});
+    v.List("patches", self.patches,
+           {.doc = "friction patches {s_start, s_end, mu} by station, in order, not overlapping"});
+  }
+  /// Each patch s_start < s_end, and each starts at or after the previous end;
+  /// throws InputError naming the key (patches.1.s_end).
+  void Validate() const;
+  /// The true friction at station s [m] (a patch's mu or mu). noexcept, no allocation.
+  [[nodiscard]] double MuAt(double s) const noexcept;
+};
+
+/// How the simulated vehicle differs from the nominal vehicle that the
+/// controller, the allocation and the MPC limits use (docs/vehicle.md §3.6
+/// says which plant applies which).
+struct PlantOptions {
+  double mass_scale = 1.0;                 ///< plant mass / nominal mass [-]
+  double yaw_inertia_scale = 1.0;          ///< plant I_z / nominal I_z [-]
+  double cornering_stiffness_scale = 1.0;  ///< every tyre's lateral slip stiffness [-]
+  double cg_shift = 0.0;                   ///< CG moved forward (l_f + d, l_r − d) [m]
+
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("mass_scale", self.mass_scale,
+            {.unit = "-", .doc = "plant mass over the nominal mass", .min = 0.2, .max = 5.0});
+    v.Field("yaw_inertia_scale", self.yaw_inertia_scale,
+            {.unit = "-", .doc = "plant yaw inertia over the nominal", .min = 0.2, .max = 5.0});
+    v.Field("cornering_stiffness_scale", self.cornering_stiffness_scale,
+            {.unit = "-",
+             .doc = "every tyre's cornering stiffness (peak slip by its inverse)",
+             .min = 0.2,
+             .max = 5.0});
+    v.Field("cg_shift", self.cg_shift,
+            {.unit = "m",
+             .doc = "plant CG moved forward (wheelbase kept, load split follows)",
+             .min = -2.0,
+             .max = 2.0});
+  }
+};
+
+/// External force and moment on the body (side wind), from `start` for
+/// `duration` (0: to the end).
+struct DisturbanceOptions {
+  double side_force = 0.0;  ///< at the CG, body +y (left) [N]
+  double yaw_moment = 0.0;  ///< + counter-clockwise [N m]
+  double start = 0.0;       ///< time the wind starts [s]
+  double duration = 0.0;    ///< how long it blows [s]; 0: to the end of the run
+
+  template <class Self, class V>
+  static void VisitFields(Self& self, V& v) {
+    v.Field("side_force", self.side_force,
+            {.unit = "N", .doc = "side force at the CG, + left", .min = -1e5, .max = 1e5});
+    v.Field("yaw_moment", self.yaw_moment,
+            {.unit = "N m", .doc = "yaw moment, + counter-clockwise", .min = -1e5, .max = 1e5});
+    v.Field("start", self.start,
+            {.unit = "s", .doc = "time the side force and moment start", .min = 0.0});
+    v.Field("duration", self.duration,
+            {.unit = "s", .doc = "how long they act (0: to the end)", .min = 0.0});
   }
 };
 
@@ -159,6 +248,8 @@ struct Scenario {
   control::ControllerOptions controller;
   control::AllocationOptions allocation;
   SimOptions sim;
+  PlantOptions plant;
+  DisturbanceOptions disturbance;
   vehicle::ManeuverOptions maneuver;
 
   /// Every section but `vehicle` (which io reads from its file first).
@@ -174,11 +265,20 @@ struct Scenario {
     v.Section("controller", self.controller);
     v.Section("allocation", self.allocation);
     v.Section("sim", self.sim);
+    v.Section("plant", self.plant);
+    v.Section("disturbance", self.disturbance);
     v.Section("maneuver", self.maneuver);
   }
   /// Cross-section checks (MPC sample a multiple of the allocation period,
   /// allocation period a multiple of dt); throws InputError naming the key.
   void Validate() const;
 };
+
+/// The friction the controller, its MPC limits and the allocation assume:
+/// controller.mu_estimate, or road.mu when that is 0. (The tyres see the true
+/// road: RoadOptions::MuAt.)
+[[nodiscard]] inline double EstimatedMu(const Scenario& scenario) noexcept {
+  return scenario.controller.mu_estimate > 0.0 ? scenario.controller.mu_estimate : scenario.road.mu;
+}
 
 }  // namespace fmpc::sim

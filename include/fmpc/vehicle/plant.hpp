@@ -7,11 +7,16 @@
 // the two ground forces that drive the quasi-static load transfer. Wheel order
 // FL, FR, RL, RR.
 //
-//   m (v̇_x − v_y γ) = Σ F_x,i − F_drag − F_roll      F_drag = ½ ρ C_dA v_x |v_x|
-//   m (v̇_y + v_x γ) = Σ F_y,i                        F_roll = f_r m g z/√(1+z²), z = v_x/v_roll
-//   I_z γ̇           = Σ (x_i F_y,i − y_i F_x,i)
+//   m (v̇_x − v_y γ) = Σ F_x,i − F_drag − F_roll + m a_x,g
+//   m (v̇_y + v_x γ) = Σ F_y,i + F_side + m a_y,g
+//   I_z γ̇           = Σ (x_i F_y,i − y_i F_x,i) + M_ext
 //   I_w ω̇_i         = T_wheel,i − R_e F_xw,i
-// with (F_x,i, F_y,i) the tyre force (F_xw,i, F_yw,i) rotated by δ_i.
+//   F_drag = ½ ρ C_dA v_x |v_x|,  F_roll = f_r m g c_n z/√(1+z²), z = v_x/v_roll
+// with (F_x,i, F_y,i) the tyre force (F_xw,i, F_yw,i) rotated by δ_i, and the
+// environment's side force F_side, yaw moment M_ext and slope gravity
+// (a_x,g, a_y,g) and load factor c_n = cos θ cos φ (environment.hpp); the
+// static wheel loads scale with c_n, the load transfer follows the ground
+// forces (docs/vehicle.md §3.3, §3.6).
 // Integrated with classical RK4 at a fixed step (default 1 ms).
 //
 // Real-time contract: Step() is noexcept, allocates nothing, never leaves a
@@ -22,6 +27,7 @@
 #include <array>
 
 #include "fmpc/common/options.hpp"
+#include "fmpc/vehicle/environment.hpp"
 #include "fmpc/vehicle/params.hpp"
 #include "fmpc/vehicle/tyre.hpp"
 
@@ -56,6 +62,14 @@ struct PlantState {
 /// and actuators at zero, at pose (x, y, psi).
 [[nodiscard]] PlantState RollingState(const VehicleParams& params, double vx, double x = 0.0,
                                       double y = 0.0, double psi = 0.0) noexcept;
+
+/// `params` with its slip floors slip.v_low_long and slip.v_low_lat raised,
+/// where needed, to the smallest values at which the plant's slip-damped fast
+/// modes are RK4-stable at `step` [s] (the check Plant's constructor makes,
+/// docs/vehicle.md §3.5); unchanged where they already are (or where no floor
+/// helps: the constructor then names what does). For a plant that differs
+/// from a vehicle the user tuned (sim::PlantVehicle).
+[[nodiscard]] VehicleParams WithStableSlipFloors(const VehicleParams& params, double step);
 
 /// Per-wheel actuator commands (FL, FR, RL, RR).
 struct ActuatorCommand {
@@ -111,10 +125,16 @@ class Plant {
   /// Sets the state (time 0) and road μ; throws InputError on a non-finite value.
   void Reset(const PlantState& state, double mu = 1.0);
 
-  /// Advances one step with the command held (zero-order hold) on road friction
-  /// mu ≥ 0 (uniform). Commands are clamped to the actuator ranges; wheels of an
-  /// unsteered axle stay at δ = 0, undriven wheels accept only braking torque.
-  PlantStatus Step(const ActuatorCommand& cmd, double mu) noexcept;
+  /// Advances one step with the command held (zero-order hold) in `environment`
+  /// (held over the step; μ ≥ 0 under every wheel). Commands are clamped to the
+  /// actuator ranges; wheels of an unsteered axle stay at δ = 0, undriven
+  /// wheels accept only braking torque. A non-finite environment entry keeps
+  /// the previous value (kInvalidInput).
+  PlantStatus Step(const ActuatorCommand& cmd, const Environment& environment) noexcept;
+  /// Step on a flat road in still air with friction mu.
+  PlantStatus Step(const ActuatorCommand& cmd, double mu) noexcept {
+    return Step(cmd, Environment{.mu = mu});
+  }
 
   [[nodiscard]] const PlantState& state() const noexcept { return state_; }
   [[nodiscard]] const PlantOutput& output() const noexcept { return output_; }
@@ -135,8 +155,12 @@ class Plant {
     double drag = 0.0, rolling = 0.0;
   };
 
-  void Evaluate(const StateVector& x, double mu, bool partials, Kinetics& k) const noexcept;
-  void Derivative(const StateVector& x, const Kinetics& k, StateVector& dx) const noexcept;
+  void Evaluate(const StateVector& x, const Environment& env, bool partials,
+                Kinetics& k) const noexcept;
+  void Derivative(const StateVector& x, const Kinetics& k, const Environment& env,
+                  StateVector& dx) const noexcept;
+  // `env` with its non-finite entries replaced by env_'s (and μ clamped).
+  [[nodiscard]] Environment Sanitized(const Environment& env, PlantStatus& status) const noexcept;
   void UpdateOutput() noexcept;
 
   VehicleParams params_;
@@ -148,9 +172,9 @@ class Plant {
   PlantState state_;
   StateVector x_ = StateVector::Zero();
   double time_ = 0.0;
-  double mu_ = 1.0;
+  Environment env_;  // the environment of the last step (or of Reset)
   std::array<double, kNumWheels> steer_cmd_{}, torque_cmd_{};  // clamped, held over the step
-  Kinetics kin_;        // at x_ and mu_ (with partials): the outputs and RK4's first stage
+  Kinetics kin_;        // at x_ and env_ (with partials): the outputs and RK4's first stage
   Kinetics stage_kin_;  // scratch for stages 2-4
   PlantOutput output_;
 };

@@ -114,6 +114,18 @@ class Tyre {
   BrushTyre brush_;
 };
 
+/// `tyre` with its lateral slip stiffness scaled by `scale` (> 0) and its peak
+/// forces unchanged: the pure lateral force curve is compressed along the slip
+/// axis, so the cornering stiffness ∂F_y/∂α(0) scales by `scale` and the slip
+/// angle of the peak by 1/scale, for every model kind:
+///   Magic Formula: p_ky1 × scale (B_y ∝ K_y = p_ky1 F_z, so F_y0(α) becomes
+///     F_y0(scale α) at zero camber; the combined-slip weights G_yκ, G_xα keep
+///     their α dependence);
+///   brush: cy × scale (F_y is a function of C_y tan α, the slide angle
+///     tan α_sl = 3 μ F_z / C_y).
+/// scale = 1 returns `tyre` unchanged, bit for bit.
+[[nodiscard]] TyreParams WithCorneringStiffnessScale(const TyreParams& tyre, double scale) noexcept;
+
 /// One tyre's cornering stiffness ∂F_y/∂α at α = κ = 0, load fz [N], road μ =
 /// mu_nominal, from the selected model [N/rad]. (MF: −p_ky1 F_z; brush: C_y(F_z).)
 [[nodiscard]] double CorneringStiffness(const TyreParams& tyre, double fz) noexcept;
