@@ -302,14 +302,30 @@ TEST(ClosedLoop, MismatchAndDisturbancesComplete) {
 }
 
 TEST(ClosedLoop, LimitsAndAllocationUseTheEstimatedMu) {
-  const ScenarioRunner runner(
-      io::LoadScenario("paper", {"road.mu=0.6", "controller.mu_estimate=1.0", "sim.duration=0.5"}));
-  const RunOutput out = runner.Run("fmpc");
-  const control::LimitOptions& limits = runner.scenario().controller.limits;
-  for (const LogRow& r : out.rows) {
-    EXPECT_EQ(r.road_mu, 0.6);
+  const auto run = [](const char* estimate) {
+    const ScenarioRunner runner(io::LoadScenario(
+        "paper",
+        {"road.mu=0.6", std::string("controller.mu_estimate=") + estimate, "sim.duration=3"}));
+    return runner.Run("fmpc");
+  };
+  const RunOutput wrong = run("1.0");
+  const control::LimitOptions limits;
+  for (const LogRow& r : wrong.rows) {
+    EXPECT_EQ(r.road_mu, 0.6);  // the tyres keep the true road
     EXPECT_DOUBLE_EQ(r.yaw_rate_limit, control::SoftLimits(limits, 1.0, r.vx)[1]);
   }
+  // An estimate equal to road.mu is the run of "0: road.mu", bit for bit; a
+  // wrong one changes the controller and the allocation (different commands).
+  const RunOutput right = run("0.6"), zero = run("0");
+  ASSERT_EQ(right.rows.size(), zero.rows.size());
+  ASSERT_EQ(wrong.rows.size(), zero.rows.size());
+  bool differs = false;
+  for (std::size_t k = 0; k < zero.rows.size(); ++k) {
+    EXPECT_EQ(right.rows[k].e, zero.rows[k].e);
+    EXPECT_EQ(right.rows[k].delta[0], zero.rows[k].delta[0]);
+    differs = differs || wrong.rows[k].delta[0] != zero.rows[k].delta[0];
+  }
+  EXPECT_TRUE(differs);
 }
 
 TEST(ClosedLoop, DisturbedLoopUsesNoHeap) {
