@@ -30,8 +30,7 @@ void KinodynamicPlant::Derivative(const Vec6& y, const model::Input& u, Vec6& dy
   // The environment's wrench on the body, gravity rotated by the heading
   // relative to the path tangent θ = ψ̃ + ψ_pv.
   const double m = params_.mass;
-  const vehicle::SlopeGravity g =
-      vehicle::GravityOnSlope(env_.grade, env_.bank, x.psi() + ref.psi_pv);
+  const vehicle::BodyGravity g = gravity_.InBody(x.psi() + ref.psi_pv);
   model::Input total;
   total.fx() = u.fx() + m * g.ax;
   total.fy() = u.fy() + env_.side_force + m * g.ay;

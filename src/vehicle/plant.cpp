@@ -183,23 +183,32 @@ void Plant::Reset(const PlantState& state, double mu) {
   x_ = x;
   state_ = state;
   env_ = Environment{.mu = mu};
+  forcing_ = ForcingOf(env_);
   time_ = 0.0;
   for (int i = 0; i < kNumWheels; ++i) {
     steer_cmd_[i] = state.steer[i];
     torque_cmd_[i] = state.torque[i];
   }
-  Evaluate(x_, env_, true, kin_);
+  Evaluate(x_, forcing_, true, kin_);
   UpdateOutput();
 }
 
-void Plant::Evaluate(const StateVector& x, const Environment& env, bool partials,
+Plant::Forcing Plant::ForcingOf(const Environment& env) noexcept {
+  return {env.mu,
+          env.side_force,
+          env.yaw_moment,
+          GravityOnSlope(env.grade, env.bank),
+          std::cos(env.road_heading),
+          std::sin(env.road_heading)};
+}
+
+void Plant::Evaluate(const StateVector& x, const Forcing& forcing, bool partials,
                      Kinetics& k) const noexcept {
   const VehicleParams& p = params_;
   const double vx = x[kVx], vy = x[kVy], gamma = x[kGamma];
   const double length = p.wheelbase();
-  const double mu = env.mu;
-  // The weight's share normal to the road (1 on a flat road).
-  const double load_factor = std::cos(env.grade) * std::cos(env.bank);
+  const double mu = forcing.mu;
+  const double load_factor = forcing.gravity.load_factor;  // the weight's share normal to the road
 
   // Quasi-static load transfer from the (lagged) ground forces; aero drag acts at
   // the CG height and pitches nothing.
@@ -253,18 +262,20 @@ void Plant::Evaluate(const StateVector& x, const Environment& env, bool partials
   k.rolling = p.rolling_resistance * p.mass * kGravity * load_factor * z / std::sqrt(1.0 + z * z);
 }
 
-void Plant::Derivative(const StateVector& x, const Kinetics& k, const Environment& env,
+void Plant::Derivative(const StateVector& x, const Kinetics& k, const Forcing& f,
                        StateVector& dx) const noexcept {
   const VehicleParams& p = params_;
   const double psi = x[kPsi], vx = x[kVx], vy = x[kVy], gamma = x[kGamma];
   const double cpsi = std::cos(psi), spsi = std::sin(psi);
-  const SlopeGravity g = GravityOnSlope(env.grade, env.bank, psi - env.road_heading);
+  // Gravity in the body, yawed by Δψ = ψ − ψ_road from the road's direction.
+  const BodyGravity g = f.gravity.InBody(cpsi * f.cos_road + spsi * f.sin_road,
+                                         spsi * f.cos_road - cpsi * f.sin_road);
   dx[kX] = vx * cpsi - vy * spsi;
   dx[kY] = vx * spsi + vy * cpsi;
   dx[kPsi] = gamma;
   dx[kVx] = (k.fx - k.drag - k.rolling) / p.mass + g.ax + vy * gamma;
-  dx[kVy] = (k.fy + env.side_force) / p.mass + g.ay - vx * gamma;
-  dx[kGamma] = (k.mz + env.yaw_moment) / p.yaw_inertia;
+  dx[kVy] = (k.fy + f.side_force) / p.mass + g.ay - vx * gamma;
+  dx[kGamma] = (k.mz + f.yaw_moment) / p.yaw_inertia;
   for (int i = 0; i < kNumWheels; ++i) {
     dx[kOmega + i] = (k.wheel_torque[i] - p.wheel_radius * k.tyre[i].fx) / p.wheel_inertia;
     const SteerActuatorParams& sa = p.Steer(i);
@@ -297,6 +308,7 @@ Environment Plant::Sanitized(const Environment& in, PlantStatus& status) const n
 PlantStatus Plant::Step(const ActuatorCommand& cmd, const Environment& environment) noexcept {
   PlantStatus status = PlantStatus::kOk;
   const Environment env = Sanitized(environment, status);
+  const Forcing forcing = ForcingOf(env);
   for (int i = 0; i < kNumWheels; ++i) {
     const SteerActuatorParams& sa = params_.Steer(i);
     const TorqueActuatorParams& ta = params_.Torque(i);
@@ -316,32 +328,33 @@ PlantStatus Plant::Step(const ActuatorCommand& cmd, const Environment& environme
   }
   // The cached first stage used the old μ and slope.
   if (env.mu != env_.mu || env.grade != env_.grade || env.bank != env_.bank) {
-    Evaluate(x_, env, false, kin_);
+    Evaluate(x_, forcing, false, kin_);
   }
 
   const double h = options_.step;
   StateVector k1, k2, k3, k4, xs;
-  Derivative(x_, kin_, env, k1);
+  Derivative(x_, kin_, forcing, k1);
   xs = x_ + 0.5 * h * k1;
-  Evaluate(xs, env, false, stage_kin_);
-  Derivative(xs, stage_kin_, env, k2);
+  Evaluate(xs, forcing, false, stage_kin_);
+  Derivative(xs, stage_kin_, forcing, k2);
   xs = x_ + 0.5 * h * k2;
-  Evaluate(xs, env, false, stage_kin_);
-  Derivative(xs, stage_kin_, env, k3);
+  Evaluate(xs, forcing, false, stage_kin_);
+  Derivative(xs, stage_kin_, forcing, k3);
   xs = x_ + h * k3;
-  Evaluate(xs, env, false, stage_kin_);
-  Derivative(xs, stage_kin_, env, k4);
+  Evaluate(xs, forcing, false, stage_kin_);
+  Derivative(xs, stage_kin_, forcing, k4);
   xs = x_ + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 
   if (!xs.allFinite()) {
-    Evaluate(x_, env_, true, kin_);  // restore the cache for the unchanged state
+    Evaluate(x_, forcing_, true, kin_);  // restore the cache for the unchanged state
     return PlantStatus::kNonFinite;
   }
   x_ = xs;
   env_ = env;
+  forcing_ = forcing;
   time_ += h;
   state_ = Unpack(x_);
-  Evaluate(x_, env_, true, kin_);
+  Evaluate(x_, forcing_, true, kin_);
   UpdateOutput();
   return status;
 }

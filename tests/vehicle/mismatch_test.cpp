@@ -136,15 +136,16 @@ TEST(PlantEnvironment, SlopeAndWrenchOnIce) {
 
 TEST(GravityOnSlope, ClosedFormsAndRotation) {
   const double g = kGravity, grade = 0.05, bank = 0.08;
-  const SlopeGravity straight = GravityOnSlope(grade, bank, 0.0);
+  const SlopeGravity slope = GravityOnSlope(grade, bank);
+  const BodyGravity straight = slope.InBody(0.0);
   EXPECT_DOUBLE_EQ(straight.ax, -g * std::sin(grade));
   EXPECT_DOUBLE_EQ(straight.ay, -g * std::cos(grade) * std::sin(bank));
-  EXPECT_DOUBLE_EQ(straight.load_factor, std::cos(grade) * std::cos(bank));
+  EXPECT_DOUBLE_EQ(slope.load_factor, std::cos(grade) * std::cos(bank));
   // Gravity's three components have magnitude g.
-  EXPECT_NEAR(std::hypot(straight.ax, straight.ay, g * straight.load_factor), g, 1e-12);
+  EXPECT_NEAR(std::hypot(straight.ax, straight.ay, g * slope.load_factor), g, 1e-12);
   // Yawed 90° left of the road's direction, the road ahead is on the
   // vehicle's right (−y), so the downhill pull (back along the road) is +y.
-  const SlopeGravity across = GravityOnSlope(grade, 0.0, std::numbers::pi / 2);
+  const BodyGravity across = GravityOnSlope(grade, 0.0).InBody(std::numbers::pi / 2);
   EXPECT_NEAR(across.ax, 0.0, 1e-15);
   EXPECT_NEAR(across.ay, g * std::sin(grade), 1e-12);
 }

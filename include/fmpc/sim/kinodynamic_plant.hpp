@@ -12,7 +12,7 @@
 // may differ from the reference's model; cg_shift and the tyres do not enter
 // model (3)-(7). The environment adds a body wrench to the input:
 //   F_x + m a_x,g,   F_y + F_side + m a_y,g,   M_z + M_ext
-// with (a_x,g, a_y,g) = GravityOnSlope(grade, bank, θ) (vehicle/environment.hpp),
+// with (a_x,g, a_y,g) = GravityOnSlope(grade, bank).InBody(θ) (vehicle/environment.hpp),
 // θ = ψ̃ + ψ_pv the heading relative to the path tangent; on a straight path
 // at θ = 0 that is (F_x − m g sin(grade), F_y + F_side − m g cos(grade) sin(bank)).
 // μ is ignored (no tyres).
@@ -41,7 +41,10 @@ class KinodynamicPlant {
 
   /// The environment the following steps integrate in (held; default: flat
   /// road, still air).
-  void set_environment(const vehicle::Environment& environment) noexcept { env_ = environment; }
+  void set_environment(const vehicle::Environment& environment) noexcept {
+    env_ = environment;
+    gravity_ = vehicle::GravityOnSlope(env_.grade, env_.bank);
+  }
 
   /// State at station s [m] with tracking state x.
   void Reset(double s, const model::State& x) noexcept;
@@ -85,6 +88,7 @@ class KinodynamicPlant {
   const model::Reference& reference_;
   model::ModelParams params_;  // the reference's, with the plant's mass and yaw inertia
   vehicle::Environment env_;
+  vehicle::SlopeGravity gravity_ = vehicle::GravityOnSlope(0.0, 0.0);  // of env_
   Vec6 y_ = Vec6::Zero();
   double time_ = 0.0;
 };

@@ -14,7 +14,7 @@
 // in-plane part rotated by −Δψ:
 //   a_x = cos Δψ g_road,x + sin Δψ g_road,y
 //   a_y = −sin Δψ g_road,x + cos Δψ g_road,y
-// and the normal load m g cos θ cos φ (GravityOnSlope).
+// and the normal load m g cos θ cos φ (GravityOnSlope, SlopeGravity::InBody).
 #pragma once
 
 #include <cmath>
@@ -34,21 +34,32 @@ struct Environment {
   double road_heading = 0.0;  ///< yaw ψ_road of the road's direction of travel [rad]
 };
 
-/// Gravity on the sloped road in the body frame, per unit mass.
-struct SlopeGravity {
-  double ax = 0.0;           ///< along body x [m/s²] (−g sin θ when Δψ = 0)
-  double ay = 0.0;           ///< along body y [m/s²] (−g cos θ sin φ when Δψ = 0)
-  double load_factor = 1.0;  ///< share of the weight pressing into the road, cos θ cos φ [-]
+/// Gravity's in-plane part in the body frame, per unit mass [m/s²].
+struct BodyGravity {
+  double ax = 0.0;  ///< along body x
+  double ay = 0.0;  ///< along body y
 };
 
-/// Gravity for grade θ [rad], bank φ [rad] and body yaw relative to the road's
-/// direction heading = ψ − ψ_road [rad] (formulas in the header comment).
-[[nodiscard]] inline SlopeGravity GravityOnSlope(double grade, double bank,
-                                                 double heading) noexcept {
-  const double gx = -kGravity * std::sin(grade);
-  const double gy = -kGravity * std::cos(grade) * std::sin(bank);
-  const double c = std::cos(heading), s = std::sin(heading);
-  return {c * gx + s * gy, -s * gx + c * gy, std::cos(grade) * std::cos(bank)};
+/// Gravity on the sloped road, per unit mass, in the road frame.
+struct SlopeGravity {
+  double along = 0.0;        ///< along the road's direction of travel, −g sin θ [m/s²]
+  double left = 0.0;         ///< to its left, −g cos θ sin φ [m/s²]
+  double load_factor = 1.0;  ///< share of the weight pressing into the road, cos θ cos φ [-]
+
+  /// In the body frame of a vehicle yawed by Δψ = ψ − ψ_road, given cos Δψ, sin Δψ.
+  [[nodiscard]] BodyGravity InBody(double cos_heading, double sin_heading) const noexcept {
+    return {cos_heading * along + sin_heading * left, -sin_heading * along + cos_heading * left};
+  }
+  /// In the body frame of a vehicle yawed by heading = Δψ [rad].
+  [[nodiscard]] BodyGravity InBody(double heading) const noexcept {
+    return InBody(std::cos(heading), std::sin(heading));
+  }
+};
+
+/// Gravity for grade θ [rad] and bank φ [rad] (formulas in the header comment).
+[[nodiscard]] inline SlopeGravity GravityOnSlope(double grade, double bank) noexcept {
+  return {-kGravity * std::sin(grade), -kGravity * std::cos(grade) * std::sin(bank),
+          std::cos(grade) * std::cos(bank)};
 }
 
 }  // namespace fmpc::vehicle

@@ -155,9 +155,17 @@ class Plant {
     double drag = 0.0, rolling = 0.0;
   };
 
-  void Evaluate(const StateVector& x, const Environment& env, bool partials,
-                Kinetics& k) const noexcept;
-  void Derivative(const StateVector& x, const Kinetics& k, const Environment& env,
+  // The environment of one step, its trigonometry done once.
+  struct Forcing {
+    double mu = 1.0;
+    double side_force = 0.0, yaw_moment = 0.0;
+    SlopeGravity gravity;
+    double cos_road = 1.0, sin_road = 0.0;  // of ψ_road
+  };
+  [[nodiscard]] static Forcing ForcingOf(const Environment& env) noexcept;
+
+  void Evaluate(const StateVector& x, const Forcing& f, bool partials, Kinetics& k) const noexcept;
+  void Derivative(const StateVector& x, const Kinetics& k, const Forcing& f,
                   StateVector& dx) const noexcept;
   // `env` with its non-finite entries replaced by env_'s (and μ clamped).
   [[nodiscard]] Environment Sanitized(const Environment& env, PlantStatus& status) const noexcept;
@@ -173,6 +181,7 @@ class Plant {
   StateVector x_ = StateVector::Zero();
   double time_ = 0.0;
   Environment env_;  // the environment of the last step (or of Reset)
+  Forcing forcing_;  // ForcingOf(env_)
   std::array<double, kNumWheels> steer_cmd_{}, torque_cmd_{};  // clamped, held over the step
   Kinetics kin_;        // at x_ and env_ (with partials): the outputs and RK4's first stage
   Kinetics stage_kin_;  // scratch for stages 2-4
