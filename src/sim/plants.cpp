@@ -32,7 +32,7 @@ class TwinTrack final : public Plant {
   TwinTrack(const Scenario& sc, const Rates& rates)
       : vehicle_(PlantVehicle(sc)),
         mu_(EstimatedMu(sc)),
-        mu_start_(sc.road.MuAt(sc.initial.s)),
+        disturbances_(sc),
         steps_(rates.plant_steps),
         plant_(vehicle_, vehicle::PlantOptions{.step = sc.sim.dt}),
         allocator_(sc.vehicle, sc.allocation, rates.allocation_period),
@@ -45,7 +45,7 @@ class TwinTrack final : public Plant {
     vehicle::PlantState ps = vehicle::RollingState(vehicle_, vx0, x0, y0, psi0);
     ps.vy = initial.vy;
     ps.yaw_rate = initial.yaw_rate;
-    plant_.Reset(ps, mu_start_);
+    plant_.Reset(ps, disturbances_.At(0.0, initial.s, r0.psi_p));  // the start's surroundings
     allocator_.Reset();
   }
 
@@ -93,7 +93,7 @@ class TwinTrack final : public Plant {
  private:
   vehicle::VehicleParams vehicle_;  // the plant's (PlantVehicle)
   double mu_;                       // the allocation's estimate
-  double mu_start_;                 // the true μ at the start
+  Disturbances disturbances_;       // for the environment at the start
   int steps_;
   vehicle::Plant plant_;
   control::Allocator allocator_;

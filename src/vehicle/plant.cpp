@@ -173,16 +173,22 @@ Plant::Plant(const VehicleParams& params, const PlantOptions& options)
   Reset(PlantState{}, 1.0);
 }
 
-void Plant::Reset(const PlantState& state, double mu) {
+void Plant::Reset(const PlantState& state, const Environment& environment) {
   const StateVector x = Pack(state);
   if (!x.allFinite())
     ThrowInputError({"", 0, "initial state"}, "finite values", "a non-finite value");
+  const double mu = environment.mu;
   if (!(mu >= 0.0 && mu <= kMuMax)) {
     ThrowInputError({"", 0, "mu"}, "a number in [0, " + NumberText(kMuMax) + "]", NumberText(mu));
   }
+  const Environment& e = environment;
+  if (!(std::isfinite(e.side_force) && std::isfinite(e.yaw_moment) && std::isfinite(e.grade) &&
+        std::isfinite(e.bank) && std::isfinite(e.road_heading))) {
+    ThrowInputError({"", 0, "environment"}, "finite values", "a non-finite value");
+  }
   x_ = x;
   state_ = state;
-  env_ = Environment{.mu = mu};
+  env_ = environment;
   forcing_ = ForcingOf(env_);
   time_ = 0.0;
   for (int i = 0; i < kNumWheels; ++i) {

@@ -123,7 +123,11 @@ class Plant {
   explicit Plant(const VehicleParams& params, const PlantOptions& options = {});
 
   /// Sets the state (time 0) and road μ; throws InputError on a non-finite value.
-  void Reset(const PlantState& state, double mu = 1.0);
+  void Reset(const PlantState& state, double mu = 1.0) { Reset(state, Environment{.mu = mu}); }
+  /// Sets the state (time 0) in `environment` (its outputs at time 0 and the
+  /// first step's cache); throws InputError on a non-finite value or μ
+  /// outside [0, 5].
+  void Reset(const PlantState& state, const Environment& environment);
 
   /// Advances one step with the command held (zero-order hold) in `environment`
   /// (held over the step; μ ≥ 0 under every wheel). Commands are clamped to the
