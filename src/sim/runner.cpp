@@ -58,7 +58,10 @@ void SimOptions::Validate() const {
   }
 }
 
-void Scenario::Validate() const { (void)RatesOf(*this); }
+void Scenario::Validate() const {
+  (void)RatesOf(*this);
+  (void)PlantVehicle(*this);
+}
 
 std::vector<std::string_view> RunNames() {
   std::vector<std::string_view> names;
@@ -167,7 +170,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   const std::unique_ptr<control::Controller> controller =
       name == kOpenLoop
           ? nullptr
-          : control::MakeController(name, sc.controller, ref, sc.road.mu, CapabilityFor(sc));
+          : control::MakeController(name, sc.controller, ref, EstimatedMu(sc), CapabilityFor(sc));
   const std::unique_ptr<Plant> plant = MakePlant(sc, ref, rates_);
   Sensor sensor(sc.sim);
   const Disturbances disturbances(sc);
@@ -204,9 +207,10 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     // Log the state at t with the commands decided at t.
     const model::Location loc = ref.Locate(truth.body, s_log);
     s_log = loc.projection.s;
-    FillRow(row,
-            {t, &truth, &loc, control::SoftLimits(sc.controller.limits, sc.road.mu, truth.body.vx),
-             u, controller.get()});
+    const Environment env = disturbances.At(t, s_log, loc.ref.psi_p);
+    FillRow(row, {t, &truth, &loc,
+                  control::SoftLimits(sc.controller.limits, EstimatedMu(sc), truth.body.vx), u,
+                  controller.get(), &env});
     plant->Log(row, u);
 
     ended = end.After(row, k);
@@ -221,8 +225,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     }
     // Continuous flat feedforward sees the state at every RK4 stage of the
     // model-exact plant; with measurement noise the force is held.
-    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()},
-                        disturbances.At(t, row.s))) {
+    if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()}, env)) {
       ended = Termination::kNonFinite;
     }
   }

@@ -153,7 +153,6 @@ struct LtvOptions {
   }
 };
 
-/// Everything a controller is built from (one section `controller:` of a scenario).
 /// The first-order lag per force channel the lag-aware MPCs predict with
 /// (docs/theory.md §9): the allocation and actuators deliver a force command
 /// u as τ u̇_a + u_a = u. Defaults: measured on the twin-track plant behind
@@ -175,10 +174,12 @@ struct LagOptions {
   }
 };
 
-/// The feature switches of the full controllers `fmpc` and `ltv` are on by
+/// Everything a controller is built from (one section `controller:` of a
+/// scenario). The feature switches of the full controllers `fmpc` and `ltv` are on by
 /// default; the paper-faithful `fmpc_paper`, `fmpc_paper_held` and
 /// `ltv_paper` run with all of them off (PaperOptions).
 struct ControllerOptions {
+  double mu_estimate = 0.0;  ///< μ the controller, MPC limits and allocation assume; 0: road.mu
   HorizonOptions horizon;
   LimitOptions limits;
   FmpcOptions fmpc;
@@ -196,6 +197,11 @@ struct ControllerOptions {
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
+    v.Field("mu_estimate", self.mu_estimate,
+            {.unit = "-",
+             .doc = "friction the controller, MPC limits and allocation assume (0: road.mu)",
+             .min = 0.0,
+             .max = 2.0});
     v.Field("offset_free", self.offset_free,
             {.doc = "estimate constant input disturbances and correct the target"});
     v.Field("resistance_feedforward", self.resistance_feedforward,
