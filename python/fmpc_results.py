@@ -1,7 +1,8 @@
 """Reading and validating an fmpc results folder (docs/outputs.md).
 
 Everything the figures and the report need comes from the folder itself:
-`<controller>.csv` per run, `reference.csv` (optional) and `summary.json`
+`<controller>.csv` (or `.npz`, --log-format npz) per run, `reference.csv`
+(optional) and `summary.json`
 (optional; without it the runs are the CSVs named fmpc, fmpc_held, ltv,
 open_loop). Bad content raises ResultsError whose message names the file, the
 line and the column, e.g. "DIR/fmpc.csv:17: column 'vy' (field 6): expected a
@@ -11,6 +12,7 @@ number, got 'abc'".
 import json
 import os
 import re
+import zipfile
 
 import numpy as np
 
@@ -214,10 +216,54 @@ def _first_non_number(values):
 
 def read_run_csv(path):
     table = read_csv(path, RUN_COLUMNS, RUN_TEXT_COLUMNS, flag_columns=RUN_FLAG_COLUMNS)
+    return _check_run(table, lambda k: f"{path}:{k + 2}")
+
+
+def read_run_npz(path):
+    """Reads <controller>.npz (--log-format npz): one array per CSV column."""
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            names = archive.files
+            for name in RUN_COLUMNS:
+                if name not in names:
+                    raise ResultsError(f"{path}: missing array '{name}' (archive has {len(names)} arrays)")
+            columns = {name: archive[name] for name in RUN_COLUMNS}
+    except FileNotFoundError:
+        raise ResultsError(f"{path}: file not found") from None
+    except (OSError, ValueError, zipfile.BadZipFile) as err:
+        raise ResultsError(f"{path}: not a readable npz archive: {err}") from None
+    rows = len(columns["t"])
+    for name, array in columns.items():
+        if array.ndim != 1 or len(array) != rows:
+            raise ResultsError(f"{path}: array '{name}': expected {rows} values, got shape {array.shape}")
+        if name in RUN_TEXT_COLUMNS:
+            columns[name] = [str(v) for v in array.tolist()]
+        elif array.dtype.kind not in "fiub":
+            raise ResultsError(f"{path}: array '{name}': expected numbers, got dtype {array.dtype}")
+        else:
+            columns[name] = np.asarray(array, dtype=np.float64)
+    if rows < 1:
+        raise ResultsError(f"{path}: no rows")
+    where = lambda k: f"{path}: row {k}"  # noqa: E731
+    for name in RUN_FLAG_COLUMNS:
+        wrong = np.flatnonzero((columns[name] != 0.0) & (columns[name] != 1.0))
+        if wrong.size:
+            k = int(wrong[0])
+            raise ResultsError(f"{where(k)}: array '{name}': expected 0 or 1, got {columns[name][k]:g}")
+    return _check_run(Table(path, columns, rows), where)
+
+
+def read_run_log(path):
+    """Reads a run's log, CSV or npz by the file's extension."""
+    return read_run_npz(path) if path.endswith(".npz") else read_run_csv(path)
+
+
+def _check_run(table, where):
+    """Status names, time increasing; +-inf drawn like nan. where(k): the place of row k."""
     for k, status in enumerate(table["status"]):
         if status not in STATUS_VALUES:
             raise ResultsError(
-                f"{path}:{k + 2}: column 'status': expected one of {', '.join(STATUS_VALUES)}, got '{status}'")
+                f"{where(k)}: column 'status': expected one of {', '.join(STATUS_VALUES)}, got '{status}'")
     for name in RUN_COLUMNS:  # a diverged run: +-inf is drawn like nan, as a gap
         values = table.columns[name]
         if name not in RUN_TEXT_COLUMNS and name != "t" and np.isinf(values).any():
@@ -226,11 +272,11 @@ def read_run_csv(path):
     steps = np.diff(t)
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
-        raise ResultsError(f"{path}:{int(bad[0]) + 2}: column 't': expected a finite time, got {t[bad[0]]}")
+        raise ResultsError(f"{where(int(bad[0]))}: column 't': expected a finite time, got {t[bad[0]]}")
     bad = np.flatnonzero(steps <= 0.0)
     if bad.size:
         k = int(bad[0]) + 1
-        raise ResultsError(f"{path}:{k + 2}: column 't': expected time to increase, got {t[k]!r} after {t[k - 1]!r}")
+        raise ResultsError(f"{where(k)}: column 't': expected time to increase, got {t[k]!r} after {t[k - 1]!r}")
     return table
 
 
@@ -263,13 +309,15 @@ def read_summary(path):
             raise _json_error(path, f"runs[{i}]", "an object", run)
         if not isinstance(run.get("controller"), str) or not run["controller"]:
             raise _json_error(path, f"runs[{i}].controller", "a controller name", run.get("controller"))
-        for key, kind, name in (("csv", str, "a file name"), ("label", str, "a text"),
+        for key, kind, name in (("csv", str, "a file name"), ("npz", str, "a file name"),
+                                ("label", str, "a text"),
                                 ("metrics", dict, "an object")):
             if key in run and not isinstance(run[key], kind):
                 raise _json_error(path, f"runs[{i}].{key}", name, run[key])
-        csv = run.get("csv", run["controller"] + ".csv")
-        if os.path.basename(csv) != csv:
-            raise _json_error(path, f"runs[{i}].csv", "a file name inside the results folder", csv)
+        key = "npz" if "npz" in run else "csv"
+        log = run.get(key, run["controller"] + ".csv")
+        if os.path.basename(log) != log:
+            raise _json_error(path, f"runs[{i}].{key}", "a file name inside the results folder", log)
     if "settings" in summary and not isinstance(summary["settings"], dict):
         raise _json_error(path, "settings", "an object", summary["settings"])
     return summary
@@ -282,7 +330,12 @@ def load(directory):
     summary_path = os.path.join(directory, "summary.json")
     summary = read_summary(summary_path) if os.path.exists(summary_path) else None
     if summary is not None:
-        entries = [(r["controller"], r.get("csv", r["controller"] + ".csv"),
+        if not any("csv" in r or "npz" in r for r in summary["runs"]) and all(
+                not os.path.exists(os.path.join(directory, r["controller"] + ".csv"))
+                for r in summary["runs"]):
+            raise ResultsError(f"{summary_path}: the runs have no log (written with --summary-only?): "
+                               "no figures without <controller>.csv or .npz")
+        entries = [(r["controller"], r.get("npz") or r.get("csv", r["controller"] + ".csv"),
                     r.get("label") or KNOWN_CONTROLLERS.get(r["controller"], r["controller"]),
                     r.get("metrics", {})) for r in summary["runs"]]
     else:
@@ -292,8 +345,8 @@ def load(directory):
             raise ResultsError(
                 f"{directory}: not a results folder: no summary.json and none of "
                 + ", ".join(c + ".csv" for c in KNOWN_CONTROLLERS))
-    runs = [Run(c, label, read_run_csv(os.path.join(directory, csv)), metrics)
-            for c, csv, label, metrics in entries]
+    runs = [Run(c, label, read_run_log(os.path.join(directory, log)), metrics)
+            for c, log, label, metrics in entries]
     ref_path = os.path.join(directory, "reference.csv")
     reference = read_reference_csv(ref_path) if os.path.exists(ref_path) else None
     return Results(directory, runs, reference, summary)

@@ -105,7 +105,7 @@ for scenario in $scenarios; do
     [[ $side == new ]] && bin=$new_bin
     out="$work/$side/$scenario"
     rm -rf "$out"
-    "$bin" compare "$scenario" --out "$out" --no-figures --quiet "${extra[@]}"
+    "$bin" compare "$scenario" --out "$out" --no-figures --quiet "${extra[@]}" $([[ $side == new ]] && echo --set sim.log_period=0.001)
   done
 done
 

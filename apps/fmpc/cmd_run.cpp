@@ -30,6 +30,7 @@ struct RunArgs {
   std::vector<std::string> sets;
   bool no_figures = false;
   bool quiet = false;
+  io::ResultsOptions results;  // --log-format, --summary-only
 };
 
 // A --controller name as the runner knows it ("open-loop" also accepted).
@@ -186,7 +187,7 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
     if (stop.load()) break;  // the runs not started are left out
   }
   if (!args.quiet) std::fprintf(stderr, "fmpc: writing results to %s...\n", dir.c_str());
-  io::WriteResults(dir, runner, runs);
+  io::WriteResults(dir, runner, runs, args.results);
   if (!args.quiet) {
     PrintTable(runs);
     std::printf("results: %s\n", dir.c_str());
@@ -199,7 +200,7 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
                  interrupted - 128, dir.c_str());
     return interrupted;
   }
-  if (args.no_figures) return 0;
+  if (args.no_figures || args.results.summary_only) return 0;
   if (!args.quiet) std::fprintf(stderr, "fmpc: drawing figures in %s...\n", dir.c_str());
   const int figures = WriteFigures(dir, false, !args.quiet, &stop);
   if (const int interrupted = InterruptExitCode(); interrupted != 0) return interrupted;
@@ -212,7 +213,20 @@ void AddCommon(CLI::App& sub, RunArgs& args) {
   sub.add_option("--out", args.out, "results folder (default out/<scenario>)");
   sub.add_option("--set", args.sets, "override a scenario value by its dotted key: KEY=VALUE")
       ->allow_extra_args(false);
-  sub.add_flag("--no-figures", args.no_figures, "write CSVs and summary.json only");
+  sub.add_flag("--no-figures", args.no_figures, "write the logs and summary.json only");
+  sub.add_flag("--summary-only", args.results.summary_only,
+               "write summary.json only: no logs, no reference.csv, no figures");
+  std::vector<std::string> formats;
+  for (const auto& [name, format] : io::kLogFormatNames) formats.emplace_back(name);
+  sub.add_option_function<std::string>(
+         "--log-format",
+         [&args](const std::string& name) {
+           for (const auto& [n, format] : io::kLogFormatNames) {
+             if (name == n) args.results.log_format = format;
+           }
+         },
+         "per-run log: csv (<controller>.csv, default) or npz (numpy archive <controller>.npz)")
+      ->check(CLI::IsMember(formats));
   sub.add_flag("--quiet", args.quiet, "print nothing but errors");
 }
 

@@ -1,8 +1,11 @@
 #include "fmpc/scenario/results.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -12,6 +15,8 @@
 #include <vector>
 
 #include "fmpc/io/files.hpp"
+#include "fmpc/scenario/npz.hpp"
+#include "fmpc/sim/logger.hpp"
 
 namespace fmpc::io {
 
@@ -79,6 +84,57 @@ void WriteRunCsv(const std::string& path, std::span<const sim::LogRow> rows) {
   file.Commit();
 }
 
+std::string LogFileName(const sim::RunOutput& run, const ResultsOptions& options) {
+  if (options.summary_only) return {};
+  return run.controller + (options.log_format == LogFormat::kNpz ? ".npz" : ".csv");
+}
+
+namespace {
+
+// Appends v as little-endian bytes (the npy data of one element).
+template <class T>
+void AppendLittleEndian(std::string& out, T v) {
+  static_assert(std::endian::native == std::endian::little, "npz writer assumes little-endian");
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+NpyArray ToNpy(const sim::LogColumn& c) {
+  NpyArray a{c.name, "", 0, {}};
+  switch (c.kind) {
+    case sim::LogColumn::Kind::kReal:
+      a = {c.name, "<f8", c.real.size(), {}};
+      for (const double v : c.real) AppendLittleEndian(a.bytes, v);
+      break;
+    case sim::LogColumn::Kind::kInteger:
+      a = {c.name, "<i4", c.integer.size(), {}};
+      for (const std::int32_t v : c.integer) AppendLittleEndian(a.bytes, v);
+      break;
+    case sim::LogColumn::Kind::kText: {
+      std::size_t width = 1;  // numpy's "<U0" is not a valid element type
+      for (const std::string_view v : c.text) width = std::max(width, v.size());
+      a = {c.name, "<U" + std::to_string(width), c.text.size(), {}};
+      for (const std::string_view v : c.text) {  // UTF-32 code units; the names are ASCII
+        for (std::size_t i = 0; i < width; ++i) {
+          AppendLittleEndian(a.bytes, static_cast<std::uint32_t>(
+                                          i < v.size() ? static_cast<unsigned char>(v[i]) : 0));
+        }
+      }
+      break;
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+void WriteRunNpz(const std::string& path, std::span<const sim::LogRow> rows) {
+  std::vector<NpyArray> arrays;
+  for (const sim::LogColumn& column : sim::LogColumns(rows)) arrays.push_back(ToNpy(column));
+  WriteNpz(path, arrays);
+}
+
 void WriteMetricsJson(JsonWriter& json, const sim::Metrics& m) { WriteOptionsJson(json, m); }
 
 void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows) {
@@ -105,7 +161,7 @@ void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRo
 }
 
 void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
-                      std::span<const sim::RunOutput> runs) {
+                      std::span<const sim::RunOutput> runs, const ResultsOptions& options) {
   JsonWriter json;
   json.BeginObject();
   json.Field("scenario", scenario.name).Field("description", scenario.description);
@@ -116,10 +172,10 @@ void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
   WriteOptionsJson(json, scenario);
   json.Key("runs").BeginArray();
   for (const sim::RunOutput& run : runs) {
-    json.BeginObject()
-        .Field("controller", run.controller)
-        .Field("label", run.label)
-        .Field("csv", run.controller + ".csv");
+    json.BeginObject().Field("controller", run.controller).Field("label", run.label);
+    if (const std::string log = LogFileName(run, options); !log.empty()) {
+      json.Field(options.log_format == LogFormat::kNpz ? "npz" : "csv", log);
+    }
     json.Key("metrics");
     WriteMetricsJson(json, run.metrics);
     json.EndObject();
@@ -206,15 +262,17 @@ void RemoveListed(const fs::path& dir, std::vector<std::string> entries) {
 }  // namespace
 
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
-                  std::span<const sim::RunOutput> runs) {
+                  std::span<const sim::RunOutput> runs, const ResultsOptions& options) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
   // This run's files, in writing order (summary.json last: its presence says
   // the folder is complete).
   std::vector<std::string> outputs;
-  for (const sim::RunOutput& run : runs) outputs.push_back(run.controller + ".csv");
-  outputs.emplace_back("reference.csv");
+  for (const sim::RunOutput& run : runs) {
+    if (const std::string log = LogFileName(run, options); !log.empty()) outputs.push_back(log);
+  }
+  if (!options.summary_only) outputs.emplace_back("reference.csv");
   outputs.emplace_back("summary.json");
   // A reused folder must not describe earlier runs, and must keep every file
   // the tool did not write: remove exactly what the manifest lists, and
@@ -229,9 +287,17 @@ void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
     if (std::find(listed.begin(), listed.end(), output) == listed.end()) listed.push_back(output);
   }
   WriteManifest(dir, listed);
-  for (const sim::RunOutput& run : runs) WriteRunCsv(dir + "/" + run.controller + ".csv", run.rows);
-  WriteReferenceCsv(dir + "/reference.csv", runner.ReferenceTable());
-  WriteSummaryJson(dir + "/summary.json", runner.scenario(), runs);
+  for (const sim::RunOutput& run : runs) {
+    const std::string log = LogFileName(run, options);
+    if (log.empty()) continue;
+    if (options.log_format == LogFormat::kNpz) {
+      WriteRunNpz(dir + "/" + log, run.rows);
+    } else {
+      WriteRunCsv(dir + "/" + log, run.rows);
+    }
+  }
+  if (!options.summary_only) WriteReferenceCsv(dir + "/reference.csv", runner.ReferenceTable());
+  WriteSummaryJson(dir + "/summary.json", runner.scenario(), runs, options);
   WriteManifest(dir, outputs);
 }
 

@@ -1,6 +1,7 @@
 #include "fmpc/sim/logger.hpp"
 
 #include <tuple>
+#include <type_traits>
 
 #include "fmpc/qp/qp_solver.hpp"
 
@@ -37,6 +38,54 @@ void FillRow(LogRow& row, const RowSources& src) noexcept {
     row.status = qp::ToString(last.qp.status);
     row.fallback = last.fallback ? 1 : 0;
   }
+}
+
+namespace {
+
+// Read-only visitors of LogRow::VisitFields: one declares the columns, the
+// other appends one row's values to them in the same order.
+struct ColumnDeclarer {
+  std::vector<LogColumn>* columns;
+  std::size_t rows;
+  template <class T>
+  void Field(const char* name, const T&, const FieldSpec&) {
+    LogColumn& c = columns->emplace_back();
+    c.name = name;
+    if constexpr (std::is_same_v<T, double>) {
+      c.kind = LogColumn::Kind::kReal;
+      c.real.reserve(rows);
+    } else if constexpr (std::is_same_v<T, int>) {
+      c.kind = LogColumn::Kind::kInteger;
+      c.integer.reserve(rows);
+    } else {
+      c.kind = LogColumn::Kind::kText;
+      c.text.reserve(rows);
+    }
+  }
+};
+
+struct ColumnAppender {
+  std::vector<LogColumn>* columns;
+  std::size_t i = 0;
+  void Field(const char*, const double& v, const FieldSpec&) { (*columns)[i++].real.push_back(v); }
+  void Field(const char*, const int& v, const FieldSpec&) { (*columns)[i++].integer.push_back(v); }
+  void Field(const char*, const std::string_view& v, const FieldSpec&) {
+    (*columns)[i++].text.push_back(v);
+  }
+};
+
+}  // namespace
+
+std::vector<LogColumn> LogColumns(std::span<const LogRow> rows) {
+  std::vector<LogColumn> columns;
+  ColumnDeclarer declarer{&columns, rows.size()};
+  const LogRow empty{};
+  fmpc::VisitFields(empty, declarer);
+  for (const LogRow& row : rows) {
+    ColumnAppender appender{&columns};
+    fmpc::VisitFields(row, appender);
+  }
+  return columns;
 }
 
 }  // namespace fmpc::sim

@@ -29,9 +29,14 @@ constexpr double kStartTolerance = 1e-9;
 
 constexpr double kProgressInterval = 0.1;  // s of simulated time between progress calls
 
-// Rows for up to 5 min at 1 ms up front; longer runs grow the log (logging is
-// outside the control loop's no-allocation contract).
+// Rows for up to 300 000 logged rows up front (5 min at 1 ms); longer runs grow
+// the log (logging is outside the control loop's no-allocation contract).
 constexpr long kReservedRows = 300001;
+
+// Allocation periods per logged row (sim.log_period, checked by Validate).
+long LogEvery(const SimOptions& sim) {
+  return std::max(1L, std::lround(sim.log_period / sim.allocation_period));
+}
 
 // Puts the plant at the scenario's start (the CG at initial.e from the
 // reference point at initial.s; vx < 0 means the reference speed there).
@@ -46,6 +51,13 @@ void SimOptions::Validate() const {
   if (allocation_period < dt * (1 - 1e-9)) {
     ThrowInputError({"", 0, "allocation_period"}, "at least dt (" + NumberText(dt) + " s)",
                     NumberText(allocation_period));
+  }
+  const double ratio = log_period / allocation_period;
+  if (ratio < 1 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6 * std::round(ratio)) {
+    ThrowInputError(
+        {"", 0, "log_period"},
+        "a whole multiple of sim.allocation_period (" + NumberText(allocation_period) + " s)",
+        NumberText(log_period));
   }
 }
 
@@ -162,7 +174,10 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   const Disturbances disturbances(sc);
   EndCheck end(sc.sim, ref.path(), rates_.allocation_period, rates_.steps);
   RunOutput out{std::string(name), RunLabel(name), {}, {}};
-  out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps + 1, kReservedRows)));
+  // Metrics see every step; the log keeps every log_every-th row and the last.
+  const long log_every = LogEvery(sc.sim);
+  out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps / log_every + 2, kReservedRows)));
+  MetricsAccumulator metrics(static_cast<std::size_t>(rates_.steps / rates_.mpc_every + 2));
 
   ResetToStart(*plant, sc, ref);
   if (controller) controller->Reset(sensor.Noisy(plant->Measure(0.0)));
@@ -180,7 +195,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
       break;
     }
     const control::Measurement meas = sensor.Noisy(truth);
-    LogRow& row = out.rows.emplace_back();
+    LogRow row;
     if (controller) {
       if (k % rates_.mpc_every == 0) {
         controller->Step(sensor.ForStep(meas));
@@ -198,12 +213,13 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
              u, controller.get()});
     plant->Log(row, u);
 
+    metrics.Add(row);
     ended = end.After(row, k);
-    if (ended) break;
-    if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
+    if (!ended && stop != nullptr && stop->load(std::memory_order_relaxed)) {
       ended = Termination::kInterrupted;
-      break;
     }
+    if (ended || k % log_every == 0) out.rows.push_back(row);
+    if (ended) break;
     if (progress && t >= next_progress) {
       progress(t, sc.sim.duration);
       next_progress = t + kProgressInterval;
@@ -213,13 +229,14 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     if (!plant->Advance({controller.get(), u, controller && !sensor.noisy()},
                         disturbances.At(t, row.s))) {
       ended = Termination::kNonFinite;
+      if (k % log_every != 0) out.rows.push_back(row);  // the last row is always logged
     }
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (progress) progress(sc.sim.duration, sc.sim.duration);
 
-  out.metrics = ComputeMetrics(out.rows);
+  out.metrics = metrics.Finish();
   out.metrics.completed = Completed(*ended);
   out.metrics.termination = *ended;
   out.metrics.wall_time_s = wall;

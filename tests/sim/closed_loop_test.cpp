@@ -176,7 +176,7 @@ TEST(ClosedLoop, KinodynamicPlantIsModelExact) {
   const RunOutput held = runner.Run("fmpc_held");
   EXPECT_GT(held.metrics.max_speed_error_mps, 1e-3);  // holding the forces is not exact
   // The accelerometer of the model-exact plant reads F/m.
-  const LogRow& row = fmpc.rows[3000];
+  const LogRow& row = fmpc.rows[300];  // t = 3 s (10 ms log)
   EXPECT_NEAR(row.ay, row.fy_cmd / runner.scenario().vehicle.mass, 1e-9);
 }
 
@@ -230,6 +230,57 @@ TEST(ClosedLoop, LoopUsesNoHeap) {
     EXPECT_GT(short_run, 0U);  // the counter sees the setup
   }
   EXPECT_EQ(heap_calls("step_steer", 2.0, "open_loop"), heap_calls("step_steer", 1.0, "open_loop"));
+}
+
+// sim.log_period thins the log only: the metrics come from every allocation
+// step. Truth for both: ComputeMetrics over the full 1 ms log (every step's
+// row). At 10 ms the log is every tenth row of the 1 ms log plus the last,
+// and the metrics are the same bit for bit but for the measured wall times
+// (solve/step time, wall_time_s: two runs never time alike).
+TEST(ClosedLoop, LogPeriodThinsTheLogNotTheMetrics) {
+  const auto run = [](const char* period) {
+    return ScenarioRunner(io::LoadScenario("paper", {"sim.duration=6.005",
+                                                     std::string("sim.log_period=") + period}))
+        .Run("fmpc");
+  };
+  const RunOutput fine = run("0.001"), coarse = run("0.01");
+  ASSERT_EQ(fine.rows.size(), 6006U);
+  ASSERT_EQ(coarse.rows.size(), 602U);  // t = 0, 0.01, ..., 6.0 and the last, 6.005
+  for (std::size_t i = 0; i + 1 < coarse.rows.size(); ++i) {
+    EXPECT_EQ(coarse.rows[i].t, fine.rows[10 * i].t);
+    EXPECT_EQ(coarse.rows[i].e, fine.rows[10 * i].e);
+    EXPECT_EQ(coarse.rows[i].delta[0], fine.rows[10 * i].delta[0]);
+  }
+  EXPECT_EQ(coarse.rows.back().t, fine.rows.back().t);
+  const Metrics truth = ComputeMetrics(fine.rows);
+  for (const Metrics* m : {&fine.metrics, &coarse.metrics}) {
+    EXPECT_EQ(m->rms_lateral_error_m, truth.rms_lateral_error_m);
+    EXPECT_EQ(m->max_lateral_error_m, truth.max_lateral_error_m);
+    EXPECT_EQ(m->rms_heading_error_rad, truth.rms_heading_error_rad);
+    EXPECT_EQ(m->rms_speed_error_mps, truth.rms_speed_error_mps);
+    EXPECT_EQ(m->peak_vy_ratio, truth.peak_vy_ratio);
+    EXPECT_EQ(m->peak_yaw_rate_ratio, truth.peak_yaw_rate_ratio);
+    EXPECT_EQ(m->rms_steer_rate_radps, truth.rms_steer_rate_radps);
+    EXPECT_EQ(m->rms_torque_rate_nmps, truth.rms_torque_rate_nmps);
+    EXPECT_EQ(m->qp_iterations.mean, truth.qp_iterations.mean);
+    EXPECT_EQ(m->mpc_steps, truth.mpc_steps);
+    EXPECT_EQ(m->distance_m, truth.distance_m);
+    EXPECT_EQ(m->sim_time_s, truth.sim_time_s);
+  }
+  // A thinned log alone would give other metrics (the check can fail).
+  EXPECT_NE(ComputeMetrics(coarse.rows).rms_lateral_error_m, truth.rms_lateral_error_m);
+}
+
+TEST(ClosedLoop, LogPeriodMustBeAMultipleOfTheAllocationPeriod) {
+  for (const char* bad : {"sim.log_period=0.0015", "sim.log_period=0.0005"}) {
+    try {
+      (void)ScenarioRunner(io::LoadScenario("paper", {bad}));
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("sim.log_period"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("whole multiple of sim.allocation_period"));
+    }
+  }
 }
 
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {

@@ -1,5 +1,5 @@
-// Writers of the results folder (docs/outputs.md): per-run CSV and the
-// metrics part of summary.json. Library fmpc::scenario (above fmpc::sim, so
+// Writers of the results folder (docs/outputs.md): per-run log (CSV or npz)
+// and the metrics part of summary.json. Library fmpc::scenario (above fmpc::sim, so
 // that fmpc::io does not link the simulator), namespace fmpc::io.
 #pragma once
 
@@ -13,6 +13,29 @@
 #include "fmpc/sim/scenario.hpp"
 
 namespace fmpc::io {
+
+/// The per-run log's format (`--log-format`).
+enum class LogFormat {
+  kCsv,  ///< <controller>.csv, one text row per logged step
+  kNpz,  ///< <controller>.npz, numpy's archive: one array per CSV column (npz.hpp)
+};
+inline constexpr ChoiceName<LogFormat> kLogFormatNames[] = {{"csv", LogFormat::kCsv},
+                                                            {"npz", LogFormat::kNpz}};
+
+/// What a results folder holds besides summary.json.
+struct ResultsOptions {
+  LogFormat log_format = LogFormat::kCsv;
+  bool summary_only = false;  ///< summary.json (and the manifest) only: no logs, no reference.csv
+};
+
+/// A run's log file name in the folder ("<controller>.csv" or ".npz"); "" with
+/// summary_only.
+[[nodiscard]] std::string LogFileName(const sim::RunOutput& run, const ResultsOptions& options);
+
+/// Writes rows as .npz (one array per CSV column, named like it: float64
+/// "<f8", int32 "<i4", status as a fixed-width unicode "<U..." array) to
+/// `path`, atomically.
+void WriteRunNpz(const std::string& path, std::span<const sim::LogRow> rows);
 
 /// Writes rows as CSV (header from LogRow::VisitFields) to `path`,
 /// atomically. Numbers with 9 significant digits (%.9g); non-finite values as
@@ -29,16 +52,18 @@ void WriteMetricsJson(JsonWriter& json, const sim::Metrics& metrics);
 void WriteReferenceCsv(const std::string& path, std::span<const sim::ReferenceRow> rows);
 
 /// summary.json (docs/outputs.md): scenario, effective settings (vehicle
-/// included) and the metrics of each run, atomically.
+/// included) and the metrics of each run, atomically. Each run names its log:
+/// "csv" or "npz" (the file name), neither with summary_only.
 void WriteSummaryJson(const std::string& path, const sim::Scenario& scenario,
-                      std::span<const sim::RunOutput> runs);
+                      std::span<const sim::RunOutput> runs, const ResultsOptions& options = {});
 
 /// The manifest of a results folder: `dir/.fmpc-manifest`, one path per line
 /// relative to `dir` ('#' lines are comments), naming every file fmpc (and
 /// its figure script) wrote there. Written atomically.
 inline constexpr const char* kManifestName = ".fmpc-manifest";
 
-/// Writes a whole results folder: <controller>.csv per run, reference.csv,
+/// Writes a whole results folder: the log per run (<controller>.csv or .npz,
+/// none with options.summary_only), reference.csv (not with summary_only),
 /// summary.json and the manifest. Creates `dir` if needed. A reused folder
 /// first loses its summary.json, then exactly the files its manifest lists
 /// (an earlier run's CSVs, report.html and figures, so the folder describes
@@ -49,6 +74,6 @@ inline constexpr const char* kManifestName = ".fmpc-manifest";
 /// named like one of this run's outputs (e.g. a foreign `fmpc.csv`) is
 /// replaced. Throws std::runtime_error if it cannot write.
 void WriteResults(const std::string& dir, const sim::ScenarioRunner& runner,
-                  std::span<const sim::RunOutput> runs);
+                  std::span<const sim::RunOutput> runs, const ResultsOptions& options = {});
 
 }  // namespace fmpc::io

@@ -15,6 +15,11 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "fmpc/control/controller.hpp"
 #include "fmpc/model/reference.hpp"
@@ -34,5 +39,20 @@ struct RowSources {
 
 /// Writes every column but the plant's and mpc_step.
 void FillRow(LogRow& row, const RowSources& sources) noexcept;
+
+/// One column of a log, the rows transposed (the npz writer's and the Python
+/// bindings' view of the log). Exactly one of the vectors is filled, as
+/// `kind` says.
+struct LogColumn {
+  enum class Kind { kReal, kInteger, kText };
+  std::string name;  ///< the CSV column name
+  Kind kind = Kind::kReal;
+  std::vector<double> real;            ///< kReal
+  std::vector<std::int32_t> integer;   ///< kInteger
+  std::vector<std::string_view> text;  ///< kText (names with static storage)
+};
+
+/// The columns of `rows`, in LogRow::VisitFields (CSV) order.
+[[nodiscard]] std::vector<LogColumn> LogColumns(std::span<const LogRow> rows);
 
 }  // namespace fmpc::sim

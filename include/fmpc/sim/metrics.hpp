@@ -1,5 +1,6 @@
-// Run metrics (summary.json, DESIGN.md §9 and docs/outputs.md), computed from
-// the logged rows of one closed-loop run.
+// Run metrics (summary.json, DESIGN.md §9 and docs/outputs.md), accumulated
+// from every allocation step of one closed-loop run (MetricsAccumulator),
+// whatever sim.log_period keeps in the log.
 #pragma once
 
 #include <span>
@@ -113,8 +114,28 @@ struct Metrics {
   }
 };
 
-/// Metrics of the rows of one run (the rows in time order, constant step).
+/// The metrics of a run fed one row per allocation step, in time order. Add
+/// does not allocate while the MPC steps stay within the reserved count.
 /// `completed`, `termination` and `wall_time_s` are the runner's to fill.
+class MetricsAccumulator {
+ public:
+  /// Reserves room for the statistics of `mpc_steps` MPC steps.
+  explicit MetricsAccumulator(std::size_t mpc_steps = 0);
+  void Add(const LogRow& row);
+  /// The metrics of the rows added so far (zeros when none).
+  [[nodiscard]] Metrics Finish();
+
+ private:
+  Metrics m_;
+  double se_ = 0, spsi_ = 0, sv_ = 0, steer2_ = 0, torque2_ = 0;
+  std::size_t rows_ = 0, rate_samples_ = 0;
+  double first_t_ = 0, previous_t_ = 0, previous_v_ = 0;  // of the rows before [s, m/s]
+  WheelArray previous_delta_{}, previous_torque_{};
+  std::vector<double> solve_times_, step_times_, iterations_;
+};
+
+/// Metrics of the rows of one run (every allocation step, in time order):
+/// MetricsAccumulator fed each row.
 Metrics ComputeMetrics(std::span<const LogRow> rows);
 
 /// Mean, p50, p99 and max of `values` (sorts them); zeros when empty.

@@ -6,7 +6,8 @@
 //   ScenarioRunner runner(scenario);          // builds path, profile, reference
 //   RunOutput out = runner.Run("fmpc");       // a control::Controllers() name or "open_loop"
 //
-// One LogRow per allocation step. A run ends when the duration is reached or
+// One LogRow per sim.log_period (and the last step's), while the metrics see
+// every allocation step. A run ends when the duration is reached or
 // an open path's end is passed (completed), or early when the state becomes
 // non-finite, |e| exceeds sim.max_lateral_error, or the CG leaves the road
 // corridor (not completed); the rows up to the end are kept either way.
@@ -43,7 +44,7 @@ inline constexpr std::string_view kOpenLoop = "open_loop";
 struct RunOutput {
   std::string controller;    ///< the run name (a controller or kOpenLoop)
   std::string label;         ///< RunLabel
-  std::vector<LogRow> rows;  ///< one per allocation step
+  std::vector<LogRow> rows;  ///< one per sim.log_period, and the last step's
   Metrics metrics;
 };
 

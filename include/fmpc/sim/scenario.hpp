@@ -116,6 +116,7 @@ struct SimOptions {
   double duration = 10.0;            ///< simulated time [s] (open paths also end at their end)
   double dt = 0.001;                 ///< plant integration step [s]
   double allocation_period = 0.001;  ///< allocation (and continuous flat map) period [s]
+  double log_period = 0.01;          ///< log row period, a multiple of allocation_period [s]
   PlantKind plant = PlantKind::kTwinTrack;
   bool computation_delay = false;  ///< the MPC uses the measurement of one sample earlier
   double max_lateral_error = 5.0;  ///< |e| beyond this ends the run as diverged [m]
@@ -130,6 +131,11 @@ struct SimOptions {
             {.unit = "s", .doc = "plant integration step", .min = 1e-5, .max = 0.01});
     v.Field("allocation_period", self.allocation_period,
             {.unit = "s", .doc = "allocation period (a multiple of dt)", .min = 1e-5, .max = 0.1});
+    v.Field("log_period", self.log_period,
+            {.unit = "s",
+             .doc = "log row period (a multiple of allocation_period; metrics use every step)",
+             .min = 1e-5,
+             .max = 10.0});
     v.Choice("plant", self.plant, std::span(kPlantKindNames),
              {.doc = "twin_track (tyres, allocation) or kinodynamic (model-exact)"});
     v.Field("computation_delay", self.computation_delay,
