@@ -9,7 +9,10 @@ install(TARGETS fmpc ${fmpc_modules} EXPORT fmpcTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/fmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY scenarios vehicles tracks python DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc
-        OPTIONAL PATTERN __pycache__ EXCLUDE)
+        OPTIONAL PATTERN __pycache__ EXCLUDE
+        # the package fmpc goes to site-packages (python/CMakeLists.txt)
+        PATTERN python/fmpc EXCLUDE PATTERN python/src EXCLUDE PATTERN python/tests EXCLUDE
+        PATTERN python/CMakeLists.txt EXCLUDE)
 if(TARGET fmpc_cli)
   install(TARGETS fmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -20,4 +20,5 @@ speed:
   smoothing: 20.0
 sim:
   duration: 600
+  log_period: 0.05  # one row per MPC sample: a lap of 4 controllers stays below 30 MB of CSV
   laps: 1
