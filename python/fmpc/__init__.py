@@ -186,7 +186,12 @@ def closed_loop(scenario, controller_name, steps=None):
     return {"truth": truth, "force": force}
 
 
-def sweep(study, out=None, workers=None, dask=None, progress=True):
-    """Runs a study file (docs/sweep.md); returns the results as a list of dicts."""
-    from . import sweep as _sweep
-    return _sweep.run_study(study, out=out, workers=workers, dask=dask, progress=progress)
+def sweep(study, out=None, workers=None, dask=None, timeout=None, figures=True, progress=True):
+    """Runs (or resumes) a study file as `fmpc sweep` does (docs/sweep.md).
+
+    Returns the rows of out/results.csv as dicts (numbers parsed). The driver
+    is the module fmpc.study (`python3 -m fmpc.study STUDY.yaml ...`).
+    """
+    from . import study as _study
+    return _study.run_study(str(study), out=None if out is None else str(out), workers=workers,
+                            dask=dask, timeout=timeout, figures=figures, progress=progress)

@@ -292,6 +292,14 @@ void BindRuns(py::module_& module) {
       },
       py::arg("dir"), py::arg("simulation"), py::arg("runs"), py::arg("log_format") = "csv",
       py::arg("summary_only") = false);
+  module.def(
+      "default_metrics_json",
+      [] {
+        io::JsonWriter json;
+        io::WriteMetricsJson(json, sim::Metrics{});
+        return json.str();
+      },
+      "summary.json's metrics object of an empty run (the metric names, in order)");
   module.def("run_names", [] {
     std::vector<std::string> names;
     for (const std::string_view n : sim::RunNames()) names.emplace_back(n);
