@@ -45,10 +45,12 @@ import numpy as np
 STUDY_KEYS = ("scenario", "controllers", "set", "grid", "random", "runs", "seed")
 FIXED_COLUMNS = ("run", "controller")
 STATUS_COLUMNS = ("status", "error")
-# Figures: metric distributions per controller, and these metrics against each swept key.
+# Figures: these metrics' distributions per controller, and the tracking-versus-
+# effort trade-off (SWEPT_FIGURE_METRICS) against each swept key.
 FIGURE_METRICS = ("rms_lateral_error_m", "max_lateral_error_m", "rms_heading_error_rad",
-                  "rms_speed_error_mps", "peak_vy_ratio", "closed_loop_cost",
-                  "solve_time_us.p99")
+                  "rms_speed_error_mps", "peak_vy_ratio", "rms_steer_rate_radps",
+                  "closed_loop_cost", "solve_time_us.p99")
+SWEPT_FIGURE_METRICS = ("rms_lateral_error_m", "max_lateral_error_m", "rms_steer_rate_radps")
 # Test hook (docs/sweep.md): "RUN:CONTROLLER" makes the worker holding that
 # task kill itself with SIGKILL, as a crash would.
 KILL_HOOK = "FMPC_SWEEP_TEST_KILL"
@@ -245,7 +247,8 @@ def run_local(study, tasks, workers, timeout, on_row):
                     s.conn.send(s.task)
             busy = [s for s in slots if s.task is not None]
             ready = multiprocessing.connection.wait(
-                [s.conn for s in busy] + [s.process.sentinel for s in busy], timeout=0.5)
+                [s.conn for s in busy] + [s.process.sentinel for s in busy],
+                timeout=min(0.5, timeout / 4) if timeout else 0.5)
             now = time.monotonic()
             for i, s in enumerate(slots):
                 if s.task is None:
@@ -386,16 +389,18 @@ def write_figures(out, study, rows):
         ax.set_ylabel(metric)
         ax.set_title(f"{metric} per controller ({len(ok)} ok rows)")
         written.append(_save(fig, folder, f"distribution_{metric}.png"))
+    shown = [m for m in SWEPT_FIGURE_METRICS if m in metrics] or metrics[:1]
     for key in swept_keys(study):
-        fig, axes = plt.subplots(1, len(metrics[:3]) or 1, figsize=(5 * max(1, len(metrics[:3])), 4),
-                                 squeeze=False)
-        for ax, metric in zip(axes[0], metrics[:3]):
+        fig, axes = plt.subplots(1, len(shown), figsize=(4.5 * len(shown), 3.8), squeeze=False)
+        for ax, metric in zip(axes[0], shown):
             for c in controllers:
                 pts = [(r[key], r[metric]) for r in ok if r["controller"] == c
                        and isinstance(r.get(key), (int, float)) and r.get(metric) is not None]
                 if pts:
                     xs, ys = zip(*sorted(pts))
                     ax.plot(xs, ys, "o" if study["random"] else "o-", label=c, alpha=0.7, ms=4)
+                    if min(xs) > 0 and max(xs) / min(xs) > 30:
+                        ax.set_xscale("log")  # a tuning weight over decades
             ax.set_xlabel(key)
             ax.set_ylabel(metric)
             ax.grid(alpha=0.3)

@@ -65,9 +65,12 @@ def test_log_arrays_own_their_columns_without_a_second_copy():
 
 
 def test_compare_writes_a_folder_the_figures_read(tmp_path):
-    import sys
-    sys.path.insert(0, str(__import__("conftest").ROOT / "python"))
-    import fmpc_results
+    import importlib.util  # python/fmpc_results.py, without python/ on sys.path (its fmpc/
+    # is the source of the package, without _core)
+    from conftest import ROOT
+    spec = importlib.util.spec_from_file_location("fmpc_results", ROOT / "python" / "fmpc_results.py")
+    fmpc_results = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fmpc_results)
     names = first_controllers()
     runs = fmpc.compare(fmpc.load_scenario("paper", {"sim.duration": 1.0}), names,
                         out=tmp_path, log_format="npz")

@@ -89,6 +89,15 @@ def test_a_killed_run_is_failed_and_the_sweep_completes(tmp_path, controllers, m
     assert "road.mu.png" in figures and "distribution_rms_lateral_error_m.png" in figures
 
 
+def test_a_run_past_the_timeout_is_failed(tmp_path, controllers):
+    # a 10 s paper run takes well over 0.1 s of CPU (10 000 allocation steps)
+    study = write_study(tmp_path, controllers[:1], set={"sim.duration": 10.0})
+    rows = sweep.run_study(str(study), out=str(tmp_path / "out"), workers=2, timeout=0.02,
+                           figures=False, progress=False)
+    assert len(rows) == 2
+    assert all(r["status"] == "failed" and r["error"] == "timed out after 0.02 s" for r in rows)
+
+
 def test_random_draws_depend_on_seed_and_run_only(tmp_path):
     random = {"sim.noise.yaw_rate": {"uniform": [0.0, 0.01]}}
     study = sweep.load_study(write_study(tmp_path, ["fmpc"], runs=3, random=random))
