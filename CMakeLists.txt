@@ -10,7 +10,9 @@ option(FMPC_WERROR "Treat warnings as errors on fmpc's own targets" ON)
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the fmpc package is built for")
 find_package(Python3 COMPONENTS Interpreter Development QUIET)
 find_package(pybind11 CONFIG QUIET)
-if(Python3_FOUND AND pybind11_FOUND)
+# Off under sanitizers: an ASan-instrumented extension cannot load into an
+# uninstrumented interpreter.
+if(Python3_FOUND AND pybind11_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   set(fmpc_python_default ON)
 else()
   set(fmpc_python_default OFF)

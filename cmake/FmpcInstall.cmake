@@ -8,7 +8,7 @@ install(TARGETS fmpc ${fmpc_modules} EXPORT fmpcTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/fmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY scenarios vehicles tracks python DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc
+install(DIRECTORY scenarios vehicles tracks studies python DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc
         OPTIONAL PATTERN __pycache__ EXCLUDE
         # the package fmpc goes to site-packages (python/CMakeLists.txt)
         PATTERN python/fmpc EXCLUDE PATTERN python/src EXCLUDE PATTERN python/tests EXCLUDE

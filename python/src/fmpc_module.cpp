@@ -164,7 +164,9 @@ struct Plant {
   std::unique_ptr<sim::Plant> impl;
   sim::Disturbances disturbances;
   double s_log = 0.0;
-  double t = 0.0;
+  long k = 0;  // allocation periods since reset: t = k T_a, as the runner counts
+
+  [[nodiscard]] double t() const { return static_cast<double>(k) * rates.allocation_period; }
 
   void Reset() {
     const sim::Scenario& sc = sim->runner.scenario();
@@ -172,17 +174,17 @@ struct Plant {
     const model::ReferencePoint r0 = ref.At(sc.initial.s);
     impl->Reset(sc.initial, r0, sc.initial.vx < 0 ? r0.v : sc.initial.vx);
     s_log = ref.LocateGlobal(impl->Measure(0.0).body).projection.s;
-    t = 0.0;
+    k = 0;
   }
   bool Advance(const Array& u, Controller* controller, bool continuous) {
     const model::Reference& ref = sim->runner.reference();
-    const control::Measurement truth = impl->Measure(t);
+    const control::Measurement truth = impl->Measure(t());
     s_log = ref.Locate(truth.body, s_log).projection.s;
     const bool per_stage = continuous && controller != nullptr;
     const bool ok =
         impl->Advance({per_stage ? controller->impl.get() : nullptr, ToInput(u), per_stage},
-                      disturbances.At(t, s_log));
-    t += rates.allocation_period;
+                      disturbances.At(t(), s_log));
+    ++k;
     return ok;
   }
 };
@@ -337,12 +339,13 @@ void BindLoopParts(py::module_& module) {
           py::init([](const std::shared_ptr<Simulation>& s) { return std::make_unique<Plant>(s); }),
           py::arg("simulation"))
       .def("reset", &Plant::Reset)
-      .def_readonly("t", &Plant::t)
-      .def("measure", [](const Plant& p) { return FromMeasurement(p.impl->Measure(p.t)); })
+      .def_property_readonly("t", &Plant::t,
+                             "the plant's time [s]: allocation periods advanced x T_a")
+      .def("measure", [](const Plant& p) { return FromMeasurement(p.impl->Measure(p.t())); })
       .def(
           "command",
           [](Plant& p, const Array& u, bool open_loop) {
-            p.impl->Command(ToInput(u), open_loop, p.t);
+            p.impl->Command(ToInput(u), open_loop, p.t());
           },
           py::arg("force"), py::arg("open_loop") = false)
       .def("advance", &Plant::Advance, py::arg("force"), py::arg("controller") = nullptr,

@@ -38,6 +38,22 @@ def test_python_closed_loop_reproduces_the_runner_log():
                 np.testing.assert_array_equal(loop["force"][:, i], log[column], err_msg=column)
 
 
+def test_python_open_loop_plant_reproduces_the_runner_log():
+    sc = fmpc.load_scenario("step_steer", {"sim.duration": 2.0, "sim.log_period": 0.001})
+    sim = fmpc.Simulation(sc)
+    plant = fmpc.Plant(sim)
+    truth = []
+    for _ in range(sim.steps + 1):
+        truth.append(plant.measure())
+        plant.command([0.0, 0.0, 0.0], open_loop=True)  # the manoeuvre at plant.t
+        plant.advance([0.0, 0.0, 0.0])
+    log = fmpc.run(sc, "open_loop").log
+    truth = np.array(truth)[: len(log["t"])]
+    assert abs(log["psi"][-1]) > 1e-3  # the step steer turned the car
+    for i, column in enumerate(fmpc.MEASUREMENT_FIELDS):
+        np.testing.assert_array_equal(truth[:, i], log[column], err_msg=column)
+
+
 def test_errors_are_input_errors_with_the_cli_message(cli, tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: bad\nroad:\n  mu: 9\n")

@@ -115,3 +115,15 @@ def test_bad_study_names_the_key(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert f"{path}: grid.road.mu: expected a non-empty list of values, got 0.5" in proc.stderr
+
+
+def test_shipped_studies_load_and_their_overrides_are_valid_keys():
+    from conftest import ROOT
+    paths = sorted((ROOT / "studies").glob("*.yaml"))
+    assert len(paths) >= 3
+    for path in paths:
+        study = sweep.load_study(str(path))
+        assert set(study["controllers"]) <= set(fmpc.controllers()) | {"open_loop"}, path
+        for run in (0, sweep.run_count(study) - 1):
+            overrides = {**study["set"], **sweep.run_overrides(study, run)}
+            fmpc.load_scenario(study["scenario"], overrides)  # raises InputError on a bad key
