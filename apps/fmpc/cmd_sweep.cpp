@@ -72,6 +72,7 @@ int Execute(const SweepArgs& args) {
   if (args.no_figures) argv.emplace_back("--no-figures");
   if (args.quiet) argv.emplace_back("--quiet");
   std::vector<char*> c_argv;
+  c_argv.reserve(argv.size() + 1);
   for (std::string& a : argv) c_argv.push_back(a.data());
   c_argv.push_back(nullptr);
   std::fflush(stdout);
