@@ -104,6 +104,10 @@ def test_npz_and_csv_logs_hold_the_same_numbers(cli, tmp_path):
     header = (tmp_path / "csv" / f"{name}.csv").read_text().splitlines()[0].split(",")
     archive = np.load(tmp_path / "npz" / f"{name}.npz")
     assert archive.files == header
+    import zipfile  # a valid zip: every entry's CRC-32 checks, deflated (zlib) or stored
+    with zipfile.ZipFile(tmp_path / "npz" / f"{name}.npz") as z:
+        assert z.testzip() is None
+        assert {i.compress_type for i in z.infolist()} <= {zipfile.ZIP_DEFLATED, zipfile.ZIP_STORED}
     text = np.loadtxt(tmp_path / "csv" / f"{name}.csv", delimiter=",", skiprows=1, dtype=str)
     for i, column in enumerate(header):
         if column in ("solve_time_us", "step_time_us"):
