@@ -43,7 +43,7 @@ from . import _core  # noqa: E402
 from ._core import Allocator, InputError, Sensor  # noqa: E402
 
 __all__ = [
-    "InputError", "Scenario", "RunResult", "load_scenario", "run", "compare", "sweep",
+    "InputError", "Scenario", "FmpcController", "LtvController", "RunResult", "load_scenario", "run", "compare", "sweep",
     "controllers", "scenarios", "make_controller", "Controller", "Plant", "Sensor", "Allocator",
     "Simulation", "closed_loop", "MEASUREMENT_FIELDS",
 ]
@@ -155,6 +155,27 @@ def make_controller(name, scenario):
     """
     sim = Simulation(_scenario(scenario))
     return Controller(sim, name), sim
+
+
+class _NamedController(Controller):
+    default_name = ""
+
+    def __init__(self, scenario, name=None):
+        sc = _scenario(scenario)
+        self.simulation = Simulation(sc)  # holds the reference; also the loop's rates
+        super().__init__(self.simulation, name or self.default_name)
+
+
+class FmpcController(_NamedController):
+    """The FMPC (`fmpc`, DESIGN.md §12) on a scenario's reference, options and
+    vehicle. name: another FMPC variant of controllers() (e.g. a paper one)."""
+    default_name = "fmpc"
+
+
+class LtvController(_NamedController):
+    """The LTV MPC (`ltv`, DESIGN.md §12) on a scenario's reference, options and
+    vehicle. name: another LTV variant of controllers()."""
+    default_name = "ltv"
 
 
 def closed_loop(scenario, controller_name, steps=None):

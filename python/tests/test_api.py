@@ -141,3 +141,21 @@ def test_allocator_meets_a_small_force_request():
     # limits is met to 1e-4 of its size (an unmet one leaves ~100 %)
     assert np.abs(out["residual"]).max() < 1e-4 * 500.0
     assert np.all(np.isfinite(out["steer"])) and np.all(np.isfinite(out["torque"]))
+
+
+def test_named_controller_classes_step_like_the_factory_controller():
+    sc = fmpc.load_scenario("paper", {"sim.duration": 1.0})
+    for cls in (fmpc.FmpcController, fmpc.LtvController):
+        if cls.default_name not in fmpc.controllers():
+            continue
+        ctrl = cls(sc)
+        twin = fmpc.Controller(fmpc.Simulation(sc), cls.default_name)
+        m = fmpc.Plant(ctrl.simulation).measure()
+        for c in (ctrl, twin):
+            c.reset(m, 0.0)
+        a, b = ctrl.step(m, 0.0), twin.step(m, 0.0)
+        assert a["status"] == b["status"] == "solved"
+        np.testing.assert_array_equal(a["force"], b["force"])
+        assert np.all(np.isfinite(ctrl.force(m, 0.0)))
+    with pytest.raises(fmpc.InputError):
+        fmpc.FmpcController(sc, "no_such_controller")
