@@ -129,7 +129,10 @@ for scenario in $scenarios; do
     if [[ $side == new ]]; then bin=$new_bin; list=$new_list; fi
     out="$work/$side/$scenario"
     rm -rf "$out"
-    "$bin" compare "$scenario" --out "$out" --no-figures --quiet --controllers "$list" "${extra[@]}"
+    new_only=()
+    [[ $side == new ]] && new_only=(--set sim.log_period=0.001)  # the baseline logs every 1 ms
+    "$bin" compare "$scenario" --out "$out" --no-figures --quiet --controllers "$list" "${extra[@]}" \
+      "${new_only[@]}"
     if [[ $side == new ]]; then
       for old in "${!rename[@]}"; do
         new=${rename[$old]}

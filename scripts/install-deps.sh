@@ -17,7 +17,8 @@ packages=(
   python3 python3-numpy python3-matplotlib  # figures (Debian's /usr/bin/python3)
   chromium                                # headless screenshot test of report.html
   python3-pytest python3-pandas           # Python package tests; pandas DataFrames from fmpc.run
-  pybind11-dev python3-pybind11           # the Python package (import fmpc)
+  pybind11-dev python3-pybind11 python3-dev  # the Python package (import fmpc)
+  zlib1g-dev                              # deflate of --log-format npz
   python3-distributed                     # fmpc sweep --dask (Dask distributed cluster)
   libtinyxml2-dev                         # GPX path files
   clang-14 libclang-rt-14-dev             # libFuzzer targets of every reader (scripts/fuzz.sh)
