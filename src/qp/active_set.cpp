@@ -38,13 +38,22 @@ double BoundOf(const ProblemData& p, int i, int side) { return side > 0 ? p.u(i)
 // GI slack nᵀx − b = side·(bound − aᵀx); negative when violated.
 double Slack(double bound, double a_x, int side) { return side * (bound - a_x); }
 
+// The primal tolerance of one row, and the fraction of it that makes a row enter.
+double RowTol(const QpSettings& s, double a_x, double bound) {
+  return s.eps_abs + s.eps_rel * std::max(std::abs(a_x), std::abs(bound));
+}
 double ViolationTol(const QpSettings& s, double a_x, double bound) {
-  return kViolationFraction * (s.eps_abs + s.eps_rel * std::max(std::abs(a_x), std::abs(bound)));
+  return kViolationFraction * RowTol(s, a_x, bound);
 }
 
-// jt_normal = Jᵀn for n = −side·a_row.
+// jt_normal = Jᵀn for n = −side·a_row (a simple bound a_ij·x_j: a row of J, O(n)).
 void NormalProduct(const Eigen::MatrixXd& j, const ProblemData& p, int row, int side,
                    Eigen::VectorXd& jt_normal) {
+  const int var = p.bound_var[row];
+  if (var >= 0) {
+    jt_normal = (-side * p.bound_coef(row)) * j.row(var).transpose();
+    return;
+  }
   jt_normal.noalias() = j.transpose() * p.at.col(row);
   if (side > 0) jt_normal = -jt_normal;
 }
@@ -55,6 +64,23 @@ bool Dependent(const Eigen::VectorXd& jt_normal, int q) {
   if (q >= n) return true;
   const double outside = jt_normal.tail(n - q).norm();
   return outside <= kDependenceTol * jt_normal.norm();
+}
+
+// A Givens rotation (c, s) with c·a + s·b = rho, c·b − s·a = 0: one division
+// and one square root, scaled by the larger of |a|, |b| so that neither a², b²
+// can overflow or underflow (no std::hypot; LAPACK's dlartg idea).
+struct Givens {
+  double c, s, rho;
+};
+Givens MakeGivens(double a, double b) {
+  if (std::abs(b) > std::abs(a)) {
+    const double t = a / b, root = std::sqrt(1.0 + t * t);
+    const double s = std::copysign(1.0 / root, b);
+    return {s * t, s, std::abs(b) * root};
+  }
+  const double t = b / a, root = std::sqrt(1.0 + t * t);
+  const double c = std::copysign(1.0 / root, a);
+  return {c, c * t, std::abs(a) * root};
 }
 
 // Columns a, b of m ← (c·a + s·b, c·b − s·a).
@@ -92,12 +118,10 @@ void Append(Wset& w, Eigen::VectorXd& jt_normal, int row, int side, double u_val
   for (int k = static_cast<int>(d.size()) - 1; k > q; --k) {
     const double b = d(k);
     if (b == 0.0) continue;
-    const double a = d(k - 1);
-    const double rho = std::hypot(a, b);
-    const double c = a / rho, s = b / rho;
-    d(k - 1) = rho;
+    const Givens rot = MakeGivens(d(k - 1), b);
+    d(k - 1) = rot.rho;
     d(k) = 0.0;
-    RotateColumns(w.j, k - 1, k, c, s);
+    RotateColumns(w.j, k - 1, k, rot.c, rot.s);
   }
   w.r.col(q).head(q + 1) = d.head(q + 1);
   w.w_row[q] = row;
@@ -116,9 +140,9 @@ void Drop(Wset& w, int k) {
   for (int c = k; c < q - 1; ++c) {
     const double a = w.r(c, c), b = w.r(c + 1, c);
     if (b != 0.0) {
-      const double rho = std::hypot(a, b);
-      const double cs = a / rho, sn = b / rho;
-      w.r(c, c) = rho;
+      const Givens rot = MakeGivens(a, b);
+      const double cs = rot.c, sn = rot.s;
+      w.r(c, c) = rot.rho;
       w.r(c + 1, c) = 0.0;
       for (int cc = c + 1; cc < q - 1; ++cc) {
         const double top = w.r(c, cc), bottom = w.r(c + 1, cc);
@@ -136,13 +160,18 @@ void Drop(Wset& w, int k) {
   ++w.updates;
 }
 
-// J = J0 and the active set re-added in order (dependent or unbounded sides
-// skipped). jt_normal: scratch (n).
-void RebuildFactor(Wset& w, const ProblemData& p, const Eigen::MatrixXd& j0,
+// The active set re-added in order (dependent or unbounded sides skipped) from
+// q = 0 on J, formed as L⁻ᵀ (a triangular solve) unless J is still L⁻ᵀQ for
+// the current factor (q = 0 is consistent with any such J). jt_normal: scratch (n).
+void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
                    Eigen::VectorXd& jt_normal) {
   const int old_q = w.q;
   for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-  w.j = j0;
+  if (!w.j_current) {
+    f.InverseTranspose(w.j);
+    w.j_current = true;
+    w.updates = 0;
+  }
   w.q = 0;
   for (int k = 0; k < old_q; ++k) {
     const int row = w.w_row[k];
@@ -154,7 +183,6 @@ void RebuildFactor(Wset& w, const ProblemData& p, const Eigen::MatrixXd& j0,
     Append(w, jt_normal, row, side, 0.0);
   }
   w.jr_valid = true;
-  w.updates = 0;
 }
 
 // Solution x (n) and multipliers w.w_u of min ½xᵀ(H+E)x + g_effᵀx s.t. the
@@ -183,7 +211,7 @@ void ComputePrimalDual(Wset& w, const ProblemData& p, ActiveSetVectors& v) {
 // is violated. ax: scratch (m).
 int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
               const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) {
-  ax.noalias() = p.at.transpose() * x;
+  p.Multiply(x, ax);
   for (int i = 0; i < p.m(); ++i) {
     if (w.slot_of_row[i] < 0 && !w.redundant[i] && IsEquality(p, i)) {
       side = ax(i) >= p.u(i) ? 1 : -1;
@@ -216,12 +244,34 @@ int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
   return best;
 }
 
-// Drops active inequalities with negative multipliers until (x, u) is dual
+// True when the working set carried over from the previous solve is mostly
+// wrong for the new data: more than half of its inequalities have negative
+// multipliers (w.w_u, just computed) at the new gradient and bounds (e.g. a
+// receding horizon moved the constraints). Dropping them one by one would cost
+// more than starting from the empty set, which is free: any J = L⁻ᵀQ serves q = 0.
+bool CarriedSetIsPoor(const Wset& w, const ProblemData& p) {
+  int inequalities = 0, negative = 0;
+  for (int k = 0; k < w.q; ++k) {
+    if (IsEquality(p, w.w_row[k])) continue;
+    ++inequalities;
+    negative += w.w_u(k) < 0.0;
+  }
+  return 2 * negative > inequalities;
+}
+
+// Solution of the working set (ComputePrimalDual), then: when discard_if_poor
+// and the set is poor (CarriedSetIsPoor), the empty set; else active
+// inequalities with negative multipliers dropped until (x, u) is dual
 // feasible (needed after a warm start with new data). Writes v.x, w.w_u.
-bool RestoreDualFeasibility(Wset& w, const ProblemData& p, int max_iterations, ActiveSetVectors& v,
-                            int& iterations) {
-  for (;;) {
+bool RestoreDualFeasibility(Wset& w, const ProblemData& p, int max_iterations, bool discard_if_poor,
+                            ActiveSetVectors& v, int& iterations) {
+  ComputePrimalDual(w, p, v);
+  if (discard_if_poor && w.q > 0 && CarriedSetIsPoor(w, p)) {
+    for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+    w.q = 0;
     ComputePrimalDual(w, p, v);
+  }
+  for (;;) {
     int worst = -1;
     double worst_u = 0.0;
     for (int k = 0; k < w.q; ++k) {
@@ -234,6 +284,7 @@ bool RestoreDualFeasibility(Wset& w, const ProblemData& p, int max_iterations, A
     if (iterations >= max_iterations) return false;
     Drop(w, worst);
     ++iterations;
+    ComputePrimalDual(w, p, v);
   }
 }
 
@@ -273,7 +324,7 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
     r.head(q) = d.head(q);
     SolveUpper(w.r, q, r);
     const bool dependent = Dependent(d, q);
-    const double slack = Slack(bound, p.at.col(row).dot(x), side);
+    const double slack = Slack(bound, p.RowDot(row, x), side);
 
     // Blocking active inequality of the dual step: min u_k / r_k over r_k > 0.
     double t1 = kInf;
@@ -303,6 +354,13 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
       if (CertifyInfeasible(w, p, settings.infeasibility_tol, row, side, r, dy, products)) {
         return GiResult::kInfeasible;
       }
+      if (std::abs(slack) <= RowTol(settings, bound - side * slack, bound)) {
+        // Dependent, nothing to drop, violated only within the tolerance (round-off
+        // at a degenerate vertex): skipped; a primal step along the tiny J2ᵀn
+        // would be a huge, meaningless jump. The final KKT test covers the row.
+        w.redundant[row] = 1;
+        return GiResult::kOptimal;
+      }
       if (q >= n || d.tail(n - q).squaredNorm() == 0.0) return GiResult::kNumerical;
       // Not certified: treat the (nearly dependent) row as independent.
     }
@@ -329,22 +387,31 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
 // One Goldfarb–Idnani solve of min ½xᵀ(H+E)x + g_effᵀx s.t. l ≤ Ax ≤ u from
 // the current working set: reads v.g_eff, leaves the solution in v.x, w.w_u
 // (dy: the certificate on kInfeasible).
-GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, ActiveSetVectors& v,
-               Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
+// On kOptimal v.ax = A·v.x (the last SelectRow). After active-set changes the
+// final (x, u) is recomputed from the factors once (no drift of the
+// incremental steps; O(n² + nq), the order of one change) and checked again.
+GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, bool discard_if_poor,
+               ActiveSetVectors& v, Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
-  if (!RestoreDualFeasibility(w, p, settings.max_iterations, v, iterations)) {
+  if (!RestoreDualFeasibility(w, p, settings.max_iterations, discard_if_poor, v, iterations)) {
     return GiResult::kMaxIterations;
   }
   const AddRowScratch scratch{v.jt_normal, v.dual_dir, v.primal_dir};
+  bool clean = true;  // v.x, w.w_u computed from the factors of the current set
   for (;;) {
     int side = 0;
     const int row = SelectRow(w, p, settings, v.x, v.ax, side);
-    if (row < 0) break;
+    if (row < 0) {
+      if (clean) break;
+      ComputePrimalDual(w, p, v);
+      clean = true;
+      continue;
+    }
     const GiResult res = AddRow(w, p, settings, row, side, v.x, scratch, dy, products, iterations);
     if (res != GiResult::kOptimal) return res;
     if (!v.x.allFinite()) return GiResult::kNumerical;
+    clean = false;
   }
-  ComputePrimalDual(w, p, v);  // clean (x, u) of the final active set
   return v.x.allFinite() && w.w_u.head(w.q).allFinite() ? GiResult::kOptimal : GiResult::kNumerical;
 }
 
@@ -360,12 +427,76 @@ void SetEffectiveGradient(const ProblemData& p, const HessianFactor& f, ActiveSe
   if (f.has_prox) v.g_eff -= f.e.cwiseProduct(v.centre);
 }
 
+// The termination test of docs/qp.md §2 at the cost of the working set, at
+// (v.x, y) of a GI solve that ended kOptimal (v.ax = A·v.x): the primal
+// residual from v.ax (O(m)); complementarity and signs on the q active rows;
+// stationarity by construction of the GI solution of the proximal subproblem,
+// (H + E)x + g − E·centre + Aᵀy = 0, so Hx + g + Aᵀy = −E(x − centre) (O(n),
+// zero when E = 0). ‖Aᵀy‖ is summed over the active rows only when E ≠ 0.
+// xᵀHx = −gᵀx − Σ y_i a_iᵀx − xᵀE(x − centre) gives the objective.
+KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor& f,
+                       const QpSettings& s, ActiveSetVectors& v, const Eigen::VectorXd& y) {
+  KktCheck k;
+  k.finite = v.x.allFinite() && w.w_u.head(w.q).allFinite();
+  if (!k.finite) return k;
+  double ax_norm = 0.0, proj_norm = 0.0;
+  for (int i = 0; i < p.m(); ++i) {
+    const double a = v.ax(i), proj = std::clamp(a, p.l(i), p.u(i));
+    k.primal = std::max(k.primal, std::abs(a - proj));
+    ax_norm = std::max(ax_norm, std::abs(a));
+    proj_norm = std::max(proj_norm, std::abs(proj));
+  }
+  k.primal_tol = s.eps_abs + s.eps_rel * std::max(ax_norm, proj_norm);
+  double y_ax = 0.0, y_dot_ax = 0.0;
+  for (int slot = 0; slot < w.q; ++slot) {
+    const int i = w.w_row[slot];
+    const double a = v.ax(i), yi = y(i);
+    y_ax += std::abs(yi * a);
+    y_dot_ax += yi * a;
+    double comp = 0.0;
+    if (yi > 0.0) comp = p.u(i) == kInf ? kInf : yi * std::abs(p.u(i) - a);
+    if (yi < 0.0) comp = p.l(i) == -kInf ? kInf : -yi * std::abs(a - p.l(i));
+    k.complementarity = std::max(k.complementarity, comp);
+  }
+  double x_prox = 0.0;  // xᵀE(x − centre)
+  const double g_norm = p.g.lpNorm<Eigen::Infinity>();
+  double scale = g_norm;
+  if (f.has_prox) {
+    Eigen::VectorXd& aty = v.primal_dir;  // scratch: Aᵀy over the active rows
+    aty.setZero();
+    for (int slot = 0; slot < w.q; ++slot) {
+      const int i = w.w_row[slot], j = p.bound_var[i];
+      if (j >= 0) {
+        aty(j) += p.bound_coef(i) * y(i);
+      } else {
+        aty += y(i) * p.at.col(i);
+      }
+    }
+    for (int j = 0; j < p.n(); ++j) {
+      const double r = f.e(j) * (v.x(j) - v.centre(j));
+      k.dual = std::max(k.dual, std::abs(r));
+      x_prox += v.x(j) * r;
+      const double hx = -p.g(j) - aty(j) - r;
+      scale = std::max({scale, std::abs(aty(j)), std::abs(hx)});
+    }
+  }
+  k.dual_tol = s.eps_abs + s.eps_rel * scale;
+  const double gx = p.g.dot(v.x);
+  const double xhx = -gx - y_dot_ax - x_prox;
+  k.objective = 0.5 * xhx + gx;
+  k.complementarity_tol = s.eps_abs + s.eps_rel * std::max({std::abs(xhx), std::abs(gx), y_ax});
+  k.finite = std::isfinite(k.objective) && std::isfinite(k.primal);
+  return k;
+}
+
 // Proximal outer iterations (one when E = 0) of GI solves from the current
 // working set, starting at the centre v.centre; returns the status, with v.x,
 // y (m) the last iterate (y: the certificate on kPrimalInfeasible) and
 // v.outer_step the recession direction when `diverged`.
-QpStatus RunOuter(Ws& ws, Eigen::VectorXd& y, int& iterations, int& outer_iterations, KktCheck& kkt,
-                  bool& diverged) {
+// discard_if_poor: the first GI solve may discard a poor carried-over set.
+QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iterations,
+                  KktCheck& kkt, bool& diverged) {
+  Eigen::VectorXd& y = ws.y;
   const ProblemData& p = ws.problem;
   const HessianFactor& f = ws.factor;
   const QpSettings& settings = ws.settings;
@@ -375,7 +506,8 @@ QpStatus RunOuter(Ws& ws, Eigen::VectorXd& y, int& iterations, int& outer_iterat
   for (int outer = 1;; ++outer) {
     outer_iterations = outer;
     SetEffectiveGradient(p, f, v);
-    const GiResult res = RunGi(w, p, settings, v, y, ws.products, iterations);
+    const GiResult res =
+        RunGi(w, p, settings, discard_if_poor && outer == 1, v, y, ws.products, iterations);
     if (res == GiResult::kInfeasible) {
       status = QpStatus::kPrimalInfeasible;  // y holds the certificate
       break;
@@ -390,7 +522,8 @@ QpStatus RunOuter(Ws& ws, Eigen::VectorXd& y, int& iterations, int& outer_iterat
       break;
     }
     ActiveSetToY(w, y);
-    kkt = EvaluateKkt(p, settings, v.x, y, ws.products);
+    kkt = settings.full_kkt_check ? EvaluateKkt(p, settings, v.x, y, ws.products)
+                                  : WorkingSetKkt(w, p, f, settings, v, y);
     if (kkt.Ok()) {
       status = QpStatus::kSolved;
       break;
@@ -416,30 +549,12 @@ QpStatus RunOuter(Ws& ws, Eigen::VectorXd& y, int& iterations, int& outer_iterat
   return status;
 }
 
-// True when the working set carried over from the previous solve is mostly
-// wrong for the new data: more than half of its inequalities have negative
-// multipliers at the new gradient and bounds (e.g. a receding horizon moved
-// the constraints). Dropping them one by one would cost more than starting
-// from the empty set, which is free: any J = L⁻ᵀQ serves q = 0.
-bool CarriedSetIsPoor(Wset& w, const ProblemData& p, const HessianFactor& f, ActiveSetVectors& v) {
-  if (w.q == 0) return false;
-  SetEffectiveGradient(p, f, v);
-  ComputePrimalDual(w, p, v);
-  int inequalities = 0, negative = 0;
-  for (int k = 0; k < w.q; ++k) {
-    if (IsEquality(p, w.w_row[k])) continue;
-    ++inequalities;
-    negative += w.w_u(k) < 0.0;
-  }
-  return 2 * negative > inequalities;
-}
-
 }  // namespace
 
 void ClearActiveSet(Wset& w) noexcept {
   for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
   w.q = 0;
-  w.jr_valid = false;
+  w.jr_valid = w.j_current;  // q = 0: R is empty, any current J serves
 }
 
 QpSummary SolveActiveSet(Ws& ws) noexcept {
@@ -453,7 +568,7 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   const bool warm_x = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
   const bool carried = !ws.warm_pending;  // the working set of the previous solve
   ws.warm_pending = false;
-  if (w.updates > kRefreshUpdates) w.jr_valid = false;
+  if (w.updates > kRefreshUpdates) w.j_current = w.jr_valid = false;
   int iterations = 0;
   KktCheck kkt;
   QpStatus status = QpStatus::kNumericalFailure;
@@ -461,9 +576,9 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   // A second attempt from freshly rebuilt factors when the first ends without
   // meeting the tolerances on factors carried over from earlier solves.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const bool fresh = !w.jr_valid;
-    if (fresh) {
-      RebuildFactor(w, p, f.j0, v.jt_normal);
+    const bool fresh = !w.j_current;  // J formed as L⁻ᵀ in this attempt
+    if (!w.jr_valid) {
+      RebuildFactor(w, p, f, v.jt_normal);
     } else {
       for (int k = w.q - 1; k >= 0; --k) {  // sides whose bound was removed
         if (!std::isfinite(BoundOf(p, w.w_row[k], w.w_side[k]))) Drop(w, k);
@@ -474,18 +589,18 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
     } else {
       v.centre.setZero();
     }
-    if (attempt == 0 && carried && CarriedSetIsPoor(w, p, f, v)) {
-      for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-      w.q = 0;
-    }
-    status = RunOuter(ws, ws.y, iterations, summary.outer_iterations, kkt, diverged);
+    status =
+        RunOuter(ws, attempt == 0 && carried, iterations, summary.outer_iterations, kkt, diverged);
     if (status != QpStatus::kNumericalFailure || fresh) break;
-    w.jr_valid = false;
+    w.j_current = w.jr_valid = false;
   }
 
   summary.status = status;
   summary.iterations = iterations;
-  if (status == QpStatus::kNumericalFailure) ClearActiveSet(w);
+  if (status == QpStatus::kNumericalFailure) {
+    ClearActiveSet(w);
+    w.j_current = w.jr_valid = false;
+  }
   if (diverged) {
     ws.x = v.outer_step / v.outer_step.lpNorm<Eigen::Infinity>();
   } else if (v.x.allFinite()) {

@@ -1,5 +1,7 @@
 // Cholesky factor of H + diag(e) with a proximal diagonal e where H is
-// singular, and the inverse factor J0 = L⁻ᵀ of the Goldfarb–Idnani method.
+// singular. The inverse factor L⁻ᵀ of the Goldfarb–Idnani method is formed by
+// a triangular solve only when the active-set method (re)builds J.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -16,7 +18,22 @@ constexpr double kPivotTol = 1e-10;
 // (slightly) negative eigenvalue.
 constexpr double kShiftGrowth = 2.0;
 
-// L Lᵀ = H + shift·I + diag(extra), extra_j = sigma on deficient pivots.
+// The pivot rule of one diagonal entry: d + shift, or + sigma when it is
+// numerically zero; false when it is clearly negative. e_out: the added weight.
+bool Pivot(double d, double shift, double sigma, double zero_pivot, double& pivot,
+           double& e_out) noexcept {
+  pivot = d + shift;
+  e_out = shift;
+  if (pivot <= zero_pivot) {
+    if (pivot < -zero_pivot) return false;
+    pivot += sigma;
+    e_out += sigma;
+  }
+  return true;
+}
+
+// L Lᵀ = H + shift·I + diag(extra), extra_j = sigma on deficient pivots
+// (left-looking column Cholesky, the pivot rule needs each pivot in turn).
 // Returns false when a pivot is clearly negative.
 bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double zero_pivot,
                   HessianFactor& f) noexcept {
@@ -26,17 +43,44 @@ bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double z
     auto col = lo.col(j).tail(n - j);
     col = h.col(j).tail(n - j);
     if (j > 0) col.noalias() -= lo.block(j, 0, n - j, j) * lo.row(j).head(j).transpose();
-    double pivot = col(0) + shift;
-    double e = shift;
-    if (pivot <= zero_pivot) {
-      if (pivot < -zero_pivot) return false;
-      pivot += sigma;
-      e += sigma;
-    }
-    f.e(j) = e;
+    double pivot = 0.0;
+    if (!Pivot(col(0), shift, sigma, zero_pivot, pivot, f.e(j))) return false;
     const double root = std::sqrt(pivot);
     col(0) = root;
     col.tail(n - j - 1) /= root;
+  }
+  return true;
+}
+
+// Diagonal H: L = diag(√pivot), O(n).
+bool TryFactorizeDiagonal(const Eigen::MatrixXd& h, double shift, double sigma, double zero_pivot,
+                          HessianFactor& f) noexcept {
+  for (Eigen::Index j = 0; j < h.rows(); ++j) {
+    double pivot = 0.0;
+    if (!Pivot(h(j, j), shift, sigma, zero_pivot, pivot, f.e(j))) return false;
+    f.lower(j, j) = std::sqrt(pivot);
+  }
+  return true;
+}
+
+// Blocked (cache-friendly) Cholesky in place when H is safely positive
+// definite: every pivot above the zero threshold. False otherwise (the
+// column code with the pivot rule then runs).
+bool TryBlockedCholesky(const Eigen::MatrixXd& h, double zero_pivot, HessianFactor& f) noexcept {
+  f.lower.triangularView<Eigen::Lower>() = h;
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(f.lower);
+  if (llt.info() != Eigen::Success) return false;
+  if (f.lower.diagonal().cwiseAbs2().minCoeff() <= zero_pivot) return false;
+  f.e.setZero();
+  return true;
+}
+
+bool IsDiagonal(const Eigen::MatrixXd& h) noexcept {
+  const Eigen::Index n = h.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      if (h(i, j) != 0.0) return false;
+    }
   }
   return true;
 }
@@ -45,7 +89,6 @@ bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double z
 
 void HessianFactor::Resize(int n) {
   lower.setZero(n, n);
-  j0.setZero(n, n);
   e.setZero(n);
   valid = false;
 }
@@ -59,13 +102,19 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
   shift = 0.0;
   nonconvex = false;
   valid = true;
-  bool ok = TryFactorize(h, 0.0, sigma, zero_pivot, *this);
+  diagonal = IsDiagonal(h);
+  auto attempt = [&](double tau) {
+    if (diagonal) return TryFactorizeDiagonal(h, tau, sigma, zero_pivot, *this);
+    if (tau == 0.0 && TryBlockedCholesky(h, zero_pivot, *this)) return true;
+    return TryFactorize(h, tau, sigma, zero_pivot, *this);
+  };
+  bool ok = attempt(0.0);
   if (!ok) {
     // Negative curvature: shift uniformly, up to the non-convexity threshold.
     const double limit = settings.nonconvex_tol * scale;
     for (double tau = sigma; !ok; tau *= kShiftGrowth) {
       shift = std::min(tau, limit);
-      ok = TryFactorize(h, shift, sigma, zero_pivot, *this);
+      ok = attempt(shift);
       if (!ok && shift >= limit) break;
     }
   }
@@ -75,18 +124,15 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
     return;
   }
   has_prox = e.maxCoeff() > 0.0;
-  // J0 = L⁻ᵀ: columns of X = L⁻¹ by forward substitution, then transpose.
-  j0.setZero();
-  for (Eigen::Index c = 0; c < n; ++c) {
-    auto xcol = j0.col(c);
-    xcol(c) = 1.0;
-    for (Eigen::Index k = c; k < n; ++k) {
-      xcol(k) /= lower(k, k);
-      const double xk = xcol(k);
-      if (xk != 0.0 && k + 1 < n) xcol.tail(n - k - 1) -= xk * lower.col(k).tail(n - k - 1);
-    }
+}
+
+void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
+  j.setIdentity();
+  if (diagonal) {
+    j.diagonal() = lower.diagonal().cwiseInverse();
+  } else {
+    lower.triangularView<Eigen::Lower>().transpose().solveInPlace(j);  // Lᵀ J = I
   }
-  j0.transposeInPlace();
 }
 
 }  // namespace fmpc::qp::internal

@@ -218,7 +218,9 @@ QpProblem ReadQpProblemFile(const std::string& path) {
 }
 
 QpProblemSolution SolveQpProblem(const QpProblem& problem, const QpSettings& settings) {
-  QpSolver solver(problem.n(), problem.m(), settings);
+  QpSettings checked = settings;
+  checked.full_kkt_check = true;  // the printed residuals are measured, never assumed
+  QpSolver solver(problem.n(), problem.m(), checked);
   solver.SetHessian(problem.H);
   solver.SetConstraints(problem.A);
   solver.SetGradient(problem.g);

@@ -13,8 +13,11 @@
 namespace fmpc::qp {
 namespace {
 
-// Largest problem the dense solver accepts (memory grows with (n+m)²).
+// Largest problem the dense solver accepts (memory grows with n² + nm).
 constexpr int kMaxDimension = 100000;
+// Largest n + m of the interior point: its reduced Newton matrix holds
+// (n + m)² doubles (800 MB at the bound), refused before any allocation.
+constexpr long kMaxIpmDimension = 10000;
 
 InputLocation At(std::string key) {
   InputLocation where;
@@ -89,6 +92,8 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   problem.h.setZero(n, n);
   problem.at.setZero(n, m);
   problem.row_norm.setZero(m);
+  problem.bound_var.assign(m, -1);  // A = 0: no row has a nonzero
+  problem.bound_coef.setZero(m);
   problem.g.setZero(n);
   problem.l.setConstant(m, -kInf);
   problem.u.setConstant(m, kInf);
@@ -129,7 +134,25 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
     ipm.scratch.reduced.setZero(n + m);
     ipm.scratch.nonzero.assign(n, 0);
   }
-  factor.Factorize(problem.h, settings);
+  factor.Factorize(problem.h, settings);  // H = 0: the O(n) diagonal path
+}
+
+void internal::ProblemData::ClassifyRow(int i) noexcept {
+  const auto slot = static_cast<std::size_t>(i);
+  if (bound_var[slot] >= 0) --num_bound_rows;
+  bound_var[slot] = -1;
+  bound_coef(i) = 0.0;
+  int nonzeros = 0, var = -1;
+  for (int j = 0; j < at.rows() && nonzeros < 2; ++j) {
+    if (at(j, i) != 0.0) {
+      ++nonzeros;
+      var = j;
+    }
+  }
+  if (nonzeros != 1) return;
+  bound_var[slot] = var;
+  bound_coef(i) = at(var, i);
+  ++num_bound_rows;
 }
 
 void internal::IpmVectors::Resize(int n_in, int m_in) {
@@ -145,6 +168,14 @@ QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
     ThrowInputError(At("m"), "a number of constraints in [0, 100000]", std::to_string(m));
   }
   CheckOptions(settings, "qp");  // the listing's ranges, then Validate()
+  if (settings.solver == QpSolverKind::kInteriorPoint &&
+      static_cast<long>(n) + m > kMaxIpmDimension) {
+    ThrowInputError(At("m"),
+                    "n + m <= " + std::to_string(kMaxIpmDimension) +
+                        " for the interior point (its dense Newton matrix holds (n+m)^2 doubles, " +
+                        "800 MB at the bound; use solver active_set)",
+                    "n + m = " + std::to_string(n) + " + " + std::to_string(m));
+  }
   ws_ = std::make_unique<Workspace>(n, m, settings);
 }
 
@@ -188,6 +219,14 @@ MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
   return d;
 }
 
+// Stores H (both triangles from the lower) and factorises it (checked input).
+void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
+  ws.problem.h.triangularView<Eigen::Lower>() = H;
+  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  ws.factor.Factorize(ws.problem.h, ws.settings);
+  ws.active_set.j_current = ws.active_set.jr_valid = false;
+}
+
 }  // namespace
 
 void QpSolver::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
@@ -204,18 +243,14 @@ void QpSolver::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
                         NumberText(d.tol) + ")",
                     NumberText(H(d.row, d.col)) + " vs " + NumberText(H(d.col, d.row)));
   }
-  const bool ok = UpdateHessian(H);
-  FMPC_DEMAND(ok);
+  StoreHessian(ws, H);
 }
 
 bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
   Workspace& ws = *ws_;
   FMPC_DEMAND(H.rows() == ws.n && H.cols() == ws.n);
   if (FindHessianDefect(H, ws.settings.symmetry_tol).row >= 0) return false;
-  ws.problem.h.triangularView<Eigen::Lower>() = H;
-  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
-  ws.factor.Factorize(ws.problem.h, ws.settings);
-  ws.active_set.jr_valid = false;
+  StoreHessian(ws, H);
   return true;
 }
 
@@ -232,7 +267,10 @@ bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noe
   FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
   if (!A.allFinite()) return false;
   ws.problem.at = A.transpose();
-  for (int i = 0; i < ws.m; ++i) ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+  for (int i = 0; i < ws.m; ++i) {
+    ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+    ws.problem.ClassifyRow(i);
+  }
   ws.active_set.jr_valid = false;
   return true;
 }
@@ -251,6 +289,7 @@ void QpSolver::SetConstraintRow(
   }
   ws.problem.at.col(i) = a;
   ws.problem.row_norm(i) = a.norm();
+  ws.problem.ClassifyRow(i);
   if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
 }
 
@@ -347,6 +386,7 @@ void QpSolver::WarmStart(const Eigen::Ref<const Eigen::VectorXd>& x,
     ws.active_set.slot_of_row[i] = ws.active_set.q;
     ++ws.active_set.q;
   }
+  ws.active_set.jr_valid = ws.active_set.q == 0 && ws.active_set.j_current;
   ws.x = x;
   ws.y = y;
   ws.have_solution = true;
@@ -372,6 +412,38 @@ void QpSolver::WarmStart(std::span<const std::int8_t> active_set) {
     ws.active_set.slot_of_row[i] = ws.active_set.q;
     ++ws.active_set.q;
   }
+  ws.active_set.jr_valid = ws.active_set.q == 0 && ws.active_set.j_current;
+  ws.warm_pending = true;
+}
+
+void QpSolver::ShiftWarmStart(int rows_per_stage, int vars_per_stage) {
+  Workspace& ws = *ws_;
+  if (rows_per_stage < 0 || rows_per_stage > ws.m) {
+    ThrowInputError(At("rows_per_stage"), "a number of rows in [0, " + std::to_string(ws.m) + "]",
+                    std::to_string(rows_per_stage));
+  }
+  if (vars_per_stage < 0 || vars_per_stage > ws.n) {
+    ThrowInputError(At("vars_per_stage"),
+                    "a number of variables in [0, " + std::to_string(ws.n) + "]",
+                    std::to_string(vars_per_stage));
+  }
+  if (!ws.have_solution) {
+    ResetWarmStart();
+    return;
+  }
+  internal::ActiveSetState& w = ws.active_set;
+  internal::ClearActiveSet(w);
+  for (int i = 0; i + rows_per_stage < ws.m && w.q < ws.n; ++i) {
+    const std::int8_t side = ws.active[static_cast<std::size_t>(i + rows_per_stage)];
+    if (side == 0) continue;
+    w.w_row[w.q] = i;
+    w.w_side[w.q] = side;
+    w.slot_of_row[i] = w.q;
+    ++w.q;
+  }
+  w.jr_valid = w.q == 0 && w.j_current;
+  const int keep = ws.n - vars_per_stage;
+  for (int j = 0; j < keep; ++j) ws.x(j) = ws.x(j + vars_per_stage);  // in place, front to back
   ws.warm_pending = true;
 }
 

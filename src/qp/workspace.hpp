@@ -15,22 +15,27 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 namespace internal {
 
-/// L Lᵀ = H + diag(e), J0 = L⁻ᵀ. e is the proximal diagonal: zero when H is
-/// safely positive definite, σ on the pivots that were numerically zero, or a
-/// uniform shift τ when H had (slightly) negative curvature. See docs/qp.md.
+/// L Lᵀ = H + diag(e). e is the proximal diagonal: zero when H is safely
+/// positive definite, σ on the pivots that were numerically zero, or a uniform
+/// shift τ when H had (slightly) negative curvature. See docs/qp.md. No inverse
+/// is stored: the active-set method forms J = L⁻ᵀ by a triangular solve when it
+/// (re)builds its factors (InverseTranspose).
 struct HessianFactor {
-  Eigen::MatrixXd lower;   ///< n×n, L in the lower triangle
-  Eigen::MatrixXd j0;      ///< n×n, L⁻ᵀ (upper triangular)
+  Eigen::MatrixXd lower;   ///< n×n, L in the lower triangle (only the diagonal when `diagonal`)
   Eigen::VectorXd e;       ///< n, proximal diagonal
   bool has_prox = false;   ///< e ≠ 0: proximal outer iterations are needed
   bool nonconvex = false;  ///< H has a clearly negative eigenvalue
   bool valid = false;      ///< a factor of the current H exists
+  bool diagonal = false;   ///< H is diagonal: L = diag(lower), O(n) factor and solves
   double sigma = 0.0;      ///< proximal weight used on deficient pivots
   double shift = 0.0;      ///< uniform shift τ (0 unless H was indefinite)
 
   void Resize(int n);
-  /// Factorises h (full symmetric, n×n). Never allocates, never throws.
+  /// Factorises h (full symmetric, n×n). Never throws; allocates only for
+  /// n ≳ 400 (Eigen's blocked kernels, see docs/qp.md §9).
   void Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept;
+  /// j (n×n) ← L⁻ᵀ (upper triangular) by a triangular solve against I.
+  void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
 };
 
 /// KKT residuals of the original problem at (x, y) and the tolerances they
@@ -49,15 +54,36 @@ struct KktCheck {
 /// The problem as stored. Written by QpSolver's Set*/Update*
 /// calls and Solve(g, l, u); read (never written) by both algorithms.
 struct ProblemData {
-  Eigen::MatrixXd h;            ///< n×n, H, both triangles (symmetrised from the lower)
-  Eigen::MatrixXd at;           ///< n×m, Aᵀ: column i = row i of A
-  Eigen::VectorXd row_norm;     ///< m, ‖a_i‖₂
-  Eigen::VectorXd g;            ///< n, gradient
-  Eigen::VectorXd l, u;         ///< m each, bounds, ±inf for no bound
+  Eigen::MatrixXd h;         ///< n×n, H, both triangles (symmetrised from the lower)
+  Eigen::MatrixXd at;        ///< n×m, Aᵀ: column i = row i of A
+  Eigen::VectorXd row_norm;  ///< m, ‖a_i‖₂
+  Eigen::VectorXd g;         ///< n, gradient
+  Eigen::VectorXd l, u;      ///< m each, bounds, ±inf for no bound
+  /// m: the variable j of a simple-bound row (exactly one nonzero a_ij), else −1.
+  /// Such rows are handled as bounds: a_iᵀx = a_ij·x_j, Jᵀa_i = a_ij·J(j,:)ᵀ (O(n)).
+  std::vector<int> bound_var;
+  Eigen::VectorXd bound_coef;   ///< m, a_ij of a simple-bound row (0 otherwise)
+  int num_bound_rows = 0;       ///< rows with bound_var ≥ 0
   bool data_finite = true;      ///< g, l, u passed to Solve(g,l,u) are usable
   bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
   [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
   [[nodiscard]] int m() const noexcept { return static_cast<int>(l.size()); }
+  /// a_iᵀx.
+  [[nodiscard]] double RowDot(int i, const Eigen::VectorXd& x) const noexcept {
+    const int j = bound_var[static_cast<std::size_t>(i)];
+    return j >= 0 ? bound_coef(i) * x(j) : at.col(i).dot(x);
+  }
+  /// ax (m) ← A·x: one matrix–vector product while most rows are general
+  /// (cheaper than row by row), else the simple bounds by their one entry.
+  void Multiply(const Eigen::VectorXd& x, Eigen::VectorXd& ax) const noexcept {
+    if (2 * num_bound_rows <= m()) {
+      ax.noalias() = at.transpose() * x;
+    } else {
+      for (int i = 0; i < m(); ++i) ax(i) = RowDot(i, x);
+    }
+  }
+  /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
+  void ClassifyRow(int i) noexcept;
 };
 
 /// The products a residual or certificate check computes (kkt.cpp). Each
@@ -72,7 +98,8 @@ struct KktProducts {
 /// The Goldfarb–Idnani working set W and its factors (active_set.cpp):
 /// J = L⁻ᵀQ and JᵀN = [R; 0] for the normals N (n×q) of the active sides.
 /// Kept between solves (the warm start); written by the active-set method and
-/// by QpSolver's WarmStart/ResetWarmStart, SetConstraintRow (jr_valid).
+/// by QpSolver's WarmStart/ResetWarmStart, SetConstraintRow (jr_valid) and
+/// SetHessian (j_current).
 struct ActiveSetState {
   Eigen::MatrixXd j;                   ///< n×n, J = L⁻ᵀQ
   Eigen::MatrixXd r;                   ///< n×n, upper-triangular R (top-left q×q used)
@@ -82,8 +109,9 @@ struct ActiveSetState {
   std::vector<int> slot_of_row;        ///< m, slot of row i, or −1
   std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
   int q = 0;                           ///< active-set size
-  bool jr_valid = false;               ///< J, R match W, the factor and A
-  int updates = 0;                     ///< Givens add/drop updates since J was rebuilt from J0
+  bool j_current = false;  ///< J = L⁻ᵀQ (Q orthogonal) for the current factor: q = 0 may reuse it
+  bool jr_valid = false;  ///< J, R match W, the factor and A (implies j_current)
+  int updates = 0;        ///< Givens add/drop updates since J was formed as L⁻ᵀ
 };
 
 /// Vectors of one active-set solve (active_set.cpp), each named for what it

@@ -1,6 +1,7 @@
 // All 38 small Maros–Mészáros problems (data/maros_meszaros/txt), both
-// solvers, cold: status solved, objective (with the constant r) against the
-// BPMPD reference of 00readme.qp, KKT residuals below the stated tolerances.
+// solvers (the active set with and without its full KKT check), cold: status solved, objective
+// (with the constant r) against the BPMPD reference of 00readme.qp, KKT residuals below the stated
+// tolerances.
 //
 // FMPC_QP_TEST_MAX_N=<n> (environment) restricts the set to problems with at
 // most n variables, for slow instrumented builds; unset runs all 38.
@@ -28,12 +29,41 @@ bool AbsoluteReference(const std::string& name) {
   return name == "HS268" || name == "S268" || name == "HS51" || name == "TAME";
 }
 
-using Param = std::tuple<std::string, QpSolverKind>;
+// Solver variants: the active set with the full KKT check (as `fmpc qp`), the
+// active set with the working-set termination test (the default), the IPM.
+enum class Variant { kActiveSet, kActiveSetFast, kInteriorPoint };
+using Param = std::tuple<std::string, Variant>;
+
+QpSettings SettingsOf(Variant v) {
+  if (v == Variant::kInteriorPoint) return SettingsFor(QpSolverKind::kInteriorPoint);
+  return SettingsFor(QpSolverKind::kActiveSet, v == Variant::kActiveSet);
+}
+
+const char* VariantName(Variant v) {
+  return v == Variant::kActiveSet       ? "active_set"
+         : v == Variant::kActiveSetFast ? "active_set_fast"
+                                        : "interior_point";
+}
+
+// Solves cold with exactly these settings (SolveQpProblem forces the full check).
+QpProblemSolution SolveCold(const QpProblem& p, const QpSettings& settings) {
+  QpSolver solver(p.n(), p.m(), settings);
+  solver.SetHessian(p.H);
+  solver.SetConstraints(p.A);
+  solver.SetGradient(p.g);
+  solver.SetBounds(p.l, p.u);
+  QpProblemSolution out;
+  out.summary = solver.Solve();
+  out.objective = out.summary.objective + p.r;
+  out.x = solver.x();
+  out.y = solver.y();
+  return out;
+}
 
 class MarosMeszaros : public ::testing::TestWithParam<Param> {};
 
 TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
-  const auto& [name, kind] = GetParam();
+  const auto& [name, variant] = GetParam();
   const QpProblem p = LoadMarosMeszaros(name);
   if (const char* max_n = std::getenv("FMPC_QP_TEST_MAX_N"); max_n && p.n() > std::atoi(max_n)) {
     GTEST_SKIP() << name << " has n = " << p.n() << " > FMPC_QP_TEST_MAX_N";
@@ -44,9 +74,10 @@ TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
   ASSERT_EQ(reference.count(name), 1u);
   const double f_ref = reference.at(name);
 
-  const QpSettings settings = SettingsFor(kind);
-  const QpProblemSolution sol = SolveQpProblem(p, settings);
-  ASSERT_EQ(sol.summary.status, QpStatus::kSolved) << name << " " << SolverName(kind);
+  const QpSettings settings = SettingsOf(variant);
+  const QpProblemSolution sol =
+      variant == Variant::kActiveSetFast ? SolveCold(p, settings) : SolveQpProblem(p, settings);
+  ASSERT_EQ(sol.summary.status, QpStatus::kSolved) << name << " " << VariantName(variant);
 
   const double tol = AbsoluteReference(name) ? 1e-5 : 1e-5 * std::abs(f_ref);
   EXPECT_NEAR(sol.objective, f_ref, tol) << name;
@@ -57,6 +88,9 @@ TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
   EXPECT_LE(k.comp, k.comp_tol) << name;
   // The summary reports the same residuals and objective as the check.
   EXPECT_NEAR(sol.summary.primal_residual, k.primal, 1e-12 * (1 + k.primal_tol));
+  if (variant != Variant::kActiveSetFast) {
+    EXPECT_NEAR(sol.summary.dual_residual, k.dual, 0.01 * k.dual_tol);  // round-off apart
+  }
   EXPECT_NEAR(sol.summary.objective + p.r, 0.5 * sol.x.dot(p.H * sol.x) + p.g.dot(sol.x) + p.r,
               1e-9 * (1 + std::abs(f_ref)));
 }
@@ -70,13 +104,14 @@ TEST(MarosMeszarosData, ListMatchesReferenceTable) {
 }
 
 std::string ParamName(const ::testing::TestParamInfo<Param>& p) {
-  return std::get<0>(p.param) + "_" + SolverName(std::get<1>(p.param));
+  return std::get<0>(p.param) + "_" + VariantName(std::get<1>(p.param));
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, MarosMeszaros,
                          ::testing::Combine(::testing::ValuesIn(kProblems),
-                                            ::testing::Values(QpSolverKind::kActiveSet,
-                                                              QpSolverKind::kInteriorPoint)),
+                                            ::testing::Values(Variant::kActiveSet,
+                                                              Variant::kActiveSetFast,
+                                                              Variant::kInteriorPoint)),
                          ParamName);
 
 }  // namespace

@@ -23,7 +23,9 @@ TEST_P(MpcSequence, WarmStartedSequenceMatchesReference) {
       fmpc::testing::SharedData("mpc_qpbenchmark/computed_objectives.csv"), "obj_cvxopt");
   const QpProblem first = LoadMpcBenchmark(family + "0");
   const QpSettings settings = SettingsFor(kind);
-  QpSolver warm(first.n(), first.m(), settings);
+  // The warm solver runs the production path (working-set termination test);
+  // its KKT residuals are checked independently below.
+  QpSolver warm(first.n(), first.m(), SettingsFor(kind, /*full_check=*/false));
   warm.SetHessian(first.H);
   warm.SetConstraints(first.A);
   QpSettings cold_settings = settings;
@@ -108,17 +110,23 @@ TEST(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
   QpSolver qp(steps[0].n(), steps[0].m());
   qp.SetHessian(steps[0].H);
   qp.SetConstraints(steps[0].A);
-  int solved = 0, total = 0;
+  int solved = 0, total = 0, kkt_ok = 0;
   double worst_dual = 0;
+  const QpSettings checked = SettingsFor(QpSolverKind::kActiveSet);
   for (int rep = 0; rep < 60; ++rep) {
     for (const QpProblem& p : steps) {
       const QpSummary s = qp.Solve(p.g, p.l, p.u);
       solved += s.status == QpStatus::kSolved;
-      worst_dual = std::max(worst_dual, s.dual_residual);
+      // Default settings (working-set termination test): the KKT residuals
+      // are recomputed here, independently of the solver.
+      const KktResult k = CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), checked);
+      kkt_ok += k.Ok();
+      worst_dual = std::max(worst_dual, k.dual);
       ++total;
     }
   }
   EXPECT_EQ(solved, total);
+  EXPECT_EQ(kkt_ok, total);
   EXPECT_LT(worst_dual, 1e-6);
 }
 

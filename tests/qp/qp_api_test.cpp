@@ -164,7 +164,7 @@ class QpContract : public ::testing::TestWithParam<QpSolverKind> {};
 
 TEST_P(QpContract, SolveUsesNoHeapWithConstantHessian) {
   const auto& seq = Lipmwalk().steps;
-  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
+  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam(), /*full_check=*/false));
   qp.SetHessian(seq[0].H);
   qp.SetConstraints(seq[0].A);
   qp.Solve(seq[0].g, seq[0].l, seq[0].u);  // first solve outside the count
@@ -181,7 +181,7 @@ TEST_P(QpContract, SolveUsesNoHeapWithConstantHessian) {
 TEST_P(QpContract, SolveUsesNoHeapWithNewHessianEachSolve) {
   // LTV MPC: new H and A every step (scaled copies so the factor changes).
   const auto& seq = Lipmwalk().steps;
-  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam()));
+  QpSolver qp(seq[0].n(), seq[0].m(), SettingsFor(GetParam(), /*full_check=*/false));
   std::vector<Eigen::MatrixXd> hessians;
   for (int k = 0; k < 30; ++k) hessians.push_back((1.0 + 0.01 * k) * seq[k].H);
   qp.SetHessian(hessians[0]);
@@ -201,7 +201,7 @@ TEST_P(QpContract, SolveUsesNoHeapWithNewHessianEachSolve) {
 TEST_P(QpContract, SingularHessianSolveUsesNoHeap) {
   // Proximal outer iterations (QAFIRO: LP-like) reuse the same storage.
   const QpProblem p = LoadMarosMeszaros("QAFIRO");
-  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
+  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam(), /*full_check=*/false));
   qp.SetHessian(p.H);
   qp.SetConstraints(p.A);
   qp.Solve(p.g, p.l, p.u);
@@ -255,6 +255,57 @@ TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
   // degenerate problem (LIPMWALK has a duplicated row).
   const double tol = GetParam() == QpSolverKind::kActiveSet ? 1e-9 : 1e-6;
   EXPECT_LE((warm.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
+}
+
+// ShiftWarmStart(rows) is the receding-horizon guess an MPC would build by
+// hand: the previous active set moved up by one stage (LIPMWALK: 2 rows), so
+// it gives the same solves as WarmStart(shifted active set), and without a
+// previous solution it is a cold start; out-of-range stages are rejected.
+TEST(QpShiftWarmStart, EqualsTheHandShiftedActiveSet) {
+  const auto& seq = Lipmwalk().steps;
+  const QpSettings settings = SettingsFor(QpSolverKind::kActiveSet);
+  QpSolver by_api(seq[0].n(), seq[0].m(), settings), by_hand(seq[0].n(), seq[0].m(), settings);
+  for (QpSolver* qp : {&by_api, &by_hand}) {
+    qp->SetHessian(seq[0].H);
+    qp->SetConstraints(seq[0].A);
+  }
+  std::vector<std::int8_t> guess(static_cast<std::size_t>(seq[0].m()), 0);
+  int api_changes = 0, hand_changes = 0;
+  for (int rep = 0; rep < 2; ++rep) {
+    for (const QpProblem& p : seq) {
+      by_api.ShiftWarmStart(2);  // before the first solve: no solution yet, cold
+      const auto previous = by_hand.active_set();
+      for (int i = 0; i < p.m(); ++i) guess[i] = i + 2 < p.m() ? previous[i + 2] : 0;
+      by_hand.WarmStart(guess);
+      const QpSummary a = by_api.Solve(p.g, p.l, p.u), h = by_hand.Solve(p.g, p.l, p.u);
+      ASSERT_EQ(a.status, QpStatus::kSolved);
+      ASSERT_EQ(h.status, QpStatus::kSolved);
+      EXPECT_EQ(a.iterations, h.iterations);
+      EXPECT_LE((by_api.x() - by_hand.x()).lpNorm<Eigen::Infinity>(), 1e-12);
+      api_changes += a.iterations;
+      hand_changes += h.iterations;
+    }
+  }
+  EXPECT_EQ(api_changes, hand_changes);
+  EXPECT_THROW(by_api.ShiftWarmStart(-1), InputError);
+  EXPECT_THROW(by_api.ShiftWarmStart(seq[0].m() + 1), InputError);
+  EXPECT_THROW(by_api.ShiftWarmStart(2, seq[0].n() + 1), InputError);
+}
+
+// The interior point stores a dense (n+m)² Newton matrix: a size beyond the
+// stated bound is refused before anything is allocated, naming the dimension.
+TEST(QpLimits, InteriorPointRefusesAHugeDenseKkt) {
+  QpSettings s;
+  s.solver = QpSolverKind::kInteriorPoint;
+  try {
+    QpSolver qp(10, 100000, s);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("n + m <= 10000"), std::string::npos) << what;
+    EXPECT_NE(what.find("n + m = 10 + 100000"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(QpSolver(10, 100000));  // the active set stores n² + nm
 }
 
 // One solver object over a sequence whose rows change kind from solve to solve

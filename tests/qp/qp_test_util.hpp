@@ -93,9 +93,12 @@ inline QpProblem LoadMpcBenchmark(const std::string& name) {
   return ReadQpProblemFile(fmpc::testing::SharedData("mpc_qpbenchmark/txt/" + name + ".txt"));
 }
 
-inline QpSettings SettingsFor(QpSolverKind kind) {
+/// The settings of the tests: the full KKT check on (QpSettings::full_kkt_check),
+/// unless `full_check` is false (the production path of the active set).
+inline QpSettings SettingsFor(QpSolverKind kind, bool full_check = true) {
   QpSettings s;
   s.solver = kind;
+  s.full_kkt_check = full_check;
   return s;
 }
 

@@ -23,9 +23,10 @@
 //               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
 // LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
 // SetConstraints(A) every step before Solve.
-// Receding horizon: the active set moves by one stage per step; passing the
-// previous active_set() shifted by the rows of one stage to WarmStart(span)
-// saves most active-set changes (docs/qp.md §6).
+// Receding horizon: the active set moves by one stage per step; calling
+// ShiftWarmStart(rows_per_stage, vars_per_stage) before Solve starts from the
+// previous solution shifted by one stage and saves most active-set changes
+// (docs/qp.md §6).
 //
 // Errors: the constructor and every Set*/WarmStart call validate their input
 // and throw fmpc::InputError naming the argument and index; none of them
@@ -86,6 +87,12 @@ struct QpSettings {
   double symmetry_tol = 1e-10;  ///< accepted |H_ij − H_ji| relative to max |H| [-]
   double infeasibility_tol = 1e-9;  ///< relative tolerance of the infeasibility certificates [-]
   bool warm_start = true;           ///< start each Solve from the previous active set / solution
+  /// Active set: also evaluate the full KKT residuals (H·x, A·x, Aᵀ·y: O(n² + nm))
+  /// before reporting kSolved. Off: the termination test costs what the
+  /// active-set changes cost (primal from the A·x the method computes anyway,
+  /// complementarity and signs on the active rows, stationarity by construction,
+  /// the proximal term when H is singular); docs/qp.md §2. On in the tests and `fmpc qp`.
+  bool full_kkt_check = false;
 
   static constexpr ChoiceName<QpSolverKind> kSolverNames[] = {
       {"active_set", QpSolverKind::kActiveSet}, {"interior_point", QpSolverKind::kInteriorPoint}};
@@ -121,6 +128,8 @@ struct QpSettings {
              .min = 1e-15,
              .max = 1});
     v.Field("warm_start", self.warm_start, {.doc = "warm-start from the previous solve"});
+    v.Field("full_kkt_check", self.full_kkt_check,
+            {.doc = "active set: recompute all KKT residuals before reporting solved"});
   }
   /// Cross-field checks only (the ranges are those of VisitFields, checked by
   /// CheckOptions): solver is one of kSolverNames. Throws InputError naming the field.
@@ -199,6 +208,15 @@ class QpSolver {
   /// Next Solve starts from this active set: active_set[i] = −1 (l_i active),
   /// +1 (u_i active) or 0, m entries. Throws InputError on other values.
   void WarmStart(std::span<const std::int8_t> active_set);
+
+  /// Receding-horizon warm start: the next Solve starts from the last solution
+  /// moved forward by one stage. Row i of the guess takes the state of row
+  /// i + rows_per_stage of the last active set (the last rows_per_stage rows:
+  /// inactive); x_j takes x_{j + vars_per_stage} (the last vars_per_stage
+  /// entries repeat the last stage; it is the proximal centre only). Without a
+  /// previous solution it is a cold start. Throws InputError unless
+  /// 0 ≤ rows_per_stage ≤ m and 0 ≤ vars_per_stage ≤ n. No heap use.
+  void ShiftWarmStart(int rows_per_stage, int vars_per_stage = 0);
 
   /// Next Solve starts cold (the previous active set and solution are forgotten).
   void ResetWarmStart() noexcept;
