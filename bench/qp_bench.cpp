@@ -8,6 +8,8 @@
 //       loop, p50/p90 cover Solve only). Counters p50_us / p90_us are the
 //       distribution of QpSummary::solve_time_us.
 //   BM_Qp/<Maros–Mészáros name>/<solver>   cold solve incl. SetHessian (factorisation).
+//   BM_QpSetup/<HS21|HS35|HS118|DUAL1>/new_object   the same with a new QpSolver each time.
+//   BM_QpSetup/identity/5000   n = 5000, H = I, one row: constructor to solution, once.
 //   BM_AlglibQp/<problem>/<denseaul|bleic|denseipm>   the same problems through
 //       ALGLIB's minqp (state created per solve for the Maros–Mészáros set,
 //       reused with the previous x as starting point for the sequences).
@@ -18,6 +20,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -204,6 +207,43 @@ void QpMarosMeszaros(benchmark::State& state, const std::string& name, QpSolverK
   state.counters["rel_err"] = RelativeError(s.objective + p.r, name);
 }
 
+// Setup cost: a new solver object per problem (constructor + Set* + Solve).
+void QpNewObject(benchmark::State& state, const std::string& name) {
+  const QpProblem& p = Load("maros_meszaros", name);
+  QpSummary s;
+  for (auto _ : state) {
+    QpSolver qp(p.n(), p.m());
+    qp.SetHessian(p.H);
+    qp.SetConstraints(p.A);
+    qp.SetGradient(p.g);
+    qp.SetBounds(p.l, p.u);
+    s = qp.Solve();
+    benchmark::DoNotOptimize(s);
+  }
+  if (s.status != QpStatus::kSolved) state.SkipWithError("not solved");
+  state.counters["rel_err"] = RelativeError(s.objective + p.r, name);
+}
+
+// A large identity Hessian (n = 5000, one row Σx ≥ n, g = 0: x = 1): the
+// constructor, SetHessian (the diagonal path), SetConstraints and one solve.
+void QpLargeIdentity(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Eigen::MatrixXd h = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Ones(1, n);
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(n), l = Eigen::VectorXd::Constant(1, n),
+                        u = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::infinity());
+  double err = 0.0;
+  for (auto _ : state) {
+    QpSolver qp(n, 1);
+    qp.SetHessian(h);
+    qp.SetConstraints(a);
+    const QpSummary s = qp.Solve(g, l, u);
+    if (s.status != QpStatus::kSolved) state.SkipWithError("not solved");
+    err = (qp.x().array() - 1.0).abs().maxCoeff();
+  }
+  state.counters["x_err"] = err;
+}
+
 #if FMPC_HAVE_ALGLIB
 enum class Alglib { kDenseAul, kBleic, kDenseIpm };
 const char* AlglibName(Alglib a) {
@@ -363,6 +403,16 @@ const char* SolverName(QpSolverKind kind) {
     }
 #endif
   }
+  for (const char* name : {"HS21", "HS35", "HS118", "DUAL1"}) {
+    benchmark::RegisterBenchmark(("BM_QpSetup/" + std::string(name) + "/new_object").c_str(),
+                                 QpNewObject, std::string(name))
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(0.1);
+  }
+  benchmark::RegisterBenchmark("BM_QpSetup/identity", QpLargeIdentity)
+      ->Arg(5000)
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond);
   for (const char* name : kMarosMeszaros) {
     for (const QpSolverKind kind : {QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint}) {
       benchmark::RegisterBenchmark(("BM_Qp/" + std::string(name) + "/" + SolverName(kind)).c_str(),

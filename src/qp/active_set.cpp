@@ -26,7 +26,9 @@ constexpr double kViolationFraction = 0.1;
 constexpr double kDependenceTol = 1e-11;
 // Entries of r = R⁻¹J1ᵀn up to this fraction of ‖r‖∞ do not block a step.
 constexpr double kBlockingTol = 1e-13;
-// J and R are rebuilt from J0 after this many Givens updates (warm starts
+// Additions in one GI run after which the final (x, u) is recomputed (RunGi).
+constexpr int kCleanAfterChanges = 8;
+// J and R are rebuilt from L⁻ᵀ after this many Givens updates (warm starts
 // carry them over solves; round-off in the rotations accumulates otherwise).
 constexpr int kRefreshUpdates = 200;
 
@@ -299,10 +301,28 @@ bool CertifyInfeasible(const Wset& w, const ProblemData& p, double tol, int row,
   return IsInfeasibilityCertificate(p, tol, dy, products);
 }
 
+// Slot of the blocking active inequality of a step along r (min u_k / r_k
+// over r_k > threshold), −1 if none; t1 ← the ratio.
+int BlockingSlot(const Wset& w, const ProblemData& p, const Eigen::VectorXd& r, double threshold,
+                 double& t1) {
+  int block = -1;
+  t1 = kInf;
+  for (int k = 0; k < w.q; ++k) {
+    if (IsEquality(p, w.w_row[k]) || r(k) <= threshold) continue;
+    const double ratio = w.w_u(k) / r(k);
+    if (ratio < t1) {
+      t1 = ratio;
+      block = k;
+    }
+  }
+  return block;
+}
+
 // Adds (row, side) by primal, partial and dual steps (GI 1983, steps 2a–2c):
 // moves the iterate x and w.w_u; on kInfeasible dy (m) holds the certificate.
 // Scratch (n each): jt_normal, dual_dir, primal_dir.
 struct AddRowScratch {
+  const Eigen::VectorXd& ax;  // A·x at the start of the addition (SelectRow), read only
   Eigen::VectorXd& jt_normal;
   Eigen::VectorXd& dual_dir;
   Eigen::VectorXd& primal_dir;
@@ -327,20 +347,22 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
     const double slack = Slack(bound, p.RowDot(row, x), side);
 
     // Blocking active inequality of the dual step: min u_k / r_k over r_k > 0.
-    double t1 = kInf;
-    int block = -1;
     const double r_max = q > 0 ? r.head(q).cwiseAbs().maxCoeff() : 0.0;
-    for (int k = 0; k < q; ++k) {
-      if (IsEquality(p, w.w_row[k]) || r(k) <= kBlockingTol * r_max) continue;
-      const double ratio = w.w_u(k) / r(k);
-      if (ratio < t1) {
-        t1 = ratio;
-        block = k;
-      }
-    }
+    double t1 = kInf;
+    int block = BlockingSlot(w, p, r, kBlockingTol * r_max, t1);
     if (dependent) {
       if (equality && std::abs(slack) <= ViolationTol(settings, bound - side * slack, bound)) {
         w.redundant[row] = 1;  // consistent and dependent: skipped, multiplier 0
+        return GiResult::kOptimal;
+      }
+      const double primal_tol =
+          settings.eps_abs + settings.eps_rel * scratch.ax.lpNorm<Eigen::Infinity>();
+      if (std::abs(slack) <= kViolationFraction * primal_tol) {
+        // Dependent and violated only within a tenth of the primal tolerance of
+        // §2 (round-off at a degenerate vertex): skipped. Dropping active rows
+        // for it, or a primal step along the tiny J2ᵀn, would chase round-off.
+        // The final KKT test covers the row.
+        w.redundant[row] = 1;
         return GiResult::kOptimal;
       }
       if (block >= 0) {  // dual step only: x stays, drop the blocking row
@@ -353,13 +375,6 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
       }
       if (CertifyInfeasible(w, p, settings.infeasibility_tol, row, side, r, dy, products)) {
         return GiResult::kInfeasible;
-      }
-      if (std::abs(slack) <= RowTol(settings, bound - side * slack, bound)) {
-        // Dependent, nothing to drop, violated only within the tolerance (round-off
-        // at a degenerate vertex): skipped; a primal step along the tiny J2ᵀn
-        // would be a huge, meaningless jump. The final KKT test covers the row.
-        w.redundant[row] = 1;
-        return GiResult::kOptimal;
       }
       if (q >= n || d.tail(n - q).squaredNorm() == 0.0) return GiResult::kNumerical;
       // Not certified: treat the (nearly dependent) row as independent.
@@ -387,17 +402,19 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
 // One Goldfarb–Idnani solve of min ½xᵀ(H+E)x + g_effᵀx s.t. l ≤ Ax ≤ u from
 // the current working set: reads v.g_eff, leaves the solution in v.x, w.w_u
 // (dy: the certificate on kInfeasible).
-// On kOptimal v.ax = A·v.x (the last SelectRow). After active-set changes the
-// final (x, u) is recomputed from the factors once (no drift of the
-// incremental steps; O(n² + nq), the order of one change) and checked again.
+// On kOptimal v.ax = A·v.x (the last SelectRow). After kCleanAfterChanges or
+// more additions the final (x, u) is recomputed from the factors once (no
+// drift of the incremental steps; O(n² + nm), the order of one change) and
+// checked again; after fewer, the incremental (x, u) is kept.
 GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, bool discard_if_poor,
                ActiveSetVectors& v, Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
   if (!RestoreDualFeasibility(w, p, settings.max_iterations, discard_if_poor, v, iterations)) {
     return GiResult::kMaxIterations;
   }
-  const AddRowScratch scratch{v.jt_normal, v.dual_dir, v.primal_dir};
-  bool clean = true;  // v.x, w.w_u computed from the factors of the current set
+  const AddRowScratch scratch{v.ax, v.jt_normal, v.dual_dir, v.primal_dir};
+  bool clean = true;  // v.x, w.w_u are accurate enough for the current set
+  int changes = 0;    // additions in this run
   for (;;) {
     int side = 0;
     const int row = SelectRow(w, p, settings, v.x, v.ax, side);
@@ -410,7 +427,7 @@ GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, bool d
     const GiResult res = AddRow(w, p, settings, row, side, v.x, scratch, dy, products, iterations);
     if (res != GiResult::kOptimal) return res;
     if (!v.x.allFinite()) return GiResult::kNumerical;
-    clean = false;
+    clean = ++changes < kCleanAfterChanges;
   }
   return v.x.allFinite() && w.w_u.head(w.q).allFinite() ? GiResult::kOptimal : GiResult::kNumerical;
 }

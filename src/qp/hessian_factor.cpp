@@ -130,9 +130,17 @@ void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
   j.setIdentity();
   if (diagonal) {
     j.diagonal() = lower.diagonal().cwiseInverse();
-  } else {
-    lower.triangularView<Eigen::Lower>().transpose().solveInPlace(j);  // Lᵀ J = I
+    return;
   }
+  // Column c of L⁻¹ is zero above row c: L(c:, c:) x = e_0 (n³/6 flops in all,
+  // a third of a solve against the full identity), then J = (L⁻¹)ᵀ.
+  const Eigen::Index n = lower.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    lower.bottomRightCorner(n - c, n - c)
+        .triangularView<Eigen::Lower>()
+        .solveInPlace(j.col(c).tail(n - c));
+  }
+  j.transposeInPlace();
 }
 
 }  // namespace fmpc::qp::internal
