@@ -14,6 +14,8 @@
 #   --controllers LIST    forwarded to `fmpc compare --controllers`
 #   --work DIR            results and the baseline build (default out/compare)
 #   --strict-keys         also fail on settings keys that only one build writes
+#   --tolerance REL       numbers equal when |a - b| <= REL*max(1, |a|, |b|)
+#                         (text still exactly; default 0: exact, bit-identical)
 #
 # The baseline is built once in a git worktree of COMMIT (detached) at
 # DIR/baseline-<sha>/src, with its own build folder DIR/baseline-<sha>/build
@@ -49,6 +51,7 @@ new_bin=build/bin/fmpc
 scenarios=""
 work=out/compare
 strict_keys=0
+tolerance=0
 extra=()
 while (($#)); do
   case "$1" in
@@ -60,6 +63,7 @@ while (($#)); do
     --controllers) extra+=(--controllers "$2"); shift 2 ;;
     --work) work=$2; shift 2 ;;
     --strict-keys) strict_keys=1; shift ;;
+    --tolerance) tolerance=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "compare_results: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -110,11 +114,42 @@ for scenario in $scenarios; do
 done
 
 # ---- compare -----------------------------------------------------------------
-STRICT_KEYS=$strict_keys /usr/bin/env python3 - "$work/baseline" "$work/new" $scenarios <<'EOF'
+STRICT_KEYS=$strict_keys TOLERANCE=$tolerance /usr/bin/env python3 - "$work/baseline" "$work/new" $scenarios <<'EOF'
 import json, os, sys
 
 base_root, new_root, scenarios = sys.argv[1], sys.argv[2], sys.argv[3:]
 strict_keys = os.environ.get("STRICT_KEYS") == "1"
+try:
+    TOLERANCE = float(os.environ.get("TOLERANCE", "0"))
+except ValueError:
+    TOLERANCE = -1.0
+if not TOLERANCE >= 0.0:
+    print(f"compare_results: --tolerance expects a number >= 0, got {os.environ.get('TOLERANCE')!r}",
+          file=sys.stderr)
+    sys.exit(2)
+largest = [0.0, ""]  # largest relative difference accepted by the tolerance, and where
+
+
+class Num(str):
+    """A JSON number, kept as the text the binary wrote."""
+
+
+def same(a, b, where, numeric):
+    """Exact text, or (with --tolerance) numbers within REL*max(1, |a|, |b|)."""
+    if a == b:
+        return True
+    if TOLERANCE == 0.0 or not numeric:
+        return False
+    try:
+        x, y = float(a), float(b)
+    except ValueError:
+        return False
+    rel = abs(x - y) / max(1.0, abs(x), abs(y))
+    if not rel <= TOLERANCE:
+        return False
+    if rel > largest[0]:
+        largest[:] = [rel, where]
+    return True
 TIMING_METRICS = ("wall_time_s", "solve_time_us", "step_time_us")
 TIMING_COLUMNS = {"solve_time_us", "step_time_us"}
 
@@ -140,7 +175,7 @@ def timing_key(path):
 def load_json(path):
     # Numbers kept as their text: the comparison is of what was written.
     with open(path) as f:
-        return json.load(f, parse_float=str, parse_int=str)
+        return json.load(f, parse_float=Num, parse_int=Num)
 
 
 def compare_json(a_path, b_path):
@@ -155,7 +190,8 @@ def compare_json(a_path, b_path):
             where = "the baseline" if k in a else "the new build"
             (diffs if strict_keys or not k.startswith("settings.") else added).append(
                 f"{k}: only in {where}")
-        elif a[k] != b[k]:
+        elif not same(a[k], b[k], f"{a_path}: {k}",
+                      isinstance(a[k], Num) and isinstance(b[k], Num)):
             diffs.append(f"{k}: {a[k]} vs {b[k]}")
     return diffs, added
 
@@ -182,7 +218,7 @@ def compare_csv(a_path, b_path):
             diffs.append(f"row {row}: {len(ca)} vs {len(cb)} fields")
             continue
         for i in keep:
-            if ca[i] != cb[i]:
+            if not same(ca[i], cb[i], f"{a_path}: row {row} {header[i]}", True):
                 diffs.append(f"row {row} {header[i]}: {ca[i]} vs {cb[i]}")
                 break
         if len(diffs) >= 5:
@@ -228,5 +264,8 @@ print()
 print(f"{'scenario':<{width}}  compared  identical  different")
 for scenario, c, i, d in table + [("total", compared, identical, different)]:
     print(f"{scenario:<{width}}  {c:>8}  {i:>9}  {d:>9}")
+if TOLERANCE > 0.0:
+    print(f"tolerance {TOLERANCE:g}: largest accepted relative difference {largest[0]:.3g}"
+          + (f" ({largest[1]})" if largest[1] else ""))
 sys.exit(1 if different else 0)
 EOF

@@ -14,6 +14,9 @@ namespace {
 // the pivot receives the proximal weight σ (PSD up to round-off: the Schur
 // complement of an exactly singular PSD matrix is O(n·eps·‖H‖)).
 constexpr double kPivotTol = 1e-10;
+// From this size on the positive definite case goes to Eigen's blocked
+// (cache-friendly) Cholesky first; below it the column code is as fast.
+constexpr Eigen::Index kBlockedMinSize = 128;
 // Factor by which the uniform shift τ grows between attempts when H has a
 // (slightly) negative eigenvalue.
 constexpr double kShiftGrowth = 2.0;
@@ -105,7 +108,7 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
   diagonal = IsDiagonal(h);
   auto attempt = [&](double tau) {
     if (diagonal) return TryFactorizeDiagonal(h, tau, sigma, zero_pivot, *this);
-    if (tau == 0.0 && TryBlockedCholesky(h, zero_pivot, *this)) return true;
+    if (tau == 0.0 && n >= kBlockedMinSize && TryBlockedCholesky(h, zero_pivot, *this)) return true;
     return TryFactorize(h, tau, sigma, zero_pivot, *this);
   };
   bool ok = attempt(0.0);
@@ -132,13 +135,17 @@ void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
     j.diagonal() = lower.diagonal().cwiseInverse();
     return;
   }
-  // Column c of L⁻¹ is zero above row c: L(c:, c:) x = e_0 (n³/6 flops in all,
-  // a third of a solve against the full identity), then J = (L⁻¹)ᵀ.
+  // Column c of L⁻¹ solves L x = e_c and is zero above row c: forward
+  // substitution from row c (n³/6 flops in all, a third of a solve against
+  // the full identity), then J = (L⁻¹)ᵀ.
   const Eigen::Index n = lower.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
-    lower.bottomRightCorner(n - c, n - c)
-        .triangularView<Eigen::Lower>()
-        .solveInPlace(j.col(c).tail(n - c));
+    auto x = j.col(c);
+    for (Eigen::Index k = c; k < n; ++k) {
+      x(k) /= lower(k, k);
+      const double xk = x(k);
+      if (xk != 0.0 && k + 1 < n) x.tail(n - k - 1) -= xk * lower.col(k).tail(n - k - 1);
+    }
   }
   j.transposeInPlace();
 }
