@@ -31,8 +31,8 @@ struct HessianFactor {
   double shift = 0.0;      ///< uniform shift τ (0 unless H was indefinite)
 
   void Resize(int n);
-  /// Factorises h (full symmetric, n×n). Never throws; allocates only for
-  /// n ≳ 400 (Eigen's blocked kernels, see docs/qp.md §9).
+  /// Factorises h (full symmetric, n×n). Never throws; may allocate only for
+  /// n ≳ 1000 (Eigen's blocked kernels, see docs/qp.md §9).
   void Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular) by a triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
