@@ -4,7 +4,11 @@
 #include <cctype>
 #include <charconv>
 #include <limits>
+#include <optional>
 #include <sstream>
+
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include "fmpc/common/text.hpp"
 
@@ -63,10 +67,59 @@ int SecondDocumentLine(std::string_view text, const YAML::Node& second) {
   return found;
 }
 
+// The mark of the last quoted scalar of a document, from yaml-cpp's parser
+// events (a quoted scalar carries the tag "!", a plain one "?").
+class LastQuotedScalar : public YAML::EventHandler {
+ public:
+  std::optional<YAML::Mark> mark;
+  void OnScalar(const YAML::Mark& at, const std::string& tag, YAML::anchor_t,
+                const std::string&) override {
+    if (tag == "!") mark = at;
+  }
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// yaml-cpp reads a quote that is never closed as a string running to the end
+// of the file (so the message would blame a later key). Throws InputError at
+// the line of the opening quote when the last quoted scalar of `text` (no
+// BOM) has no closing quote: '"' closes a double-quoted string unless escaped
+// by '\', '\'' a single-quoted one unless doubled.
+void RequireClosedQuotes(std::string_view text, const std::string& file) {
+  std::istringstream stream{std::string(text)};
+  YAML::Parser parser(stream);
+  LastQuotedScalar last;
+  parser.HandleNextDocument(last);
+  if (!last.mark || last.mark->pos < 0) return;
+  const auto open = static_cast<std::size_t>(last.mark->pos);
+  if (open >= text.size() || (text[open] != '"' && text[open] != '\'')) return;
+  const char quote = text[open];
+  for (std::size_t i = open + 1; i < text.size(); ++i) {
+    if (quote == '"' && text[i] == '\\') {
+      ++i;
+    } else if (text[i] == quote) {
+      if (quote == '"' || i + 1 == text.size() || text[i + 1] != '\'') return;
+      ++i;  // '' inside a single-quoted string
+    }
+  }
+  ThrowInputError({file, last.mark->line + 1, ""},
+                  std::string("a closing ") + quote + " for the string opened at column " +
+                      std::to_string(last.mark->column + 1),
+                  "none before the end of the file (an unterminated quoted string)");
+}
+
 }  // namespace
 
 YAML::Node ParseYamlFile(const std::string& file) {
-  const std::string text = ReadInputFile(file, "YAML file");
+  const std::string text = ReadInputFile(file, "YAML file", kMaxYamlFileBytes);
   RequireUtf8(WithoutBom(text), {file, 0, ""}, "text");
   try {
     std::vector<YAML::Node> documents = YAML::LoadAll(text);
@@ -74,8 +127,13 @@ YAML::Node ParseYamlFile(const std::string& file) {
       ThrowInputError({file, SecondDocumentLine(text, documents[1]), ""}, "one YAML document",
                       "a second document starting with '---'");
     }
+    RequireClosedQuotes(WithoutBom(text), file);
     if (documents.empty() || documents[0].IsNull()) return YAML::Node(YAML::NodeType::Map);
     return documents[0];
+  } catch (const YAML::DeepRecursion& e) {
+    ThrowInputError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""},
+                    "YAML nested less deeply (yaml-cpp's parser stops at a depth of 2000 calls)",
+                    "deeper nesting");
   } catch (const YAML::Exception& e) {
     ThrowInputError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""}, "valid YAML",
                     "a syntax error (" + e.msg + ")");

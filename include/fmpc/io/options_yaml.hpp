@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <span>
@@ -30,10 +31,19 @@ struct YamlSource {
   std::map<std::string, std::string> overridden;  ///< dotted key -> raw value from --set
 };
 
+/// Largest scenario or vehicle YAML file: 1 MiB (about 100 000 numbers, 50
+/// times the largest shipped file). yaml-cpp builds a node of ~0.5 KB per
+/// scalar and reads ~1 MB/s, so a file of the general limit
+/// kMaxInputFileBytes (64 MiB) would take minutes and gigabytes; this one takes
+/// about a second and 50 MB. Checked before reading.
+inline constexpr std::uintmax_t kMaxYamlFileBytes = std::uintmax_t{1} << 20;
+
 /// Parses a YAML file. Throws InputError (file, line) on a missing file, one
-/// that is not a regular file or is larger than kMaxInputFileBytes (64 MiB), a
-/// syntax error, text that is not UTF-8 (a leading byte-order mark is allowed)
-/// or a second document (the line of its `---`); an empty file gives an empty map.
+/// that is not a regular file or is larger than kMaxYamlFileBytes (1 MiB), a
+/// syntax error, nesting deeper than yaml-cpp's depth guard, a quoted string
+/// never closed (the line of its opening quote), text that is not UTF-8 (a
+/// leading byte-order mark is allowed) or a second document (the line of its
+/// `---`); an empty file gives an empty map.
 YAML::Node ParseYamlFile(const std::string& file);
 
 /// Applies one "KEY=VALUE" override (dotted path into nested maps; a numeric
