@@ -17,11 +17,13 @@ inline void CheckSpacing(double spacing) { CheckNumber("sample_spacing", spacing
 
 /// Throws InputError (key `key`) when a table of `length` at `spacing` would
 /// have more than kMaxPathNodes nodes; checked before anything is allocated.
-inline void CheckNodeCount(double length, double spacing, const std::string& key) {
+/// `table` names it in the message ("a path", "a speed table").
+inline void CheckNodeCount(double length, double spacing, const std::string& key,
+                           const std::string& table = "a path") {
   if (!(length / spacing <= kMaxPathNodes)) {
     ThrowInputError(
         {"", 0, key},
-        "a path of at most " + NumberText(kMaxPathNodes) + " nodes (length / " + "sample_spacing)",
+        table + " of at most " + NumberText(kMaxPathNodes) + " nodes (length / sample_spacing)",
         NumberText(std::ceil(length / spacing)) + " nodes (" + NumberText(length) + " m at " +
             NumberText(spacing) + " m)");
   }

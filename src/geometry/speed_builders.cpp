@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <deque>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -38,9 +40,12 @@ double SmoothstepIntegral(double u) {  // ∫_0^u S
 
 /// Node stations covering [a, b]: every breakpoint, and even steps of at most
 /// `spacing` between consecutive breakpoints (sorted, duplicates dropped).
+/// Throws InputError (sample_spacing) for more than kMaxPathNodes stations.
 std::vector<double> Stations(std::vector<double> breaks, double spacing) {
   std::sort(breaks.begin(), breaks.end());
   breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  internal::CheckNodeCount(breaks.back() - breaks.front(), spacing, "sample_spacing",
+                           "a speed table");
   std::vector<double> s{breaks.front()};
   for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
     const std::size_t n = internal::IntervalCount(breaks[i + 1] - breaks[i], spacing);
@@ -204,6 +209,62 @@ SpeedProfile Table(const SpeedOptions& o, const Path& path) {
   return SpeedProfile(std::move(nodes), periodic ? period : 0.0);
 }
 
+/// min of x[wrap(k + j)] over |j| <= reach, for every k: a monotone queue of
+/// candidate indices over the window as it slides, O(size + reach) in all
+/// (not O(size · reach): the cost stays linear in 1 / sample_spacing).
+template <class Wrap>
+std::vector<double> SlidingMinimum(const std::vector<double>& x, int reach, const Wrap& wrap) {
+  const int size = static_cast<int>(x.size());
+  std::vector<double> out(x.size());
+  std::deque<int> window;  // positions p (x[wrap(p)] increasing), p in [k − reach, k + reach]
+  int next = -reach;       // next position to enter the window
+  for (int k = 0; k < size; ++k) {
+    for (; next <= k + reach; ++next) {
+      while (!window.empty() && x[wrap(window.back())] >= x[wrap(next)]) window.pop_back();
+      window.push_back(next);
+    }
+    while (window.front() < k - reach) window.pop_front();
+    out[k] = x[wrap(window.front())];
+  }
+  return out;
+}
+
+/// Σ_j w_j x[wrap(k + j)] / Σ_j w_j over |j| <= m with the Hann weights
+/// w_j = 1 + cos(a j), a = π / (m + 1), for every k, in O(size + m): the sums
+/// B_k = Σ x[k + j] and C_k = Σ x[k + j] e^{iaj} slide by one cell as
+/// B_{k+1} = B_k − x[k − m] + x[k + m + 1] and
+/// C_{k+1} = e^{−ia} (C_k − x[k − m] e^{−iam} + x[k + m + 1] e^{ia(m+1)}),
+/// restarted from the direct sums every 2m + 1 cells (no drift of the rounding).
+template <class Wrap>
+std::vector<double> HannSmoothed(const std::vector<double>& x, int m, const Wrap& wrap) {
+  using Complex = std::complex<double>;
+  const double a = std::numbers::pi / (m + 1.0);
+  double total = 0.0;
+  for (int j = -m; j <= m; ++j) total += 1.0 + std::cos(a * j);
+  const Complex back = std::polar(1.0, -a), leave = std::polar(1.0, -a * m),
+                enter = std::polar(1.0, a * (m + 1.0));
+  const int size = static_cast<int>(x.size());
+  std::vector<double> out(x.size());
+  double box = 0.0;
+  Complex wave;
+  for (int k = 0; k < size; ++k) {
+    if (k % (2 * m + 1) == 0) {
+      box = 0.0;
+      wave = 0.0;
+      for (int j = -m; j <= m; ++j) {
+        box += x[wrap(k + j)];
+        wave += x[wrap(k + j)] * std::polar(1.0, a * j);
+      }
+    } else {
+      const double gone = x[wrap(k - 1 - m)], come = x[wrap(k + m)];
+      box += come - gone;
+      wave = back * (wave - gone * leave + come * enter);
+    }
+    out[k] = (box + wave.real()) / total;
+  }
+  return out;
+}
+
 /// Largest E = v²/2 under E ≤ min(v_max²/2, ay_max/(2|κ|)) and
 /// ax_min ≤ dE/ds ≤ ax_max, then smoothed without leaving those limits:
 ///   1. cells of width Δ around the nodes s_k; E_lim,k from max |κ| in the cell;
@@ -217,6 +278,7 @@ SpeedProfile Table(const SpeedOptions& o, const Path& path) {
 SpeedProfile Curvature(const SpeedOptions& o, const Path& path) {
   const bool periodic = path.closed();
   const double length = path.length();
+  internal::CheckNodeCount(length, o.sample_spacing, "sample_spacing", "a speed table");
   const int n = static_cast<int>(internal::IntervalCount(length, o.sample_spacing));
   const double ds = length / n;
   const int cells = periodic ? n : n + 1;  // periodic: node n is node 0
@@ -235,13 +297,7 @@ SpeedProfile Curvature(const SpeedOptions& o, const Path& path) {
     limit[k] = kappa_max > 0.0 ? std::min(e_cap, o.ay_max / (2.0 * kappa_max)) : e_cap;
   }
   const int m = static_cast<int>(std::lround(o.smoothing / ds));
-  const int reach = m + 2;
-  std::vector<double> e(cells);
-  for (int k = 0; k < cells; ++k) {
-    double lowest = limit[k];
-    for (int j = -reach; j <= reach; ++j) lowest = std::min(lowest, limit[wrap(k + j)]);
-    e[k] = lowest;
-  }
+  std::vector<double> e = SlidingMinimum(limit, m + 2, wrap);
   const double up = o.ax_max * ds, down = -o.ax_min * ds;  // largest rise/fall per cell
   if (periodic) {  // from the global minimum (where E = Ê), once around each way
     const int start = static_cast<int>(std::min_element(e.begin(), e.end()) - e.begin());
@@ -255,16 +311,7 @@ SpeedProfile Curvature(const SpeedOptions& o, const Path& path) {
     for (int k = 1; k < cells; ++k) e[k] = std::min(e[k], e[k - 1] + up);
     for (int k = cells - 2; k >= 0; --k) e[k] = std::min(e[k], e[k + 1] + down);
   }
-  std::vector<double> weight(2 * m + 1);
-  double total = 0.0;
-  for (int j = -m; j <= m; ++j) {
-    weight[j + m] = 1.0 + std::cos(std::numbers::pi * j / (m + 1.0));
-    total += weight[j + m];
-  }
-  std::vector<double> c(cells, 0.0);
-  for (int k = 0; k < cells; ++k) {
-    for (int j = -m; j <= m; ++j) c[k] += weight[j + m] / total * e[wrap(k + j)];
-  }
+  const std::vector<double> c = HannSmoothed(e, m, wrap);
   std::vector<SpeedNode> nodes;
   for (int k = 0; k <= n; ++k) {
     const double cm = c[wrap(k - 1)], c0 = c[wrap(k)], cp = c[wrap(k + 1)];
