@@ -67,6 +67,11 @@ std::vector<Row> ReadRows(const std::string& file) {
         ThrowInputError({file, line, kColumns[c]}, "a track width >= 0", Quoted(f));
       }
     }
+    if (rows.size() == kMaxWaypoints) {
+      ThrowInputError({file, line, ""},
+                      "at most " + std::to_string(kMaxWaypoints) + " points (rows) in a track file",
+                      "more");
+    }
     const Row row{value[0], value[1], value[2], value[3], line};
     if (!rows.empty() &&
         std::hypot(row.x - rows.back().x, row.y - rows.back().y) < internal::kCoincidentDistance) {

@@ -36,6 +36,10 @@ Path BuildWaypointPath(std::span<const double> x, std::span<const double> y, boo
                     std::to_string(y.size()));
   }
   const std::size_t n = x.size();
+  if (n > kMaxWaypoints) {
+    ThrowInputError({"", 0, "x"}, "at most " + std::to_string(kMaxWaypoints) + " waypoints",
+                    std::to_string(n));
+  }
   const std::size_t min_points = closed ? 3 : 2;
   if (n < min_points) {
     ThrowInputError({"", 0, "x"},

@@ -5,6 +5,7 @@
 // Maths and choices: docs/geometry.md §2–3.
 #pragma once
 
+#include <cstddef>
 #include <span>
 #include <string>
 
@@ -22,6 +23,12 @@ inline constexpr double kDefaultSpacing = 0.1;
 /// Most nodes of a path table (≈ 130 MB): a path whose length / spacing asks
 /// for more is refused before its table is allocated.
 inline constexpr double kMaxPathNodes = 2e6;
+
+/// Most waypoints of a waypoint path or rows of a track file: the smoothing
+/// spline's fit needs about 2 KB per point (200 MB here; a million points
+/// exhausted 2 GB), so more are refused before fitting (the shipped tracks
+/// have about 1 000 rows, a 1 MiB YAML file at most ~100 000 numbers).
+inline constexpr std::size_t kMaxWaypoints = 100000;
 
 /// Largest length of one segment [m] (path.segments.N.length).
 inline constexpr double kMaxSegmentLength = 1e5;
@@ -86,9 +93,9 @@ struct Segment {
 /// length at `spacing` [m]. Two open waypoints give a straight line.
 /// Throws InputError: sizes differ, < 2 points (closed: < 3), NaN/inf,
 /// coincident consecutive points (< 1e-6 m apart; closed: also last/first),
-/// a cusp in the smoothed curve, spacing outside kSpacingSpec, or more than
-/// kMaxPathNodes nodes (the polygon's length / spacing before fitting, the
-/// smoothed line's after).
+/// a cusp in the smoothed curve, spacing outside kSpacingSpec, more than
+/// kMaxWaypoints points (key x), or more than kMaxPathNodes nodes (the
+/// polygon's length / spacing before fitting, the smoothed line's after).
 [[nodiscard]] Path BuildWaypointPath(std::span<const double> x, std::span<const double> y,
                                      bool closed, double smoothing,
                                      double spacing = kDefaultSpacing);
@@ -113,7 +120,8 @@ inline constexpr double kDefaultTrackSmoothing = 6.0;
 /// Throws InputError "file:line: expected ..., got ..." for an unreadable
 /// file, one that is not a regular file or is larger than kMaxInputFileBytes
 /// (64 MiB), a row without 4 comma-separated fields, a non-number, NaN/inf, a
-/// negative width, fewer than 3 points, or a point repeating its predecessor.
+/// negative width, fewer than 3 or more than kMaxWaypoints points (the line of
+/// the first row too many), or a point repeating its predecessor.
 [[nodiscard]] Path LoadTrackCsv(const std::string& file, const TrackOptions& options = {});
 
 }  // namespace fmpc::geometry
