@@ -5,6 +5,10 @@ option(FMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FMPC_BUILD_BENCH "Build the Google Benchmark binary fmpc_bench" ON)
 option(FMPC_BUILD_APPS "Build the fmpc command-line tool" ON)
 option(FMPC_WERROR "Treat warnings as errors on fmpc's own targets" ON)
+# libFuzzer targets of every reader (tests/fuzz; clang only, e.g.
+# CXX=clang++-14 cmake -B build-fuzz -DFMPC_FUZZ=ON; scripts/fuzz.sh does it).
+# Everything is then built with coverage instrumentation, ASan and UBSan.
+option(FMPC_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,6 +32,17 @@ find_package(nlohmann_json 3 REQUIRED)
 set(FMPC_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(FMPC_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Folder holding data/ (test data sets)")
 
+if(FMPC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FMPC_FUZZ=ON needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Our code and the fuzz targets instrumented; libFuzzer's main linked in
+  # tests/fuzz only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
 
 if(FMPC_BUILD_APPS)
@@ -36,6 +51,9 @@ endif()
 if(FMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FMPC_FUZZ AND NOT FMPC_BUILD_TESTS)  # else tests/ adds it
+  add_subdirectory(tests/fuzz)
 endif()
 if(FMPC_BUILD_BENCH)
   add_subdirectory(bench)
