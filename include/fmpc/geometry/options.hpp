@@ -116,7 +116,8 @@ struct PathOptions {
              .max = 360.0});
     v.List("segments", self.segments,
            {.doc = "line/arc/clothoid pieces in driving order (segments)"});
-    v.Field("x", self.x, {.unit = "m", .doc = "waypoint x coordinates (waypoints)"});
+    v.Field("x", self.x,
+            {.unit = "m", .doc = "waypoint x coordinates (waypoints); at most 1e5 points"});
     v.Field("y", self.y, {.unit = "m", .doc = "waypoint y coordinates (waypoints)"});
     v.Field("closed", self.closed, {.doc = "closed loop (segments, waypoints; tracks always are)"});
     v.Field("smoothing", self.smoothing,
@@ -124,7 +125,7 @@ struct PathOptions {
              .doc = "smoothing length of the waypoint/track spline; track 0: default",
              .min = 0.0,
              .max = 1000.0});
-    v.Field("file", self.file, {.doc = "race-track CSV file (track)"});
+    v.Field("file", self.file, {.doc = "race-track CSV file (track); at most 64 MiB and 1e5 rows"});
     v.Field("sample_spacing", self.sample_spacing, kSpacingSpec);
     v.Field("projection_window", self.projection_window,
             {.unit = "m",
@@ -238,7 +239,10 @@ struct SpeedOptions {
     v.Field("smoothing", self.smoothing,
             {.unit = "m", .doc = "curvature: smoothing half-width", .min = 0.0, .max = 1e4});
     v.Field("sample_spacing", self.sample_spacing,
-            {.unit = "m", .doc = "node spacing of the speed table", .min = 0.01, .max = 100.0});
+            {.unit = "m",
+             .doc = "node spacing of the speed table; a table has at most 2e6 nodes",
+             .min = 0.01,
+             .max = 100.0});
   }
   /// Cross-checks of the chosen type (InputError naming the field): ramp
   /// s1 > s0; ramp_time v0, v1 > 0 and accel toward v1; sine amplitude <= v0;
