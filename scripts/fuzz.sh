@@ -64,6 +64,18 @@ seed() {
   esac
 }
 
+# A libFuzzer dictionary of the scenario keys (docs/scenario_keys.md): the
+# last component as a YAML key for the YAML targets, KEY= for --set lines.
+dictionary() {
+  local keys
+  keys=$(grep -o '^| `[a-z_.N]*`' docs/scenario_keys.md | sed 's/^| `//; s/`$//')
+  case $1 in
+    scenario|vehicle) tr '.' '\n' <<<"$keys" | grep -v '^N$' | sort -u | sed 's/.*/"&: "/' >"$2" ;;
+    overrides) sed 's/\.N\./.0./; s/.*/"&="/' <<<"$keys" >"$2" ;;
+    *) return 1 ;;
+  esac
+}
+
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export FMPC_DATA_DIR=$root
@@ -81,7 +93,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/artifacts/$t"
   echo "fuzz.sh: $t: fuzzing $time_per_target s from $(ls "$corpus" | wc -l) inputs"
   extra=()
-  [[ -f tests/fuzz/$t.dict ]] && extra+=(-dict=tests/fuzz/$t.dict)
+  dictionary "$t" "$build/$t.dict" && extra+=(-dict="$build/$t.dict")
   ((jobs > 1)) && extra+=(-jobs="$jobs" -workers="$jobs")  # logs in fuzz-N.log
   if ! "$bin" "$corpus" "${extra[@]}" -max_total_time="$time_per_target" -timeout=30 \
       -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
