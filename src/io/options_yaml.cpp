@@ -52,9 +52,8 @@ void RequireUtf8(std::string_view text, const InputLocation& where, const std::s
 }
 
 // The 1-based line of the `---` that starts the second document: the last
-// marker line at or before the second document's first node.
-int SecondDocumentLine(std::string_view text, const YAML::Node& second) {
-  const int limit = second.Mark().line >= 0 ? second.Mark().line + 1 : LineOf(text, text.size());
+// marker line at or before `limit` (the second document's first token), or 0.
+int SecondDocumentLine(std::string_view text, int limit) {
   int found = 0, line = 1;
   for (std::size_t start = 0; start <= text.size() && line <= limit; ++line) {
     const std::size_t end = std::min(text.find('\n', start), text.size());
@@ -67,16 +66,21 @@ int SecondDocumentLine(std::string_view text, const YAML::Node& second) {
   return found;
 }
 
-// The mark of the last quoted scalar of a document, from yaml-cpp's parser
-// events (a quoted scalar carries the tag "!", a plain one "?").
-class LastQuotedScalar : public YAML::EventHandler {
+// What the parser's events tell of a text, read up to the start of its second
+// document: that start, and the last quoted scalar of the first document (a
+// quoted scalar carries the tag "!", a plain one "?").
+class DocumentScan : public YAML::EventHandler {
  public:
-  std::optional<YAML::Mark> mark;
+  int documents = 0;
+  std::optional<YAML::Mark> second_start;
+  std::optional<YAML::Mark> last_quoted;
+  void OnDocumentStart(const YAML::Mark& at) override {
+    if (++documents == 2) second_start = at;
+  }
   void OnScalar(const YAML::Mark& at, const std::string& tag, YAML::anchor_t,
                 const std::string&) override {
-    if (tag == "!") mark = at;
+    if (documents == 1 && tag == "!") last_quoted = at;
   }
-  void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
@@ -88,18 +92,36 @@ class LastQuotedScalar : public YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
-// yaml-cpp reads a quote that is never closed as a string running to the end
-// of the file (so the message would blame a later key). Throws InputError at
-// the line of the opening quote when the last quoted scalar of `text` (no
-// BOM) has no closing quote: '"' closes a double-quoted string unless escaped
-// by '\', '\'' a single-quoted one unless doubled.
-void RequireClosedQuotes(std::string_view text, const std::string& file) {
+// Throws InputError unless `text` (no BOM) holds at most one document. Only
+// two documents are ever asked of the parser: yaml-cpp 0.7 returns an endless
+// run of empty documents after a top-level quoted scalar and a ',' (`"",`),
+// on which YAML::LoadAll never ends (found by fuzz_vehicle).
+DocumentScan ScanDocuments(std::string_view text, const std::string& file) {
   std::istringstream stream{std::string(text)};
   YAML::Parser parser(stream);
-  LastQuotedScalar last;
-  parser.HandleNextDocument(last);
-  if (!last.mark || last.mark->pos < 0) return;
-  const auto open = static_cast<std::size_t>(last.mark->pos);
+  DocumentScan scan;
+  if (parser.HandleNextDocument(scan) && parser.HandleNextDocument(scan) && scan.second_start) {
+    const int at = scan.second_start->line + 1;
+    const int marker = SecondDocumentLine(text, at);
+    if (marker > 0) {
+      ThrowInputError({file, marker, ""}, "one YAML document",
+                      "a second document starting with '---'");
+    }
+    ThrowInputError({file, at, ""}, "one YAML document",
+                    "text after its end that yaml-cpp reads as another document (at column " +
+                        std::to_string(scan.second_start->column + 1) + ")");
+  }
+  return scan;
+}
+
+// yaml-cpp reads a quote that is never closed as a string running to the end
+// of the file (so the message would blame a later key). Throws InputError at
+// the line of the opening quote `quoted` (the last quoted scalar of `text`, no
+// BOM) when it has no closing quote: '"' closes a double-quoted string unless
+// escaped by '\\', '\'' a single-quoted one unless doubled.
+void RequireClosedQuote(std::string_view text, const YAML::Mark& quoted, const std::string& file) {
+  if (quoted.pos < 0) return;
+  const auto open = static_cast<std::size_t>(quoted.pos);
   if (open >= text.size() || (text[open] != '"' && text[open] != '\'')) return;
   const char quote = text[open];
   for (std::size_t i = open + 1; i < text.size(); ++i) {
@@ -110,9 +132,9 @@ void RequireClosedQuotes(std::string_view text, const std::string& file) {
       ++i;  // '' inside a single-quoted string
     }
   }
-  ThrowInputError({file, last.mark->line + 1, ""},
+  ThrowInputError({file, quoted.line + 1, ""},
                   std::string("a closing ") + quote + " for the string opened at column " +
-                      std::to_string(last.mark->column + 1),
+                      std::to_string(quoted.column + 1),
                   "none before the end of the file (an unterminated quoted string)");
 }
 
@@ -122,14 +144,11 @@ YAML::Node ParseYamlFile(const std::string& file) {
   const std::string text = ReadInputFile(file, "YAML file", kMaxYamlFileBytes);
   RequireUtf8(WithoutBom(text), {file, 0, ""}, "text");
   try {
-    std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      ThrowInputError({file, SecondDocumentLine(text, documents[1]), ""}, "one YAML document",
-                      "a second document starting with '---'");
-    }
-    RequireClosedQuotes(WithoutBom(text), file);
-    if (documents.empty() || documents[0].IsNull()) return YAML::Node(YAML::NodeType::Map);
-    return documents[0];
+    const DocumentScan scan = ScanDocuments(WithoutBom(text), file);
+    if (scan.last_quoted) RequireClosedQuote(WithoutBom(text), *scan.last_quoted, file);
+    YAML::Node root = YAML::Load(text);  // the first document only
+    if (!root || root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+    return root;
   } catch (const YAML::DeepRecursion& e) {
     ThrowInputError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""},
                     "YAML nested less deeply (yaml-cpp's parser stops at a depth of 2000 calls)",

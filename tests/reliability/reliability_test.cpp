@@ -58,6 +58,16 @@ TEST(YamlInput, ClosedQuotesWithEscapesAreRead) {
   EXPECT_EQ(root["c"].Scalar(), "two lines");
 }
 
+TEST(YamlInput, AQuotedScalarAndACommaAreOneDocumentNotEndlessOnes) {
+  // fuzz_vehicle's finding: yaml-cpp 0.7 returns an endless run of empty
+  // documents after `"",`; YAML::LoadAll took all memory. (Regression input
+  // tests/fuzz/regressions/vehicle/endless_documents.yaml.)
+  EXPECT_THAT(YamlError(WriteFile("comma.yaml", "\"\",")),
+              HasSubstr("comma.yaml:1: expected one YAML document, got text after its end"));
+  EXPECT_THAT(YamlError(WriteFile("two.yaml", "a: 1\n---\nb: 2\n")),
+              HasSubstr("two.yaml:2: expected one YAML document, got a second document"));
+}
+
 TEST(YamlInput, DeepNestingIsRefusedWithItsOwnMessage) {
   const std::string file =
       WriteFile("deep.yaml", "a: " + std::string(100000, '[') + std::string(100000, ']') + "\n");
