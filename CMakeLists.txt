@@ -18,6 +18,10 @@ else()
   set(fmpc_python_default OFF)
 endif()
 option(FMPC_BUILD_PYTHON "Build the Python package fmpc (pybind11)" ${fmpc_python_default})
+# libFuzzer targets of every reader (tests/fuzz; clang only, e.g.
+# CXX=clang++-14 cmake -B build-fuzz -DFMPC_FUZZ=ON; scripts/fuzz.sh does it).
+# Everything is then built with coverage instrumentation, ASan and UBSan.
+option(FMPC_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,6 +45,17 @@ find_package(nlohmann_json 3 REQUIRED)
 set(FMPC_SOURCE_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(FMPC_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Folder holding data/ (test data sets)")
 
+if(FMPC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FMPC_FUZZ=ON needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Our code and the fuzz targets instrumented; libFuzzer's main linked in
+  # tests/fuzz only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
 
 if(FMPC_BUILD_APPS)
@@ -55,6 +70,9 @@ if(FMPC_BUILD_PYTHON)
     message(FATAL_ERROR "FMPC_BUILD_PYTHON needs pybind11-dev, python3-pybind11 and python3-dev")
   endif()
   add_subdirectory(python)
+endif()
+if(FMPC_FUZZ AND NOT FMPC_BUILD_TESTS)  # else tests/ adds it
+  add_subdirectory(tests/fuzz)
 endif()
 if(FMPC_BUILD_BENCH)
   add_subdirectory(bench)
