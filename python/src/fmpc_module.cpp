@@ -129,8 +129,7 @@ struct Controller {
   Controller(SimulationPtr s, const std::string& name) : sim(std::move(s)) {
     const sim::Scenario& sc = sim->runner.scenario();
     impl = control::MakeController(name, sc.controller, sim->runner.reference(),
-                                   sim::EstimatedMu(sc), sim::CapabilityFor(sc),
-                                   "controller name");
+                                   sim::EstimatedMu(sc), sim::CapabilityFor(sc), "controller name");
   }
   SimulationPtr sim;
   std::unique_ptr<control::Controller> impl;

@@ -1,4 +1,4 @@
-// The offset-free MPCs' disturbance estimator (docs/theory.md §7).
+// The offset-free MPCs' disturbance estimator (docs/theory.md §10.1).
 //
 // Both MPCs predict x⁺ = A x + B (u + d) + c with a constant input
 // disturbance d on their three decision channels (the FMPC: the flat inputs

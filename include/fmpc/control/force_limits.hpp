@@ -1,5 +1,5 @@
 // What an MPC knows of its vehicle beyond the tracking model, and the force
-// limits built from it (docs/theory.md §8, DESIGN.md §12):
+// limits built from it (docs/theory.md §10.2, DESIGN.md §12):
 //
 //   F_x, F_y inside a regular N-gon inscribed in the friction circle
 //     (F_x/μmg)² + (F_y/μmg)² ≤ 1 (its vertices on the circle, one at F_x = μmg);

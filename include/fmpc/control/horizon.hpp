@@ -125,7 +125,7 @@ class Horizon {
   void SetConstantModel(const Matrix5d& a, const Matrix53d& b, const Vector5d& d,
                         const Matrix53d& b1 = Matrix53d::Zero());
   /// A first-order lag of the applied input, per channel, sampled exactly:
-  /// a_{i+1} = α a_i + (1 − α) U_b(i) (docs/theory.md §9). Call once, before
+  /// a_{i+1} = α a_i + (1 − α) U_b(i) (docs/theory.md §10.3). Call once, before
   /// the first Condense().
   void SetLag(const Eigen::Vector3d& alpha);
   /// Φ, Γ, D (and with a lag Ψ; always G) from the step models.

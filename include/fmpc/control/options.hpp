@@ -26,7 +26,7 @@ struct LimitOptions {
   double max_lateral_error = 0.0;  ///< [m]
   double max_heading_error = 0.0;  ///< [rad]
   double max_speed_error = 0.0;    ///< [m/s]
-  /// Force limits (hard, on every predicted force; docs/theory.md §8): a
+  /// Force limits (hard, on the forces of the H_c free moves; docs/theory.md §10.2): a
   /// polygon of polygon_sides inside the friction circle of the global
   /// forces, |M_z| within what the tyres give, F_x within the motors' and
   /// brakes' totals. Soft force-rate limits share one slack.
@@ -73,7 +73,7 @@ struct LimitOptions {
   void Validate() const;
 };
 
-/// The disturbance estimator of the offset-free MPCs (docs/theory.md §7): a
+/// The disturbance estimator of the offset-free MPCs (docs/theory.md §10.1): a
 /// steady-state Kalman filter of a constant input disturbance d on the three
 /// decision channels, seen through the one-step prediction residual of the
 /// measured state. Intensities in acceleration units (the LTV MPC's force
@@ -154,9 +154,9 @@ struct LtvOptions {
 };
 
 /// The first-order lag per force channel the lag-aware MPCs predict with
-/// (docs/theory.md §9): the allocation and actuators deliver a force command
+/// (docs/theory.md §10.3): the allocation and actuators deliver a force command
 /// u as τ u̇_a + u_a = u. Defaults: measured on the twin-track plant behind
-/// the default allocation (docs/allocation.md §5: a 1 Hz sine per channel at
+/// the default allocation (docs/theory.md §10.3: a 1 Hz sine per channel at
 /// the start of `paper`, τ = tan(phase)/ω).
 struct LagOptions {
   double fx = 0.022;  ///< τ of F_x [s]
@@ -190,7 +190,7 @@ struct ControllerOptions {
   bool offset_free = true;  ///< disturbance estimate + target correction
   /// Predict with the force channels' lag. Off by default: on the
   /// twin-track plant the first-order model of the allocation's response
-  /// makes tracking worse (docs/results.md §7), so it is an option.
+  /// makes tracking worse (docs/results.md, "The full controllers"), so it is an option.
   bool lag_model = false;
   bool resistance_feedforward = true;  ///< add drag and rolling resistance to F_x
   bool delay_compensation = true;      ///< predict a delayed measurement to the present
