@@ -1,4 +1,4 @@
-// fmpc sweep STUDY.yaml [--out DIR] [--dask ADDRESS] [--workers N] (docs/sweep.md).
+// fmpc sweep STUDY.yaml [--out DIR] [--dask ADDRESS] [--workers N] (docs/sweeps.md).
 //
 // The driver is Python (python/fmpc/study.py, on the bindings): this command
 // replaces itself (execv) with `<python> -m fmpc.study ARGS...`, where
@@ -86,7 +86,7 @@ const CommandRegistrar kSweep({
     .setup =
         [](CLI::App& sub) {
           auto args = std::make_shared<SweepArgs>();
-          sub.add_option("study", args->study, "study YAML file (docs/sweep.md)")->required();
+          sub.add_option("study", args->study, "study YAML file (docs/sweeps.md)")->required();
           sub.add_option("--out", args->out, "results folder (default out/<study name>)");
           sub.add_option("--dask", args->dask, "run on the Dask scheduler at this address");
           sub.add_option("--workers", args->workers,

@@ -208,7 +208,7 @@ def closed_loop(scenario, controller_name, steps=None):
 
 
 def sweep(study, out=None, workers=None, dask=None, timeout=None, figures=True, progress=True):
-    """Runs (or resumes) a study file as `fmpc sweep` does (docs/sweep.md).
+    """Runs (or resumes) a study file as `fmpc sweep` does (docs/sweeps.md).
 
     Returns the rows of out/results.csv as dicts (numbers parsed). The driver
     is the module fmpc.study (`python3 -m fmpc.study STUDY.yaml ...`).

@@ -1,5 +1,5 @@
 """fmpc.study: the driver of `fmpc sweep`, parameter sweeps and Monte Carlo studies
-(docs/sweep.md). `fmpc.sweep(...)` calls run_study.
+(docs/sweeps.md). `fmpc.sweep(...)` calls run_study.
 
     python3 -m fmpc.study STUDY.yaml [--out DIR] [--workers N] [--dask ADDRESS]
                                      [--timeout S] [--no-figures]
@@ -51,7 +51,7 @@ FIGURE_METRICS = ("rms_lateral_error_m", "max_lateral_error_m", "rms_heading_err
                   "rms_speed_error_mps", "peak_vy_ratio", "rms_steer_rate_radps",
                   "closed_loop_cost", "solve_time_us.p99")
 SWEPT_FIGURE_METRICS = ("rms_lateral_error_m", "max_lateral_error_m", "rms_steer_rate_radps")
-# Test hook (docs/sweep.md): "RUN:CONTROLLER" makes the worker holding that
+# Test hook (docs/sweeps.md): "RUN:CONTROLLER" makes the worker holding that
 # task kill itself with SIGKILL, as a crash would.
 KILL_HOOK = "FMPC_SWEEP_TEST_KILL"
 
@@ -338,7 +338,7 @@ class Results:
 
 
 def read_results(path):
-    """results.csv as a list of dicts with numbers parsed (docs/sweep.md)."""
+    """results.csv as a list of dicts with numbers parsed (docs/sweeps.md)."""
     def parse(v):
         if v in ("true", "false"):
             return v == "true"
@@ -497,7 +497,7 @@ def run_study(study_path, out=None, workers=None, dask=None, timeout=None, figur
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="fmpc sweep", description=__doc__.split("\n\n")[0])
-    parser.add_argument("study", help="study YAML file (docs/sweep.md)")
+    parser.add_argument("study", help="study YAML file (docs/sweeps.md)")
     parser.add_argument("--out", help="results folder (default out/<study name>)")
     parser.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     parser.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")

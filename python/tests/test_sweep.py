@@ -1,4 +1,4 @@
-"""fmpc sweep (docs/sweep.md): local pool, Dask, resuming, a killed run."""
+"""fmpc sweep (docs/sweeps.md): local pool, Dask, resuming, a killed run."""
 import json
 import os
 import subprocess
