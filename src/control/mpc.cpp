@@ -636,7 +636,7 @@ DiscreteAffine<5, 3> LtvController::DesignModel(const ControllerOptions& options
                           options.ltv.discretization);
 }
 
-LtvController::LtvController(const ControllerOptions& options, model::Reference reference,
+LtvController::LtvController(const ControllerOptions& options, const model::Reference& reference,
                              double road_mu, const VehicleCapability& capability, std::string name)
     : Mpc(std::move(name), options, reference, road_mu, capability, options.horizon.control_steps,
           Eigen::Vector3d(options.ltv.q_e, options.ltv.q_psi, options.ltv.q_v),

@@ -434,7 +434,8 @@ void QpSolver::ShiftWarmStart(int rows_per_stage, int vars_per_stage) {
   internal::ActiveSetState& w = ws.active_set;
   internal::ClearActiveSet(w);
   for (int i = 0; i + rows_per_stage < ws.m && w.q < ws.n; ++i) {
-    const std::int8_t side = ws.active[static_cast<std::size_t>(i + rows_per_stage)];
+    const std::int8_t side =
+        ws.active[static_cast<std::size_t>(i) + static_cast<std::size_t>(rows_per_stage)];
     if (side == 0) continue;
     w.w_row[w.q] = i;
     w.w_side[w.q] = side;

@@ -312,7 +312,7 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
 class LtvController final : public Mpc<model::State, model::Input> {
  public:
   /// Throws InputError for invalid options. `capability` as for the FMPC.
-  LtvController(const ControllerOptions& options, model::Reference reference, double road_mu,
+  LtvController(const ControllerOptions& options, const model::Reference& reference, double road_mu,
                 const VehicleCapability& capability = {}, std::string name = "ltv");
 
   /// The discretised model at zero error and the reference input at the
