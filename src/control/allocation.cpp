@@ -180,30 +180,12 @@ bool Allocator::Solve(const AllocationMatrix& b, const TyreForceVector& w_inv,
   return f.allFinite();
 }
 
-const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
-                                            const AllocationFeedback& measured,
-                                            double mu) noexcept {
-  bool finite = u_star.allFinite() && std::isfinite(mu) && mu >= 0.0;
-  for (const WheelFeedback& w : measured.wheels) finite = finite && Finite(w);
-  if (!finite) {
-    result_.status = AllocationStatus::kInvalidInput;
-    return result_;
-  }
-  if (!started_) {  // bumpless start from the measured angles
-    for (int i = 0; i < kNumWheels; ++i) {
-      laws_[i].Reset(params_.Steer(i).steered ? measured.wheels[i].steer : 0.0);
-    }
-    started_ = true;
-  }
-
-  // Estimates, weights (32), actuator bounds of F_x.
-  std::array<double, kNumWheels> steer{};
-  TyreForceVector w_inv, fixed = TyreForceVector::Zero();
-  std::array<double, kNumWheels> fx_lo{}, fx_hi{};
+void Allocator::Estimate(const AllocationFeedback& measured, double mu, WheelBounds& wb) noexcept {
   AllocationResult& r = result_;
+  wb.fixed = TyreForceVector::Zero();
   for (int i = 0; i < kNumWheels; ++i) {
     const WheelFeedback& m = measured.wheels[i];
-    steer[i] = m.steer;
+    wb.steer[i] = m.steer;
     const double fz = std::max(m.fz, 0.0);
     const vehicle::TyreForces f = brush_.Evaluate(fz, m.kappa, m.alpha, mu);
     r.estimated[FxIndex(i)] = f.fx;
@@ -218,37 +200,37 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
                                        options_.w_max);
     r.weights[FxIndex(i)] = std::min(s * wx, options_.w_max);
     r.weights[FyIndex(i)] = std::min(s * wy, options_.w_max);
-    w_inv[FxIndex(i)] = 1.0 / r.weights[FxIndex(i)];
-    w_inv[FyIndex(i)] = 1.0 / r.weights[FyIndex(i)];
+    wb.w_inv[FxIndex(i)] = 1.0 / r.weights[FxIndex(i)];
+    wb.w_inv[FyIndex(i)] = 1.0 / r.weights[FyIndex(i)];
     if (!params_.Steer(i).steered) {  // its F_y acts but is not commanded: fixed at F̂_y
-      w_inv[FyIndex(i)] = 0.0;
-      fixed[FyIndex(i)] = f.fy;
+      wb.w_inv[FyIndex(i)] = 0.0;
+      wb.fixed[FyIndex(i)] = f.fy;
     }
     const vehicle::TorqueActuatorParams& ta = params_.Torque(i);
     const double drive =
         ta.driven
             ? std::min(ta.drive_torque_max, ta.drive_power_max / std::max(std::abs(m.omega), 1e-9))
             : 0.0;
-    fx_lo[i] = -ta.brake_torque_max / params_.wheel_radius;
-    fx_hi[i] = drive / params_.wheel_radius;
+    wb.fx_lo[i] = -ta.brake_torque_max / params_.wheel_radius;
+    wb.fx_hi[i] = drive / params_.wheel_radius;
     r.torque_limited[i] = false;
   }
-  const AllocationMatrix b = AllocationMatrixAt(params_, steer);
+}
 
-  // (31), with redistribution around longitudinal forces beyond their bounds.
-  TyreForceVector f;
+bool Allocator::Distribute(const AllocationMatrix& b, const Eigen::Vector3d& u_star,
+                           WheelBounds& wb, TyreForceVector& f) noexcept {
+  AllocationResult& r = result_;
+  TyreForceVector& w_inv = wb.w_inv;
+  TyreForceVector& fixed = wb.fixed;
   r.solves = 0;
   for (int pass = 0; pass <= kNumWheels; ++pass) {
     ++r.solves;
-    if (!Solve(b, w_inv, fixed, u_star, f)) {
-      r.status = AllocationStatus::kSolveFailed;
-      return r;
-    }
+    if (!Solve(b, w_inv, fixed, u_star, f)) return false;
     if (!options_.redistribute) break;
     bool beyond = false;
     for (int i = 0; i < kNumWheels; ++i) {
       const int j = FxIndex(i);
-      beyond = beyond || (w_inv[j] != 0.0 && (f[j] > fx_hi[i] || f[j] < fx_lo[i]));
+      beyond = beyond || (w_inv[j] != 0.0 && (f[j] > wb.fx_hi[i] || f[j] < wb.fx_lo[i]));
     }
     if (!beyond) break;
     // Re-allocate the longitudinal forces only: the lateral ones keep their
@@ -263,17 +245,19 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
     }
     for (int i = 0; i < kNumWheels; ++i) {
       const int j = FxIndex(i);
-      if (w_inv[j] != 0.0 && (f[j] > fx_hi[i] || f[j] < fx_lo[i])) {
-        fixed[j] = std::clamp(f[j], fx_lo[i], fx_hi[i]);
+      if (w_inv[j] != 0.0 && (f[j] > wb.fx_hi[i] || f[j] < wb.fx_lo[i])) {
+        fixed[j] = std::clamp(f[j], wb.fx_lo[i], wb.fx_hi[i]);
         w_inv[j] = 0.0;
         r.torque_limited[i] = true;
       }
     }
   }
-  r.forces = f;
-  r.residual = b * f - u_star;
+  return true;
+}
 
-  // (33): torques, and the steering law.
+void Allocator::Command(const AllocationFeedback& measured, const TyreForceVector& f,
+                        double mu) noexcept {
+  AllocationResult& r = result_;
   for (int i = 0; i < kNumWheels; ++i) {
     const WheelFeedback& m = measured.wheels[i];
     const vehicle::TorqueActuatorParams& ta = params_.Torque(i);
@@ -312,8 +296,39 @@ const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
       r.steer_limited[i] = r.command.steer[i] != delta;
     }
   }
-  r.status = AllocationStatus::kOk;
-  return r;
+}
+
+const AllocationResult& Allocator::Allocate(const Eigen::Vector3d& u_star,
+                                            const AllocationFeedback& measured,
+                                            double mu) noexcept {
+  bool finite = u_star.allFinite() && std::isfinite(mu) && mu >= 0.0;
+  for (const WheelFeedback& w : measured.wheels) finite = finite && Finite(w);
+  if (!finite) {
+    result_.status = AllocationStatus::kInvalidInput;
+    return result_;
+  }
+  if (!started_) {  // bumpless start from the measured angles
+    for (int i = 0; i < kNumWheels; ++i) {
+      laws_[i].Reset(params_.Steer(i).steered ? measured.wheels[i].steer : 0.0);
+    }
+    started_ = true;
+  }
+  // Estimates, weights (32), actuator bounds of F_x.
+  WheelBounds wb;
+  Estimate(measured, mu, wb);
+  const AllocationMatrix b = AllocationMatrixAt(params_, wb.steer);
+  // (31), with redistribution around longitudinal forces beyond their bounds.
+  TyreForceVector f;
+  if (!Distribute(b, u_star, wb, f)) {
+    result_.status = AllocationStatus::kSolveFailed;
+    return result_;
+  }
+  result_.forces = f;
+  result_.residual = b * f - u_star;
+  // (33): torques, and the steering law.
+  Command(measured, f, mu);
+  result_.status = AllocationStatus::kOk;
+  return result_;
 }
 
 }  // namespace fmpc::control

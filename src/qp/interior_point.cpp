@@ -271,24 +271,16 @@ void WriteSummary(Ws& ws, QpStatus status, int iterations, QpSummary& summary) {
   ws.have_solution = summary.status != QpStatus::kNumericalFailure;
 }
 
-}  // namespace
-
-QpSummary SolveInteriorPoint(Ws& ws) noexcept {
-  QpSummary summary;
+// Sorts the rows into equalities and finite sides (ws.ipm.rows). Zero rows
+// hold or fail regardless of x: they leave no interior, so they are left out;
+// returns the last one violated by more than the primal tolerance, or −1.
+int ClassifyRows(Ws& ws) {
   const ProblemData& pd = ws.problem;
-  IpmState& ipm = ws.ipm;
-  IpmRows& rows = ipm.rows;
-  Vectors& pt = ipm.point;
-  NewtonScratch& scratch = ipm.scratch;
-  const double inf_tol = ws.settings.infeasibility_tol;
-  const int n = ws.n, m = ws.m;
+  IpmRows& rows = ws.ipm.rows;
   rows.me = 0;
   rows.nc = 0;
-  // Zero rows hold or fail regardless of x: they leave no interior, so they
-  // are left out (or certify infeasibility at once when violated by more than
-  // the primal tolerance).
   int violated_zero_row = -1;
-  for (int i = 0; i < m; ++i) {
+  for (int i = 0; i < ws.m; ++i) {
     const bool zero = pd.row_norm(i) == 0.0;
     const double tol = ws.settings.eps_abs;
     if (zero && (pd.l(i) > tol || pd.u(i) < -tol)) violated_zero_row = i;
@@ -299,27 +291,27 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
     rows.has_u[i] = !zero && !eq && pd.u(i) < kInf;
     rows.nc += rows.has_l[i] + rows.has_u[i];
   }
-  const int dim = n + rows.me;
-  const bool warm = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
-  ws.warm_pending = false;
-  // Direction buffers start clean: rows may have changed kind since the last
-  // solve (bound added or removed, equality or not).
-  for (Vectors* v : {&ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) v->SetZero();
-  if (violated_zero_row >= 0) {
-    ws.x.setZero();
-    ws.y.setZero();
-    ws.y(violated_zero_row) = pd.l(violated_zero_row) > 0.0 ? -1.0 : 1.0;
-    WriteSummary(ws, QpStatus::kPrimalInfeasible, 0, summary);
-    return summary;
-  }
-  const double h_scale = std::max(1.0, pd.h.diagonal().cwiseAbs().maxCoeff());
-  const double reg_p = kRegPrimal * h_scale;
-  const double reg_d = kRegDual;
-  const NewtonSystem sys{pd, rows, pt, ipm.kkt};
+  return violated_zero_row;
+}
 
-  // Starting point (after Mehrotra 1992): x̂ minimises ½xᵀHx + gᵀx +
-  // ½·prox·‖x‖² + ½ Σ (distance of each finite side to its bound)², subject to
-  // the equalities; s, z are then shifted positive. A warm start replaces x̂.
+// Regularisation and the reduced system's size, fixed over one solve.
+struct Factoring {
+  double h_scale;  // max(1, max |H_ii|)
+  double reg_p;    // δ
+  double reg_d;    // δ_E
+  int dim;         // n + m_E
+};
+
+// Starting point (after Mehrotra 1992): x̂ minimises ½xᵀHx + gᵀx +
+// ½·prox·‖x‖² + ½ Σ (distance of each finite side to its bound)², subject to
+// the equalities; s, z are then shifted positive. A warm start replaces x̂.
+void StartingPoint(Ws& ws, const NewtonSystem& sys, const Factoring& fa, bool warm) {
+  const ProblemData& pd = ws.problem;
+  IpmState& ipm = ws.ipm;
+  const IpmRows& rows = ipm.rows;
+  Vectors& pt = ipm.point;
+  NewtonScratch& scratch = ipm.scratch;
+  const int m = ws.m;
   for (int i = 0; i < m; ++i) {
     pt.sl(i) = pt.su(i) = 1.0;
     pt.zl(i) = rows.has_l[i] ? 1.0 : 0.0;
@@ -330,8 +322,8 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
     pt.x = ws.x;
   } else {
     pt.x.setZero();
-    Assemble(pd, rows, pt, kInitialProx * h_scale, reg_p, reg_d, ipm.kkt, scratch.nonzero);
-    FactorLdl(ipm.kkt, dim, n, reg_p, reg_d);
+    Assemble(pd, rows, pt, kInitialProx * fa.h_scale, fa.reg_p, fa.reg_d, ipm.kkt, scratch.nonzero);
+    FactorLdl(ipm.kkt, fa.dim, ws.n, fa.reg_p, fa.reg_d);
     ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
     for (int i = 0; i < m; ++i) {
       ipm.rhs.zl(i) = rows.has_l[i] ? -1.0 : 0.0;  // ξ = −s∘z (target s∘z = 0)
@@ -359,86 +351,117 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   }
   ipm.dy.setZero();
   ipm.dir.x.setZero();
+}
 
-  QpStatus status = QpStatus::kMaxIterations;
-  const int cap = std::min(ws.settings.max_iterations, ws.settings.max_ipm_iterations);
-  int iter = 0;
-  for (;; ++iter) {
-    ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
-    const KktCheck kkt = EvaluateKkt(pd, ws.settings, pt.x, ipm.y, ws.products);
-    if (!kkt.finite) {
-      status = QpStatus::kNumericalFailure;
-      break;
-    }
-    if (kkt.Ok()) {
-      status = QpStatus::kSolved;
-      break;
-    }
-    if (iter > 0 && IsInfeasibilityCertificate(pd, inf_tol, ipm.dy, ws.products)) {
-      status = QpStatus::kPrimalInfeasible;
-      break;
-    }
-    if (iter > 0 && IsUnboundedDirection(pd, inf_tol, ipm.dir.x, ws.products)) {
-      status = QpStatus::kDualInfeasible;
-      break;
-    }
-    if (iter >= cap) {
-      status = QpStatus::kMaxIterations;
-      break;
-    }
-    const double mu = rows.nc > 0 ? Complementarity(rows, pt, ipm.dir, 0.0) / rows.nc : 0.0;
-    Assemble(pd, rows, pt, 0.0, reg_p, reg_d, ipm.kkt, scratch.nonzero);
-    FactorLdl(ipm.kkt, dim, n, reg_p, reg_d);
+// One predictor–corrector step from the iterate, whose residuals are in
+// ws.ipm.rhs (p1..p4); mu: its mean complementarity. False on a numerical
+// failure (no positive step or a non-finite direction).
+bool MehrotraStep(Ws& ws, const NewtonSystem& sys, const Factoring& fa, double mu) {
+  const ProblemData& pd = ws.problem;
+  IpmState& ipm = ws.ipm;
+  const IpmRows& rows = ipm.rows;
+  Vectors& pt = ipm.point;
+  NewtonScratch& scratch = ipm.scratch;
+  const int m = ws.m;
+  Assemble(pd, rows, pt, 0.0, fa.reg_p, fa.reg_d, ipm.kkt, scratch.nonzero);
+  FactorLdl(ipm.kkt, fa.dim, ws.n, fa.reg_p, fa.reg_d);
 
-    // Predictor (affine scaling): ξ = −s∘z.
+  // Predictor (affine scaling): ξ = −s∘z.
+  for (int i = 0; i < m; ++i) {
+    ipm.rhs.zl(i) = rows.has_l[i] ? -pt.sl(i) * pt.zl(i) : 0.0;
+    ipm.rhs.zu(i) = rows.has_u[i] ? -pt.su(i) * pt.zu(i) : 0.0;
+  }
+  Direction(sys, ipm.rhs, ipm.dir, ipm.corr, ipm.res, scratch);
+  if (rows.nc > 0 && mu > 0.0) {
+    const double alpha_aff = MaxStep(rows, pt, ipm.dir);
+    const double mu_aff = Complementarity(rows, pt, ipm.dir, alpha_aff) / rows.nc;
+    const double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
+    // Corrector: ξ = σμ − s∘z − Δsᵃ∘Δzᵃ.
     for (int i = 0; i < m; ++i) {
-      ipm.rhs.zl(i) = rows.has_l[i] ? -pt.sl(i) * pt.zl(i) : 0.0;
-      ipm.rhs.zu(i) = rows.has_u[i] ? -pt.su(i) * pt.zu(i) : 0.0;
+      const double cl = ipm.dir.sl(i) * ipm.dir.zl(i);
+      const double cu = ipm.dir.su(i) * ipm.dir.zu(i);
+      ipm.rhs.zl(i) = rows.has_l[i] ? sigma * mu - pt.sl(i) * pt.zl(i) - cl : 0.0;
+      ipm.rhs.zu(i) = rows.has_u[i] ? sigma * mu - pt.su(i) * pt.zu(i) - cu : 0.0;
     }
     Direction(sys, ipm.rhs, ipm.dir, ipm.corr, ipm.res, scratch);
-    double sigma = 0.0;
-    if (rows.nc > 0 && mu > 0.0) {
-      const double alpha_aff = MaxStep(rows, pt, ipm.dir);
-      const double mu_aff = Complementarity(rows, pt, ipm.dir, alpha_aff) / rows.nc;
-      sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
-      // Corrector: ξ = σμ − s∘z − Δsᵃ∘Δzᵃ.
-      for (int i = 0; i < m; ++i) {
-        const double cl = ipm.dir.sl(i) * ipm.dir.zl(i);
-        const double cu = ipm.dir.su(i) * ipm.dir.zu(i);
-        ipm.rhs.zl(i) = rows.has_l[i] ? sigma * mu - pt.sl(i) * pt.zl(i) - cl : 0.0;
-        ipm.rhs.zu(i) = rows.has_u[i] ? sigma * mu - pt.su(i) * pt.zu(i) - cu : 0.0;
-      }
-      Direction(sys, ipm.rhs, ipm.dir, ipm.corr, ipm.res, scratch);
-    }
-    const double alpha = std::min(1.0, kStepFraction * MaxStep(rows, pt, ipm.dir));
-    if (!(alpha > 0.0) || !ipm.dir.x.allFinite()) {
-      status = QpStatus::kNumericalFailure;
-      break;
-    }
-    const Vectors& d = ipm.dir;
-    pt.x += alpha * d.x;
-    for (int i = 0; i < m; ++i) {
-      if (rows.eq_index[i] >= 0) pt.ye(i) += alpha * d.ye(i);
-      if (rows.has_l[i]) {
-        pt.sl(i) += alpha * d.sl(i);
-        pt.zl(i) += alpha * d.zl(i);
-      }
-      if (rows.has_u[i]) {
-        pt.su(i) += alpha * d.su(i);
-        pt.zu(i) += alpha * d.zu(i);
-      }
-    }
-    Composite(rows, d.ye, d.zl, d.zu, ipm.dy);
   }
+  const double alpha = std::min(1.0, kStepFraction * MaxStep(rows, pt, ipm.dir));
+  if (!(alpha > 0.0) || !ipm.dir.x.allFinite()) return false;
+  const Vectors& d = ipm.dir;
+  pt.x += alpha * d.x;
+  for (int i = 0; i < m; ++i) {
+    if (rows.eq_index[i] >= 0) pt.ye(i) += alpha * d.ye(i);
+    if (rows.has_l[i]) {
+      pt.sl(i) += alpha * d.sl(i);
+      pt.zl(i) += alpha * d.zl(i);
+    }
+    if (rows.has_u[i]) {
+      pt.su(i) += alpha * d.su(i);
+      pt.zu(i) += alpha * d.zu(i);
+    }
+  }
+  Composite(rows, d.ye, d.zl, d.zu, ipm.dy);
+  return true;
+}
 
+// Iterates from the starting point until a termination test holds; returns
+// the status, the iteration count in iter.
+QpStatus Iterate(Ws& ws, const NewtonSystem& sys, const Factoring& fa, int& iter) {
+  const ProblemData& pd = ws.problem;
+  IpmState& ipm = ws.ipm;
+  const IpmRows& rows = ipm.rows;
+  const double inf_tol = ws.settings.infeasibility_tol;
+  const int cap = std::min(ws.settings.max_iterations, ws.settings.max_ipm_iterations);
+  for (iter = 0;; ++iter) {
+    ResidualRhs(pd, rows, ipm.point, ipm.rhs, ipm.y, ipm.scratch.ad);
+    const KktCheck kkt = EvaluateKkt(pd, ws.settings, ipm.point.x, ipm.y, ws.products);
+    if (!kkt.finite) return QpStatus::kNumericalFailure;
+    if (kkt.Ok()) return QpStatus::kSolved;
+    if (iter > 0 && IsInfeasibilityCertificate(pd, inf_tol, ipm.dy, ws.products)) {
+      return QpStatus::kPrimalInfeasible;
+    }
+    if (iter > 0 && IsUnboundedDirection(pd, inf_tol, ipm.dir.x, ws.products)) {
+      return QpStatus::kDualInfeasible;
+    }
+    if (iter >= cap) return QpStatus::kMaxIterations;
+    const double mu = rows.nc > 0 ? Complementarity(rows, ipm.point, ipm.dir, 0.0) / rows.nc : 0.0;
+    if (!MehrotraStep(ws, sys, fa, mu)) return QpStatus::kNumericalFailure;
+  }
+}
+
+}  // namespace
+
+QpSummary SolveInteriorPoint(Ws& ws) noexcept {
+  QpSummary summary;
+  const ProblemData& pd = ws.problem;
+  IpmState& ipm = ws.ipm;
+  const int violated_zero_row = ClassifyRows(ws);
+  const bool warm = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
+  ws.warm_pending = false;
+  // Direction buffers start clean: rows may have changed kind since the last
+  // solve (bound added or removed, equality or not).
+  for (Vectors* v : {&ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) v->SetZero();
+  if (violated_zero_row >= 0) {
+    ws.x.setZero();
+    ws.y.setZero();
+    ws.y(violated_zero_row) = pd.l(violated_zero_row) > 0.0 ? -1.0 : 1.0;
+    WriteSummary(ws, QpStatus::kPrimalInfeasible, 0, summary);
+    return summary;
+  }
+  const double h_scale = std::max(1.0, pd.h.diagonal().cwiseAbs().maxCoeff());
+  const Factoring fa{h_scale, kRegPrimal * h_scale, kRegDual, ws.n + ipm.rows.me};
+  const NewtonSystem sys{pd, ipm.rows, ipm.point, ipm.kkt};
+  StartingPoint(ws, sys, fa, warm);
+  int iter = 0;
+  const QpStatus status = Iterate(ws, sys, fa, iter);
   if (status == QpStatus::kPrimalInfeasible) {
-    ws.x = pt.x;
+    ws.x = ipm.point.x;
     ws.y = ipm.dy / ipm.dy.lpNorm<Eigen::Infinity>();
   } else if (status == QpStatus::kDualInfeasible) {
     ws.x = ipm.dir.x / ipm.dir.x.lpNorm<Eigen::Infinity>();
     ws.y.setZero();
   } else {
-    ws.x = pt.x;
+    ws.x = ipm.point.x;
     ws.y = ipm.y;
   }
   WriteSummary(ws, status, iter, summary);

@@ -245,6 +245,22 @@ class Allocator {
   [[nodiscard]] double dt() const noexcept { return dt_; }
 
  private:
+  /// Per-sample working data of Allocate: steering angles, inverse weights
+  /// (0 = fixed), fixed values and the F_x bounds of each wheel.
+  struct WheelBounds {
+    std::array<double, vehicle::kNumWheels> steer{};
+    TyreForceVector w_inv;
+    TyreForceVector fixed;
+    std::array<double, vehicle::kNumWheels> fx_lo{};
+    std::array<double, vehicle::kNumWheels> fx_hi{};
+  };
+  /// Force estimates and weights (32) into result_, and the bounds into wb.
+  void Estimate(const AllocationFeedback& measured, double mu, WheelBounds& wb) noexcept;
+  /// (31) with redistribution around F_x beyond its bounds; false if a solve fails.
+  bool Distribute(const AllocationMatrix& b, const Eigen::Vector3d& u_star, WheelBounds& wb,
+                  TyreForceVector& f) noexcept;
+  /// (33): the torques and the steering law for the allocated forces f.
+  void Command(const AllocationFeedback& measured, const TyreForceVector& f, double mu) noexcept;
   bool Solve(const AllocationMatrix& b, const TyreForceVector& w_inv, const TyreForceVector& fixed,
              const Eigen::Vector3d& u_star, TyreForceVector& f) const noexcept;
 
