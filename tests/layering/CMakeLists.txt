@@ -36,8 +36,11 @@ foreach(module IN LISTS modules)
     list(APPEND header_targets fmpc_headers_${module})
   endif()
 endforeach()
-add_test(NAME layering_headers COMMAND ${layering_build} ${header_targets})
-set_tests_properties(layering_headers PROPERTIES RESOURCE_LOCK fmpc_build_tree TIMEOUT 1200)
+# A compile check: not repeated in the sanitizer build (same headers, no code runs).
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME layering_headers COMMAND ${layering_build} ${header_targets})
+  set_tests_properties(layering_headers PROPERTIES RESOURCE_LOCK fmpc_build_tree TIMEOUT 1200)
+endif()
 
 # <module> <a header of a module it must not see>: lower layers including
 # higher ones, siblings including each other, and io including the simulator.

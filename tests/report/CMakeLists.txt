@@ -6,11 +6,14 @@ set(FMPC_REPORT_PYTHON /usr/bin/python3)
 set(report_src ${CMAKE_CURRENT_SOURCE_DIR})
 set(report_env "PYTHONDONTWRITEBYTECODE=1")
 
-add_test(NAME report_reader
-         COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py EnvelopeTest BestValueTest ReaderTest)
-add_test(NAME report_figures COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py FiguresTest)
-add_test(NAME report_script COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py ScriptTest)
-set_tests_properties(report_reader report_figures report_script PROPERTIES ENVIRONMENT "${report_env}")
+# Pure Python (no fmpc code runs): not repeated in the sanitizer build.
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME report_reader
+           COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py EnvelopeTest BestValueTest ReaderTest)
+  add_test(NAME report_figures COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py FiguresTest)
+  add_test(NAME report_script COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py ScriptTest)
+  set_tests_properties(report_reader report_figures report_script PROPERTIES ENVIRONMENT "${report_env}")
+endif()
 
 # The results folder of the real `paper` comparison (fmpc compare paper, with
 # figures), which the browser test renders. Without the CLI: the synthetic
