@@ -143,6 +143,48 @@ Eigen::Vector3d MpcController::LagStep(const Eigen::Vector3d& lag,
          (Eigen::Vector3d::Ones() - model_.lag_alpha).cwiseProduct(command);
 }
 
+model::Input FeedforwardLead(const model::Reference& reference, const model::ReferencePoint& ref,
+                             const Eigen::Vector3d& tau) noexcept {
+  const model::ModelParams& p = reference.params();
+  const model::Input now = model::ReferenceInput(ref, p);
+  const double v = std::max(ref.v, 0.0);
+  model::Input lead;
+  for (int k = 0; k < 3; ++k) {
+    lead(k) = model::ReferenceInput(reference.At(ref.s + v * tau(k)), p)(k) - now(k);
+  }
+  return lead.allFinite() ? lead : model::Input::Zero();
+}
+
+model::Input MpcController::WithLead(const model::Input& force, const model::ReferencePoint& ref,
+                                     double v) const noexcept {
+  if (!model_.options.feedforward_lead) return force;
+  const LagOptions& lag = model_.options.lag;
+  const model::Input lead =
+      control::FeedforwardLead(model_.reference, ref, Eigen::Vector3d(lag.fx, lag.fy, lag.mz));
+  if (!model_.options.limits.forces) return force + lead;
+  // The largest λ ∈ [0, 1] keeping every limit row a + λ·da within [lo, hi].
+  double lambda = 1.0;
+  auto keep = [&lambda](double a, double da, double lo, double hi) {
+    if (a + da >= lo && a + da <= hi) return;
+    if (a < lo || a > hi) {
+      if ((a < lo) == (da < 0.0)) lambda = 0.0;  // out already, the lead pushes further
+      return;
+    }
+    lambda = std::min(lambda, ((da > 0.0 ? hi : lo) - a) / da);
+  };
+  const VehicleCapability& cap = model_.capability;
+  const double radius = model_.mu * model_.reference.params().mass * vehicle::kGravity;
+  const double side = radius * std::cos(std::numbers::pi / model_.options.limits.polygon_sides);
+  for (Eigen::Index q = 0; q < model_.polygon.rows(); ++q) {
+    const double c = model_.polygon(q, 0), s = model_.polygon(q, 1);
+    keep(c * force(0) + s * force(1), c * lead(0) + s * lead(1), -side, side);
+  }
+  const double mz_max = model_.mu * cap.yaw_moment_per_mu;
+  keep(force(2), lead(2), -mz_max, mz_max);
+  keep(force(0), lead(0), -cap.brake_force_max, cap.DriveForce(v));
+  return force + lambda * lead;
+}
+
 void LimitOptions::Validate() const {
   if (polygon_sides % 2 != 0) {
     ThrowInputError({"", 0, "polygon_sides"}, "an even number of sides",
@@ -155,6 +197,7 @@ ControllerOptions PaperOptions(ControllerOptions options) noexcept {
   options.resistance_feedforward = false;
   options.delay_compensation = false;
   options.lag_model = false;
+  options.feedforward_lead = false;
   options.limits.forces = false;
   options.limits.corridor = false;
   return options;
@@ -620,6 +663,7 @@ model::Input FmpcController::Force(const Measurement& m) noexcept {
   model::Input u =
       model::FlatToInput(loc.states.xp, result_.flat_input, loc.ref, model_.reference.params());
   if (model_.options.resistance_feedforward) u.fx() += model_.capability.Resistance(m.body.vx);
+  u = WithLead(u, loc.ref, m.body.vx);
   return u.allFinite() ? u : result_.force;
 }
 

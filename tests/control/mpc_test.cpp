@@ -402,3 +402,49 @@ TEST(Mpc, LimitsFollowThePaper) {
 
 }  // namespace
 }  // namespace fmpc::control
+
+namespace fmpc::control {
+namespace {
+
+// A first-order lag τẏ + y = u driven by the feedforward read τ ahead
+// delivers the feedforward on time: for a ramp (F_y on a clothoid at
+// constant speed) exactly once the start transient has decayed, where the
+// plain feedforward arrives τ late (error τ·dF/dt). On the arc the lead is 0.
+TEST(FeedforwardLead, CancelsAFirstOrderLagOfARamp) {
+  const std::vector<geometry::Segment> segments = {
+      geometry::Line(20.0), geometry::Clothoid(80.0, 0.0, 0.04), geometry::Arc(0.04, 100.0)};
+  auto path =
+      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.05));
+  geometry::SpeedOptions so;
+  so.v0 = kSpeed;
+  auto profile =
+      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
+  const model::Reference ref(path, profile, model::ModelParams{});
+  const double tau = 0.05, dt = 1e-3;
+  const Eigen::Vector3d taus(tau, tau, tau);
+  const double decay = std::exp(-dt / tau);
+  double plain = 0.0, led = 0.0;  // lag outputs of F_y
+  double worst_plain = 0.0, worst_led = 0.0;
+  for (double t = 0.0; t * kSpeed < 95.0; t += dt) {
+    const model::ReferencePoint r = ref.At(t * kSpeed);
+    const double ff = model::ReferenceInput(r, ref.params()).fy();
+    const double lead = FeedforwardLead(ref, r, taus).fy();
+    // Exact sample of the lag with the input held over dt (its error O(dt) is
+    // the same for both, far below the τ·dF/dt being compared).
+    plain = decay * plain + (1.0 - decay) * ff;
+    led = decay * led + (1.0 - decay) * (ff + lead);
+    if (r.s > 40.0 && r.s < 95.0) {  // the clothoid, 1 s (20 τ) after its start
+      worst_plain = std::max(worst_plain, std::abs(plain - ff));
+      worst_led = std::max(worst_led, std::abs(led - ff));
+    }
+  }
+  // F_y ramps at m v³ κ' = m v^3 0.04/80: the plain lag error is τ times that.
+  const double rate = model::ModelParams{}.mass * std::pow(kSpeed, 3) * 0.04 / 80.0;
+  EXPECT_NEAR(worst_plain, tau * rate, 0.05 * tau * rate);
+  EXPECT_LT(worst_led, 0.05 * worst_plain);
+  const model::ReferencePoint arc = ref.At(150.0);
+  EXPECT_LT(FeedforwardLead(ref, arc, taus).norm(), 1e-6 * rate);
+}
+
+}  // namespace
+}  // namespace fmpc::control

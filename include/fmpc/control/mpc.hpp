@@ -69,6 +69,15 @@ namespace fmpc::control {
 [[nodiscard]] std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu,
                                                double vx) noexcept;
 
+/// The change of the zero-error feedforward (15)-(17) at `ref` when channel
+/// k's reference is read tau(k) ahead in time (station s + v_r tau(k)), in
+/// model::Input order [F_x, F_y, M_z]. Added to a force re-evaluated at the
+/// allocation rate, it cancels a first-order lag tau of the delivered force
+/// to first order (docs/theory.md §10.3). Zero if not finite.
+[[nodiscard]] model::Input FeedforwardLead(const model::Reference& reference,
+                                           const model::ReferencePoint& ref,
+                                           const Eigen::Vector3d& tau) noexcept;
+
 /// Soft-constraint families in the order of their slacks.
 enum class Family {
   kLateralVelocity,
@@ -206,6 +215,13 @@ class MpcController : public Controller {
   /// without the lag model).
   [[nodiscard]] Eigen::Vector3d LagStep(const Eigen::Vector3d& lag,
                                         const Eigen::Vector3d& command) const noexcept;
+
+  /// `force` (the tyre force) plus FeedforwardLead with options.lag when
+  /// options.feedforward_lead; with limits.forces the lead is scaled back so
+  /// the sum stays inside the force limits (none where `force` is already out
+  /// and the lead points further out). v: the speed of the drive limit [m/s].
+  [[nodiscard]] model::Input WithLead(const model::Input& force, const model::ReferencePoint& ref,
+                                      double v) const noexcept;
 
   const MpcModel model_;
   MpcData data_;

@@ -194,6 +194,9 @@ struct ControllerOptions {
   bool lag_model = false;
   bool resistance_feedforward = true;  ///< add drag and rolling resistance to F_x
   bool delay_compensation = true;      ///< predict a delayed measurement to the present
+  /// Evaluate each channel's reference feedforward one lag time constant
+  /// (controller.lag) ahead along the path, so the delivered force arrives on time.
+  bool feedforward_lead = true;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -208,6 +211,8 @@ struct ControllerOptions {
             {.doc = "feed forward the vehicle's drag and rolling resistance in F_x"});
     v.Field("delay_compensation", self.delay_compensation,
             {.doc = "predict a delayed measurement forward with the applied inputs"});
+    v.Field("feedforward_lead", self.feedforward_lead,
+            {.doc = "lead each reference feedforward by its channel's lag (controller.lag)"});
     v.Field("lag_model", self.lag_model,
             {.doc = "predict with a first-order lag per force channel (controller.lag)"});
     v.Section("estimator", self.estimator);
