@@ -50,10 +50,12 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
 
 // kPaper: the paper-faithful controller (PaperOptions); otherwise every
 // feature on (offset-free, force limits and rates, resistance feedforward)
-// with the C-class vehicle's capability.
-template <class Controller, bool kPaper>
+// with the C-class vehicle's capability; kEstimator = false switches only the
+// offset-free estimator and target correction off (the difference is their cost).
+template <class Controller, bool kPaper, bool kEstimator = !kPaper>
 void StepBenchmark(benchmark::State& state) {
   control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
+  o.offset_free = kEstimator;
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
   const model::Reference ref = BenchReference();
@@ -86,6 +88,14 @@ void BM_FmpcFullStep(benchmark::State& state) {
 void BM_LtvFullStep(benchmark::State& state) {
   StepBenchmark<control::LtvController, false>(state);
 }
+// The full controllers without the offset-free estimator: BM_*FullStep minus
+// these is the estimator step (residual, gain, clamp) and the target correction.
+void BM_FmpcFullStepNoEstimator(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, false, false>(state);
+}
+void BM_LtvFullStepNoEstimator(benchmark::State& state) {
+  StepBenchmark<control::LtvController, false, false>(state);
+}
 
 BENCHMARK(BM_FmpcStep)
     ->Args({10, 1})
@@ -95,6 +105,8 @@ BENCHMARK(BM_FmpcStep)
 BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FmpcFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FmpcFullStepNoEstimator)->Args({10, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvFullStepNoEstimator)->Args({10, 1})->Unit(benchmark::kMicrosecond);
 
 // The FMPC's continuous flat feedforward at the allocation rate (projection +
 // (15)-(17)), the per-millisecond cost between MPC samples.
