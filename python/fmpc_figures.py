@@ -1,20 +1,33 @@
 """The figure set of a results folder (docs/figures.md), drawn with matplotlib/Agg.
 
-Each builder takes the Results and returns a matplotlib Figure, or None when
-the figure does not apply (no closed-loop run for the solve-time figure). All
-compared runs are overlaid in one colour per controller; 1 ms data is reduced
-to at most `MAX_POINTS` per trace by a min/max envelope, which keeps every peak
-(the FMPC torque spike at the curvature jump survives decimation).
+Each builder takes the Results and a Style and returns a matplotlib Figure, or
+None when the figure does not apply (no closed-loop run for the solve-time
+figure). All compared runs are overlaid, each controller with its own colour,
+line style, width and z-order (RUN_STYLES). 1 ms data is reduced to at most
+~2 * MAX_BUCKETS points per trace by a min/max envelope, which keeps every
+peak.
+
+Speed (docs/performance.md, "Figures"): the time goes into matplotlib's text
+and layout work, not into the lines. So the layout is fixed margins in inches
+(no constrained layout, which measures every tick label twice per save), each
+figure is drawn once per requested format (PNG by default, SVG on request),
+and the figures are drawn in parallel by forked worker processes that share
+the loaded Results.
 """
 
 import math
+import multiprocessing
 import os
+import signal
+from dataclasses import dataclass, field
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
 # Envelope buckets per time trace: 2 points per bucket, so at most ~2400
 # points per line whatever the run length (10 s or a 90 s lap at 1 ms).
@@ -22,27 +35,89 @@ MAX_BUCKETS = 1200
 # Stride-decimated points of a path trace (smooth, so no envelope needed).
 MAX_PATH_POINTS = 6000
 PNG_DPI = 110
+DEG = 180.0 / math.pi
 
-COLOURS = {"fmpc": "#1f77b4", "ltv": "#d62728", "fmpc_paper": "#6baed6", "ltv_paper": "#fc9272",
-           "fmpc_paper_held": "#2ca02c", "open_loop": "#555555"}
+# Draw order by purpose (docs/figures.md, "Line styles and z-order"): the road
+# and the references at the bottom, then the open-loop manoeuvre, then the
+# paper-faithful runs (thin: they are the reproduction), then the full
+# controllers (thick: they are what fmpc ships). Within a layer the dashed and
+# dash-dotted lines lie above the solid one, so the solid line shows through
+# their gaps where two runs coincide.
+Z_ROAD, Z_REFERENCE, Z_OPEN_LOOP, Z_PAPER, Z_FULL, Z_MARKERS = 1, 2, 3, 4, 6, 8
+
+
+@dataclass(frozen=True)
+class RunStyle:
+    colour: str
+    linestyle: object
+    linewidth: float
+    zorder: float
+
+
+RUN_STYLES = {
+    "fmpc": RunStyle("#1f77b4", "-", 1.6, Z_FULL),
+    "ltv": RunStyle("#d62728", (0, (5, 2)), 1.6, Z_FULL + 0.2),
+    "fmpc_paper": RunStyle("#6baed6", "-", 0.9, Z_PAPER),
+    "ltv_paper": RunStyle("#fc9272", (0, (5, 2)), 0.9, Z_PAPER + 0.2),
+    "fmpc_paper_held": RunStyle("#2ca02c", (0, (6, 2, 1, 2)), 0.9, Z_PAPER + 0.4),
+    "open_loop": RunStyle("#555555", (0, (1, 1.5)), 1.2, Z_OPEN_LOOP),
+}
+COLOURS = {name: s.colour for name, s in RUN_STYLES.items()}
 CYCLE = ("#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#ff7f0e")
+CYCLE_LINESTYLES = ("-", (0, (5, 2)), (0, (6, 2, 1, 2)), (0, (1, 1.5)))
 REFERENCE_COLOUR = "#000000"
-LIMIT_STYLE = {"linestyle": (0, (4, 3)), "linewidth": 0.9, "alpha": 0.8}
+LIMIT_STYLE = {"color": "#444444", "linestyle": (0, (4, 3)), "linewidth": 0.8, "zorder": Z_REFERENCE}
+# A run's reference: a wide pale band in the run's colour under its trace.
+REFERENCE_BAND = {"linewidth": 4.0, "alpha": 0.25, "solid_capstyle": "butt", "zorder": Z_REFERENCE}
 WHEELS = (("fl", "front left"), ("fr", "front right"), ("rl", "rear left"), ("rr", "rear right"))
+# A wheel whose trace stays within this of zero in every run is "not used"
+# (rear steering of a front-steered car): its panel is left out and said so.
+UNUSED_WHEEL_TOL = 1e-9
+# A path whose ends are closer than this is a closed track: traces against station.
+CLOSED_PATH_TOL_M = 1.0
 
-plt.rcParams.update({
+SCREEN_RC = {
     "figure.dpi": PNG_DPI,
-    "font.size": 9,
+    "font.size": 10,
     "axes.grid": True,
     "grid.alpha": 0.3,
-    "axes.titlesize": 10,
-    "legend.fontsize": 8,
+    "axes.titlesize": 10.5,
+    "legend.fontsize": 9,
     "legend.framealpha": 0.85,
     "lines.linewidth": 1.2,
     "svg.fonttype": "path",  # glyphs as paths: the SVG needs no font
     "svg.hashsalt": "fmpc",  # stable element ids: same data, same file
+    "pdf.fonttype": 42,
     "path.simplify": True,
+}
+PAPER_RC = dict(SCREEN_RC, **{
+    "font.family": "serif",
+    "font.size": 8,
+    "axes.titlesize": 8,
+    "axes.labelsize": 8,
+    "legend.fontsize": 7.5,
+    "xtick.labelsize": 7.5,
+    "ytick.labelsize": 7.5,
+    "lines.linewidth": 1.0,
 })
+
+
+@dataclass(frozen=True)
+class Style:
+    """How a figure set looks: `screen` (the report) or `paper` (docs/figures.md)."""
+    name: str
+    width: float  # in
+    height_scale: float  # of the screen heights
+    margins: tuple  # (left, right, bottom, top) in inches
+    titles: bool
+    rc: dict = field(default_factory=dict)
+
+
+SCREEN = Style("screen", 8.0, 1.0, (0.95, 0.2, 0.55, 0.4), True, SCREEN_RC)
+# Two-column page: 3.5 in wide, serif, no titles (the caption names the figure).
+PAPER = Style("paper", 3.5, 0.62, (0.55, 0.08, 0.4, 0.08), False, PAPER_RC)
+STYLES = {"screen": SCREEN, "paper": PAPER}
+plt.rcParams.update(SCREEN_RC)  # builders called directly (tests) draw as on screen
 
 
 def envelope_indices(y, buckets=MAX_BUCKETS):
@@ -69,217 +144,483 @@ def stride_indices(n, points=MAX_PATH_POINTS):
     return idx if idx[-1] == n - 1 else np.append(idx, n - 1)
 
 
-def colour_of(results):
-    colours, extra = {}, iter(CYCLE * 4)
+def run_styles(results, style=None):
+    """controller -> RunStyle; unknown controllers get the next colour and dash.
+    The paper style shows two runs: FMPC dark blue solid, LTV MPC dark red dashed."""
+    styles, k = {}, 0
     for run in results.runs:
-        if run.controller not in colours:
-            colours[run.controller] = COLOURS.get(run.controller) or next(extra)
-    return colours
+        if run.controller in styles:
+            continue
+        if style is not None and style.name == "paper":
+            family = "ltv" if run.controller.startswith("ltv") else "fmpc"
+            styles[run.controller] = RunStyle(COLOURS[family], RUN_STYLES[family].linestyle, 1.0,
+                                              RUN_STYLES[family].zorder)
+        elif run.controller in RUN_STYLES:
+            styles[run.controller] = RUN_STYLES[run.controller]
+        else:
+            styles[run.controller] = RunStyle(CYCLE[k % len(CYCLE)],
+                                              CYCLE_LINESTYLES[k % len(CYCLE_LINESTYLES)], 1.3,
+                                              Z_FULL + 0.5 + 0.01 * k)
+            k += 1
+    return styles
 
 
-def _trace(ax, t, y, **kw):
+def colour_of(results):
+    return {c: s.colour for c, s in run_styles(results).items()}
+
+
+def _line_kw(style):
+    return {"color": style.colour, "linestyle": style.linestyle, "linewidth": style.linewidth,
+            "zorder": style.zorder}
+
+
+def unwrap_angle(angle):
+    """Continuous angle (rad): np.unwrap that keeps NaN gaps."""
+    out = np.array(angle, dtype=float)
+    ok = np.isfinite(out)
+    if ok.sum() > 1:
+        out[ok] = np.unwrap(out[ok])
+    return out
+
+
+def follow_angle(angle, continuous_ref):
+    """The angle moved by whole turns to lie within pi of a continuous reference."""
+    return continuous_ref + np.angle(np.exp(1j * (angle - continuous_ref)))
+
+
+# ---- axes: time, or station on a closed track --------------------------------------------------
+
+def lap_length(results):
+    """Length of a closed reference path (its ends meet), else None."""
+    ref = results.reference
+    if ref is None or ref.rows < 3:
+        return None
+    gap = math.hypot(ref["x"][-1] - ref["x"][0], ref["y"][-1] - ref["y"][0])
+    length = float(ref["s"][-1] - ref["s"][0])
+    return length if gap < CLOSED_PATH_TOL_M and length > 10.0 * CLOSED_PATH_TOL_M else None
+
+
+def station_unwrapped(s, length):
+    """Station counted on over laps: s wraps from length to 0 at the finish line."""
+    laps = np.cumsum(np.r_[0.0, np.diff(s)] < -0.5 * length)
+    return s + length * laps
+
+
+@dataclass
+class Axis:
+    """The x axis of the trace figures."""
+    label: str
+    values: object  # run -> array
+
+    def __call__(self, run):
+        return self.values(run)
+
+
+def x_axis(results):
+    """Time, or the station on a closed track (where a lap is read by place)."""
+    length = lap_length(results)
+    if length is None:
+        return Axis("time t [s]", lambda run: run["t"])
+    return Axis("station s [m] (closed track)", lambda run: station_unwrapped(run["s"], length))
+
+
+# ---- layout: fixed margins in inches ---------------------------------------------------------
+
+def new_figure(style, nrows=1, ncols=1, height=4.0, width=None, gap_h=0.15, gap_w=0.9,
+               panel_titles=False, **kw):
+    """A figure with fixed margins (style.margins, in inches) and gaps between
+    panels of gap_h / gap_w inches; the same for every run length and value
+    range, and drawn without a layout engine. panel_titles: every panel has a
+    title (room above the top row also without figure titles)."""
+    w = (width or style.width) if style.name == "screen" else style.width
+    h = height * style.height_scale
+    left, right, bottom, top = style.margins
+    if not style.titles:
+        gap_h = min(gap_h, 0.3 if panel_titles else 0.12)
+        gap_w = min(gap_w, 0.5)
+        top += 0.2 if panel_titles else 0.0
+    axes_h = (h - bottom - top - (nrows - 1) * gap_h) / nrows
+    axes_w = (w - left - right - (ncols - 1) * gap_w) / ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(w, h), squeeze=False, **kw)
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h, top=1.0 - top / h,
+                        hspace=gap_h / axes_h, wspace=gap_w / axes_w)
+    return fig, axes
+
+
+def _title(ax, style, text, **kw):
+    """An axes title at a fixed height: an automatic one makes matplotlib measure
+    every tick label of the axes on each draw (a third of the drawing time)."""
+    if style.titles:
+        ax.set_title(text, y=1.0, **kw)
+
+
+def _trace(ax, x, y, **kw):
     idx = envelope_indices(y)
-    return ax.plot(t[idx], y[idx], **kw)
+    return ax.plot(x[idx], y[idx], **kw)
 
 
 def _legend(ax, **kw):
-    handles, labels = ax.get_legend_handles_labels()
+    handles, _ = ax.get_legend_handles_labels()
     if handles:
         ax.legend(loc=kw.pop("loc", "best"), **kw)
 
 
-def _time_axes(axes):
-    for ax in np.atleast_1d(axes).ravel():
-        ax.set_xlabel("time t [s]")
+def symmetric_ylim(ax, arrays, floor=1e-6):
+    """Limits symmetric about zero with a 10 % margin: an error that stays on
+    one side of zero is neither clipped nor pressed against the frame."""
+    peak = max((float(np.nanmax(np.abs(a))) for a in arrays if np.isfinite(a).any()), default=0.0)
+    peak = max(peak * 1.1, floor)
+    ax.set_ylim(-peak, peak)
 
 
 def _closed_loop(results):
     return [run for run in results.runs if not run.open_loop]
 
 
-def fig_path(results):
-    fig, ax = plt.subplots(figsize=(8.0, 6.0), layout="constrained")
+# ---- the figures ----------------------------------------------------------------------------
+
+def _corridor(ax, ref):
+    x, y, psi = ref["x"], ref["y"], ref["psi"]
+    wl, wr = ref["width_left"], ref["width_right"]
+    ok = np.isfinite(wl) & np.isfinite(wr)
+    if not ok.any():
+        return
+    idx = stride_indices(int(ok.sum()))
+    xs, ys, ps = x[ok][idx], y[ok][idx], psi[ok][idx]
+    lx, ly = xs - wl[ok][idx] * np.sin(ps), ys + wl[ok][idx] * np.cos(ps)
+    rx, ry = xs + wr[ok][idx] * np.sin(ps), ys - wr[ok][idx] * np.cos(ps)
+    ax.fill(np.r_[lx, rx[::-1]], np.r_[ly, ry[::-1]], color="#d9d9d9", alpha=0.6, linewidth=0,
+            label="road corridor", zorder=Z_ROAD)
+    ax.plot(lx, ly, color="#8c8c8c", linewidth=0.7, zorder=Z_ROAD)
+    ax.plot(rx, ry, color="#8c8c8c", linewidth=0.7, zorder=Z_ROAD)
+
+
+def worst_point(results):
+    """(run, index) of the largest |e| of the closed-loop runs, or None."""
+    best = None
+    for run in _closed_loop(results) or results.runs:
+        e = np.abs(run["e"])
+        if not np.isfinite(e).any():
+            continue
+        k = int(np.nanargmax(e))
+        if best is None or e[k] > abs(best[0]["e"][best[1]]):
+            best = (run, k)
+    return best
+
+
+def _path_lines(ax, results, styles, window=None):
+    """Reference and CG traces; window = (x0, y0, half) keeps only points near (x0, y0)."""
+    def pick(x, y):
+        if window is None:
+            return stride_indices(len(x))
+        x0, y0, half = window
+        return np.flatnonzero((np.abs(x - x0) < 2 * half) & (np.abs(y - y0) < 2 * half))
+
     ref = results.reference
     if ref is not None:
-        x, y, psi = ref["x"], ref["y"], ref["psi"]
-        wl, wr = ref["width_left"], ref["width_right"]
-        ok = np.isfinite(wl) & np.isfinite(wr)
-        if ok.any():
-            idx = stride_indices(int(ok.sum()))
-            xs, ys, ps = x[ok][idx], y[ok][idx], psi[ok][idx]
-            lx, ly = xs - wl[ok][idx] * np.sin(ps), ys + wl[ok][idx] * np.cos(ps)
-            rx, ry = xs + wr[ok][idx] * np.sin(ps), ys - wr[ok][idx] * np.cos(ps)
-            ax.fill(np.r_[lx, rx[::-1]], np.r_[ly, ry[::-1]], color="#d9d9d9", alpha=0.6,
-                    linewidth=0, label="road corridor")
-            ax.plot(lx, ly, color="#8c8c8c", linewidth=0.7)
-            ax.plot(rx, ry, color="#8c8c8c", linewidth=0.7)
-        idx = stride_indices(len(x))
-        ax.plot(x[idx], y[idx], color=REFERENCE_COLOUR, linestyle="--", linewidth=1.0,
-                label="reference path")
-    colours = colour_of(results)
+        idx = pick(ref["x"], ref["y"])
+        ax.plot(ref["x"][idx], ref["y"][idx], color=REFERENCE_COLOUR, linestyle=(0, (2, 2)),
+                linewidth=0.8, label="reference path", zorder=Z_REFERENCE)
     for run in results.runs:
-        idx = stride_indices(run.table.rows)
-        ax.plot(run["x"][idx], run["y"][idx], color=colours[run.controller], label=run.label)
-        ax.plot(run["x"][0], run["y"][0], "o", color=colours[run.controller], markersize=4)
-        ax.plot(run["x"][-1], run["y"][-1], "s", color=colours[run.controller], markersize=4)
+        idx = pick(run["x"], run["y"])
+        ax.plot(run["x"][idx], run["y"][idx], label=run.label, **_line_kw(styles[run.controller]))
+
+
+def fig_path(results, style=SCREEN):
+    fig, axes = new_figure(style, height=6.0)
+    ax = axes[0, 0]
+    styles = run_styles(results)
+    if results.reference is not None:
+        _corridor(ax, results.reference)
+    _path_lines(ax, results, styles)
+    for run in results.runs:
+        c = styles[run.controller].colour
+        ax.plot(run["x"][0], run["y"][0], "o", markerfacecolor="white", markeredgecolor=c,
+                markersize=6, zorder=Z_MARKERS)
+        ax.plot(run["x"][-1], run["y"][-1], "s", color=c, markersize=4, zorder=Z_MARKERS)
+    ax.plot([], [], "o", markerfacecolor="white", markeredgecolor="#333333", label="start")
+    ax.plot([], [], "s", color="#333333", markersize=4, label="end")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title("Path in the plane (o start, \u25a0 end)")
-    _legend(ax)
+    _title(ax, style, "Path in the plane (inset: the largest lateral error, magnified)")
+    _inset_at_worst(ax, results, styles)
+    _legend(ax, loc="upper left")
     return fig
 
 
-def fig_lateral_error(results):
-    fig, ax = plt.subplots(figsize=(8.0, 4.0), layout="constrained")
-    colours = colour_of(results)
+def _inset_at_worst(ax, results, styles):
+    worst = worst_point(results)
+    if worst is None:
+        return
+    run, k = worst
+    x0, y0, e = run["x"][k], run["y"][k], abs(run["e"][k])
+    if not (np.isfinite(x0) and np.isfinite(y0)):
+        return
+    half = max(1.0, 6.0 * e)  # the error fills a sixth of the inset
+    inset = ax.inset_axes([0.64, 0.04, 0.34, 0.34])
+    _path_lines(inset, results, styles, window=(x0, y0, half))
+    inset.plot(x0, y0, "x", color=styles[run.controller].colour, markersize=7, zorder=Z_MARKERS)
+    inset.set_xlim(x0 - half, x0 + half)
+    inset.set_ylim(y0 - half, y0 + half)
+    inset.set_aspect("equal", adjustable="box")
+    inset.tick_params(labelsize=7)
+    inset.set_title(f"|e| = {e:.3g} m ({run.label})", fontsize=8, y=1.0)
+    ax.indicate_inset_zoom(inset, edgecolor="#333333")
+
+
+def fig_lateral_error_map(results, style=SCREEN):
+    """|e| coloured along each closed-loop run's CG trace, one panel per run."""
+    runs = _closed_loop(results)
+    if not runs:
+        return None
+    ncols = min(len(runs), 2)
+    nrows = -(-len(runs) // ncols)
+    fig, axes = new_figure(style, nrows, ncols, height=3.6 * nrows + 0.5, width=9.0, gap_h=0.45,
+                           gap_w=0.8)
+    peak = max((float(np.nanmax(np.abs(r["e"]))) for r in runs if np.isfinite(r["e"]).any()),
+               default=1.0)
+    norm = matplotlib.colors.Normalize(0.0, peak or 1.0)
+    worst = worst_point(results)
+    for ax, run in zip(axes.ravel(), runs):
+        idx = stride_indices(run.table.rows)
+        pts = np.column_stack([run["x"][idx], run["y"][idx]])
+        segments = np.stack([pts[:-1], pts[1:]], axis=1)
+        lc = LineCollection(segments, cmap="viridis", norm=norm, linewidth=2.0)
+        lc.set_array(np.abs(run["e"][idx][:-1]))
+        ax.add_collection(lc)
+        k = int(np.nanargmax(np.abs(run["e"]))) if np.isfinite(run["e"]).any() else 0
+        ax.plot(run["x"][k], run["y"][k], "x", color="#d62728", markersize=8, zorder=Z_MARKERS,
+                label=f"largest |e| = {abs(run['e'][k]):.3g} m")
+        ax.autoscale_view()
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(run.label + (" (largest of all runs)" if worst and worst[0] is run else ""), y=1.0)
+        _legend(ax, loc="upper left")
+    for ax in axes.ravel()[len(runs):]:
+        ax.set_visible(False)
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes.ravel().tolist(),
+                 label="lateral error |e| [m]", fraction=0.04, pad=0.02)
+    return fig
+
+
+def fig_lateral_error(results, style=SCREEN):
+    fig, axes = new_figure(style, height=4.0)
+    ax = axes[0, 0]
+    styles, x = run_styles(results, style), x_axis(results)
     for run in results.runs:
-        _trace(ax, run["t"], run["e"], color=colours[run.controller], label=run.label)
-    ax.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6)
+        _trace(ax, x(run), run["e"], label=run.label, **_line_kw(styles[run.controller]))
+    ax.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6, zorder=Z_REFERENCE)
+    symmetric_ylim(ax, [run["e"] for run in results.runs])
     ax.set_ylabel("lateral error e [m] (+ left)")
-    ax.set_title("Lateral error: distance of the CG from the reference path")
-    _time_axes(ax)
+    _title(ax, style, "Lateral error: distance of the CG from the reference path")
+    ax.set_xlabel(x.label)
     _legend(ax)
     return fig
 
 
-def _with_reference(results, column, ref_column, scale, ylabel, err_column, err_label, title):
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True, layout="constrained",
-                                      height_ratios=(2, 1))
-    colours = colour_of(results)
+def _with_reference(results, style, series, ylabel, err_label, title):
+    """Top: each run and its reference (pale band); bottom: the error.
+    series(run) -> (actual, reference, error) in plotting units."""
+    fig, axes = new_figure(style, 2, 1, height=6.0, sharex=True, height_ratios=(2, 1))
+    top, bottom = axes[:, 0]
+    styles, x = run_styles(results, style), x_axis(results)
+    errors = []
     for run in results.runs:
-        c = colours[run.controller]
-        _trace(top, run["t"], run[ref_column] * scale, color=c, linestyle="--", linewidth=0.9,
-               alpha=0.8)
-        _trace(top, run["t"], run[column] * scale, color=c, label=run.label)
-        _trace(bottom, run["t"], run[err_column] * scale, color=c, label=run.label)
-    top.plot([], [], color=REFERENCE_COLOUR, linestyle="--", linewidth=0.9, label="reference (dashed)")
+        s = styles[run.controller]
+        actual, reference, error = series(run)
+        _trace(top, x(run), reference, color=s.colour, **REFERENCE_BAND)
+        _trace(top, x(run), actual, label=run.label, **_line_kw(s))
+        _trace(bottom, x(run), error, **_line_kw(s))
+        errors.append(error)
+    top.plot([], [], color="#888888", label="reference (pale band)", **REFERENCE_BAND)
     top.set_ylabel(ylabel)
     bottom.set_ylabel(err_label)
-    bottom.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6)
-    top.set_title(title)
-    _time_axes(bottom)
+    bottom.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6, zorder=Z_REFERENCE)
+    symmetric_ylim(bottom, errors)
+    _title(top, style, title)
+    bottom.set_xlabel(x.label)
     _legend(top)
     return fig
 
 
-def fig_yaw(results):
-    return _with_reference(results, "psi", "psi_ref", 180.0 / math.pi, "yaw \u03c8 [deg]",
-                           "heading_error", "heading error \u03c8\u0303 [deg]",
+def yaw_series(run):
+    """Yaw and its reference unwrapped (deg): the reference is made continuous
+    and the yaw follows it within half a turn, so a lap draws no jump."""
+    ref = unwrap_angle(run["psi_ref"])
+    return follow_angle(run["psi"], ref) * DEG, ref * DEG, run["heading_error"] * DEG
+
+
+def fig_yaw(results, style=SCREEN):
+    return _with_reference(results, style, yaw_series, "yaw \u03c8 [deg] (unwrapped)",
+                           "heading error \u03c8\u0303 [deg]",
                            "Yaw: actual \u03c8 and reference \u03c8_p + \u03c8_pv")
 
 
-def fig_speed(results):
-    return _with_reference(results, "v_tangential", "v_ref", 1.0, "tangential speed V [m/s]",
-                           "speed_error", "speed error \u1e7d [m/s]",
+def fig_speed(results, style=SCREEN):
+    return _with_reference(results, style,
+                           lambda run: (run["v_tangential"], run["v_ref"], run["speed_error"]),
+                           "tangential speed V [m/s]", "speed error \u1e7d [m/s]",
                            "Tangential speed: actual V and reference v_r(s)")
 
 
-def fig_vy_yaw_rate(results):
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True, layout="constrained")
-    colours = colour_of(results)
+# Runs whose limit traces agree within this fraction of their peak share one
+# limit line (the limits depend on v_x, which differs a little between runs).
+LIMIT_MERGE_FRACTION = 0.02
+
+
+def distinct_limits(results, column):
+    """[(runs, limit)]: runs whose limit traces agree within LIMIT_MERGE_FRACTION
+    of the peak grouped together, with the first run's trace."""
+    groups = []
     for run in results.runs:
-        c = colours[run.controller]
-        for ax, col, lim in ((top, "vy", "vy_limit"), (bottom, "yaw_rate", "yaw_rate_limit")):
-            _trace(ax, run["t"], run[col], color=c, label=run.label)
-            limit = run[lim]
-            if np.any(np.isfinite(limit) & (limit > 0.0)):
-                _trace(ax, run["t"], limit, color=c, **LIMIT_STYLE)
-                _trace(ax, run["t"], -limit, color=c, **LIMIT_STYLE)
-    for ax in (top, bottom):
-        ax.plot([], [], color=REFERENCE_COLOUR, **LIMIT_STYLE, label="\u00b1 limit (dashed)")
-    top.set_ylabel("lateral velocity v_y [m/s]")
-    bottom.set_ylabel("yaw rate \u03b3 [rad/s]")
-    top.set_title("Lateral velocity and yaw rate with their limits \u00b1v_y,max and \u00b1\u03b3_max")
-    _time_axes(bottom)
-    _legend(top)
-    _legend(bottom)
-    return fig
+        limit = run[column]
+        if not np.any(np.isfinite(limit) & (limit > 0.0)):
+            continue
+        for runs, other in groups:
+            if len(other) == len(limit) and np.allclose(
+                    other, limit, rtol=0.0, atol=LIMIT_MERGE_FRACTION * np.nanmax(np.abs(other)),
+                    equal_nan=True):
+                runs.append(run)
+                break
+        else:
+            groups.append(([run], limit))
+    return groups
 
 
-def _four_wheels(results, prefix, scale, unit_label, title):
-    fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.0), sharex=True, layout="constrained")
-    colours = colour_of(results)
-    for ax, (wheel, name) in zip(axes.ravel(), WHEELS):
+def fig_vy_yaw_rate(results, style=SCREEN):
+    fig, axes = new_figure(style, 2, 1, height=6.0, sharex=True)
+    top, bottom = axes[:, 0]
+    styles, x = run_styles(results, style), x_axis(results)
+    for ax, col, lim, scale in ((top, "vy", "vy_limit", 1.0),
+                                (bottom, "yaw_rate", "yaw_rate_limit", DEG)):
         for run in results.runs:
-            _trace(ax, run["t"], run[f"{prefix}_{wheel}"] * scale, color=colours[run.controller],
-                   label=run.label)
-        ax.set_title(f"{name} ({wheel.upper()})")
-        ax.set_ylabel(unit_label)
-    _time_axes(axes[1])
-    _legend(axes[0, 0])
-    fig.suptitle(title)
+            _trace(ax, x(run), run[col] * scale, label=run.label, **_line_kw(styles[run.controller]))
+        groups = distinct_limits(results, lim)
+        for runs, limit in groups:
+            kw = dict(LIMIT_STYLE)
+            if len(groups) > 1:  # limits differ between runs: each in its run's colour
+                kw["color"] = styles[runs[0].controller].colour
+            _trace(ax, x(runs[0]), limit * scale, **kw)
+            _trace(ax, x(runs[0]), -limit * scale, **kw)
+        if ax is top and groups:
+            ax.plot([], [], label="\u00b1 limit (dashed)" + (
+                ", per run" if len(groups) > 1 else
+                f", all runs within {100 * LIMIT_MERGE_FRACTION:.0f} %" if len(results.runs) > 1 else ""),
+                **LIMIT_STYLE)
+    top.set_ylabel("lateral velocity v_y [m/s]")
+    bottom.set_ylabel("yaw rate \u03b3 [deg/s]")
+    _title(top, style, "Lateral velocity and yaw rate with their limits \u00b1v_y,max and \u00b1\u03b3_max")
+    bottom.set_xlabel(x.label)
+    _legend(top)
     return fig
 
 
-def fig_steering(results):
-    return _four_wheels(results, "delta", 180.0 / math.pi, "road-wheel angle \u03b4 [deg]",
-                        "Road-wheel steering angles (actual)")
+def used_wheels(results, prefix):
+    """The wheels whose `prefix` trace is not zero in some run."""
+    return [(w, n) for w, n in WHEELS
+            if any(np.nanmax(np.abs(run[f"{prefix}_{w}"]), initial=0.0) > UNUSED_WHEEL_TOL
+                   for run in results.runs)] or list(WHEELS)
 
 
-def fig_torques(results):
-    return _four_wheels(results, "torque", 1.0, "wheel torque T [N m]", "Wheel torques (actual)")
+def _four_wheels(results, style, prefix, scale, unit_label, title, unused_text):
+    wheels = used_wheels(results, prefix)
+    rows = 2 if len(wheels) > 2 else 1
+    if style.name == "paper":  # "road-wheel angle δ [deg]" -> "δ [deg]": the column is narrow
+        unit_label = unit_label[unit_label.rfind(" ", 0, unit_label.index(" [")) + 1:]
+    fig, axes = new_figure(style, rows, 2, height=3.0 * rows + 0.6, width=9.0, sharex=True,
+                           gap_h=0.45, panel_titles=True)
+    styles, x = run_styles(results, style), x_axis(results)
+    for ax, (wheel, name) in zip(axes.ravel(), wheels):
+        for run in results.runs:
+            _trace(ax, x(run), run[f"{prefix}_{wheel}"] * scale, label=run.label,
+                   **_line_kw(styles[run.controller]))
+        ax.set_title(f"{name} ({wheel.upper()})", y=1.0)
+        if ax in axes[:, 0]:  # one unit label per row: the columns share it
+            ax.set_ylabel(unit_label)
+    for ax in axes.ravel()[len(wheels):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel(x.label)
+    _legend(axes[0, 0])
+    missing = [w.upper() for w, _ in WHEELS if w not in dict(wheels)]
+    note = f" \u2014 {', '.join(missing)}: {unused_text}" if missing else ""
+    if style.titles or note:
+        fig.suptitle((title if style.titles else "") + note, fontsize=plt.rcParams["axes.titlesize"])
+    return fig
 
 
-def fig_forces(results):
-    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True, layout="constrained")
-    colours = colour_of(results)
+def fig_steering(results, style=SCREEN):
+    return _four_wheels(results, style, "delta", DEG, "road-wheel angle \u03b4 [deg]",
+                        "Road-wheel steering angles (actual)", "not steered (\u03b4 = 0 in every run)")
+
+
+def fig_torques(results, style=SCREEN):
+    return _four_wheels(results, style, "torque", 1.0, "wheel torque T [N m]",
+                        "Wheel torques (actual)", "no torque (T = 0 in every run)")
+
+
+def fig_forces(results, style=SCREEN):
+    fig, axes = new_figure(style, 3, 1, height=7.5, sharex=True)
+    axes = axes[:, 0]
+    styles, x = run_styles(results, style), x_axis(results)
     rows = (("fx", "F_x [N]"), ("fy", "F_y [N]"), ("mz", "M_z [N m]"))
     any_cmd = False
     for run in results.runs:
-        c = colours[run.controller]
+        s = styles[run.controller]
         for ax, (col, label) in zip(axes, rows):
             if not run.open_loop:
-                _trace(ax, run["t"], run[col + "_cmd"], color=c, linestyle="--", linewidth=0.9)
-            _trace(ax, run["t"], run[col], color=c, label=run.label if col == "fx" else None)
+                _trace(ax, x(run), run[col + "_cmd"], color=s.colour, **REFERENCE_BAND)
+            _trace(ax, x(run), run[col], label=run.label if col == "fx" else None, **_line_kw(s))
             ax.set_ylabel(label)
         any_cmd = any_cmd or not run.open_loop
     if any_cmd:
-        axes[0].plot([], [], color=REFERENCE_COLOUR, linestyle="--", linewidth=0.9, label="commanded (dashed)")
-    axes[0].set_title("Global forces at the CG: commanded to the allocation vs achieved by the tyres")
-    _time_axes(axes[-1])
+        axes[0].plot([], [], color="#888888", label="commanded (pale band)", **REFERENCE_BAND)
+    _title(axes[0], style, "Global forces at the CG: commanded to the allocation vs achieved by the tyres")
+    axes[-1].set_xlabel(x.label)
     _legend(axes[0])
     return fig
 
 
-def fig_solve_time(results):
+def fig_solve_time(results, style=SCREEN):
     runs = _closed_loop(results)
     if not runs:
         return None
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10.0, 4.2), layout="constrained",
-                                      width_ratios=(3, 2))
-    colours = colour_of(results)
+    fig, axes = new_figure(style, 1, 2, height=4.4, width=10.0, width_ratios=(3, 2), gap_w=0.9)
+    left, right = axes[0]
+    styles = run_styles(results)
     all_us = []
     for run in runs:
-        c = colours[run.controller]
+        s = styles[run.controller]
         steps = run["mpc_step"] == 1.0
         t, us = run["t"][steps], run["solve_time_us"][steps]
         if us.size == 0:
             continue
-        left.plot(t, us, ".", color=c, markersize=2.5, label=run.label)
-        failed = np.array([s != "solved" for s, k in zip(run["status"], steps) if k], dtype=bool)
-        fallback = run["fallback"][steps] == 1.0
-        bad = failed | fallback
+        left.plot(t, us, ".", color=s.colour, markersize=2.5, label=run.label, zorder=s.zorder)
+        failed = np.array([st != "solved" for st, k in zip(run["status"], steps) if k], dtype=bool)
+        bad = failed | (run["fallback"][steps] == 1.0)
         if bad.any():
-            left.plot(t[bad], us[bad], "x", color=c, markersize=6,
+            left.plot(t[bad], us[bad], "x", color=s.colour, markersize=6, zorder=Z_MARKERS,
                       label=f"{run.label}: not solved / fallback ({int(bad.sum())})")
         finite = np.sort(us[np.isfinite(us)])
         if finite.size == 0:
             continue
         all_us.append(finite)
+        p50, p99 = (float(np.percentile(finite, q)) for q in (50, 99))
         cdf = np.arange(1, finite.size + 1) / finite.size
-        right.step(finite, cdf, where="post", color=c, label=run.label)
-        for q, style in ((50, ":"), (99, "--")):
-            v = float(np.percentile(finite, q))
-            right.axvline(v, color=c, linestyle=style, linewidth=0.9)
-            right.annotate(f"p{q} {v:.3g} \u00b5s", (v, q / 100.0), xytext=(3, -10 if q == 99 else 4),
-                           textcoords="offset points", fontsize=7, color=c)
+        # The percentiles go into the legend, one line per run: text placed at
+        # the lines overprints when two runs' percentiles are close.
+        right.step(finite, cdf, where="post", label=f"{run.label}: p50 {p50:.3g}, p99 {p99:.3g} \u00b5s",
+                   **_line_kw(s))
+        right.axvline(p50, color=s.colour, linestyle=":", linewidth=0.9, zorder=Z_REFERENCE)
+        right.axvline(p99, color=s.colour, linestyle="--", linewidth=0.9, zorder=Z_REFERENCE)
     left.set_xlabel("time t [s]")
     left.set_ylabel("QP solve time [\u00b5s]")
-    left.set_title("Solve time per MPC step")
+    _title(left, style, "Solve time per MPC step")
     right.set_xlabel("QP solve time [\u00b5s]")
     right.set_ylabel("fraction of MPC steps, CDF [-]")
-    right.set_title("Distribution (dotted p50, dashed p99)")
+    _title(right, style, "Distribution (dotted p50, dashed p99)")
     right.set_ylim(0.0, 1.02)
     if all_us:
         joined = np.concatenate(all_us)
@@ -288,23 +629,43 @@ def fig_solve_time(results):
             right.set_xscale("log")
             left.set_yscale("log")
     _legend(left, loc="upper right")
-    _legend(right, loc="lower right")
+    _legend(right, loc="lower right", fontsize=plt.rcParams["legend.fontsize"] - 1)
     return fig
 
 
 # (file stem, caption, builder) in report order.
 FIGURES = (
-    ("path", "Path in the plane: reference, road corridor and each vehicle's CG trace.", fig_path),
-    ("lateral_error", "Lateral error e over time (paper Fig. 3).", fig_lateral_error),
-    ("yaw", "Yaw \u03c8 against the reference \u03c8_p + \u03c8_pv, and the heading error (paper Fig. 4).", fig_yaw),
+    ("path", "Path in the plane: reference, road corridor and each vehicle's CG trace; the inset magnifies the largest lateral error.", fig_path),
+    ("lateral_error_map", "Lateral error |e| coloured along each closed-loop run's path, one colour scale; \u00d7 marks each run's largest error.", fig_lateral_error_map),
+    ("lateral_error", "Lateral error e (paper Fig. 3); against station on a closed track.", fig_lateral_error),
+    ("yaw", "Yaw \u03c8 (unwrapped) against the reference \u03c8_p + \u03c8_pv, and the heading error (paper Fig. 4).", fig_yaw),
     ("speed", "Tangential speed V against the reference v_r, and the speed error (paper Fig. 5).", fig_speed),
-    ("vy_yaw_rate", "Lateral velocity v_y and yaw rate \u03b3 with their limits (paper Fig. 6).", fig_vy_yaw_rate),
-    ("steering", "Road-wheel steering angles of the four wheels, in degrees (paper Fig. 7).", fig_steering),
+    ("vy_yaw_rate", "Lateral velocity v_y and yaw rate \u03b3 (deg/s) with their limits (paper Fig. 6).", fig_vy_yaw_rate),
+    ("steering", "Road-wheel steering angles, in degrees (paper Fig. 7); wheels that are never steered are left out.", fig_steering),
     ("torques", "Wheel torques of the four wheels (paper Fig. 8).", fig_torques),
-    ("forces", "Global forces F_x, F_y, M_z commanded (dashed) and achieved (solid).", fig_forces),
+    ("forces", "Global forces F_x, F_y, M_z commanded (pale band) and achieved (line).", fig_forces),
     ("solve_time", "QP solve time per MPC step and its distribution with p50 and p99 (closed-loop runs only).", fig_solve_time),
 )
 FORMATS = ("png", "svg")
+DEFAULT_FORMATS = ("png",)
+# --style paper: the paper's Figs. 3-8, for two controllers, vector only.
+PAPER_FIGURES = (("fig3_lateral_error", fig_lateral_error), ("fig4_yaw", fig_yaw),
+                 ("fig5_speed", fig_speed), ("fig6_vy_yaw_rate", fig_vy_yaw_rate),
+                 ("fig7_steering", fig_steering), ("fig8_torques", fig_torques))
+PAPER_FORMATS = ("pdf",)
+PAPER_DIR = os.path.join("figures", "paper")
+# The paper compares the FMPC with the LTV MPC: the first pair present wins.
+PAPER_PAIRS = (("fmpc_paper", "ltv_paper"), ("fmpc", "ltv"))
+
+
+def paper_runs(results):
+    """The two runs the paper style shows: FMPC and LTV MPC (paper variants
+    first), else the first two closed-loop runs."""
+    by_name = {run.controller: run for run in results.runs}
+    for pair in PAPER_PAIRS:
+        if all(name in by_name for name in pair):
+            return [by_name[name] for name in pair]
+    return (_closed_loop(results) or results.runs)[:2]
 
 
 def _save(fig, directory, stem, formats):
@@ -314,6 +675,8 @@ def _save(fig, directory, stem, formats):
         final = os.path.join(directory, f"{stem}.{fmt}")
         tmp = os.path.join(directory, f".{stem}.{fmt}.tmp")
         metadata = {"Date": None} if fmt == "svg" else {"Software": None}
+        if fmt == "pdf":
+            metadata = {"CreationDate": None, "Producer": None}
         try:
             fig.savefig(tmp, format=fmt, dpi=PNG_DPI, metadata=metadata)
             os.replace(tmp, final)
@@ -324,25 +687,93 @@ def _save(fig, directory, stem, formats):
     return written
 
 
-def write_figures(results, formats=FORMATS, log=None):
-    """Draws the figure set into <dir>/figures/. Returns [(stem, caption)] of
-    the figures written; removes stale files of figures that no longer apply."""
-    directory = os.path.join(results.directory, "figures")
-    os.makedirs(directory, exist_ok=True)
-    produced = []
-    for stem, caption, build in FIGURES:
-        fig = build(results)
+# The Results the worker processes draw from: set before the pool forks, so
+# each worker inherits it and nothing is pickled or read again.
+_SHARED = {}
+
+
+def _draw_one(job):
+    """Worker: draws figure `job` = (index, stem, directory, formats, style name)."""
+    index, stem, directory, formats, style_name = job
+    style = STYLES[style_name]
+    results, builders = _SHARED["results"], _SHARED["builders"]
+    with plt.rc_context(style.rc):
+        fig = builders[index](results, style)
         if fig is None:
-            for fmt in FORMATS:
-                stale = os.path.join(directory, f"{stem}.{fmt}")
-                if os.path.exists(stale):
-                    os.remove(stale)
-            continue
+            return stem, []
         try:
-            files = _save(fig, directory, stem, formats)
+            return stem, _save(fig, directory, stem, formats)
         finally:
             plt.close(fig)
-        if log:
-            log(" ".join(files))
-        produced.append((stem, caption))
+
+
+def figure_workers(jobs):
+    """Worker processes: $FMPC_FIGURE_WORKERS, else one per core, at most 4."""
+    env = os.environ.get("FMPC_FIGURE_WORKERS", "")
+    wanted = int(env) if env.isdigit() and int(env) > 0 else min(os.cpu_count() or 1, 4)
+    return max(1, min(wanted, jobs))
+
+
+def _worker_signals():
+    """Workers leave SIGINT to the parent (it stops the pool) and die on SIGTERM."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _draw_all(results, builders, jobs):
+    _SHARED.update(results=results, builders=builders)
+    workers = figure_workers(len(jobs))
+    try:
+        if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
+            return [_draw_one(job) for job in jobs]
+        pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_signals)
+        try:
+            drawn = pool.map(_draw_one, jobs, chunksize=1)
+            pool.close()
+            return drawn
+        except BaseException:
+            pool.terminate()  # interrupted or a figure failed: no worker keeps drawing
+            raise
+        finally:
+            pool.join()
+    finally:
+        _SHARED.clear()
+
+
+def write_figures(results, formats=DEFAULT_FORMATS, log=None):
+    """Draws the figure set into <dir>/figures/. Returns [(stem, caption)] of
+    the figures written; removes stale files of figures that no longer apply
+    and of formats not asked for."""
+    directory = os.path.join(results.directory, "figures")
+    os.makedirs(directory, exist_ok=True)
+    jobs = [(k, stem, directory, formats, "screen") for k, (stem, _, _) in enumerate(FIGURES)]
+    drawn = dict(_draw_all(results, [build for _, _, build in FIGURES], jobs))
+    produced = []
+    for stem, caption, _ in FIGURES:
+        files = drawn.get(stem, [])
+        for fmt in FORMATS:
+            stale = os.path.join(directory, f"{stem}.{fmt}")
+            if (not files or fmt not in formats) and os.path.exists(stale):
+                os.remove(stale)
+        if files:
+            if log:
+                log(" ".join(files))
+            produced.append((stem, caption))
     return produced
+
+
+def write_paper_figures(results, formats=PAPER_FORMATS, log=None):
+    """--style paper: the paper's Figs. 3-8 of two runs into <dir>/figures/paper/.
+    Returns the files written, relative to the results folder."""
+    from fmpc_results import Results  # the same folder, restricted to two runs
+
+    pair = Results(results.directory, paper_runs(results), results.reference, results.summary)
+    directory = os.path.join(results.directory, PAPER_DIR)
+    os.makedirs(directory, exist_ok=True)
+    jobs = [(k, stem, directory, formats, "paper") for k, (stem, _) in enumerate(PAPER_FIGURES)]
+    written = []
+    for _, files in _draw_all(pair, [build for _, build in PAPER_FIGURES], jobs):
+        if log and files:
+            log(" ".join(files))
+        written += [os.path.relpath(f, results.directory) for f in files]
+    return written

@@ -27,13 +27,15 @@ METRICS = {
     "solve_time_us.mean": ("QP solve time, mean", "\u00b5s", "lower"),
     "solve_time_us.p50": ("QP solve time, p50", "\u00b5s", "lower"),
     "solve_time_us.p99": ("QP solve time, p99", "\u00b5s", "lower"),
-    "solve_time_us.max": ("QP solve time, max", "\u00b5s", "lower"),
-    "step_time_us.mean": ("MPC step time, mean", "\u00b5s", "lower"),
+    "solve_time_us.max": ("QP solve time, max (one step; see note)", "\u00b5s", None),
     "step_time_us.p50": ("MPC step time, p50", "\u00b5s", "lower"),
     "step_time_us.p99": ("MPC step time, p99", "\u00b5s", "lower"),
-    "step_time_us.max": ("MPC step time, max", "\u00b5s", "lower"),
-    "qp_iterations.mean": ("QP iterations, mean", "\u2013", "lower"),
-    "qp_iterations.max": ("QP iterations, max", "\u2013", "lower"),
+    "step_time_us.mean": ("MPC step time, mean", "\u00b5s", "lower"),
+    "step_time_us.max": ("MPC step time, max (one step; see note)", "\u00b5s", None),
+    "qp_iterations.mean": ("QP iterations per solve, mean", "\u2013", "lower"),
+    "qp_iterations.p50": ("QP iterations per solve, p50", "\u2013", "lower"),
+    "qp_iterations.p99": ("QP iterations per solve, p99", "\u2013", "lower"),
+    "qp_iterations.max": ("QP iterations per solve, max", "\u2013", "lower"),
     "mpc_steps": ("MPC steps", "count", None),
     "qp_failures": ("QP failures", "count", "lower"),
     "fallbacks": ("fallbacks", "count", "lower"),
@@ -42,6 +44,22 @@ METRICS = {
     "distance_m": ("distance", "m", None),
     "sim_time_s": ("simulated time", "s", None),
     "wall_time_s": ("wall time", "s", "lower"),
+}
+# A row's best value is highlighted only when it beats the next-best compared
+# run by more than this fraction of the larger magnitude: 0.5 % between two
+# runs is noise, not a result.
+BEST_THRESHOLD = 0.05
+# Notes under the metrics table, shown when the row is present.
+METRIC_NOTES = {
+    "qp_iterations.mean": (
+        "<b>QP iterations</b> count the active-set changes a solve needs after its warm start "
+        "(the previous step's active set and solution). 0 means the warm-started active set was "
+        "already optimal and the solve was one factorisation; a mean of 0.00995 over 201 steps "
+        "is 2 changes in the whole run."),
+    "step_time_us.max": (
+        "<b>Max times</b> are one step each, usually the first (cold caches, first use of the "
+        "workspace) or one the operating system preempted on a loaded machine; they are not "
+        "compared. p50 and p99 are the figures to hold against the sample time."),
 }
 # Metrics that mean nothing for an open-loop run: shown, never compared.
 CONTROLLER_METRICS = ("solve_time_us", "step_time_us", "qp_iterations", "mpc_steps", "qp_failures", "fallbacks")
@@ -64,7 +82,12 @@ td.unit { color: #555; } .note { color: #777; font-size: 0.85em; } .warn { color
 figure { margin: 0; border: 1px solid #ddd; padding: 6px; } figure img { width: 100%; height: auto; }
 figcaption { font-size: 0.85em; color: #444; }
 .settings { columns: 2 560px; } .settings table { break-inside: avoid; margin-bottom: 0.8em; width: 100%; }
-code { font-size: 0.95em; } .settings td { overflow-wrap: anywhere; }
+code { font-size: 0.95em; }
+td, th { overflow-wrap: normal; word-break: normal; hyphens: manual; }
+td code, th code, .settings td:first-child { white-space: nowrap; }
+.settings-wrap { overflow-x: auto; } .defaults { margin-top: 0.8em; }
+#what-this-shows { max-width: 60em; line-height: 1.45; }
+#what-this-shows li { margin-bottom: 0.3em; }
 """
 
 
@@ -136,9 +159,20 @@ def best_runs(key, values, runs):
         return []
     scores = [v if better == "higher" or better == "true" else -v for _, v in candidates]
     top = max(scores)
-    if all(s == top for s in scores):
+    runner_up = max((s for s in scores if s != top), default=top)
+    if not clearly_different(top, runner_up):
         return []
     return [i for (i, _), s in zip(candidates, scores) if s == top]
+
+
+def relative_difference(a, b):
+    """|a - b| over the larger magnitude (0 when both are 0)."""
+    scale = max(abs(a), abs(b))
+    return abs(a - b) / scale if scale > 0.0 else 0.0
+
+
+def clearly_different(a, b):
+    return relative_difference(a, b) > BEST_THRESHOLD
 
 
 def metrics_table(runs, colours):
@@ -181,27 +215,232 @@ def metrics_table(runs, colours):
     return "".join(out)
 
 
-def settings_section(settings):
+# The generated key reference (`fmpc keys`): its `default` column is what
+# "differs from the defaults" compares against. Looked for next to the script.
+KEYS_FILES = (os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "scenario_keys.md"),
+              os.path.join(os.path.dirname(os.path.abspath(__file__)), "docs", "scenario_keys.md"))
+
+
+def load_defaults(paths=KEYS_FILES):
+    """{key: default text} from docs/scenario_keys.md, or {} when not found."""
+    for path in paths:
+        try:
+            with open(path, encoding="utf-8") as f:
+                lines = f.read().splitlines()
+        except OSError:
+            continue
+        defaults = {}
+        for line in lines:
+            cells = [c.strip() for c in line.split(" | ")]
+            if len(cells) >= 3 and cells[0].startswith("| `") and cells[0].endswith("`"):
+                defaults[cells[0][3:-1]] = cells[2]
+        return defaults
+    return {}
+
+
+def is_default(value, default):
+    """Does a settings value equal the key reference's default text?"""
+    if isinstance(value, bool):
+        return default in ("true", "false") and (default == "true") == value
+    if isinstance(value, (int, float)):
+        try:
+            return float(default) == float(value)
+        except ValueError:
+            return False
+    if isinstance(value, (list, dict)):
+        return default == json.dumps(value)
+    if value is None:
+        return default in ("", '""')
+    return default.strip('"') == str(value)
+
+
+def section_applies(section, runs, settings):
+    """(applies, why not): settings sections that cannot affect these runs are left out."""
+    controllers = [run.controller for run in runs]
+    if section == "maneuver" and not any(run.open_loop for run in runs):
+        return False, "the open-loop manoeuvre (no open-loop run here)"
+    if section == "controller.fmpc" and not any(c.startswith("fmpc") for c in controllers):
+        return False, "FMPC weights (no FMPC run here)"
+    if section == "controller.ltv" and not any(c.startswith("ltv") for c in controllers):
+        return False, "LTV MPC weights (no LTV MPC run here)"
+    if section == "disturbance":
+        d = settings.get("disturbance") or {}
+        if not any(_number(d.get(k)) for k in ("side_force", "yaw_moment")):
+            return False, "disturbance timing (no side force or yaw moment)"
+    return True, ""
+
+
+def _section_of(key):
+    """'controller.fmpc.q_e' -> 'controller.fmpc'; 'road.mu' -> 'road'; 'name' -> 'scenario'."""
+    parts = key.split(".")
+    if len(parts) == 1:
+        return "scenario"
+    if parts[0] == "controller" and len(parts) > 2 and parts[1] in ("fmpc", "ltv"):
+        return ".".join(parts[:2])
+    return parts[0]
+
+
+def _settings_table(name, rows, with_default):
+    head = "<th>default</th>" if with_default else ""
+    out = [f'<table class="settings-group"><thead><tr><th colspan="{3 if with_default else 2}">'
+           f"{html.escape(name)}</th></tr>"
+           f"<tr><th>key</th><th>value</th>{head}</tr></thead><tbody>"]
+    for key, value, default in rows:
+        cell = f"<td>{html.escape(default)}</td>" if with_default else ""
+        out.append(f"<tr><td><code>{html.escape(key)}</code></td>"
+                   f"<td>{html.escape(format_value(value))}</td>{cell}</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def settings_section(settings, runs=(), defaults=None):
+    """What differs from the defaults first (one table), then the other
+    settings of the sections that apply, folded; sections that cannot affect
+    these runs are named, not listed."""
     if not settings:
         return '<p class="note">No settings recorded in summary.json.</p>'
-    groups = {"scenario": []}
-    for key, value in settings.items():
-        if isinstance(value, dict):
-            groups[key] = flatten(value)
-        else:
-            groups["scenario"].append((key, value))
-    out = ['<div class="settings">']
-    for name, items in groups.items():
-        if not items:
+    defaults = load_defaults() if defaults is None else defaults
+    changed, rest, skipped = [], {}, {}
+    for key, value in flatten(settings):
+        section = _section_of(key)
+        applies, why = section_applies(section, runs, settings)
+        if not applies:
+            skipped[section] = why
             continue
-        out.append(f'<table class="settings-group"><thead><tr><th colspan="2">{html.escape(name)}</th>'
-                   "</tr></thead><tbody>")
-        for key, value in items:
-            out.append(f"<tr><td><code>{html.escape(key)}</code></td>"
-                       f"<td>{html.escape(format_value(value))}</td></tr>")
-        out.append("</tbody></table>")
+        default = defaults.get(key)
+        if default is not None and not is_default(value, default):
+            changed.append((key, value, default))
+        else:
+            rest.setdefault(section, []).append((key, value, ""))
+    out = ['<div class="settings-wrap">']
+    if defaults:
+        out.append('<h3 id="settings-changed">Differs from the defaults</h3>')
+        out.append(_settings_table("setting", changed, True) if changed else
+                   '<p class="note">Every setting is at its default.</p>')
+        out.append('<details class="defaults"><summary>The other settings (at their defaults)</summary>')
+    out.append('<div class="settings">')
+    out += [_settings_table(name, rows, False) for name, rows in rest.items()]
+    out.append("</div>")
+    if defaults:
+        out.append("</details>")
+    else:
+        out.append('<p class="note">docs/scenario_keys.md not found: the defaults are unknown, '
+                   "so every setting is listed.</p>")
+    if skipped:
+        out.append('<p class="note">Not shown, as they do not apply: ' + "; ".join(
+            f"<code>{html.escape(k)}</code> ({html.escape(v)})" for k, v in skipped.items()) + ".</p>")
     out.append("</div>")
     return "".join(out)
+
+
+# The headline metrics of "what this shows", in order: key, what a lower value means.
+HEADLINE = (
+    ("rms_lateral_error_m", "RMS lateral error"),
+    ("max_lateral_error_m", "largest lateral error"),
+    ("rms_heading_error_rad", "RMS heading error"),
+    ("rms_speed_error_mps", "RMS speed error"),
+    ("peak_vy_ratio", "peak |v_y| relative to its limit"),
+    ("peak_yaw_rate_ratio", "peak yaw rate relative to its limit"),
+    ("solve_time_us.p99", "p99 QP solve time"),
+)
+# The paper's claims (§V, docs/results.md), as "the FMPC (or LTV MPC) has the lower value".
+PAPER_CLAIMS = (
+    ("rms_lateral_error_m", "fmpc", "the FMPC has the smaller lateral error"),
+    ("rms_heading_error_rad", "fmpc", "the FMPC has the smaller heading error"),
+    ("rms_speed_error_mps", "ltv", "the LTV MPC tracks the speed slightly better"),
+    ("peak_vy_ratio", "fmpc", "the FMPC stays farther from the v_y limit"),
+    ("peak_yaw_rate_ratio", "fmpc", "the FMPC stays farther from the yaw-rate limit"),
+)
+PAIRS = (("fmpc_paper", "ltv_paper"), ("fmpc", "ltv"))
+
+
+def _compared(runs, key):
+    """[(run, value)] of the runs whose metric `key` is compared (best_runs' rules)."""
+    out = []
+    for run in runs:
+        value = _number(dict(flatten(run.metrics)).get(key))
+        if value is None or run.metrics.get("completed") is False:
+            continue
+        if run.open_loop and key.split(".")[0] in CONTROLLER_METRICS:
+            continue
+        out.append((run, value))
+    return out
+
+
+def amount(value, unit):
+    """'0.0046 rad (0.26°)', '0.0654 m', '0.494' (ratios): for sentences."""
+    text = f"{value:.3g}"
+    if unit == "rad":
+        return f"{text} rad ({math.degrees(value):.2g}\u00b0)"
+    return text if unit in ("", "\u2013") else f"{text} {unit}"
+
+
+def _winner_sentence(key, what, runs):
+    pairs = sorted(_compared(runs, key), key=lambda rv: rv[1])
+    if len(pairs) < 2:
+        return None
+    unit = unit_of(key)
+    (best, v0), (second, v1) = pairs[0], pairs[1]
+    values = f"{amount(v0, unit)} against {amount(v1, unit)} for {second.label}"
+    if not clearly_different(v0, v1):
+        return (f"{what}: no clear winner, the best two are within {100 * BEST_THRESHOLD:.0f} % "
+                f"({html.escape(best.label)} {html.escape(values)}).")
+    return (f"{what}: <b>{html.escape(best.label)}</b>, {100 * relative_difference(v0, v1):.0f} % lower "
+            f"({html.escape(values)}).")
+
+
+def _claim_sentences(runs):
+    """{pair title: [sentence]} for each FMPC / LTV MPC pair of the folder."""
+    by_name = {run.controller: run for run in runs}
+    out = {}
+    for fmpc_name, ltv_name in PAIRS:
+        if fmpc_name not in by_name or ltv_name not in by_name:
+            continue
+        pair = {"fmpc": by_name[fmpc_name], "ltv": by_name[ltv_name]}
+        sentences = out.setdefault(f"{pair['fmpc'].label} against {pair['ltv'].label}", [])
+        for key, claimed, claim in PAPER_CLAIMS:
+            got = dict(_compared(pair.values(), key))
+            if len(got) < 2:
+                continue
+            f, l = got[pair["fmpc"]], got[pair["ltv"]]
+            winner = "fmpc" if f < l else "ltv"
+            if not clearly_different(f, l):
+                verdict = f"not resolved here: within {100 * BEST_THRESHOLD:.0f} %"
+            elif winner == claimed:
+                verdict = "holds"
+            else:
+                verdict = "<b>differs</b>: here the other controller is lower"
+            unit = unit_of(key)
+            sentences.append(f"{html.escape(claim)}: {verdict} ({html.escape(amount(f, unit))} "
+                             f"against {html.escape(amount(l, unit))}).")
+    return out
+
+
+def what_this_shows(runs):
+    """A short generated paragraph: who wins which headline metric by how much,
+    and where the paper's claims hold or differ. None without metrics."""
+    items = [s for s in (_winner_sentence(k, w, runs) for k, w in HEADLINE) if s]
+    if not items:
+        return None
+    claims = _claim_sentences(runs)
+    out = ['<div id="what-this-shows"><h2 id="what-this-shows-title">What this shows</h2>',
+           f'<p class="note">Generated from the metrics below; lower is better for each, and a '
+           f'difference of {100 * BEST_THRESHOLD:.0f} % or less is called no clear winner.</p><ul>']
+    out += [f"<li>{item}</li>" for item in items]
+    out.append("</ul>")
+    for title, sentences in claims.items():
+        out.append(f"<p>The paper's claims (its \u00a7V; docs/results.md explains the differences), "
+                   f"{html.escape(title)}:</p><ul>")
+        out += [f"<li>{c}</li>" for c in sentences]
+        out.append("</ul>")
+    out.append("</div>")
+    return "".join(out)
+
+
+def metric_notes(runs):
+    keys = {k for run in runs for k, _ in flatten(run.metrics)}
+    notes = [text for key, text in METRIC_NOTES.items() if key in keys]
+    return "".join(f'<p class="note">{n}</p>' for n in notes)
 
 
 def runs_section(results, colours):
@@ -236,7 +475,9 @@ def write_report(results, figures, colours):
         f"<title>{html.escape(str(title))}</title><style>{CSS}</style></head><body>",
         f"<h1>{html.escape(str(title))}</h1>",
     ]
-    parts.append('<p class="note"><a href="#runs">Runs</a> \u00b7 <a href="#metrics">Metrics</a> \u00b7 '
+    shows = what_this_shows(results.runs)
+    parts.append('<p class="note">' + ('<a href="#what-this-shows">What this shows</a> \u00b7 ' if shows else "")
+                 + '<a href="#runs">Runs</a> \u00b7 <a href="#metrics">Metrics</a> \u00b7 '
                  '<a href="#figures">Figures</a> \u00b7 <a href="#settings">Settings</a> '
                  "(scenario, vehicle, controllers)</p>")
     if summary.get("description"):
@@ -246,15 +487,19 @@ def write_report(results, figures, colours):
                      "the figures come from the CSV files.</p>")
     if results.reference is None:
         parts.append('<p class="note">reference.csv not found: the path figure has no reference.</p>')
+    if shows:
+        parts.append(shows)
     parts.append('<h2 id="runs-title">Runs</h2>')
     parts.append(runs_section(results, colours))
     parts.append('<h2 id="metrics-title">Metrics</h2>')
     if any(run.metrics for run in results.runs):
         parts.append(metrics_table(results.runs, colours))
-        parts.append('<p class="note">Highlighted: the better value of a row (lower errors, ratios, '
-                     "rates, times and counts). Runs that did not complete are not compared; "
-                     "open-loop runs are not compared on solver metrics. Ratios above 1 "
-                     "(limit exceeded) in red.</p>")
+        parts.append('<p class="note">Highlighted: the best value of a row (lower errors, ratios, '
+                     "rates, times and counts) when it beats the next-best run by more than "
+                     f"{100 * BEST_THRESHOLD:.0f} %; closer values are not highlighted. Runs that did "
+                     "not complete are not compared; open-loop runs are not compared on solver "
+                     "metrics; max times are not compared. Ratios above 1 (limit exceeded) in red.</p>")
+        parts.append(metric_notes(results.runs))
     else:
         parts.append('<p class="note">No metrics (summary.json missing or without metrics).</p>')
     parts.append('<h2 id="figures">Figures</h2><div class="figures">')
@@ -265,7 +510,7 @@ def write_report(results, figures, colours):
                      f"</a><figcaption>{html.escape(caption)}{link}</figcaption></figure>")
     parts.append("</div>")
     parts.append('<h2 id="settings">Settings</h2>')
-    parts.append(settings_section(summary.get("settings")))
+    parts.append(settings_section(summary.get("settings"), results.runs))
     parts.append('<p class="note">Written by python/fmpc_report.py from the files of this folder '
                  "(regenerate with <code>fmpc plot DIR</code>).</p></body></html>")
     path = os.path.join(results.directory, "report.html")

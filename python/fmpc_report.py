@@ -1,12 +1,16 @@
 #!/usr/bin/python3
 """Figures and report.html of an fmpc results folder (docs/figures.md).
 
-    /usr/bin/python3 python/fmpc_report.py DIR [--formats png,svg] [--no-html] [--quiet] [--verbose]
+    /usr/bin/python3 python/fmpc_report.py DIR [--formats png[,svg]] [--style screen|paper]
+                                           [--no-html] [--quiet] [--verbose]
 
 Reads DIR/<controller>.csv, DIR/reference.csv and DIR/summary.json (contract:
-docs/outputs.md), writes DIR/figures/<name>.png and .svg and DIR/report.html,
-each under a temporary name renamed when complete, then prints
-"report: <absolute path>" (unless --quiet).
+docs/outputs.md), writes DIR/figures/<name>.png (and .svg with --formats
+png,svg) and DIR/report.html, each under a temporary name renamed when
+complete, then prints "report: <absolute path>" (unless --quiet).
+--style paper writes the paper's Figs. 3-8 of two controllers as vector PDF
+(and SVG with svg in --formats) into DIR/figures/paper/ instead, and leaves
+the report and the screen figures alone.
 
 Records the files it wrote in DIR/.fmpc-manifest (docs/outputs.md), so that
 a later `fmpc run` into DIR removes exactly those and nothing of the user's.
@@ -75,13 +79,31 @@ def _interrupted(signum, frame):
     raise KeyboardInterrupt
 
 
+def _paper(args, results, formats, log):
+    """--style paper: vector figures into DIR/figures/paper/, recorded in the manifest."""
+    import fmpc_figures
+
+    vector = fmpc_figures.PAPER_FORMATS + (("svg",) if "svg" in formats else ())
+    try:
+        written = fmpc_figures.write_paper_figures(results, vector, log)
+        update_manifest(args.dir, sorted(written), [])
+    except OSError as err:
+        print(f"fmpc: figures not written: {describe_os_error(err)}", file=sys.stderr)
+        return EXIT_WRITE_FAILED
+    if not args.quiet:
+        print(f"figures: {os.path.abspath(os.path.join(args.dir, fmpc_figures.PAPER_DIR))}")
+    return 0
+
+
 def main(argv):
     signal.signal(signal.SIGINT, _interrupted)
     signal.signal(signal.SIGTERM, _interrupted)
     parser = argparse.ArgumentParser(
         prog="fmpc_report.py", description="Figures and report.html of an fmpc results folder.")
     parser.add_argument("dir", help="results folder written by fmpc run / fmpc compare")
-    parser.add_argument("--formats", default="png,svg", help="comma-separated: png, svg (default both)")
+    parser.add_argument("--formats", default="png", help="comma-separated: png, svg (default png)")
+    parser.add_argument("--style", default="screen", choices=("screen", "paper"),
+                        help="screen: the report's figure set; paper: Figs. 3-8, two controllers, PDF")
     parser.add_argument("--no-html", action="store_true", help="figures only, no report.html")
     parser.add_argument("--quiet", action="store_true",
                         help="do not print the report line (fmpc prints it itself)")
@@ -121,6 +143,8 @@ def main(argv):
         print(f"fmpc: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     loaded = time.perf_counter()
+    if args.style == "paper":
+        return _paper(args, results, formats, log)
     try:
         figures = fmpc_figures.write_figures(results, formats, log)
         report = None
@@ -129,7 +153,8 @@ def main(argv):
         drawn = {stem for stem, _ in figures}
         written = [f"figures/{stem}.{fmt}" for stem in drawn for fmt in formats]
         removed = [f"figures/{stem}.{fmt}" for stem, _, _ in fmpc_figures.FIGURES
-                   if stem not in drawn for fmt in fmpc_figures.FORMATS]  # write_figures removed them
+                   for fmt in fmpc_figures.FORMATS
+                   if stem not in drawn or fmt not in formats]  # write_figures removed them
         update_manifest(args.dir, sorted(written) + (["report.html"] if report else []), removed)
     except OSError as err:
         print(f"fmpc: figures not written: {describe_os_error(err)}", file=sys.stderr)

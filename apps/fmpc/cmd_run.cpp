@@ -202,7 +202,7 @@ int Execute(const RunArgs& args, const std::vector<std::string>& names) {
   }
   if (args.no_figures || args.results.summary_only) return 0;
   if (!args.quiet) std::fprintf(stderr, "fmpc: drawing figures in %s...\n", dir.c_str());
-  const int figures = WriteFigures(dir, false, !args.quiet, &stop);
+  const int figures = WriteFigures(dir, FigureOptions{}, !args.quiet, &stop);
   if (const int interrupted = InterruptExitCode(); interrupted != 0) return interrupted;
   return figures == kFiguresOk ? 0 : 1;  // WriteFigures named the cause
 }

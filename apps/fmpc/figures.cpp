@@ -60,7 +60,7 @@ std::string FindReportScript() {
   return {};
 }
 
-int WriteFigures(const std::string& results_dir, bool verbose, bool print_report,
+int WriteFigures(const std::string& results_dir, const FigureOptions& options, bool print_report,
                  const std::atomic<bool>* stop) {
   const std::string script = FindReportScript();
   if (script.empty()) {
@@ -81,7 +81,9 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
   }
 
   std::vector<std::string> args = {python, script, results_dir, "--quiet"};
-  if (verbose) args.emplace_back("--verbose");
+  if (options.verbose) args.emplace_back("--verbose");
+  if (options.svg) args.insert(args.end(), {"--formats", "png,svg"});
+  if (options.style != "screen") args.insert(args.end(), {"--style", options.style});
   std::vector<char*> argv;
   argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
@@ -122,9 +124,11 @@ int WriteFigures(const std::string& results_dir, bool verbose, bool print_report
   switch (code) {
     case kFiguresOk: {
       std::error_code ec;
-      fs::path report = fs::absolute(fs::path(results_dir) / "report.html", ec).lexically_normal();
+      const bool paper = options.style == "paper";
+      const fs::path written = paper ? fs::path("figures") / "paper" : fs::path("report.html");
+      fs::path report = fs::absolute(fs::path(results_dir) / written, ec).lexically_normal();
       if (print_report) {
-        std::printf("report: %s\n", report.string().c_str());
+        std::printf("%s: %s\n", paper ? "figures" : "report", report.string().c_str());
         std::fflush(stdout);
       }
       return kFiguresOk;

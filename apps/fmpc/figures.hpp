@@ -22,18 +22,26 @@ inline constexpr int kFiguresMissingDeps = 3;  ///< no python3 interpreter or no
 /// io::DataDir() (the source tree of the build, whatever the build folder).
 std::string FindReportScript();
 
-/// Runs `<python> <script> <results_dir> --quiet [--verbose]`, where <python> is
+/// What `fmpc plot` asks of the script (docs/figures.md).
+struct FigureOptions {
+  bool verbose = false;          ///< list the files written, with timings
+  bool svg = false;              ///< also write each figure as SVG (vector); PNG only otherwise
+  std::string style = "screen";  ///< "screen": the report's set; "paper": Figs. 3-8 as PDF
+};
+
+/// Runs `<python> <script> <results_dir> --quiet [--verbose] [--formats png,svg]
+/// [--style paper]`, where <python> is
 /// /usr/bin/python3 unless $FMPC_PYTHON names another interpreter. The script
-/// writes results_dir/figures/*.png, *.svg and results_dir/report.html (each
+/// writes results_dir/figures/*.png (*.svg with options.svg) and results_dir/report.html (each
 /// under a temporary name, renamed when complete) and never touches the CSV
 /// files or summary.json. On success prints "report: <absolute path>" on
-/// stdout; on failure the reason and the fix (e.g. `apt-get install
-/// python3-matplotlib` or `make deps`) on stderr. Never throws.
+/// stdout (style "paper": "figures: <absolute path of figures/paper>"); on failure the reason and
+/// the fix (e.g. `apt-get install python3-matplotlib` or `make deps`) on stderr. Never throws.
 /// print_report = false (the tool's --quiet): the "report:" line is left out.
 /// `stop` (optional, the flag of interrupt.hpp): when it is set while the
 /// script runs (a signal interrupted the wait), the script gets one SIGINT
 /// (it removes its temporaries and exits) and is waited for.
-int WriteFigures(const std::string& results_dir, bool verbose, bool print_report = true,
-                 const std::atomic<bool>* stop = nullptr);
+int WriteFigures(const std::string& results_dir, const FigureOptions& options,
+                 bool print_report = true, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace fmpc::cli

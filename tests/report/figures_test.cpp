@@ -74,18 +74,19 @@ TEST(FindReportScript, FallsBackToTheTreeAroundTheExecutable) {
 
 TEST(WriteFigures, MissingInterpreterIsAMissingDependency) {
   ScopedEnv env("FMPC_PYTHON", "/nonexistent/python3");
-  EXPECT_EQ(WriteFigures(TempDir("any").string(), false), kFiguresMissingDeps);
+  EXPECT_EQ(WriteFigures(TempDir("any").string(), FigureOptions{}), kFiguresMissingDeps);
 }
 
 TEST(WriteFigures, NotAResultsFolderIsBadInput) {
   ScopedEnv env("FMPC_DATA_DIR", fmpc::testing::SourceFile(""));
-  EXPECT_EQ(WriteFigures((TempDir("missing") / "nothing_here").string(), false), kFiguresBadInput);
+  EXPECT_EQ(WriteFigures((TempDir("missing") / "nothing_here").string(), FigureOptions{}),
+            kFiguresBadInput);
 }
 
 TEST(WriteFigures, InterpreterFailureIsReported) {
   ScopedEnv env("FMPC_PYTHON", "/bin/false");  // runs, exits 1
   ScopedEnv data("FMPC_DATA_DIR", fmpc::testing::SourceFile(""));
-  EXPECT_EQ(WriteFigures(TempDir("false").string(), false), kFiguresFailed);
+  EXPECT_EQ(WriteFigures(TempDir("false").string(), FigureOptions{}), kFiguresFailed);
 }
 
 }  // namespace
