@@ -39,11 +39,12 @@ DEG = 180.0 / math.pi
 
 # Draw order by purpose (docs/figures.md, "Line styles and z-order"): the road
 # and the references at the bottom, then the open-loop manoeuvre, then the
-# paper-faithful runs (thin: they are the reproduction), then the full
-# controllers (thick: they are what fmpc ships). Within a layer the dashed and
-# dash-dotted lines lie above the solid one, so the solid line shows through
-# their gaps where two runs coincide.
-Z_ROAD, Z_REFERENCE, Z_OPEN_LOOP, Z_PAPER, Z_FULL, Z_MARKERS = 1, 2, 3, 4, 6, 8
+# full controllers (thick: what fmpc ships), then the paper-faithful runs
+# (thin, on top: a thin line inside a thick one of the same colour family
+# reads as "these two coincide", and neither hides the other). Within a layer
+# dashed and dash-dotted lines lie above the solid one, so the solid line shows
+# through their gaps where two runs coincide.
+Z_ROAD, Z_REFERENCE, Z_OPEN_LOOP, Z_FULL, Z_PAPER, Z_MARKERS = 1, 2, 3, 4, 6, 8
 
 
 @dataclass(frozen=True)
@@ -55,8 +56,8 @@ class RunStyle:
 
 
 RUN_STYLES = {
-    "fmpc": RunStyle("#1f77b4", "-", 1.6, Z_FULL),
-    "ltv": RunStyle("#d62728", (0, (5, 2)), 1.6, Z_FULL + 0.2),
+    "fmpc": RunStyle("#1f77b4", "-", 2.4, Z_FULL),
+    "ltv": RunStyle("#d62728", (0, (5, 2)), 2.4, Z_FULL + 0.2),
     "fmpc_paper": RunStyle("#6baed6", "-", 0.9, Z_PAPER),
     "ltv_paper": RunStyle("#fc9272", (0, (5, 2)), 0.9, Z_PAPER + 0.2),
     "fmpc_paper_held": RunStyle("#2ca02c", (0, (6, 2, 1, 2)), 0.9, Z_PAPER + 0.4),
@@ -115,7 +116,7 @@ class Style:
 
 SCREEN = Style("screen", 8.0, 1.0, (0.95, 0.2, 0.55, 0.4), True, SCREEN_RC)
 # Two-column page: 3.5 in wide, serif, no titles (the caption names the figure).
-PAPER = Style("paper", 3.5, 0.62, (0.55, 0.08, 0.4, 0.08), False, PAPER_RC)
+PAPER = Style("paper", 3.5, 0.62, (0.7, 0.08, 0.4, 0.3), False, PAPER_RC)  # top: the legend row
 STYLES = {"screen": SCREEN, "paper": PAPER}
 plt.rcParams.update(SCREEN_RC)  # builders called directly (tests) draw as on screen
 
@@ -153,7 +154,7 @@ def run_styles(results, style=None):
             continue
         if style is not None and style.name == "paper":
             family = "ltv" if run.controller.startswith("ltv") else "fmpc"
-            styles[run.controller] = RunStyle(COLOURS[family], RUN_STYLES[family].linestyle, 1.0,
+            styles[run.controller] = RunStyle(COLOURS[family], RUN_STYLES[family].linestyle, 1.1,
                                               RUN_STYLES[family].zorder)
         elif run.controller in RUN_STYLES:
             styles[run.controller] = RUN_STYLES[run.controller]
@@ -227,14 +228,16 @@ def x_axis(results):
 # ---- layout: fixed margins in inches ---------------------------------------------------------
 
 def new_figure(style, nrows=1, ncols=1, height=4.0, width=None, gap_h=0.15, gap_w=0.9,
-               panel_titles=False, **kw):
+               panel_titles=False, right_extra=0.0, **kw):
     """A figure with fixed margins (style.margins, in inches) and gaps between
     panels of gap_h / gap_w inches; the same for every run length and value
     range, and drawn without a layout engine. panel_titles: every panel has a
-    title (room above the top row also without figure titles)."""
+    title (room above the top row also without figure titles); right_extra:
+    inches kept free on the right (a colour bar)."""
     w = (width or style.width) if style.name == "screen" else style.width
     h = height * style.height_scale
     left, right, bottom, top = style.margins
+    right += right_extra
     if not style.titles:
         gap_h = min(gap_h, 0.3 if panel_titles else 0.12)
         gap_w = min(gap_w, 0.5)
@@ -254,14 +257,30 @@ def _title(ax, style, text, **kw):
         ax.set_title(text, y=1.0, **kw)
 
 
+def ylabel(ax, style, text):
+    """The axis label; on the narrow paper column only its symbol and unit
+    ("lateral error e [m] (+ left)" -> "e [m]")."""
+    if style.name == "paper" and " [" in text:
+        text = text[text.rfind(" ", 0, text.index(" [")) + 1:text.index("]") + 1]
+    ax.set_ylabel(text)
+
+
 def _trace(ax, x, y, **kw):
     idx = envelope_indices(y)
     return ax.plot(x[idx], y[idx], **kw)
 
 
-def _legend(ax, **kw):
-    handles, _ = ax.get_legend_handles_labels()
-    if handles:
+def _legend(ax, style=SCREEN, **kw):
+    """The legend in the axes; on the paper column one row above the panels
+    (the panels are too narrow to hold it)."""
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return
+    if style.name == "paper":
+        ax.figure.legend(handles, labels, loc="upper center", ncol=len(handles), frameon=False,
+                         bbox_to_anchor=(0.5, 1.0), borderaxespad=0.1, columnspacing=1.0,
+                         handlelength=2.2)
+    else:
         ax.legend(loc=kw.pop("loc", "best"), **kw)
 
 
@@ -369,15 +388,17 @@ def _inset_at_worst(ax, results, styles):
     ax.indicate_inset_zoom(inset, edgecolor="#333333")
 
 
+COLOURBAR_IN = 1.0  # right margin of the error map: bar, ticks and label
+
+
 def fig_lateral_error_map(results, style=SCREEN):
-    """|e| coloured along each closed-loop run's CG trace, one panel per run."""
-    runs = _closed_loop(results)
-    if not runs:
-        return None
+    """|e| coloured along each run's CG trace (the closed-loop runs when there
+    are any), one panel per run, one colour scale."""
+    runs = _closed_loop(results) or results.runs
     ncols = min(len(runs), 2)
     nrows = -(-len(runs) // ncols)
-    fig, axes = new_figure(style, nrows, ncols, height=3.6 * nrows + 0.5, width=9.0, gap_h=0.45,
-                           gap_w=0.8)
+    fig, axes = new_figure(style, nrows, ncols, height=3.6 * nrows + 0.5, width=9.0, gap_h=0.8,
+                           gap_w=0.8, right_extra=COLOURBAR_IN)
     peak = max((float(np.nanmax(np.abs(r["e"]))) for r in runs if np.isfinite(r["e"]).any()),
                default=1.0)
     norm = matplotlib.colors.Normalize(0.0, peak or 1.0)
@@ -400,8 +421,11 @@ def fig_lateral_error_map(results, style=SCREEN):
         _legend(ax, loc="upper left")
     for ax in axes.ravel()[len(runs):]:
         ax.set_visible(False)
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes.ravel().tolist(),
-                 label="lateral error |e| [m]", fraction=0.04, pad=0.02)
+    w, h = fig.get_size_inches()
+    box = fig.subplotpars
+    cax = fig.add_axes([1.0 - (COLOURBAR_IN - 0.15) / w, box.bottom, 0.15 / w, box.top - box.bottom])
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), cax=cax,
+                 label="lateral error |e| [m]")
     return fig
 
 
@@ -413,14 +437,14 @@ def fig_lateral_error(results, style=SCREEN):
         _trace(ax, x(run), run["e"], label=run.label, **_line_kw(styles[run.controller]))
     ax.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6, zorder=Z_REFERENCE)
     symmetric_ylim(ax, [run["e"] for run in results.runs])
-    ax.set_ylabel("lateral error e [m] (+ left)")
+    ylabel(ax, style, "lateral error e [m] (+ left)")
     _title(ax, style, "Lateral error: distance of the CG from the reference path")
     ax.set_xlabel(x.label)
-    _legend(ax)
+    _legend(ax, style)
     return fig
 
 
-def _with_reference(results, style, series, ylabel, err_label, title):
+def _with_reference(results, style, series, y_label, err_label, title):
     """Top: each run and its reference (pale band); bottom: the error.
     series(run) -> (actual, reference, error) in plotting units."""
     fig, axes = new_figure(style, 2, 1, height=6.0, sharex=True, height_ratios=(2, 1))
@@ -434,14 +458,15 @@ def _with_reference(results, style, series, ylabel, err_label, title):
         _trace(top, x(run), actual, label=run.label, **_line_kw(s))
         _trace(bottom, x(run), error, **_line_kw(s))
         errors.append(error)
-    top.plot([], [], color="#888888", label="reference (pale band)", **REFERENCE_BAND)
-    top.set_ylabel(ylabel)
-    bottom.set_ylabel(err_label)
+    top.plot([], [], color="#888888", label="reference (pale band)" if style.titles else "reference",
+             **REFERENCE_BAND)
+    ylabel(top, style, y_label)
+    ylabel(bottom, style, err_label)
     bottom.axhline(0.0, color=REFERENCE_COLOUR, linewidth=0.6, zorder=Z_REFERENCE)
     symmetric_ylim(bottom, errors)
     _title(top, style, title)
     bottom.set_xlabel(x.label)
-    _legend(top)
+    _legend(top, style)
     return fig
 
 
@@ -504,16 +529,18 @@ def fig_vy_yaw_rate(results, style=SCREEN):
                 kw["color"] = styles[runs[0].controller].colour
             _trace(ax, x(runs[0]), limit * scale, **kw)
             _trace(ax, x(runs[0]), -limit * scale, **kw)
-        if ax is top and groups:
+        if ax is top and groups and not style.titles:
+            ax.plot([], [], label="\u00b1 limit", **LIMIT_STYLE)
+        elif ax is top and groups:
             ax.plot([], [], label="\u00b1 limit (dashed)" + (
                 ", per run" if len(groups) > 1 else
                 f", all runs within {100 * LIMIT_MERGE_FRACTION:.0f} %" if len(results.runs) > 1 else ""),
                 **LIMIT_STYLE)
-    top.set_ylabel("lateral velocity v_y [m/s]")
-    bottom.set_ylabel("yaw rate \u03b3 [deg/s]")
+    ylabel(top, style, "lateral velocity v_y [m/s]")
+    ylabel(bottom, style, "yaw rate \u03b3 [deg/s]")
     _title(top, style, "Lateral velocity and yaw rate with their limits \u00b1v_y,max and \u00b1\u03b3_max")
     bottom.set_xlabel(x.label)
-    _legend(top)
+    _legend(top, style)
     return fig
 
 
@@ -527,8 +554,6 @@ def used_wheels(results, prefix):
 def _four_wheels(results, style, prefix, scale, unit_label, title, unused_text):
     wheels = used_wheels(results, prefix)
     rows = 2 if len(wheels) > 2 else 1
-    if style.name == "paper":  # "road-wheel angle δ [deg]" -> "δ [deg]": the column is narrow
-        unit_label = unit_label[unit_label.rfind(" ", 0, unit_label.index(" [")) + 1:]
     fig, axes = new_figure(style, rows, 2, height=3.0 * rows + 0.6, width=9.0, sharex=True,
                            gap_h=0.45, panel_titles=True)
     styles, x = run_styles(results, style), x_axis(results)
@@ -538,12 +563,12 @@ def _four_wheels(results, style, prefix, scale, unit_label, title, unused_text):
                    **_line_kw(styles[run.controller]))
         ax.set_title(f"{name} ({wheel.upper()})", y=1.0)
         if ax in axes[:, 0]:  # one unit label per row: the columns share it
-            ax.set_ylabel(unit_label)
+            ylabel(ax, style, unit_label)
     for ax in axes.ravel()[len(wheels):]:
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel(x.label)
-    _legend(axes[0, 0])
+    _legend(axes[0, 0], style)
     missing = [w.upper() for w, _ in WHEELS if w not in dict(wheels)]
     note = f" \u2014 {', '.join(missing)}: {unused_text}" if missing else ""
     if style.titles or note:
@@ -661,11 +686,16 @@ PAPER_PAIRS = (("fmpc_paper", "ltv_paper"), ("fmpc", "ltv"))
 def paper_runs(results):
     """The two runs the paper style shows: FMPC and LTV MPC (paper variants
     first), else the first two closed-loop runs."""
+    from fmpc_results import Run
+
     by_name = {run.controller: run for run in results.runs}
+    runs = (_closed_loop(results) or results.runs)[:2]
     for pair in PAPER_PAIRS:
         if all(name in by_name for name in pair):
-            return [by_name[name] for name in pair]
-    return (_closed_loop(results) or results.runs)[:2]
+            runs = [by_name[name] for name in pair]
+            break
+    # In a paper they are "FMPC" and "LTV MPC": the "(paper)" of the labels goes.
+    return [Run(r.controller, r.label.replace(" (paper)", ""), r.table, r.metrics) for r in runs]
 
 
 def _save(fig, directory, stem, formats):

@@ -365,7 +365,7 @@ class FiguresTest(unittest.TestCase):
         cls.dir = os.path.join(cls.tmp, "paper")
         make_fixture(cls.dir)
         cls.inputs = {n: digest(os.path.join(cls.dir, n)) for n in os.listdir(cls.dir)}
-        cls.proc = run_script(cls.dir)
+        cls.proc = run_script(cls.dir, "--formats", "png,svg")
         cls.results = fmpc_results.load(cls.dir)
 
     @classmethod
@@ -431,23 +431,35 @@ class FiguresTest(unittest.TestCase):
             fig = build(self.results)
             try:
                 for ax in fig.axes:
+                    if not ax.get_visible() or not ax.get_ylabel():  # the right column shares the row's label
+                        self.assertTrue(not ax.get_visible() or ax.get_subplotspec().colspan.start > 0, stem)
+                        continue
                     self.assertRegex(ax.get_ylabel(), r"\[.+\]", stem)
                     lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 1]
-                    self.assertTrue(lines, stem)
+                    self.assertTrue(lines or ax.collections, stem)
                 self.assertTrue(any("[" in ax.get_xlabel() for ax in fig.axes), stem)
             finally:
                 fmpc_figures.plt.close(fig)
 
     def test_vy_and_yaw_rate_limits(self):
+        """Each run's limit is drawn (yaw rate in deg/s), as one shared line
+        where the runs' limits agree within 2 % of the peak."""
         fig = fmpc_figures.fig_vy_yaw_rate(self.results)
         try:
-            for ax, column in zip(fig.axes, ("vy_limit", "yaw_rate_limit")):
-                tops = [ln.get_ydata().max() for ln in ax.get_lines() if len(ln.get_ydata())]
-                bottoms = [ln.get_ydata().min() for ln in ax.get_lines() if len(ln.get_ydata())]
-                for run in self.results.runs:
-                    limit = read_column(os.path.join(self.dir, run.controller + ".csv"), column)
-                    self.assertIn(limit.max(), tops)
-                    self.assertIn(-limit.max(), bottoms)
+            for ax, column, scale in zip(fig.axes, ("vy_limit", "yaw_rate_limit"), (1.0, 180.0 / math.pi)):
+                dashed = [ln for ln in ax.get_lines() if len(ln.get_ydata())
+                          and ln.get_linewidth() == fmpc_figures.LIMIT_STYLE["linewidth"]]
+                tops = [ln.get_ydata().max() for ln in dashed]
+                bottoms = [ln.get_ydata().min() for ln in dashed]
+                limits = [read_column(os.path.join(self.dir, run.controller + ".csv"), column) * scale
+                          for run in self.results.runs]
+                for limit in limits:
+                    self.assertLess(min(abs(t - limit.max()) for t in tops), 0.02 * limit.max())
+                    self.assertLess(min(abs(b + limit.max()) for b in bottoms), 0.02 * limit.max())
+                shared = all(np.allclose(a, limits[0], atol=0.02 * limits[0].max()) for a in limits)
+                self.assertEqual(len(dashed), 2 if shared else 2 * len(limits))
+            self.assertIn("[deg/s]", fig.axes[1].get_ylabel())
+            self.assertIsNone(fig.axes[1].get_legend())  # the legend once, in the top panel
         finally:
             fmpc_figures.plt.close(fig)
 
@@ -457,7 +469,8 @@ class FiguresTest(unittest.TestCase):
             self.assertEqual([ax.get_title() for ax in fig.axes],
                              ["front left (FL)", "front right (FR)", "rear left (RL)", "rear right (RR)"])
             for ax, wheel in zip(fig.axes, ("fl", "fr", "rl", "rr")):
-                self.assertIn("[deg]", ax.get_ylabel())
+                if wheel in ("fl", "rl"):  # one unit label per row
+                    self.assertIn("[deg]", ax.get_ylabel())
                 peaks = sorted(ln.get_ydata().max() for ln in ax.get_lines())
                 want = sorted(np.degrees(read_column(os.path.join(self.dir, r.controller + ".csv"),
                                                      "delta_" + wheel)).max() for r in self.results.runs)
@@ -481,6 +494,186 @@ class FiguresTest(unittest.TestCase):
             np.testing.assert_allclose(vlines, sorted(want), rtol=1e-12)
         finally:
             fmpc_figures.plt.close(fig)
+
+
+def synthetic_results(directory, controllers, rows=2000, turns=1.6, rear_steer=True):
+    """Results built in memory: every run drives the same circle of radius 50 m
+    counter-clockwise for `turns` turns, so yaw crosses +-pi; the runs' traces
+    coincide exactly (the hardest case for telling lines apart)."""
+    t = np.linspace(0.0, 40.0, rows)
+    phase = 2.0 * math.pi * turns * t / t[-1]
+    yaw = phase + math.pi / 2.0
+    wrapped = np.angle(np.exp(1j * yaw))  # as the log writes it: in (-pi, pi]
+    e = 0.05 * np.sin(3.0 * phase)
+    cols = {name: np.zeros(rows) for name in fmpc_results.RUN_COLUMNS}
+    cols.update(t=t, x=50.0 * np.cos(phase), y=50.0 * np.sin(phase), psi=wrapped, psi_ref=wrapped,
+                psi_path=wrapped, s=50.0 * phase, e=e, heading_error=0.01 * np.cos(phase),
+                v_tangential=np.full(rows, 10.0), v_ref=np.full(rows, 10.0), vx=np.full(rows, 10.0),
+                speed_error=-0.05 - 0.01 * np.sin(phase), vy_limit=np.full(rows, 0.2),
+                yaw_rate_limit=np.full(rows, 0.3), yaw_rate=np.full(rows, 0.2),
+                delta_fl=np.full(rows, 0.05), delta_fr=np.full(rows, 0.05),
+                torque_fl=np.full(rows, 100.0), torque_fr=np.full(rows, 100.0),
+                torque_rl=np.full(rows, 80.0), torque_rr=np.full(rows, 80.0),
+                solve_time_us=20.0 + 5.0 * np.sin(7.0 * phase) ** 2, mpc_step=(np.arange(rows) % 50 == 0) * 1.0)
+    if rear_steer:
+        cols.update(delta_rl=np.full(rows, -0.01), delta_rr=np.full(rows, -0.01))
+    cols["status"] = ["solved"] * rows
+    runs = [fmpc_results.Run(c, fmpc_results.KNOWN_CONTROLLERS.get(c, c),
+                             fmpc_results.Table(os.path.join(directory, c + ".csv"), dict(cols), rows), {})
+            for c in controllers]
+    return fmpc_results.Results(directory, runs, None, None)
+
+
+ALL_CLOSED_LOOP = ("fmpc", "ltv", "fmpc_paper", "ltv_paper", "fmpc_paper_held")
+
+
+def text_boxes(fig):
+    """(what, bbox) of every visible, non-empty text and legend of a drawn figure."""
+    renderer = fig.canvas.get_renderer()
+    boxes = []
+    if fig._suptitle is not None and fig._suptitle.get_text():
+        boxes.append(("suptitle", fig._suptitle.get_window_extent(renderer)))
+    boxes += [("figure legend", legend.get_window_extent(renderer)) for legend in fig.legends]
+    for k, ax in enumerate(fig.axes):
+        if not ax.get_visible():
+            continue
+        texts = [("title", ax.title), ("xlabel", ax.xaxis.label), ("ylabel", ax.yaxis.label)]
+        texts += [("text", t) for t in ax.texts]
+        (x0, x1), (y0, y1) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
+        slack = 1e-9 * max(abs(x1 - x0), abs(y1 - y0))
+        texts += [("xtick", t) for t in ax.get_xticklabels()  # drawn: the tick is in view
+                  if x0 - slack <= t.get_position()[0] <= x1 + slack]
+        texts += [("ytick", t) for t in ax.get_yticklabels() if y0 - slack <= t.get_position()[1] <= y1 + slack]
+        for what, text in texts:
+            if text.get_visible() and text.get_text().strip():
+                boxes.append((f"axes {k} {what} '{text.get_text()}'", text.get_window_extent(renderer)))
+        legend = ax.get_legend()
+        if legend is not None:
+            boxes.append((f"axes {k} legend", legend.get_window_extent(renderer)))
+    return boxes
+
+
+class FigureChecksTest(unittest.TestCase):
+    """The figure defects of issue 14, on synthetic data built in memory."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="fmpc_report_checks_")
+        cls.results = synthetic_results(cls.tmp, ALL_CLOSED_LOOP)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def test_yaw_is_unwrapped_across_pi(self):
+        fig = fmpc_figures.fig_yaw(self.results)
+        try:
+            top = fig.axes[0]
+            traces = [ln.get_ydata() for ln in top.get_lines() if len(ln.get_ydata()) > 1]
+            self.assertEqual(len(traces), 2 * len(ALL_CLOSED_LOOP))  # each run and its reference
+            for y in traces:
+                self.assertLess(np.max(np.abs(np.diff(y))), 10.0)  # degrees between samples
+                self.assertGreater(np.ptp(y), 360.0)  # 1.6 turns: the yaw really went round
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_no_text_overlaps_and_all_inside(self):
+        """Text extents of every figure, screen and paper style: no two boxes
+        overlap (labels, titles, tick labels, legends) and all lie inside the figure."""
+        pair = fmpc_results.Results(self.tmp, fmpc_figures.paper_runs(self.results), None, None)
+        self.assertEqual([r.controller for r in pair.runs], ["fmpc_paper", "ltv_paper"])
+        sets = ((fmpc_figures.SCREEN, self.results, [(stem, build) for stem, _, build in fmpc_figures.FIGURES]),
+                (fmpc_figures.PAPER, pair, fmpc_figures.PAPER_FIGURES))
+        for style, results, figures in sets:
+            for stem, build in figures:
+                with fmpc_figures.plt.rc_context(style.rc):
+                    fig = build(results, style)
+                    try:
+                        fig.canvas.draw()
+                        boxes = text_boxes(fig)
+                        canvas = fig.bbox
+                        for what, box in boxes:
+                            self.assertTrue(box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= canvas.x1 + 0.5
+                                            and box.y1 <= canvas.y1 + 0.5, f"{style.name} {stem}: {what} {box}")
+                        for i, (a, box_a) in enumerate(boxes):
+                            for b, box_b in boxes[i + 1:]:
+                                overlap = (min(box_a.x1, box_b.x1) - max(box_a.x0, box_b.x0),
+                                           min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0))
+                                self.assertFalse(overlap[0] > 1.0 and overlap[1] > 1.0,
+                                                 f"{style.name} {stem}: {a} overlaps {b}")
+                    finally:
+                        fmpc_figures.plt.close(fig)
+
+    def test_solve_time_percentiles_are_in_the_legend(self):
+        fig = fmpc_figures.fig_solve_time(self.results)
+        try:
+            labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+            self.assertEqual(len(labels), len(ALL_CLOSED_LOOP))
+            us = self.results.runs[0]["solve_time_us"][self.results.runs[0]["mpc_step"] == 1]
+            for label in labels:
+                self.assertIn(f"p50 {np.percentile(us, 50):.3g}", label)
+                self.assertIn(f"p99 {np.percentile(us, 99):.3g}", label)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_every_controller_visible_where_traces_coincide(self):
+        """All five runs draw the same curve: each colour must still show in
+        the picture, and no two runs share colour, dash and width."""
+        styles = fmpc_figures.run_styles(self.results)
+        looks = {(s.colour, str(s.linestyle), s.linewidth) for s in styles.values()}
+        self.assertEqual(len(looks), len(ALL_CLOSED_LOOP))
+        # the documented draw order: paper-faithful (thin) above the full controllers (thick)
+        for paper in ("fmpc_paper", "ltv_paper", "fmpc_paper_held"):
+            for full in ("fmpc", "ltv"):
+                self.assertGreater(styles[paper].zorder, styles[full].zorder)
+                self.assertLess(styles[paper].linewidth, styles[full].linewidth)
+        fig = fmpc_figures.fig_lateral_error(self.results)
+        try:
+            fig.canvas.draw()
+            rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(int)
+            for controller, s in styles.items():
+                want = np.array([int(s.colour[i:i + 2], 16) for i in (1, 3, 5)])
+                pixels = int((np.abs(rgb - want).max(axis=-1) < 24).sum())
+                self.assertGreater(pixels, 300, f"{controller} ({s.colour}) shows {pixels} pixels")
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_unsteered_rear_wheels_are_left_out_and_said(self):
+        results = synthetic_results(self.tmp, ("fmpc",), rear_steer=False)
+        fig = fmpc_figures.fig_steering(results)
+        try:
+            titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
+            self.assertEqual(titles, ["front left (FL)", "front right (FR)"])
+            self.assertIn("RL, RR: not steered", fig._suptitle.get_text())
+        finally:
+            fmpc_figures.plt.close(fig)
+        fig = fmpc_figures.fig_steering(self.results)  # rear-steered: all four
+        try:
+            self.assertEqual(len([ax for ax in fig.axes if ax.get_visible()]), 4)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_error_axes_are_symmetric_and_hold_the_trace(self):
+        fig = fmpc_figures.fig_speed(self.results)
+        try:
+            lo, hi = fig.axes[1].get_ylim()
+            err = self.results.runs[0]["speed_error"]  # all negative
+            self.assertAlmostEqual(lo, -hi)
+            self.assertLess(lo, err.min())
+            self.assertGreater(hi, 0.0)
+        finally:
+            fmpc_figures.plt.close(fig)
+
+    def test_closed_track_plots_against_station(self):
+        ref = {"s": np.linspace(0.0, 100.0, 101), "x": np.r_[np.linspace(0.0, 50.0, 100), 0.0],
+               "y": np.zeros(101)}
+        results = fmpc_results.Results(self.tmp, self.results.runs[:1],
+                                       fmpc_results.Table("reference.csv", ref, 101), None)
+        self.assertEqual(fmpc_figures.lap_length(results), 100.0)
+        s = np.array([90.0, 99.0, 1.0, 5.0, 98.0, 2.0])
+        np.testing.assert_allclose(fmpc_figures.station_unwrapped(s, 100.0), [90, 99, 101, 105, 198, 202])
+        self.assertIn("station", fmpc_figures.x_axis(results).label)
+        self.assertIn("time", fmpc_figures.x_axis(self.results).label)  # no reference: time
 
 
 class ScriptTest(unittest.TestCase):
