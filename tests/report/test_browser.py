@@ -5,19 +5,26 @@
 
 DIR is a results folder whose figures and report were already written (by
 `fmpc compare paper --out DIR`, or by `make_fixture.py DIR --plot`). Checks:
-  * the screenshot (1280x2400) is not blank: thousands of distinct colours,
+  * the screenshot (1280x4000) is not blank: thousands of distinct colours,
     no colour covering more than 90 % of the page, and many pixels in the
     runs' line colours, i.e. the figure images really rendered;
   * the DOM as Chromium built it (--dump-dom) has the metrics table with one
     column per run of summary.json and one row per metric, and an <img> for
     every figure file in DIR/figures, each of which exists;
-  * nothing is fetched from the network (no http:, https: or // references).
+  * nothing is fetched from the network (no http:, https: or // references);
+  * the report's generated parts: a "what this shows" list before the metrics,
+    and the settings that differ from the defaults before the others (folded);
+  * no table cell breaks a word: a copy of the page with a measuring script
+    (the report itself has none) asks Chromium for the line boxes of every
+    word in every visible cell, at 1280 and at 900 px wide.
 Exit 0 pass, 1 fail, 77 (ctest skip) when chromium is not installed.
 """
 
+import html
 import html.parser
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -34,7 +41,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from fmpc_figures import COLOURS  # noqa: E402
 
 SKIP = 77
-WINDOW = (1280, 2400)
+WINDOW = (1280, 4000)  # tall enough to reach the figures below the findings and metrics
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--hide-scrollbars", "--mute-audio"]
@@ -94,6 +101,44 @@ def flatten(value, prefix=""):
 def chromium(binary, url, *extra, profile):
     cmd = [binary, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *extra, url]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+
+
+# Appended to a copy of the page: records every word of a visible table cell
+# that Chromium laid out on more than one line.
+MEASURE = """<script>
+const broken = [];
+for (const cell of document.querySelectorAll('td, th')) {
+  const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
+  for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+    for (const m of node.data.matchAll(/\\S+/g)) {
+      const range = document.createRange();
+      range.setStart(node, m.index);
+      range.setEnd(node, m.index + m[0].length);
+      const tops = new Set([...range.getClientRects()].filter(r => r.width > 0).map(r => Math.round(r.top)));
+      if (tops.size > 1) broken.push(m[0]);
+    }
+  }
+}
+document.body.setAttribute('data-broken', JSON.stringify(broken));
+document.body.setAttribute('data-cells', String(document.querySelectorAll('td, th').length));
+</script>"""
+
+
+def broken_words(binary, directory, report, width, work):
+    """(words broken across lines, number of cells) as Chromium lays the page out."""
+    with open(report, encoding="utf-8") as f:
+        page = f.read()
+    base = f'<base href="file://{directory}/">'
+    probe = os.path.join(work, f"probe_{width}.html")
+    with open(probe, "w", encoding="utf-8") as f:
+        f.write(page.replace("<head>", "<head>" + base, 1).replace("</body>", MEASURE + "</body>", 1))
+    proc = chromium(binary, "file://" + probe, "--dump-dom", f"--window-size={width},2400",
+                    profile=os.path.join(work, f"profile_{width}"))
+    found = re.search(r'data-broken="([^"]*)"', proc.stdout)
+    cells = re.search(r'data-cells="(\d+)"', proc.stdout)
+    if not found or not cells:
+        return None, 0
+    return json.loads(html.unescape(found.group(1))), int(cells.group(1))
 
 
 def main(argv):
@@ -165,6 +210,17 @@ def main(argv):
               f"metrics table has one column per run ({dom.header_cells - 2} of {len(runs)})")
         check(sorted(dom.metric_keys) == sorted(keys), f"metrics table has the {len(keys)} metric rows")
         check(all(n == len(runs) for n in dom.row_cells.values()), "every metric row has a value per run")
+        page = proc.stdout
+        shows = page.find('id="what-this-shows"')
+        check(0 <= shows < page.find('id="metrics"'), '"what this shows" comes before the metrics')
+        items = page[shows:page.find("</div>", shows)].count("<li>")
+        check(items >= 3, f'"what this shows" has {items} findings (>= 3)')
+        changed, folded = page.find('id="settings-changed"'), page.find('<details class="defaults"')
+        check(0 <= changed < folded, "settings that differ from the defaults come first, the rest folded")
+        for width in (1280, 900):
+            broken, cells = broken_words(binary, directory, report, width, work)
+            check(broken == [] and cells > 50,
+                  f"at {width} px no word of the {cells} table cells is broken across lines {broken}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     if failures:
