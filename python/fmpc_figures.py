@@ -389,6 +389,7 @@ def _inset_at_worst(ax, results, styles):
 
 
 COLOURBAR_IN = 1.0  # right margin of the error map: bar, ticks and label
+MAX_MAP_SEGMENTS = 1500  # coloured segments per run: one element each in an SVG
 
 
 def fig_lateral_error_map(results, style=SCREEN):
@@ -404,7 +405,7 @@ def fig_lateral_error_map(results, style=SCREEN):
     norm = matplotlib.colors.Normalize(0.0, peak or 1.0)
     worst = worst_point(results)
     for ax, run in zip(axes.ravel(), runs):
-        idx = stride_indices(run.table.rows)
+        idx = stride_indices(run.table.rows, MAX_MAP_SEGMENTS)
         pts = np.column_stack([run["x"][idx], run["y"][idx]])
         segments = np.stack([pts[:-1], pts[1:]], axis=1)
         lc = LineCollection(segments, cmap="viridis", norm=norm, linewidth=2.0)
@@ -424,8 +425,9 @@ def fig_lateral_error_map(results, style=SCREEN):
     w, h = fig.get_size_inches()
     box = fig.subplotpars
     cax = fig.add_axes([1.0 - (COLOURBAR_IN - 0.15) / w, box.bottom, 0.15 / w, box.top - box.bottom])
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), cax=cax,
-                 label="lateral error |e| [m]")
+    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), cax=cax,
+                       label="lateral error |e| [m]")
+    bar.solids.set_rasterized(False)  # the SVG stays vector: no embedded image
     return fig
 
 

@@ -10,7 +10,11 @@ add_test(NAME report_reader
          COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py EnvelopeTest BestValueTest ReaderTest)
 add_test(NAME report_figures COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py FiguresTest)
 add_test(NAME report_script COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py ScriptTest)
-set_tests_properties(report_reader report_figures report_script PROPERTIES ENVIRONMENT "${report_env}")
+# The figure defects of issue 14 on synthetic data in memory (unwrapped yaw,
+# text overlaps in screen and paper style, visible lines, unsteered wheels).
+add_test(NAME report_figure_checks COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py FigureChecksTest)
+set_tests_properties(report_reader report_figures report_script report_figure_checks
+                     PROPERTIES ENVIRONMENT "${report_env}")
 
 # The results folder of the real `paper` comparison (fmpc compare paper, with
 # figures), which the browser test renders. Without the CLI: the synthetic
