@@ -45,8 +45,33 @@ class PlotCommandTest(unittest.TestCase):
         proc = fmpc("plot", "results", "--verbose", cwd=self.tmp, env_update={"FMPC_DATA_DIR": self.tmp})
         self.assertEqual(proc.returncode, 0, proc.stderr)
         self.assertEqual(proc.stdout, f"report: {os.path.join(self.dir, 'report.html')}\n")
-        self.assertTrue(os.path.isfile(os.path.join(self.dir, "figures", "solve_time.svg")))
+        self.assertTrue(os.path.isfile(os.path.join(self.dir, "figures", "solve_time.png")))
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "figures", "solve_time.svg")))  # on request
         self.assertIn(os.path.join("results", "figures", "path.png"), proc.stderr)  # --verbose
+
+    def test_svg_on_request_and_the_paper_style(self):
+        d = os.path.join(self.tmp, "styles")
+        shutil.copytree(self.dir, d)
+        proc = fmpc("plot", d, "--svg")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertTrue(os.path.isfile(os.path.join(d, "figures", "solve_time.svg")))
+        proc = fmpc("plot", d, "--style", "paper")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        paper = os.path.join(d, "figures", "paper")
+        self.assertEqual(proc.stdout, f"figures: {paper}\n")
+        want = ["fig3_lateral_error", "fig4_yaw", "fig5_speed", "fig6_vy_yaw_rate", "fig7_steering",
+                "fig8_torques"]
+        self.assertEqual(sorted(os.listdir(paper)), [w + ".pdf" for w in want])
+        for name in want:
+            with open(os.path.join(paper, name + ".pdf"), "rb") as f:
+                data = f.read()
+            self.assertTrue(data.startswith(b"%PDF"), name)
+            self.assertNotIn(b"/Subtype /Image", data, name)  # vector: no raster inside
+        with open(os.path.join(d, ".fmpc-manifest"), encoding="utf-8") as f:
+            self.assertIn("figures/paper/fig3_lateral_error.pdf", f.read().splitlines())
+        proc = fmpc("plot", d, "--style", "poster")
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("--style", proc.stderr)
 
     def test_bad_csv_exits_2_naming_the_file_and_line(self):
         d = os.path.join(self.tmp, "bad")
