@@ -27,7 +27,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
 
 # Envelope buckets per time trace: 2 points per bucket, so at most ~2400
 # points per line whatever the run length (10 s or a 90 s lap at 1 ms).
@@ -752,6 +751,14 @@ def _worker_signals():
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
+def _remove_temporaries(jobs):
+    for _, stem, directory, formats, _ in jobs:
+        for fmt in formats:
+            tmp = os.path.join(directory, f".{stem}.{fmt}.tmp")
+            if os.path.exists(tmp):
+                os.remove(tmp)
+
+
 def _draw_all(results, builders, jobs):
     _SHARED.update(results=results, builders=builders)
     workers = figure_workers(len(jobs))
@@ -761,13 +768,14 @@ def _draw_all(results, builders, jobs):
         pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_signals)
         try:
             drawn = pool.map(_draw_one, jobs, chunksize=1)
-            pool.close()
-            return drawn
         except BaseException:
             pool.terminate()  # interrupted or a figure failed: no worker keeps drawing
-            raise
-        finally:
             pool.join()
+            _remove_temporaries(jobs)  # a worker killed mid-save leaves its .tmp
+            raise
+        pool.close()
+        pool.join()
+        return drawn
     finally:
         _SHARED.clear()
 
