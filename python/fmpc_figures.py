@@ -237,6 +237,8 @@ def new_figure(style, nrows=1, ncols=1, height=4.0, width=None, gap_h=0.15, gap_
     h = height * style.height_scale
     left, right, bottom, top = style.margins
     right += right_extra
+    if style.titles and panel_titles:
+        top += 0.3  # the figure title above the panel titles
     if not style.titles:
         gap_h = min(gap_h, 0.3 if panel_titles else 0.12)
         gap_w = min(gap_w, 0.5)

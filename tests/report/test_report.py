@@ -589,20 +589,22 @@ class FigureChecksTest(unittest.TestCase):
                 with fmpc_figures.plt.rc_context(style.rc):
                     fig = build(results, style)
                     try:
-                        fig.canvas.draw()
-                        boxes = text_boxes(fig)
-                        canvas = fig.bbox
-                        for what, box in boxes:
-                            self.assertTrue(box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= canvas.x1 + 0.5
-                                            and box.y1 <= canvas.y1 + 0.5, f"{style.name} {stem}: {what} {box}")
-                        for i, (a, box_a) in enumerate(boxes):
-                            for b, box_b in boxes[i + 1:]:
-                                overlap = (min(box_a.x1, box_b.x1) - max(box_a.x0, box_b.x0),
-                                           min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0))
-                                self.assertFalse(overlap[0] > 1.0 and overlap[1] > 1.0,
-                                                 f"{style.name} {stem}: {a} overlaps {b}")
+                        self.assert_text_apart(fig, f"{style.name} {stem}")
                     finally:
                         fmpc_figures.plt.close(fig)
+
+    def assert_text_apart(self, fig, name):
+        fig.canvas.draw()
+        boxes = text_boxes(fig)
+        canvas = fig.bbox
+        for what, box in boxes:
+            self.assertTrue(box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= canvas.x1 + 0.5
+                            and box.y1 <= canvas.y1 + 0.5, f"{name}: {what} {box}")
+        for i, (a, box_a) in enumerate(boxes):
+            for b, box_b in boxes[i + 1:]:
+                overlap = (min(box_a.x1, box_b.x1) - max(box_a.x0, box_b.x0),
+                           min(box_a.y1, box_b.y1) - max(box_a.y0, box_b.y0))
+                self.assertFalse(overlap[0] > 1.0 and overlap[1] > 1.0, f"{name}: {a} overlaps {b}")
 
     def test_solve_time_percentiles_are_in_the_legend(self):
         fig = fmpc_figures.fig_solve_time(self.results)
@@ -645,6 +647,7 @@ class FigureChecksTest(unittest.TestCase):
             titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
             self.assertEqual(titles, ["front left (FL)", "front right (FR)"])
             self.assertIn("RL, RR: not steered", fig._suptitle.get_text())
+            self.assert_text_apart(fig, "steering, front-steered")
         finally:
             fmpc_figures.plt.close(fig)
         fig = fmpc_figures.fig_steering(self.results)  # rear-steered: all four
