@@ -13,6 +13,8 @@ install(DIRECTORY scenarios vehicles tracks studies python DESTINATION ${CMAKE_I
         # the package fmpc goes to site-packages (python/CMakeLists.txt)
         PATTERN python/fmpc EXCLUDE PATTERN python/src EXCLUDE PATTERN python/tests EXCLUDE
         PATTERN python/CMakeLists.txt EXCLUDE)
+# The key reference: report.html compares the settings with its defaults.
+install(FILES docs/scenario_keys.md DESTINATION ${CMAKE_INSTALL_DATADIR}/fmpc/docs)
 if(TARGET fmpc_cli)
   install(TARGETS fmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
