@@ -44,6 +44,7 @@ METRICS = {
     "distance_m": ("distance", "m", None),
     "sim_time_s": ("simulated time", "s", None),
     "wall_time_s": ("wall time", "s", "lower"),
+    "closed_loop_cost": ("closed-loop tracking cost (common weights)", "\u2013", "lower"),
 }
 # A row's best value is highlighted only when it beats the next-best compared
 # run by more than this fraction of the larger magnitude: 0.5 % between two
