@@ -34,6 +34,9 @@ MAX_BUCKETS = 1200
 # Stride-decimated points of a path trace (smooth, so no envelope needed).
 MAX_PATH_POINTS = 6000
 PNG_DPI = 110
+# zlib level of the PNGs: the default 6 spent a quarter of the drawing time in
+# the encoder; 1 makes them about a tenth larger (docs/performance.md).
+PNG_COMPRESS_LEVEL = 1
 DEG = 180.0 / math.pi
 
 # Draw order by purpose (docs/figures.md, "Line styles and z-order"): the road
@@ -710,8 +713,9 @@ def _save(fig, directory, stem, formats):
         metadata = {"Date": None} if fmt == "svg" else {"Software": None}
         if fmt == "pdf":
             metadata = {"CreationDate": None, "Producer": None}
+        extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
         try:
-            fig.savefig(tmp, format=fmt, dpi=PNG_DPI, metadata=metadata)
+            fig.savefig(tmp, format=fmt, dpi=PNG_DPI, metadata=metadata, **extra)
             os.replace(tmp, final)
         finally:
             if os.path.exists(tmp):
