@@ -7,7 +7,8 @@ set(report_src ${CMAKE_CURRENT_SOURCE_DIR})
 set(report_env "PYTHONDONTWRITEBYTECODE=1")
 
 add_test(NAME report_reader
-         COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py EnvelopeTest BestValueTest ReaderTest)
+         COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py EnvelopeTest BestValueTest ReportTextTest
+                 ReaderTest)
 add_test(NAME report_figures COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py FiguresTest)
 add_test(NAME report_script COMMAND ${FMPC_REPORT_PYTHON} ${report_src}/test_report.py ScriptTest)
 # The figure defects of issue 14 on synthetic data in memory (unwrapped yaw,

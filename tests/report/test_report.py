@@ -187,6 +187,51 @@ class BestValueTest(unittest.TestCase):
         self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.0, 50.0, 20.0], runs), [0])
 
 
+class ReportTextTest(unittest.TestCase):
+    """The generated parts of report.html, from hand-made metrics."""
+
+    class FakeRun:
+        def __init__(self, controller, label, metrics, open_loop=False):
+            self.controller, self.label, self.metrics, self.open_loop = controller, label, metrics, open_loop
+
+    def test_highlight_needs_more_than_the_threshold(self):
+        runs = [self.FakeRun("a", "A", {}), self.FakeRun("b", "B", {})]
+        self.assertEqual(fmpc_html.BEST_THRESHOLD, 0.05)
+        self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.100, 0.097], runs), [])  # 3 %
+        self.assertEqual(fmpc_html.best_runs("rms_lateral_error_m", [0.100, 0.090], runs), [1])  # 10 %
+        self.assertEqual(fmpc_html.best_runs("step_time_us.max", [4000.0, 10.0], runs), [])  # one step
+
+    def test_what_this_shows_names_the_winner_and_the_paper_claim(self):
+        runs = [self.FakeRun("fmpc_paper", "FMPC (paper)", {"rms_lateral_error_m": 0.0654,
+                                                            "rms_heading_error_rad": 0.0265}),
+                self.FakeRun("ltv_paper", "LTV MPC (paper)", {"rms_lateral_error_m": 0.0556,
+                                                              "rms_heading_error_rad": 0.0762})]
+        text = fmpc_html.what_this_shows(runs)
+        # 1 - 0.0556 / 0.0654 = 15 %; 1 - 0.0265 / 0.0762 = 65 %
+        self.assertIn("RMS lateral error: <b>LTV MPC (paper)</b>, 15 % lower (0.0556 m against 0.0654 m", text)
+        self.assertIn("RMS heading error: <b>FMPC (paper)</b>, 65 % lower", text)
+        self.assertIn("the FMPC has the smaller lateral error: <b>differs</b>", text)
+        self.assertIn("the FMPC has the smaller heading error: holds", text)
+        self.assertIsNone(fmpc_html.what_this_shows(runs[:1]))  # nothing to compare
+
+    def test_settings_that_differ_come_first_and_unused_sections_are_named(self):
+        settings = {"name": "x", "road": {"mu": 0.3, "grade": 0}, "maneuver": {"steer_deg": 2},
+                    "disturbance": {"side_force": 0, "yaw_moment": 0, "start": 1}}
+        defaults = {"name": '""', "road.mu": "1", "road.grade": "0", "maneuver.steer_deg": "0",
+                    "disturbance.side_force": "0", "disturbance.yaw_moment": "0", "disturbance.start": "0"}
+        page = fmpc_html.settings_section(settings, [self.FakeRun("fmpc", "FMPC", {})], defaults)
+        changed, rest = page.split('<details class="defaults">')
+        self.assertIn("<code>road.mu</code></td><td>0.3</td><td>1</td>", changed)
+        self.assertIn("<code>name</code>", changed)
+        self.assertNotIn("road.grade", changed)
+        self.assertIn("<code>road.grade</code>", rest)
+        self.assertNotIn("<code>maneuver.steer_deg</code>", page)  # no open-loop run
+        self.assertIn("<code>maneuver</code> (the open-loop manoeuvre", page)
+        self.assertIn("<code>disturbance</code> (disturbance timing", page)
+        self.assertTrue(fmpc_html.load_defaults())  # the shipped docs/scenario_keys.md is found
+        self.assertEqual(fmpc_html.load_defaults()["road.mu"], "1")
+
+
 class ReaderTest(unittest.TestCase):
     """Bad folders give ResultsError naming file, line and column."""
 
