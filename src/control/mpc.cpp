@@ -198,6 +198,7 @@ ControllerOptions PaperOptions(ControllerOptions options) noexcept {
   options.delay_compensation = false;
   options.lag_model = false;
   options.feedforward_lead = false;
+  options.limits.margin = 0.0;
   options.limits.forces = false;
   options.limits.corridor = false;
   return options;
@@ -370,7 +371,7 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
         case Family::kLateralVelocity:
         case Family::kYawRate:
           row = LimitRow(family, X(data.xbar.col(i)), ref);
-          limit = family == Family::kYawRate ? yaw_limit : vy_limit;
+          limit = (1.0 - limits.margin) * (family == Family::kYawRate ? yaw_limit : vy_limit);
           break;
         case Family::kLateralError:
           row.a(X::kE) = 1.0;

@@ -262,6 +262,24 @@ TEST(ForceLimits, EverySamplesForceIsInsideTheLimitsInTheDoubleLaneChange) {
   }
 }
 
+// The back-off tightens the QP's soft |γ| rows to (1 − margin) of the limit.
+// On the model-exact plant, where the double lane change drives γ onto its
+// soft limit, the peak ratio scales with it: (1 − margin) of the peak without
+// (to 2 %), while the logged limit stays the full one.
+TEST(SoftLimitMargin, ScalesThePeakYawRateOnTheModelExactPlant) {
+  auto peak = [](const char* margin) {
+    const ScenarioRunner runner(io::LoadScenario(
+        "double_lane_change",
+        {"sim.plant=kinodynamic", std::string("controller.limits.margin=") + margin}));
+    const RunOutput out = runner.Run("fmpc");
+    EXPECT_TRUE(out.metrics.completed) << margin;
+    return out.metrics.peak_yaw_rate_ratio;
+  };
+  const double none = peak("0"), backed_off = peak("0.08");
+  EXPECT_GT(none, 0.98) << "the soft limit is active";
+  EXPECT_NEAR(backed_off / none, 1.0 - 0.08, 0.02);
+}
+
 // With the measurement one sample late, delay compensation predicts it to
 // the present: on the model-exact plant the forces equal those from the
 // current measurement.

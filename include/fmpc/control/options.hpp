@@ -21,6 +21,10 @@ struct LimitOptions {
   double yaw_rate_factor = 0.85;  ///< [-]: γ_max = factor μ g / v_x
   double slack_penalty = 1e6;     ///< exact L1 penalty ρ per family
   double min_speed = 1.0;         ///< v_x floor in the limits [m/s] (γ_max stays finite)
+  /// Back-off: the QP's |v_y| and |γ| rows use (1 − margin) of the limits, a
+  /// reserve for what the prediction does not model (the allocation's force
+  /// response); the logged limits and peak ratios keep the full limits.
+  double margin = 0.08;
   /// Optional soft bounds on |e|, |ψ̃|, |ṽ| (the third line of paper (27),
   /// not defined there); 0 = off (the default).
   double max_lateral_error = 0.0;  ///< [m]
@@ -49,6 +53,11 @@ struct LimitOptions {
             {.unit = "-", .doc = "yaw_rate_max = factor * mu * g / v_x", .min = 0.0, .max = 5.0});
     v.Field("slack_penalty", self.slack_penalty,
             {.unit = "-", .doc = "L1 penalty on each slack", .min = 0.0, .max = 1e12});
+    v.Field("margin", self.margin,
+            {.unit = "-",
+             .doc = "back-off of the |v_y| and |yaw rate| rows below their limits (fraction)",
+             .min = 0.0,
+             .max = 0.5});
     v.Field("min_speed", self.min_speed,
             {.unit = "m/s", .doc = "v_x floor used in the limits", .min = 0.1, .max = 50.0});
     v.Field("max_lateral_error", self.max_lateral_error,
