@@ -1,6 +1,7 @@
 // One control step of each MPC (reference sampling, flat maps, constraint
 // linearisation, QP, mapping back), and the paper scenario end to end.
-//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_PaperScenario/<controller>
+//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_NmpcRtiStep/<Hp>/<Hc>,
+//   BM_PaperScenario/<controller>
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -50,10 +51,13 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
 
 // kPaper: the paper-faithful controller (PaperOptions); otherwise every
 // feature on (offset-free, force limits and rates, resistance feedforward)
-// with the C-class vehicle's capability.
-template <class Controller, bool kPaper>
+// with the C-class vehicle's capability. kLinearisation: the LTV model's
+// (kRealTimeIteration: nmpc_rti).
+template <class Controller, bool kPaper,
+          control::LtvLinearisation kLinearisation = control::LtvLinearisation::kPrediction>
 void StepBenchmark(benchmark::State& state) {
   control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
+  o.ltv.linearisation = kLinearisation;
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
   const model::Reference ref = BenchReference();
@@ -86,6 +90,16 @@ void BM_FmpcFullStep(benchmark::State& state) {
 void BM_LtvFullStep(benchmark::State& state) {
   StepBenchmark<control::LtvController, false>(state);
 }
+// BM_NmpcRtiStep: the real-time iteration with the paper controllers' features
+// (compare with BM_LtvStep); BM_NmpcRtiFullStep: nmpc_rti as the factory
+// builds it (compare with BM_LtvFullStep).
+void BM_NmpcRtiStep(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, control::LtvLinearisation::kRealTimeIteration>(state);
+}
+void BM_NmpcRtiFullStep(benchmark::State& state) {
+  StepBenchmark<control::LtvController, false, control::LtvLinearisation::kRealTimeIteration>(
+      state);
+}
 
 BENCHMARK(BM_FmpcStep)
     ->Args({10, 1})
@@ -95,6 +109,12 @@ BENCHMARK(BM_FmpcStep)
 BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FmpcFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcRtiStep)
+    ->Args({10, 1})
+    ->Args({10, 10})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcRtiFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 
 // The FMPC's continuous flat feedforward at the allocation rate (projection +
 // (15)-(17)), the per-millisecond cost between MPC samples.
@@ -125,7 +145,7 @@ void BM_PaperScenario(benchmark::State& state) {
   state.SetLabel(std::string(name));
 }
 BENCHMARK(BM_PaperScenario)
-    ->DenseRange(0, 4)  // fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper (RunNames order)
+    ->DenseRange(0, 5)  // fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, nmpc_rti (RunNames)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

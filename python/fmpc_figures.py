@@ -24,7 +24,7 @@ MAX_PATH_POINTS = 6000
 PNG_DPI = 110
 
 COLOURS = {"fmpc": "#1f77b4", "ltv": "#d62728", "fmpc_paper": "#6baed6", "ltv_paper": "#fc9272",
-           "fmpc_paper_held": "#2ca02c", "open_loop": "#555555"}
+           "fmpc_paper_held": "#2ca02c", "nmpc_rti": "#e6550d", "open_loop": "#555555"}
 CYCLE = ("#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#ff7f0e")
 REFERENCE_COLOUR = "#000000"
 LIMIT_STYLE = {"linestyle": (0, (4, 3)), "linewidth": 0.9, "alpha": 0.8}

@@ -3,7 +3,7 @@
 Everything the figures and the report need comes from the folder itself:
 `<controller>.csv` (or `.npz`, --log-format npz) per run, `reference.csv`
 (optional) and `summary.json` (optional; without it the runs are the CSVs
-named fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, open_loop). Bad
+named fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, nmpc_rti, open_loop). Bad
 content raises ResultsError whose message names the file, the
 line and the column, e.g. "DIR/fmpc.csv:17: column 'vy' (field 6): expected a
 number, got 'abc'".
@@ -24,6 +24,7 @@ KNOWN_CONTROLLERS = {
     "fmpc_paper": "FMPC (paper)",
     "fmpc_paper_held": "FMPC (paper, forces held)",
     "ltv_paper": "LTV MPC (paper)",
+    "nmpc_rti": "NMPC (real-time iteration)",
     "open_loop": "open loop",
 }
 

@@ -236,8 +236,9 @@ const CommandRegistrar kRun({
         [](CLI::App& sub) {
           auto args = std::make_shared<RunArgs>();
           AddCommon(sub, *args);
-          sub.add_option("--controller", args->controller,
-                         "fmpc | ltv | fmpc_paper | fmpc_paper_held | ltv_paper | open-loop")
+          sub.add_option(
+                 "--controller", args->controller,
+                 "fmpc | ltv | fmpc_paper | fmpc_paper_held | ltv_paper | nmpc_rti | open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, {ParseName(args->controller, "--controller")}); });
@@ -254,7 +255,7 @@ const CommandRegistrar kCompare({
           AddCommon(sub, *args);
           sub.add_option("--controllers", args->controllers,
                          "comma-separated list of fmpc, ltv, fmpc_paper, fmpc_paper_held, "
-                         "ltv_paper, open-loop")
+                         "ltv_paper, nmpc_rti, open-loop")
               ->capture_default_str();
           return std::function<int()>(
               [args] { return Execute(*args, ParseNames(args->controllers)); });

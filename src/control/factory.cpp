@@ -28,6 +28,16 @@ std::unique_ptr<Controller> MakeLtv(const char* name, const ControllerOptions& o
                                          road_mu, capability, name);
 }
 
+// The real-time iteration: the full LTV MPC's options, linearised along the
+// nonlinear roll-out (LtvLinearisation::kRealTimeIteration).
+std::unique_ptr<Controller> MakeNmpcRti(const char* name, const ControllerOptions& options,
+                                        const model::Reference& reference, double road_mu,
+                                        const VehicleCapability& capability) {
+  ControllerOptions o = options;
+  o.ltv.linearisation = LtvLinearisation::kRealTimeIteration;
+  return std::make_unique<LtvController>(o, reference, road_mu, capability, name);
+}
+
 constexpr ControllerEntry kControllers[] = {
     {"fmpc", "FMPC", &MakeFmpc<FlatApplication::kContinuous, false>},
     {"ltv", "LTV MPC", &MakeLtv<false>},
@@ -35,6 +45,7 @@ constexpr ControllerEntry kControllers[] = {
     {"fmpc_paper_held", "FMPC (paper, forces held for T_s)",
      &MakeFmpc<FlatApplication::kHeld, true>},
     {"ltv_paper", "LTV MPC (paper)", &MakeLtv<true>},
+    {"nmpc_rti", "NMPC (real-time iteration)", &MakeNmpcRti},
 };
 
 }  // namespace

@@ -186,12 +186,9 @@ void MpcData::Reset() {
   z_prev.setZero();
   qp.ResetWarmStart();
   d_hat.setZero();
-  for (Eigen::Vector3d& a : applied) a.setZero();
-  for (Eigen::Vector3d& a : lag_applied) a.setZero();
-  lag_state.setZero();
+  history = InputHistory{};
   have_y_prev = false;
-  force_prev.setZero();
-  have_force_prev = false;
+  have_sample = false;
 }
 
 MpcController::MpcController(std::string name, const ControllerOptions& options,
@@ -227,7 +224,7 @@ template <class X, class U>
 void Mpc<X, U>::Reset(const Measurement& m) noexcept {
   MpcController::Reset(m);
   // The delivered input at the start: the one that keeps the reference.
-  data_.lag_state = NominalDecisionInput(model_.reference.At(data_.s_prev));
+  data_.history.lag_state = NominalDecisionInput(model_.reference.At(data_.s_prev));
 }
 
 template <class X, class U>
@@ -255,7 +252,7 @@ void Mpc<X, U>::UpdateDisturbance(const Measurement& m, const X& y,
   // acted between them (decided `delay` samples before the last one).
   if (data.have_y_prev && std::abs(m.t - data.t_prev - ts) < 1e-6 * ts) {
     const auto k = static_cast<std::size_t>(delay);
-    const AppliedInput in{data.applied[k], data.lag_applied[k], data.d_hat};
+    const AppliedInput in{data.history.applied[k], data.history.lag_applied[k], data.d_hat};
     const X predicted = Propagate(X(data.y_prev), in, data.ref_prev, data.vx_prev);
     const Vector5d residual = y - predicted;
     if (residual.allFinite()) {
@@ -279,28 +276,33 @@ model::Location Mpc<X, U>::Present(const model::Location& loc, int delay,
   for (int j = delay - 1; j >= 0; --j) {
     const auto k = static_cast<std::size_t>(j);
     const double s_next = ref.s + ts * (x.v() + ref.v);
-    x = Propagate(x, {data.applied[k], data.lag_applied[k], data.d_hat}, ref, data.vx);
+    x = Propagate(x, {data.history.applied[k], data.history.lag_applied[k], data.d_hat}, ref,
+                  data.vx);
     ref = model_.reference.At(s_next);
   }
   return LocationOf(x, ref);
 }
 
 template <class X, class U>
-void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0,
+void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0, int shift,
                                          MpcData& data) const noexcept {
   const int hp = data.horizon.hp();
   const double ts = model_.options.horizon.sample_time;
   data.xbar.col(0) = x0;
   data.refs[0] = r0;
-  Eigen::Vector3d lag = data.lag_state;
+  Eigen::Vector3d lag = data.history.lag_state;
   for (int i = 0; i < hp; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    if (data.have_prev) {
+    if (data.have_prev && !RealTimeIteration()) {
       // The previous prediction shifted by one sample: its x_{i+1} is now x_i.
       data.ubar.col(i) = data.z_prev.segment<3>(3 * data.horizon.Block(std::min(i + 1, hp - 1)));
       data.xbar.col(i + 1) = data.predicted.col(std::min(i + 1, hp - 1));
     } else {
-      data.ubar.col(i) = NominalDecisionInput(data.refs[k]) - data.d_hat;
+      // The roll-out of the previous inputs, shifted (none: the nominal ones).
+      data.ubar.col(i) = data.have_prev
+                             ? Eigen::Vector3d(data.z_prev.segment<3>(
+                                   3 * data.horizon.Block(std::min(i + shift, hp - 1))))
+                             : Eigen::Vector3d(NominalDecisionInput(data.refs[k]) - data.d_hat);
       const AppliedInput in{data.ubar.col(i), lag, data.d_hat};
       data.xbar.col(i + 1) = Propagate(X(data.xbar.col(i)), in, data.refs[k], data.vx);
       lag = LagStep(lag, in.command);
@@ -308,6 +310,43 @@ void Mpc<X, U>::BuildLinearisationPoints(const X& x0, const model::ReferencePoin
     const double speed = X(data.xbar.col(i)).v() + data.refs[k].v;
     data.refs[k + 1] = model_.reference.At(data.refs[k].s + ts * speed);
   }
+}
+
+template <class X, class U>
+bool Mpc<X, U>::RealTimeIteration() const noexcept {
+  if constexpr (std::is_same_v<X, model::State>) {
+    return model_.options.ltv.linearisation == LtvLinearisation::kRealTimeIteration;
+  } else {
+    return false;
+  }
+}
+
+template <class X, class U>
+bool Mpc<X, U>::StartSample(const Measurement& m, MpcData& data) const noexcept {
+  const bool repeat = RealTimeIteration() && data.have_sample && m.t == data.t_sample;
+  if (repeat) {
+    data.history = data.sample_start;
+  } else {
+    data.sample_start = data.history;
+  }
+  data.t_sample = m.t;
+  data.have_sample = true;
+  return repeat;
+}
+
+template <class X, class U>
+void Mpc<X, U>::RecordApplied(const U& u0, const model::Input& force,
+                              MpcData& data) const noexcept {
+  InputHistory& h = data.history;
+  for (std::size_t j = h.applied.size() - 1; j > 0; --j) {
+    h.applied[j] = h.applied[j - 1];
+    h.lag_applied[j] = h.lag_applied[j - 1];
+  }
+  h.applied[0] = u0;
+  h.lag_applied[0] = h.lag_state;
+  h.lag_state = LagStep(h.lag_state, u0);
+  h.force_prev = force;
+  h.have_force_prev = true;
 }
 
 template <class X, class U>
@@ -395,10 +434,10 @@ void Mpc<X, U>::SetForceRows(MpcData& data) const noexcept {
     const ForceMap& now =
         data.force_maps[static_cast<std::size_t>(std::min(j, model_.force_steps - 1))];
     for (int c = 0; c < 3; ++c, ++r) {
-      if (rate(c) <= 0 || (j == 0 && !data.have_force_prev)) continue;  // inactive row
+      if (rate(c) <= 0 || (j == 0 && !data.history.have_force_prev)) continue;  // inactive row
       const ForceMap& before = data.force_maps[static_cast<std::size_t>(
           std::min(std::max(j - 1, 0), model_.force_steps - 1))];
-      const double shift = j == 0 ? data.force_prev(c) - now.n(c) : before.n(c) - now.n(c);
+      const double shift = j == 0 ? data.history.force_prev(c) - now.n(c) : before.n(c) - now.n(c);
       h.SetRateRow(r, j, now.w.row(c), before.w.row(c), shift - rate(c), shift + rate(c));
     }
   }
@@ -437,6 +476,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
   const ControllerOptions& o = model_.options;
   const model::Location measured = model_.reference.Locate(m.body, data.s_prev);
   data.s_prev = measured.projection.s;
+  const bool repeat = StartSample(m, data);
   data.vx = m.body.vx;
   const double ts = o.horizon.sample_time;
   const int delay = static_cast<int>(
@@ -448,7 +488,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
   Horizon& horizon = data.horizon;
   const std::vector<model::ReferencePoint>& refs = data.refs;
 
-  BuildLinearisationPoints(x0, loc.ref, data);
+  BuildLinearisationPoints(x0, loc.ref, repeat ? 0 : 1, data);
   bool ok = x0.allFinite() && UpdateModel(data);
   if (ok) {
     // Target correction: the R term pulls towards the input that cancels d̂.
@@ -456,7 +496,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
       data.u_ref.col(i) = NominalDecisionInput(refs[static_cast<std::size_t>(i)]) - data.d_hat;
     }
     horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho, data.d_hat,
-                          data.lag_state);
+                          data.history.lag_state);
     SetConstraintRows(data);
     ok = data.qp.UpdateConstraints(horizon.C());  // false (solver unchanged) if not finite
   }
@@ -484,15 +524,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     force = res.reference_force.allFinite() ? res.reference_force : model::Input::Zero();
     fallback = true;
   }
-  for (std::size_t j = data.applied.size() - 1; j > 0; --j) {
-    data.applied[j] = data.applied[j - 1];
-    data.lag_applied[j] = data.lag_applied[j - 1];
-  }
-  data.applied[0] = u0;
-  data.lag_applied[0] = data.lag_state;
-  data.lag_state = LagStep(data.lag_state, u0);
-  data.force_prev = force;
-  data.have_force_prev = true;
+  RecordApplied(u0, force, data);
   if (o.resistance_feedforward) force.fx() += model_.capability.Resistance(data.vx);
   const auto [vy_limit, yaw_limit] = Limits(data.vx);
   res.force = force;
@@ -656,6 +688,12 @@ model::Input LtvController::NominalDecisionInput(const model::ReferencePoint& re
 
 model::State LtvController::Propagate(const model::State& x, const AppliedInput& in,
                                       const model::ReferencePoint& ref, double vx) const noexcept {
+  return Rollout(x, in, ref, vx);
+}
+
+model::State LtvController::Rollout(const model::State& x, const AppliedInput& in,
+                                    const model::ReferencePoint& ref, double vx,
+                                    StepSensitivity* sensitivity) const noexcept {
   const double h = model_.options.horizon.sample_time / kRolloutSubsteps;
   const auto& p = model_.reference.params();
   // The delivered force at time t into the sample: the command (with the
@@ -666,20 +704,82 @@ model::State LtvController::Propagate(const model::State& x, const AppliedInput&
     const Eigen::Vector3d decay = (-rate * t).exp().matrix();
     return in.command + decay.cwiseProduct(in.lag - in.command) + in.disturbance;
   };
+  // Sensitivities: S = ∂x/∂[x_0, command, lag] (5 × 11); the force's
+  // derivative W(t) = ∂u(t)/∂[x_0, command, lag] = [0, I − diag(decay), diag(decay)].
+  using Sens = Eigen::Matrix<double, 5, 11>;
+  auto force_sens = [&](double t) -> Eigen::Matrix<double, 3, 11> {
+    Eigen::Matrix<double, 3, 11> w = Eigen::Matrix<double, 3, 11>::Zero();
+    const Eigen::Vector3d decay =
+        model_.lag ? Eigen::Vector3d((-rate * t).exp().matrix()) : Eigen::Vector3d::Zero();
+    w.middleCols<3>(5) = (Eigen::Vector3d::Ones() - decay).asDiagonal();
+    w.rightCols<3>() = decay.asDiagonal();
+    return w;
+  };
+  auto stage = [&](const model::State& xk, const model::Input& uk, const Sens& dxk, double t) {
+    const model::ModelJacobians j = model::Jacobians(xk, uk, ref, p, vx);
+    return Sens(j.df_dx * dxk + j.df_du * force_sens(t));
+  };
+  Sens s = Sens::Zero();
+  s.leftCols<5>().setIdentity();
   model::State xs = x;
   for (int k = 0; k < kRolloutSubsteps; ++k) {
     const double t = k * h;
     const model::Input u0 = force(t), u1 = force(t + 0.5 * h), u2 = force(t + h);
     const model::State k1 = model::Derivative(xs, u0, ref, p, vx);
-    const model::State k2 = model::Derivative(xs + 0.5 * h * k1, u1, ref, p, vx);
-    const model::State k3 = model::Derivative(xs + 0.5 * h * k2, u1, ref, p, vx);
-    const model::State k4 = model::Derivative(xs + h * k3, u2, ref, p, vx);
+    const model::State x2 = xs + 0.5 * h * k1;
+    const model::State k2 = model::Derivative(x2, u1, ref, p, vx);
+    const model::State x3 = xs + 0.5 * h * k2;
+    const model::State k3 = model::Derivative(x3, u1, ref, p, vx);
+    const model::State x4 = xs + h * k3;
+    const model::State k4 = model::Derivative(x4, u2, ref, p, vx);
+    if (sensitivity != nullptr) {
+      const Sens s1 = stage(xs, u0, s, t);
+      const Sens s2 = stage(x2, u1, s + 0.5 * h * s1, t + 0.5 * h);
+      const Sens s3 = stage(x3, u1, s + 0.5 * h * s2, t + 0.5 * h);
+      const Sens s4 = stage(x4, u2, s + h * s3, t + h);
+      s += h / 6.0 * (s1 + 2.0 * s2 + 2.0 * s3 + s4);
+    }
     xs += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  if (sensitivity != nullptr) {
+    sensitivity->dx = s.leftCols<5>();
+    sensitivity->dcommand = s.middleCols<3>(5);
+    sensitivity->dlag = s.rightCols<3>();
   }
   return xs;
 }
 
+void LtvController::SetRolloutModels(MpcData& data) const noexcept {
+  // x_{i+1} = A x_i + B0 (U + d̂) + B1 (a_i + d̂) + d_i with A, B0, B1 the
+  // sensitivities of the roll-out at (x̄_i, ū_i, ā_i) and d_i making it
+  // exact there (Horizon adds d̂ through B0 + B1 = ∂x⁺/∂d̂).
+  Eigen::Vector3d lag = data.history.lag_state;
+  for (int i = 0; i < data.horizon.hp(); ++i) {
+    const model::State xb = data.xbar.col(i);
+    const AppliedInput in{data.ubar.col(i), lag, data.d_hat};
+    StepSensitivity sens;
+    const model::State next =
+        Rollout(xb, in, data.refs[static_cast<std::size_t>(i)], data.vx, &sens);
+    const Vector5d d = next - sens.dx * xb - sens.dcommand * (in.command + in.disturbance) -
+                       sens.dlag * (in.lag + in.disturbance);
+    data.horizon.SetStepModel(i, sens.dx, sens.dcommand, d, sens.dlag);
+    lag = LagStep(lag, in.command);
+  }
+}
+
 bool LtvController::UpdateModel(MpcData& data) const noexcept {
+  if (model_.options.ltv.linearisation == LtvLinearisation::kRealTimeIteration) {
+    SetRolloutModels(data);
+  } else {
+    SetLinearisedModels(data);
+  }
+  data.horizon.Condense();
+  data.horizon.BuildHessian(model_.q, model_.r);
+  return data.qp.UpdateHessian(
+      data.horizon.H());  // false (solver unchanged) if not finite/symmetric
+}
+
+void LtvController::SetLinearisedModels(MpcData& data) const noexcept {
   const auto& p = model_.reference.params();
   for (int i = 0; i < data.horizon.hp(); ++i) {
     const auto& ref = data.refs[static_cast<std::size_t>(i)];
@@ -698,10 +798,6 @@ bool LtvController::UpdateModel(MpcData& data) const noexcept {
       data.horizon.SetStepModel(i, d.A, d.B, d.d);
     }
   }
-  data.horizon.Condense();
-  data.horizon.BuildHessian(model_.q, model_.r);
-  return data.qp.UpdateHessian(
-      data.horizon.H());  // false (solver unchanged) if not finite/symmetric
 }
 
 StateRow LtvController::LimitRow(Family family, const model::State&,

@@ -40,11 +40,15 @@ Measurement At(const model::Reference& ref, double s, const model::State& x) {
   return {0.0, model::MeasurementFromState(x, ref.At(s))};
 }
 
-// kind: "fmpc", "ltv" (every feature as in o) or "fmpc_paper", "ltv_paper"
-// (PaperOptions(o)).
+// kind: "fmpc", "ltv", "nmpc_rti" (every feature as in o) or "fmpc_paper",
+// "ltv_paper" (PaperOptions(o)).
 std::unique_ptr<MpcController> Make(const std::string& kind, ControllerOptions o,
                                     model::Reference ref, double mu = 1.0) {
   if (kind.ends_with("_paper")) o = PaperOptions(o);
+  if (kind == "nmpc_rti") {
+    o.ltv.linearisation = LtvLinearisation::kRealTimeIteration;
+    return std::make_unique<LtvController>(o, std::move(ref), mu, VehicleCapability{}, kind);
+  }
   if (kind.starts_with("ltv")) return std::make_unique<LtvController>(o, std::move(ref), mu);
   return std::make_unique<FmpcController>(o, std::move(ref), mu);
 }
@@ -182,7 +186,7 @@ TEST_P(ContractTest, NonFiniteMeasurementGivesAFiniteFallback) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryMpc, ContractTest,
-                         ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv"));
+                         ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv", "nmpc_rti"));
 
 // Unconstrained FMPC with H_c = H_p is finite-horizon LQR on each integrator
 // chain: ν_0 = −K_0 x with K_0 from the backward Riccati recursion (computed

@@ -151,10 +151,37 @@ INSTANTIATE_TEST_SUITE_P(
 // scenario but the 80 km/h double lane change, where it leaves the corridor
 // with the default allocation (docs/results.md): that case is asserted too,
 // so a change in it is noticed.
+// The real-time iteration on every shipped scenario but the 4-5 min lap.
+INSTANTIATE_TEST_SUITE_P(RealTimeIteration, ShippedScenarioTest,
+                         ::testing::Combine(::testing::Values("paper", "paper_clothoid",
+                                                              "double_lane_change", "low_mu_curve"),
+                                            ::testing::Values("nmpc_rti")),
+                         [](const auto& param_info) {
+                           return std::get<0>(param_info.param) + "_" +
+                                  std::get<1>(param_info.param);
+                         });
+
 INSTANTIATE_TEST_SUITE_P(HeldForces, ShippedScenarioTest,
                          ::testing::Combine(::testing::Values("paper", "paper_clothoid",
                                                               "low_mu_curve"),
                                             ::testing::Values("fmpc_paper_held")));
+
+// The real-time iteration tracks the paper scenario on the twin-track plant:
+// bounded errors, and the LTV MPC's accuracy within a fifth (the two share the
+// cost, the options and the QP; they differ in the linearisation).
+TEST(ClosedLoop, RealTimeIterationTracksThePaperScenario) {
+  const ScenarioRunner runner(io::LoadScenario("paper"));
+  const Metrics rti = runner.Run("nmpc_rti").metrics;
+  const Metrics ltv = runner.Run("ltv").metrics;
+  ASSERT_TRUE(rti.completed) << TerminationName(rti);
+  EXPECT_EQ(rti.fallbacks, 0);
+  EXPECT_LT(rti.max_lateral_error_m, 0.15);
+  EXPECT_LT(rti.rms_lateral_error_m, 0.05);
+  EXPECT_LT(rti.rms_heading_error_rad, 0.1);
+  EXPECT_NEAR(rti.rms_lateral_error_m, ltv.rms_lateral_error_m, 0.2 * ltv.rms_lateral_error_m);
+  std::printf("paper: rms e nmpc_rti %.4g m, ltv %.4g m\n", rti.rms_lateral_error_m,
+              ltv.rms_lateral_error_m);
+}
 
 TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   const ScenarioRunner runner(io::LoadScenario("double_lane_change"));
@@ -223,7 +250,7 @@ TEST(ClosedLoop, LoopUsesNoHeap) {
     EXPECT_TRUE(out.metrics.completed) << scenario;
     return counter.count();
   };
-  for (const char* kind : {"fmpc_paper", "fmpc_paper_held", "ltv_paper"}) {
+  for (const char* kind : {"fmpc_paper", "fmpc_paper_held", "ltv_paper", "nmpc_rti"}) {
     const std::size_t short_run = heap_calls("paper", 2.0, kind);
     EXPECT_EQ(heap_calls("paper", 4.0, kind), short_run) << kind;
     EXPECT_GT(short_run, 0U);  // the counter sees the setup

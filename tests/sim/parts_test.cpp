@@ -22,7 +22,7 @@ namespace {
 TEST(ControllerFactory, EveryEntryBuildsTheControllerOfItsName) {
   const ScenarioRunner runner(io::LoadScenario("paper"));
   const Scenario& sc = runner.scenario();
-  ASSERT_EQ(control::Controllers().size(), 5U);
+  ASSERT_EQ(control::Controllers().size(), 6U);
   for (const control::ControllerEntry& e : control::Controllers()) {
     const auto c = control::MakeController(e.name, sc.controller, runner.reference(), sc.road.mu,
                                            CapabilityFor(sc));
@@ -42,7 +42,8 @@ TEST(ControllerFactory, UnknownNameNamesTheKeyAndTheChoices) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("--controller"), std::string::npos) << what;
-    EXPECT_NE(what.find("fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper"), std::string::npos)
+    EXPECT_NE(what.find("fmpc, ltv, fmpc_paper, fmpc_paper_held, ltv_paper, nmpc_rti"),
+              std::string::npos)
         << what;
     EXPECT_NE(what.find("'mpcc'"), std::string::npos) << what;
   }

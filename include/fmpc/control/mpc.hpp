@@ -128,6 +128,19 @@ struct MpcModel {
   Eigen::Vector3d lag_alpha = Eigen::Vector3d::Zero();  ///< exp(−T_s/τ) per decision channel
 };
 
+/// What a sample changes in the input history, saved at the first iteration
+/// of a sample so that a further iteration at the same time stamp (the
+/// real-time iteration iterated at a fixed state) starts from the same history.
+struct InputHistory {
+  /// Decision inputs applied: [0] the last sample's, [j] j samples earlier,
+  /// and the lag state when each began.
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> lag_applied{};
+  Eigen::Vector3d lag_state = Eigen::Vector3d::Zero();  ///< delivered input now (lag model)
+  model::Input force_prev = model::Input::Zero();       ///< net force of the last sample
+  bool have_force_prev = false;
+};
+
 /// The mutable part of an MPC: everything a sample writes, sized at
 /// construction (a sample does not allocate). Columns i of the trajectories
 /// are prediction states X (the FMPC: x_p; the LTV MPC: x).
@@ -153,17 +166,15 @@ struct MpcData {
   std::vector<ForceMap> force_maps;                    ///< per force step (limits.forces)
   // Offset-free estimation and delay compensation.
   Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
-  /// Decision inputs applied: [0] the last sample's, [j] j samples earlier,
-  /// and the lag state when each began.
-  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
-  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> lag_applied{};
-  Eigen::Vector3d lag_state = Eigen::Vector3d::Zero();  ///< delivered input now (lag model)
-  Vector5d y_prev = Vector5d::Zero();              ///< previous sample's measured prediction state
-  model::ReferencePoint ref_prev;                  ///< its reference point
-  double vx_prev = 0.0, t_prev = 0.0;              ///< its v_x [m/s] and time stamp [s]
-  bool have_y_prev = false;                        ///< y_prev is set
-  model::Input force_prev = model::Input::Zero();  ///< net force of the last sample
-  bool have_force_prev = false;
+  InputHistory history;  ///< the inputs applied, the lag state, the last force
+  // The real-time iteration's repeated iterations at one sample.
+  double t_sample = 0.0;               ///< time stamp of the last sample [s]
+  bool have_sample = false;            ///< t_sample is set
+  InputHistory sample_start;           ///< the history before the last sample's first iteration
+  Vector5d y_prev = Vector5d::Zero();  ///< previous sample's measured prediction state
+  model::ReferencePoint ref_prev;      ///< its reference point
+  double vx_prev = 0.0, t_prev = 0.0;  ///< its v_x [m/s] and time stamp [s]
+  bool have_y_prev = false;            ///< y_prev is set
 };
 
 /// What the two MPCs share that does not depend on their vector types:
@@ -263,8 +274,20 @@ class Mpc : public MpcController {
   /// The measurement predicted over `delay` samples with the applied inputs.
   [[nodiscard]] model::Location Present(const model::Location& loc, int delay,
                                         const MpcData& data) const noexcept;
-  void BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0,
+  /// x̄, ū, r along the horizon: the previous prediction shifted by `shift`
+  /// samples (0 or 1), or (the real-time iteration, and without a previous
+  /// solution) the roll-out of the shifted previous inputs from x0.
+  void BuildLinearisationPoints(const X& x0, const model::ReferencePoint& r0, int shift,
                                 MpcData& data) const noexcept;
+  /// Linearises along the nonlinear roll-out (LtvLinearisation::kRealTimeIteration).
+  [[nodiscard]] bool RealTimeIteration() const noexcept;
+  /// Whether this Step repeats the last sample (the real-time iteration only:
+  /// the same time stamp); if so, restores the input history of its start,
+  /// else saves it.
+  bool StartSample(const Measurement& m, MpcData& data) const noexcept;
+  /// Records u0 and its force as applied (after StartSample, so that a
+  /// repeated sample replaces its own entry).
+  void RecordApplied(const U& u0, const model::Input& force, MpcData& data) const noexcept;
   void SetConstraintRows(MpcData& data) const noexcept;
   void SetForceRows(MpcData& data) const noexcept;
   /// The solution, the previous one shifted, or the nominal input.
@@ -309,6 +332,20 @@ class FmpcController final : public Mpc<model::FlatState, model::FlatInput> {
   double s_force_ = 0.0;  ///< station of the last Force() location (Force's own data)
 };
 
+/// The sensitivities of one RK4 sample of the LTV model (LtvController::Rollout):
+/// ∂x⁺/∂x, ∂x⁺/∂(command), ∂x⁺/∂(lag state) (zero without the lag model).
+struct StepSensitivity {
+  Matrix5d dx = Matrix5d::Zero();
+  Matrix53d dcommand = Matrix53d::Zero();
+  Matrix53d dlag = Matrix53d::Zero();
+};
+
+/// The LTV MPC (`ltv`, `ltv_paper`) and, with options.ltv.linearisation =
+/// kRealTimeIteration, the real-time iteration of the nonlinear MPC
+/// (`nmpc_rti`): the same QP, linearised along the nonlinear roll-out of the
+/// shifted previous solution with the exact sensitivities of the RK4 map that
+/// defines the nonlinear prediction, so that the QP is the Gauss-Newton model
+/// of the nonlinear MPC problem (docs/theory.md §11).
 class LtvController final : public Mpc<model::State, model::Input> {
  public:
   /// Throws InputError for invalid options. `capability` as for the FMPC.
@@ -320,12 +357,27 @@ class LtvController final : public Mpc<model::State, model::Input> {
   [[nodiscard]] static DiscreteAffine<5, 3> DesignModel(const ControllerOptions& options,
                                                         const model::Reference& reference);
 
+  /// The nonlinear prediction model: one sample T_s of (3)-(7) with v_x [m/s]
+  /// held, the reference held at ref, RK4 with a fixed number of substeps,
+  /// driven by `input` (with the lag model: the delivered force approaching
+  /// the command from the lag state). With `sensitivity`, also its exact
+  /// derivatives (the RK4 stages differentiated).
+  [[nodiscard]] model::State Rollout(const model::State& x, const AppliedInput& input,
+                                     const model::ReferencePoint& ref, double vx,
+                                     StepSensitivity* sensitivity = nullptr) const noexcept;
+
  private:
   model::State PredictionState(const model::Location& loc) const noexcept override;
   model::Input NominalDecisionInput(const model::ReferencePoint& ref) const noexcept override;
   model::State Propagate(const model::State& x, const AppliedInput& input,
                          const model::ReferencePoint& ref, double vx) const noexcept override;
   bool UpdateModel(MpcData& data) const noexcept override;
+  /// The step models of the LTV MPC: (3)-(7) linearised at (x̄_i, ū_i) and
+  /// discretised (options.ltv.discretization).
+  void SetLinearisedModels(MpcData& data) const noexcept;
+  /// The step models of the real-time iteration: the roll-out's exact
+  /// sensitivities at (x̄_i, ū_i) and the lag states along ū.
+  void SetRolloutModels(MpcData& data) const noexcept;
   StateRow LimitRow(Family family, const model::State& xbar,
                     const model::ReferencePoint& ref) const noexcept override;
   model::Input ToForce(const model::Input& u0, const model::Location& loc) const noexcept override;

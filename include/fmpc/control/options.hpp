@@ -128,6 +128,18 @@ struct FmpcOptions {
   }
 };
 
+/// What the LTV model is linearised along each sample (DESIGN.md §12 names).
+enum class LtvLinearisation {
+  /// The previous solution's linear prediction, shifted one sample; the
+  /// continuous Jacobians discretised (`ltv`, `ltv_paper`; DESIGN.md §6).
+  kPrediction,
+  /// The nonlinear RK4 roll-out of the shifted previous solution, with the
+  /// exact sensitivities of that discrete map: one Gauss-Newton SQP step of
+  /// the nonlinear MPC per sample, the real-time iteration (`nmpc_rti`;
+  /// docs/theory.md §11).
+  kRealTimeIteration,
+};
+
 struct LtvOptions {
   double q_e = 10225.0;    ///< [1/m²]
   double q_psi = 28846.0;  ///< [1/rad²]
@@ -136,6 +148,9 @@ struct LtvOptions {
   double r_fy = 2.13e-4;   ///< [1/N²]
   double r_mz = 4.5e-3;    ///< [1/(N m)²]
   Discretization discretization = Discretization::kExact;
+  /// Set by the caller (in scenarios: by the controller name, `ltv` or
+  /// `nmpc_rti`), so it is not a scenario key.
+  LtvLinearisation linearisation = LtvLinearisation::kPrediction;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -149,7 +164,7 @@ struct LtvOptions {
     v.Field("r_mz", self.r_mz, {.unit = "1/(N m)^2", .doc = "M_z deviation weight", .min = 1e-15});
     v.Choice("discretization", self.discretization,
              std::span<const ChoiceName<Discretization>>(kNames),
-             {.doc = "ZOH of the linearised model: exact, or forward Euler"});
+             {.doc = "ZOH of the linearised model: exact, or forward Euler (ltv; nmpc_rti: RK4)"});
   }
 };
 
