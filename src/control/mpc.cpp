@@ -704,20 +704,22 @@ model::State LtvController::Rollout(const model::State& x, const AppliedInput& i
     const Eigen::Vector3d decay = (-rate * t).exp().matrix();
     return in.command + decay.cwiseProduct(in.lag - in.command) + in.disturbance;
   };
-  // Sensitivities: S = ∂x/∂[x_0, command, lag] (5 × 11); the force's
-  // derivative W(t) = ∂u(t)/∂[x_0, command, lag] = [0, I − diag(decay), diag(decay)].
+  // Sensitivities: S = ∂x/∂[x_0, command, lag] (5 × 11); the delivered
+  // force's derivative is ∂u(t)/∂[x_0, command, lag] = [0, I − D(t), D(t)],
+  // D(t) = diag(e^{−t/τ}) with the lag model, 0 without.
   using Sens = Eigen::Matrix<double, 5, 11>;
-  auto force_sens = [&](double t) -> Eigen::Matrix<double, 3, 11> {
-    Eigen::Matrix<double, 3, 11> w = Eigen::Matrix<double, 3, 11>::Zero();
-    const Eigen::Vector3d decay =
-        model_.lag ? Eigen::Vector3d((-rate * t).exp().matrix()) : Eigen::Vector3d::Zero();
-    w.middleCols<3>(5) = (Eigen::Vector3d::Ones() - decay).asDiagonal();
-    w.rightCols<3>() = decay.asDiagonal();
-    return w;
-  };
   auto stage = [&](const model::State& xk, const model::Input& uk, const Sens& dxk, double t) {
     const model::ModelJacobians j = model::Jacobians(xk, uk, ref, p, vx);
-    return Sens(j.df_dx * dxk + j.df_du * force_sens(t));
+    Sens ds;
+    ds.noalias() = j.df_dx * dxk;
+    if (!model_.lag) {
+      ds.middleCols<3>(5) += j.df_du;
+      return ds;
+    }
+    const Eigen::Vector3d decay = (-rate * t).exp().matrix();
+    ds.middleCols<3>(5) += j.df_du * (Eigen::Vector3d::Ones() - decay).asDiagonal();
+    ds.rightCols<3>() += j.df_du * decay.asDiagonal();
+    return ds;
   };
   Sens s = Sens::Zero();
   s.leftCols<5>().setIdentity();
