@@ -28,6 +28,7 @@ Design choices:
 """
 
 import argparse
+import collections
 import csv
 import hashlib
 import json
@@ -196,23 +197,37 @@ def _execute_task(args):
 
 # ---- the local pool ------------------------------------------------------------
 
-def _worker(conn, study):
+# Tasks a worker holds at once while more are pending than there are workers:
+# the next task waits in the worker's pipe, so a worker never idles for the
+# parent's round trip (receiving a row, writing it, sending the next task).
+PIPELINE_DEPTH = 2
+
+
+def _worker(conn, execute):
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides
     while True:
         task = conn.recv()
         if task is None:
             return
-        conn.send(execute(study, *task))
+        conn.send(execute(task))
 
 
 class _Slot:
-    def __init__(self, ctx, study):
+    """One forked worker and the tasks sent to it, oldest (the running one) first."""
+
+    def __init__(self, ctx, execute):
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker, args=(child, study), daemon=True)
+        self.process = ctx.Process(target=_worker, args=(child, execute), daemon=True)
         self.process.start()
         child.close()
-        self.task = None
-        self.started = 0.0
+        self.tasks = collections.deque()
+        self.started = 0.0  # when the oldest task started (the previous one's row came)
+
+    def send(self, task, now):
+        if not self.tasks:
+            self.started = now
+        self.tasks.append(task)
+        self.conn.send(task)
 
     def stop(self, kill=False):
         try:
@@ -228,55 +243,76 @@ class _Slot:
             self.process.join()
 
 
-def _failed_row(study, task, reason):
-    run, controller = task
-    return {"run": run, "controller": controller, **run_overrides(study, run), "status": "failed",
-            "error": reason}
+def _death(process):
+    process.join(1)
+    code = process.exitcode
+    if code is not None and code < 0:
+        return f"worker died (signal {-code})"
+    return f"worker died (exit status {code})"
 
 
-def run_local(study, tasks, workers, timeout, on_row):
-    """Runs tasks on `workers` forked processes; calls on_row(row) per task."""
+def run_pool(tasks, execute, failed_row, workers, timeout, on_row):
+    """Runs execute(task) -> row for every task on `workers` forked processes
+    and calls on_row(row) in the parent as each ends. A worker that dies or
+    holds a task past `timeout` seconds is killed: that task's row is
+    failed_row(task, reason), the tasks queued behind it go back to the front,
+    and a new worker takes its place. `execute` must never raise."""
     ctx = multiprocessing.get_context("fork")
-    pending = list(tasks)
-    slots = [_Slot(ctx, study) for _ in range(max(1, min(workers, len(pending))))]
+    pending = collections.deque(tasks)
+    slots = [_Slot(ctx, execute) for _ in range(max(1, min(workers, len(pending))))]
+
+    def replace(i, reason):
+        s = slots[i]
+        on_row(failed_row(s.tasks.popleft(), reason))
+        pending.extendleft(reversed(s.tasks))
+        s.stop(kill=True)
+        slots[i] = _Slot(ctx, execute)
+
     try:
-        while pending or any(s.task is not None for s in slots):
+        while pending or any(s.tasks for s in slots):
+            now = time.monotonic()
+            for s in slots:  # one task each first, then the pipeline's second
+                if not s.tasks and pending:
+                    s.send(pending.popleft(), now)
             for s in slots:
-                if s.task is None and pending:
-                    s.task, s.started = pending.pop(0), time.monotonic()
-                    s.conn.send(s.task)
-            busy = [s for s in slots if s.task is not None]
+                if len(s.tasks) < PIPELINE_DEPTH and len(pending) > len(slots):
+                    s.send(pending.popleft(), now)
+            busy = [s for s in slots if s.tasks]
             ready = multiprocessing.connection.wait(
                 [s.conn for s in busy] + [s.process.sentinel for s in busy],
                 timeout=min(0.5, timeout / 4) if timeout else 0.5)
             now = time.monotonic()
             for i, s in enumerate(slots):
-                if s.task is None:
+                if not s.tasks:
                     continue
-                row = None
                 if s.conn in ready:
                     try:
                         row = s.conn.recv()
                     except (EOFError, OSError):
-                        row = None
-                if row is None and (s.process.sentinel in ready or s.conn in ready):
-                    s.process.join(1)
-                    code = s.process.exitcode
-                    reason = f"worker died (signal {-code})" if code is not None and code < 0 \
-                        else f"worker died (exit status {code})"
-                    row = _failed_row(study, s.task, reason)
-                    s.stop(kill=True)
-                    slots[i] = s = _Slot(ctx, study)
-                elif row is None and timeout and now - s.started > timeout:
-                    row = _failed_row(study, s.task, f"timed out after {timeout:g} s")
-                    s.stop(kill=True)
-                    slots[i] = s = _Slot(ctx, study)
-                if row is not None:
-                    s.task = None
+                        replace(i, _death(s.process))
+                        continue
+                    s.tasks.popleft()
+                    s.started = now
                     on_row(row)
+                elif s.process.sentinel in ready:
+                    replace(i, _death(s.process))
+                elif timeout and now - s.started > timeout:
+                    replace(i, f"timed out after {timeout:g} s")
     finally:
         for s in slots:
-            s.stop(kill=s.task is not None)
+            s.stop(kill=bool(s.tasks))
+
+
+def run_local(study, tasks, workers, timeout, on_row):
+    """Runs a study's (run, controller) tasks on the local pool."""
+    run_pool(tasks, lambda task: execute(study, *task),
+             lambda task, reason: _failed_row(study, task, reason), workers, timeout, on_row)
+
+
+def _failed_row(study, task, reason):
+    run, controller = task
+    return {"run": run, "controller": controller, **run_overrides(study, run), "status": "failed",
+            "error": reason}
 
 
 def run_dask(study, tasks, address, on_row):
