@@ -1,34 +1,46 @@
 #!/usr/bin/python3
 """Randomized closed-loop campaign (docs/reliability.md).
 
-    scripts/campaign.py [--runs N] [--seed S] [--fmpc BIN] [--out DIR] [--jobs J]
+    scripts/campaign.py [--runs N] [--seed S] [--first I] [--out DIR] [--jobs J]
                         [--timeout SECONDS] [--max-duration SECONDS]
+                        [--fmpc BIN] [--package DIR]
 
 Draws N random valid scenarios with a fixed seed (run i uses
 random.Random(f"{S}:{i}"), so any run can be repeated alone): a shipped
 scenario, a controller (fmpc, fmpc_held, ltv, open-loop), the plant, road mu,
 initial offsets up to within the corridor, heading error and speed, the
 reference speed, measurement noise and delay, the MPC's horizons and sample
-time and QP solver, and a short sim.duration. Each is run as
-`fmpc run SCENARIO --controller C --set ... --no-figures --quiet` and checked:
+time and QP solver, and a short sim.duration.
 
-  - it ends within --timeout (else: hang) with exit status 0, or 2 with one
-    clean line "fmpc: ..." on stderr (bad input; counted, not a failure);
-  - nothing on stderr from a sanitizer, the C++ runtime or an assertion;
-  - summary.json is valid JSON (no NaN or Infinity) and every number in it is
-    finite; `completed` is a bool and `termination` one of the named causes,
-    with completed true exactly for finished and duration_before_laps;
-  - no CSV holds a non-finite number (nan, inf).
+The draws run on the sweep tool's local pool (fmpc.study.run_pool: forked
+workers, one task per run, a worker that dies or passes --timeout fails its
+run and is replaced). By default each worker runs its draws in process
+through the Python package (fmpc.load_scenario + Simulation.run, summary
+only); with --fmpc BIN each draw is a separate process,
+`BIN run SCENARIO --controller C --set ... --no-figures --quiet` (e.g. the
+ASan+UBSan binary). Each run is checked:
+
+  - it ends within --timeout (else: hang) and its worker survives (else:
+    crash, with the signal);
+  - bad input (InputError in process; exit 2 with one clean line "fmpc: ..."
+    from BIN) is counted, not a failure; any other exception or exit status
+    is a failure, and from BIN nothing on stderr from a sanitizer, the C++
+    runtime or an assertion;
+  - the metrics (summary.json from BIN) are valid JSON (no NaN or Infinity)
+    and every number is finite; `completed` is a bool and `termination` one
+    of the named causes, with completed true exactly for finished and
+    duration_before_laps;
+  - no logged value is non-finite (in process: every float column of the
+    log; from BIN: every CSV).
 
 Writes DIR/runs.csv (one row per run: what was drawn, how it ended, seconds)
 and DIR/table.md (counts of exit statuses and terminations by controller),
 prints the table and exits 1 if any run failed (the failing runs are listed
-with their command line to repeat them).
+with the `fmpc run` command line that repeats them).
 """
 
 import argparse
 import collections
-import concurrent.futures
 import csv
 import json
 import math
@@ -55,7 +67,13 @@ SCENARIOS = {
     "racetrack": (4.0, "curvature"),
     "step_steer": (None, "constant"),
 }
-CONTROLLERS = ["fmpc", "fmpc_held", "ltv", "open-loop"]
+# The controller is drawn in two steps: a family (the first campaign's four-way
+# pick, kept so that every other draw of a seed stays what it was), then the
+# variant within it from a stream of its own. Every controller of the factory
+# is drawn (main() checks the names against fmpc.controllers()).
+FAMILIES = {"fmpc": ["fmpc", "fmpc_paper"], "fmpc_held": ["fmpc_paper_held"],
+            "ltv": ["ltv", "ltv_paper"], "open-loop": ["open-loop"]}
+CONTROLLERS = [c for variants in FAMILIES.values() for c in variants]
 BAD_STDERR = re.compile(r"Sanitizer|runtime error:|terminate called|Assertion|"
                         r"Segmentation|core dumped|what\(\)")
 NON_FINITE = re.compile(r"(?i)\b-?(nan|inf|infinity)\b")
@@ -66,7 +84,8 @@ def draw(seed, index, max_duration):
     rng = random.Random(f"{seed}:{index}")
     scenario = rng.choice(sorted(SCENARIOS))
     half_width, speed_type = SCENARIOS[scenario]
-    controller = rng.choice(CONTROLLERS)
+    family = rng.choice(list(FAMILIES))
+    controller = random.Random(f"{seed}:{index}:variant").choice(FAMILIES[family])
     plant = "twin_track" if controller == "open-loop" else rng.choice(
         ["twin_track", "twin_track", "kinodynamic"])
     sets = {
@@ -120,54 +139,98 @@ def reject_constant(name):
     raise ValueError(f"non-standard JSON constant {name}")
 
 
+def check_metrics(metrics):
+    """(problem or "", completed, termination) of one run's parsed metrics."""
+    if not finite_numbers(metrics):
+        return "metrics: a non-finite number", None, None
+    completed, termination = metrics.get("completed"), metrics.get("termination")
+    if not isinstance(completed, bool) or termination not in TERMINATIONS:
+        return f"metrics: completed {completed!r}, termination {termination!r}", None, None
+    if completed != TERMINATIONS[termination]:
+        return f"metrics: completed {completed} with termination {termination}", None, None
+    return "", completed, termination
+
+
 def check_results(folder):
-    """(problem or "", [(controller, completed, termination)]) of a results folder."""
+    """(problem or "", completed, termination) of a results folder of `fmpc run`."""
     try:
         with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
             summary = json.load(f, parse_constant=reject_constant)
     except (OSError, ValueError) as e:
-        return f"summary.json: {e}", []
-    if not finite_numbers(summary):
-        return "summary.json: a non-finite number", []
-    ends = []
-    for run in summary.get("runs", []):
-        metrics = run.get("metrics", {})
-        completed, termination = metrics.get("completed"), metrics.get("termination")
-        if not isinstance(completed, bool) or termination not in TERMINATIONS:
-            return f"summary.json: completed {completed!r}, termination {termination!r}", ends
-        if completed != TERMINATIONS[termination]:
-            return f"summary.json: completed {completed} with termination {termination}", ends
-        ends.append((run.get("controller"), completed, termination))
-    if not ends:
-        return "summary.json: no runs", ends
+        return f"summary.json: {e}", None, None
+    runs = summary.get("runs", [])
+    if len(runs) != 1:
+        return f"summary.json: {len(runs)} runs, expected 1", None, None
+    problem, completed, termination = check_metrics(runs[0].get("metrics", {}))
+    if problem:
+        return "summary.json: " + problem, completed, termination
     for name in sorted(os.listdir(folder)):
         if name.endswith(".csv"):
             with open(os.path.join(folder, name), encoding="utf-8") as f:
                 next(f, None)  # the header names columns
                 for number, line in enumerate(f, start=2):
                     if NON_FINITE.search(line):
-                        return f"{name}:{number}: a non-finite number", ends
-    return "", ends
+                        return f"{name}:{number}: a non-finite number", completed, termination
+    return "", completed, termination
 
 
-def run_one(args, index):
-    scenario, controller, sets = draw(args.seed, index, args.max_duration)
-    folder = os.path.join(args.out, "runs", f"{index:05d}")
-    command = [args.fmpc, "run", scenario, "--controller", controller, "--out", folder,
+def command_line(fmpc_bin, scenario, controller, sets, folder):
+    command = [fmpc_bin, "run", scenario, "--controller", controller, "--out", folder,
                "--no-figures", "--quiet"]
     for key, value in sets.items():
         command += ["--set", f"{key}={value}"]
+    return command
+
+
+def new_row(args, index):
+    """The row of run `index` before it runs (what was drawn, how to repeat it)."""
+    scenario, controller, sets = draw(args.seed, index, args.max_duration)
+    folder = os.path.join(args.out, "runs", f"{index:05d}")
+    command = command_line(args.fmpc or args.repeat_with, scenario, controller, sets, folder)
     row = {"run": index, "scenario": scenario, "controller": controller,
            "plant": sets["sim.plant"], "duration": sets["sim.duration"],
            "mu": sets["road.mu"], "e0": sets["initial.e"], "status": "", "termination": "",
-           "completed": "", "seconds": 0.0, "problem": "",
-           "command": " ".join(command[:1] + command[1:])}
+           "completed": "", "seconds": 0.0, "problem": "", "command": " ".join(command)}
+    return row, (scenario, controller, sets, folder, command)
+
+
+def run_in_process(args, index):
+    """Run `index` through the Python package in this (worker) process."""
+    import fmpc
+    import numpy as np
+    row, (scenario, controller, sets, _, _) = new_row(args, index)
+    start = time.monotonic()
+    try:
+        loaded = fmpc.load_scenario(scenario, [f"{k}={v}" for k, v in sets.items()])
+        run = fmpc.Simulation(loaded).run(controller.replace("-", "_"))
+        metrics = json.loads(run.metrics_json(), parse_constant=reject_constant)
+        log = run.columns()
+    except fmpc.InputError as err:
+        row.update(status=2, termination="bad_input: " + str(err)[:84])
+        return row
+    except Exception as err:  # noqa: BLE001 - any other escape is the finding
+        row.update(status="exception", problem=f"{type(err).__name__}: {str(err)[:200]}")
+        return row
+    row["seconds"] = round(time.monotonic() - start, 3)
+    row["status"] = 0
+    problem, completed, termination = check_metrics(metrics)
+    if not problem:
+        bad = [k for k, v in log.items() if v.dtype.kind == "f" and not np.isfinite(v).all()]
+        problem = f"log column {bad[0]}: a non-finite number" if bad else ""
+    row.update(problem=problem, termination=termination or "", completed=completed
+               if completed is not None else "")
+    return row
+
+
+def run_process(args, index):
+    """Run `index` as its own `fmpc run` process (--fmpc BIN)."""
+    row, (_, _, _, folder, command) = new_row(args, index)
     start = time.monotonic()
     try:
         done = subprocess.run(command, capture_output=True, text=True, errors="replace",
                               timeout=args.timeout)
     except subprocess.TimeoutExpired:
-        row.update(status="timeout", problem=f"hang: no end within {args.timeout} s")
+        row.update(status="timeout", problem=f"hang: no end within {args.timeout:g} s")
         return row
     row["seconds"] = round(time.monotonic() - start, 3)
     row["status"] = done.returncode
@@ -183,13 +246,41 @@ def run_one(args, index):
     elif done.returncode != 0:
         row["problem"] = f"exit {done.returncode}: {stderr[:200]!r}"
     else:
-        problem, ends = check_results(folder)
-        row["problem"] = problem
-        if ends:
-            row["termination"] = ends[0][2]
-            row["completed"] = ends[0][1]
+        problem, completed, termination = check_results(folder)
+        row.update(problem=problem, termination=termination or "",
+                   completed=completed if completed is not None else "")
     if not row["problem"] and not args.keep:
         shutil.rmtree(folder, ignore_errors=True)  # our own folder, made by this run
+    return row
+
+
+# Test hook (python/tests/test_campaign.py): "INDEX:crash,INDEX:hang" makes the
+# worker that takes run INDEX kill itself with SIGSEGV, or sleep past any limit.
+FAULT_HOOK = "FMPC_CAMPAIGN_TEST_FAULT"
+
+
+def execute(args, index):
+    """The pool's task: one run, its row; never raises."""
+    fault = dict(f.split(":", 1) for f in os.environ.get(FAULT_HOOK, "").split(",") if f)
+    if fault.get(str(index)) == "crash":
+        os.kill(os.getpid(), signal.SIGSEGV)
+    elif fault.get(str(index)) == "hang":
+        time.sleep(3600)
+    try:
+        return (run_process if args.fmpc else run_in_process)(args, index)
+    except Exception as err:  # noqa: BLE001 - e.g. the results folder vanished
+        row, _ = new_row(args, index)
+        row.update(status="exception", problem=f"campaign: {type(err).__name__}: {err}")
+        return row
+
+
+def failed_row(args, index, reason):
+    """The row of a run whose worker died or passed the time limit."""
+    row, _ = new_row(args, index)
+    if reason.startswith("timed out"):
+        row.update(status="timeout", problem=f"hang: no end within {args.timeout:g} s")
+    else:
+        row.update(status="crash", problem=reason)
     return row
 
 
@@ -231,39 +322,56 @@ def main():
     parser.add_argument("--runs", type=int, default=200)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--first", type=int, default=0, help="index of the first run")
-    parser.add_argument("--fmpc", default=os.path.join(ROOT, "build", "bin", "fmpc"))
+    parser.add_argument("--fmpc", metavar="BIN",
+                        help="run each draw as its own process of this fmpc binary")
+    parser.add_argument("--package", default=os.path.join(ROOT, "build", "python"),
+                        help="folder holding the fmpc Python package (the pool, in-process runs)")
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "campaign"))
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--timeout", type=float, default=120.0, help="per run [s]")
     parser.add_argument("--max-duration", type=float, default=2.0,
                         help="largest sim.duration drawn [s]")
-    parser.add_argument("--keep", action="store_true", help="keep every run's folder")
+    parser.add_argument("--keep", action="store_true", help="keep every run's folder (--fmpc)")
     args = parser.parse_args()
-    if not os.access(args.fmpc, os.X_OK):
+    if args.fmpc and not os.access(args.fmpc, os.X_OK):
         sys.exit(f"campaign: no fmpc at {args.fmpc} (build it first)")
-    os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     os.environ.setdefault("FMPC_DATA_DIR", ROOT)  # also for a copied binary
+    sys.path.insert(0, os.path.abspath(args.package))
+    try:
+        import fmpc  # noqa: F401 - imported before the workers fork
+        from fmpc import study
+    except ImportError as err:
+        sys.exit(f"campaign: no fmpc Python package in {args.package} (build it first): {err}")
+    unknown = sorted(set(CONTROLLERS) - set(fmpc.controllers()) - {"open-loop"})
+    if unknown:
+        sys.exit(f"campaign: controllers {', '.join(unknown)} are not in fmpc.controllers() "
+                 f"({', '.join(fmpc.controllers())}): update FAMILIES")
+    repeat = os.path.join(os.path.dirname(os.path.abspath(args.package)), "bin", "fmpc")
+    args.repeat_with = repeat if os.path.exists(repeat) else "fmpc"
+    os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     start = time.monotonic()
     rows = []
-    indices = range(args.first, args.first + args.runs)
     # Rows are appended to runs.partial.jsonl as they come (a campaign stopped
     # by Ctrl-C or SIGTERM still writes its table of the runs done).
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
-    pool = concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs)
     with open(os.path.join(args.out, "runs.partial.jsonl"), "w", encoding="utf-8") as partial:
+        def on_row(row):
+            rows.append(row)
+            partial.write(json.dumps(row) + "\n")
+            partial.flush()
+            if len(rows) % 100 == 0:
+                print(f"campaign: {len(rows)} of {args.runs} runs, "
+                      f"{time.monotonic() - start:.0f} s", file=sys.stderr, flush=True)
+        # A process per draw (--fmpc) enforces --timeout itself; the pool's limit,
+        # later, only catches a worker stuck around it.
+        limit = args.timeout + 30 if args.fmpc else args.timeout
         try:
-            futures = [pool.submit(run_one, args, i) for i in indices]
-            for n, future in enumerate(concurrent.futures.as_completed(futures), start=1):
-                rows.append(future.result())
-                partial.write(json.dumps(rows[-1]) + "\n")
-                partial.flush()
-                if n % 100 == 0:
-                    print(f"campaign: {n} of {args.runs} runs, {time.monotonic() - start:.0f} s",
-                          file=sys.stderr, flush=True)
+            study.run_pool(range(args.first, args.first + args.runs),
+                           lambda index: execute(args, index),
+                           lambda index, reason: failed_row(args, index, reason),
+                           args.jobs, limit, on_row)
         except KeyboardInterrupt:
             print(f"campaign: stopped after {len(rows)} runs", file=sys.stderr)
-            pool.shutdown(wait=True, cancel_futures=True)
-    pool.shutdown()
     rows.sort(key=lambda r: r["run"])
     failures = write_table(args, rows, time.monotonic() - start)
     sys.exit(1 if failures else 0)
