@@ -1,50 +1,174 @@
-"""Sweep throughput against the single-run time (docs/performance.md).
+"""Sweep throughput against the single-run time (docs/performance.md, issue 13).
 
-    PYTHONPATH=build/python /usr/bin/python3 bench/sweep_bench.py [--runs 16]
+    PYTHONPATH=build/python /usr/bin/python3 bench/sweep_bench.py [--runs 64] [--repeat 3]
 
-Times `runs` sequential runs of one controller on `paper` in this process
-(the single-run time, metrics only, as --summary-only), then the same runs as
-a study on the local pool with 1 and with N workers (default: one per core;
-figures off). Parallel efficiency = (runs x single-run time) / (N x sweep
-wall time). The load average is printed too: the machine may be shared.
+One repetition, each part right after the other so that they share the
+machine's load:
+
+  single   `runs` runs of one controller on `paper` one after the other in
+           this process, each as a sweep row is made (load_scenario,
+           Simulation, run, metrics; summary only): the single-run time t1;
+  pair     the same runs split over N forked processes with no pool (each a
+           loop like `single`): what N cores give with no sweep machinery;
+  sweep    the same runs as a study (`fmpc sweep`'s run_study, figures off)
+           on the local pool with 1 and with N workers (default: one per core).
+
+Parallel efficiency = runs * t1 / (workers * sweep wall). For each sweep the
+wall time is split into where it goes: before the first task starts (study
+file, results table, forking the workers), the workers' busy time in the
+run itself and in the rest of the task (overrides, the row), their idle time
+between tasks (the parent's round trip), the tail (one worker done, the other
+still running) and after the last row (reading the table back, sqlite).
+Prints the best and the median over `--repeat` repetitions, and the load
+average (1 min) with each: the machine may be shared.
 """
 import argparse
 import json
+import multiprocessing
 import os
+import statistics
 import tempfile
 import time
 
 import fmpc
 from fmpc import _core, study
 
+CLOCK = time.perf_counter
+
+
+def one_run(controller):
+    """One row's work in process (as study.execute does): seconds in the run."""
+    sc = fmpc.load_scenario("paper", {})
+    start = CLOCK()
+    result = _core.Simulation(sc).run(controller)
+    ran = CLOCK() - start
+    study._flatten(json.loads(result.metrics_json()))
+    return ran
+
+
+def single(args):
+    start = CLOCK()
+    for _ in range(args.runs):
+        one_run(args.controller)
+    return (CLOCK() - start) / args.runs
+
+
+def _loop(controller, runs):
+    for _ in range(runs):
+        one_run(controller)
+
+
+def pair(args):
+    """Wall time of the runs split over N plain forked processes (no pool)."""
+    ctx = multiprocessing.get_context("fork")
+    shares = [args.runs // args.workers + (i < args.runs % args.workers)
+              for i in range(args.workers)]
+    start = CLOCK()
+    procs = [ctx.Process(target=_loop, args=(args.controller, n)) for n in shares]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    return CLOCK() - start
+
+
+class Trace:
+    """Times of every task in the workers (appended to a file by each worker)."""
+
+    def __init__(self, folder):
+        self.path = os.path.join(folder, "trace.txt")
+        self.original = study.execute
+
+    def __enter__(self):
+        path, original = self.path, self.original
+
+        def traced(s, run, controller):
+            begin = CLOCK()
+            row = original(s, run, controller)
+            end = CLOCK()
+            with open(path, "a", encoding="utf-8") as f:  # one short line: atomic append
+                f.write(f"{os.getpid()} {begin} {end} {row.get('wall_time_s', 0.0)}\n")
+            return row
+
+        study.execute = traced
+        return self
+
+    def __exit__(self, *_):
+        study.execute = self.original
+
+    def tasks(self):
+        with open(self.path, encoding="utf-8") as f:
+            return [(int(p), float(b), float(e), float(w))
+                    for p, b, e, w in (line.split() for line in f)]
+
+
+def sweep(args, workers, folder):
+    path = os.path.join(folder, "study.yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump({"scenario": "paper", "controllers": [args.controller], "runs": args.runs}, f)
+    with Trace(folder) as trace:
+        start = CLOCK()
+        study.run_study(path, out=os.path.join(folder, "out"), workers=workers, figures=False,
+                        progress=False)
+        wall = CLOCK() - start
+    tasks = trace.tasks()
+    first, last = min(t[1] for t in tasks), max(t[2] for t in tasks)
+    by_worker = {}
+    for pid, begin, end, _ in tasks:
+        by_worker.setdefault(pid, []).append((begin, end))
+    busy = sum(e - b for b, e in sum(by_worker.values(), []))
+    run = sum(t[3] for t in tasks)  # the C++ run's own wall_time_s
+    spans = [(min(b for b, _ in v), max(e for _, e in v)) for v in by_worker.values()]
+    idle = sum((e - b) for b, e in spans) - busy  # between a worker's tasks
+    tail = sum(last - e for _, e in spans)  # one worker finished, another not
+    return {"wall": wall, "before": first - start, "run": run, "task": busy - run,
+            "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
+
+
+def report(name, values, unit="s"):
+    best, median = min(values), statistics.median(values)
+    return f"{name}: best {best:.3f} {unit}, median {median:.3f} {unit}"
+
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=16)
+    parser.add_argument("--runs", type=int, default=64)
+    parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--controller", default=next(iter(fmpc.controllers())))
     args = parser.parse_args()
-    sc = fmpc.load_scenario("paper")
-    _core.Simulation(sc).run(args.controller)  # warm up (page cache, imports)
-    start = time.perf_counter()
-    for _ in range(args.runs):
-        _core.Simulation(fmpc.load_scenario("paper")).run(args.controller)
-    single = (time.perf_counter() - start) / args.runs
-    print(f"load average {os.getloadavg()[0]:.2f}; single run ({args.controller}, paper): "
-          f"{single:.3f} s")
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "study.yaml")
-        with open(path, "w") as f:
-            json.dump({"scenario": "paper", "controllers": [args.controller], "runs": args.runs}, f)
+    one_run(args.controller)  # warm up (page cache, imports)
+    results = {"single": [], "pair": [], 1: [], args.workers: []}
+    for rep in range(args.repeat):
+        load = os.getloadavg()[0]
+        t1 = single(args)
+        results["single"].append(t1)
+        t_pair = pair(args)
+        results["pair"].append(t_pair)
+        line = [f"rep {rep}: load {load:.2f}; single run {t1:.4f} s; "
+                f"{args.workers} plain processes {args.runs * t1 / (args.workers * t_pair):.1%}"]
         for workers in sorted({1, args.workers}):
-            start = time.perf_counter()
-            study.run_study(path, out=os.path.join(tmp, f"w{workers}"), workers=workers,
-                            figures=False, progress=False)
-            wall = time.perf_counter() - start
-            efficiency = args.runs * single / (workers * wall)
-            print(f"workers {workers}: {args.runs} runs in {wall:.2f} s = "
-                  f"{args.runs / wall / workers:.2f} runs/s per core, parallel efficiency "
-                  f"{100 * efficiency:.0f} % (load average {os.getloadavg()[0]:.2f})")
+            with tempfile.TemporaryDirectory() as tmp:
+                s = sweep(args, workers, tmp)
+            s["efficiency"] = args.runs * t1 / (workers * s["wall"])
+            s["load"] = os.getloadavg()[0]
+            results[workers].append(s)
+            line.append(f"  {workers} worker(s): {s['wall']:.2f} s, {s['efficiency']:.1%} "
+                        f"(load {s['load']:.2f}); per worker: before {s['before']:.3f}, "
+                        f"run {s['run'] / workers:.3f}, rest of task {s['task'] / workers:.3f}, "
+                        f"idle {s['idle'] / workers:.3f}, tail {s['tail'] / workers:.3f}, "
+                        f"after {s['after']:.3f} s")
+        print("\n".join(line), flush=True)
+    print(f"\n{args.runs} runs of {args.controller} on paper, {args.repeat} repetitions")
+    print(report("single run", results["single"]))
+    effs = [args.runs * t / (args.workers * p) for t, p in zip(results["single"], results["pair"])]
+    print(report(f"{args.workers} plain processes, efficiency", [100 * e for e in effs], "%"))
+    for workers in sorted({1, args.workers}):
+        rows = results[workers]
+        print(report(f"sweep, {workers} worker(s), efficiency",
+                     [100 * r["efficiency"] for r in rows], "%") +
+              f"; runs/s per core: best {max(args.runs / r['wall'] / workers for r in rows):.2f}"
+              f"; load {min(r['load'] for r in rows):.2f}-{max(r['load'] for r in rows):.2f}")
 
 
 if __name__ == "__main__":

@@ -19,9 +19,12 @@ Design choices:
 - Draws are a function of (seed, run) only (numpy's default_rng([seed, run])),
   so a run's overrides do not depend on the order runs execute in, the worker
   count or resuming.
-- The local pool is one long-lived forked process per worker, each given one
-  task at a time: a worker that dies (a crash, a kill) or passes --timeout
-  fails exactly the task it held, with the reason, and is replaced.
+- The local pool (run_pool, also the closed-loop campaign's) is one
+  long-lived forked process per worker, each holding at most two tasks (the
+  running one and the next, while more are pending than there are workers):
+  a worker that dies (a crash, a kill) or passes --timeout fails exactly the
+  task it was running, with the reason, and is replaced; the task queued
+  behind it runs elsewhere.
 - On Dask (--dask ADDRESS) every task is one dask task; a task whose worker
   dies is retried by Dask and, if it keeps killing workers, recorded failed
   (KilledWorker). --timeout is not enforced there.
