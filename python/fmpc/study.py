@@ -400,6 +400,10 @@ def write_sqlite(out, columns, rows):
     if os.path.exists(temp):
         os.remove(temp)
     db = sqlite3.connect(temp)
+    # A scratch file renamed when complete, rebuilt from results.csv by every
+    # sweep: no journal and no fsync (the commit's fsync was most of its time).
+    db.execute("PRAGMA journal_mode = OFF")
+    db.execute("PRAGMA synchronous = OFF")
     quoted = ", ".join('"' + c.replace('"', '""') + '"' for c in columns)
     db.execute(f"CREATE TABLE results ({quoted}, PRIMARY KEY (run, controller))")
     db.executemany(f"INSERT OR REPLACE INTO results VALUES ({', '.join('?' * len(columns))})",
