@@ -27,6 +27,8 @@ import json
 import multiprocessing
 import os
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 
@@ -121,8 +123,20 @@ def sweep(args, workers, folder):
     spans = [(min(b for b, _ in v), max(e for _, e in v)) for v in by_worker.values()]
     idle = sum((e - b) for b, e in spans) - busy  # between a worker's tasks
     tail = sum(last - e for _, e in spans)  # one worker finished, another not
-    return {"wall": wall, "before": first - start, "run": run, "task": busy - run,
+    return {"wall": wall, "span": last - first, "before": first - start, "run": run, "task": busy - run,
             "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
+
+
+def cli(args, folder):
+    """Wall time of the whole `fmpc sweep` command (python3 -m fmpc.study, as
+    `fmpc sweep` execs it): the sweep plus the interpreter's start and imports."""
+    path = os.path.join(folder, "study.yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump({"scenario": "paper", "controllers": [args.controller], "runs": args.runs}, f)
+    start = CLOCK()
+    subprocess.run([sys.executable, "-m", "fmpc.study", path, "--out", os.path.join(folder, "o"),
+                    "--workers", str(args.workers), "--no-figures", "--quiet"], check=True)
+    return CLOCK() - start
 
 
 def report(name, values, unit="s"):
@@ -138,7 +152,7 @@ def main():
     parser.add_argument("--controller", default=next(iter(fmpc.controllers())))
     args = parser.parse_args()
     one_run(args.controller)  # warm up (page cache, imports)
-    results = {"single": [], "pair": [], 1: [], args.workers: []}
+    results = {"single": [], "pair": [], "cli": [], 1: [], args.workers: []}
     for rep in range(args.repeat):
         load = os.getloadavg()[0]
         t1 = single(args)
@@ -153,11 +167,18 @@ def main():
             s["efficiency"] = args.runs * t1 / (workers * s["wall"])
             s["load"] = os.getloadavg()[0]
             results[workers].append(s)
+            s["steady"] = args.runs * t1 / (workers * s["span"])
             line.append(f"  {workers} worker(s): {s['wall']:.2f} s, {s['efficiency']:.1%} "
+                        f"(first task to last row: {s['steady']:.1%}) "
                         f"(load {s['load']:.2f}); per worker: before {s['before']:.3f}, "
                         f"run {s['run'] / workers:.3f}, rest of task {s['task'] / workers:.3f}, "
                         f"idle {s['idle'] / workers:.3f}, tail {s['tail'] / workers:.3f}, "
                         f"after {s['after']:.3f} s")
+        with tempfile.TemporaryDirectory() as tmp:
+            wall = cli(args, tmp)
+        results["cli"].append(args.runs * t1 / (args.workers * wall))
+        line.append(f"  fmpc sweep --workers {args.workers} (the whole command): {wall:.2f} s, "
+                    f"{results['cli'][-1]:.1%} (load {os.getloadavg()[0]:.2f})")
         print("\n".join(line), flush=True)
     print(f"\n{args.runs} runs of {args.controller} on paper, {args.repeat} repetitions")
     print(report("single run", results["single"]))
@@ -169,6 +190,10 @@ def main():
                      [100 * r["efficiency"] for r in rows], "%") +
               f"; runs/s per core: best {max(args.runs / r['wall'] / workers for r in rows):.2f}"
               f"; load {min(r['load'] for r in rows):.2f}-{max(r['load'] for r in rows):.2f}")
+        print(report(f"  first task to last row, {workers} worker(s), efficiency",
+                     [100 * r["steady"] for r in rows], "%"))
+    print(report(f"fmpc sweep --workers {args.workers}, efficiency",
+                 [100 * e for e in results["cli"]], "%"))
 
 
 if __name__ == "__main__":

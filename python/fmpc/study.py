@@ -232,7 +232,7 @@ class _Slot:
         self.tasks.append(task)
         self.conn.send(task)
 
-    def stop(self, kill=False):
+    def signal_stop(self, kill=False):
         try:
             if kill:
                 self.process.kill()
@@ -240,10 +240,16 @@ class _Slot:
                 self.conn.send(None)
         except (OSError, BrokenPipeError):
             pass
+
+    def join(self):
         self.process.join(5)
         if self.process.is_alive():
             self.process.kill()
             self.process.join()
+
+    def stop(self, kill=False):
+        self.signal_stop(kill)
+        self.join()
 
 
 def _death(process):
@@ -302,8 +308,10 @@ def run_pool(tasks, execute, failed_row, workers, timeout, on_row):
                 elif timeout and now - s.started > timeout:
                     replace(i, f"timed out after {timeout:g} s")
     finally:
+        for s in slots:  # all told first: they exit side by side
+            s.signal_stop(kill=bool(s.tasks))
         for s in slots:
-            s.stop(kill=bool(s.tasks))
+            s.join()
 
 
 def run_local(study, tasks, workers, timeout, on_row):
