@@ -139,6 +139,75 @@ def cli(args, folder):
     return CLOCK() - start
 
 
+def _cpu(fn, repeat):
+    """CPU seconds of one call of fn (this process), the median of `repeat`."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def pieces(args):
+    """The pieces of a sweep, each alone, in CPU time (steady under load)."""
+    import pickle
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "study.yaml")
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump({"scenario": "paper", "controllers": [args.controller], "runs": args.runs}, f)
+        st = study.load_study(path)
+        sc = fmpc.load_scenario("paper", {})
+        sim = _core.Simulation(sc)
+        result = sim.run(args.controller)
+        row = study.execute(st, 0, args.controller)
+        results = study.Results(tmp, st)
+        rows = [dict(row, run=i) for i in range(args.runs)]
+        ctx = multiprocessing.get_context("fork")
+
+        def fork_one():
+            p = ctx.Process(target=lambda: None)
+            p.start()
+            p.join()
+        per_run = {
+            "load_scenario (the paper file and its vehicle)": _cpu(
+                lambda: fmpc.load_scenario("paper", {}), 20),
+            "Simulation (reference: path, speed profile)": _cpu(
+                lambda: _core.Simulation(sc), 20),
+            "the run (C++)": _cpu(lambda: sim.run(args.controller), 5),
+            "metrics to a row (JSON, flatten)": _cpu(
+                lambda: study._flatten(json.loads(result.metrics_json())), 50),
+            "run_overrides (the draw)": _cpu(lambda: study.run_overrides(st, 7), 50),
+            "pickling the task and the row, both ways": _cpu(
+                lambda: pickle.loads(pickle.dumps(row)) and pickle.loads(pickle.dumps((7, "x"))),
+                50),
+            "results.csv: one row written and flushed": _cpu(lambda: results.add(row), 50),
+        }
+        results.close()
+        fixed = {
+            "python3 -m fmpc.study: interpreter, numpy, fmpc, yaml (wall)": _wall_startup(),
+            "load_study (the study file)": _cpu(lambda: study.load_study(path), 5),
+            "forking a worker (start and join)": _wall(fork_one, 5),
+            f"read_results + write_sqlite ({args.runs} rows)": _cpu(
+                lambda: study.write_sqlite(tmp, results.columns, rows), 5),
+        }
+    return per_run, fixed
+
+
+def _wall(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = CLOCK()
+        fn()
+        times.append(CLOCK() - start)
+    return min(times)
+
+
+def _wall_startup():
+    return _wall(lambda: subprocess.run([sys.executable, "-c", "import fmpc.study, yaml"],
+                                        check=True), 3)
+
+
 def report(name, values, unit="s"):
     best, median = min(values), statistics.median(values)
     return f"{name}: best {best:.3f} {unit}, median {median:.3f} {unit}"
@@ -150,8 +219,18 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--controller", default=next(iter(fmpc.controllers())))
+    parser.add_argument("--pieces-only", action="store_true", help="the pieces' CPU times only")
     args = parser.parse_args()
     one_run(args.controller)  # warm up (page cache, imports)
+    per_run, fixed = pieces(args)
+    print(f"load {os.getloadavg()[0]:.2f}; per run (CPU ms, median):")
+    for name, seconds in per_run.items():
+        print(f"  {1e3 * seconds:9.3f}  {name}")
+    print("once per sweep (ms):")
+    for name, seconds in fixed.items():
+        print(f"  {1e3 * seconds:9.3f}  {name}")
+    if args.pieces_only:
+        return
     results = {"single": [], "pair": [], "cli": [], 1: [], args.workers: []}
     for rep in range(args.repeat):
         load = os.getloadavg()[0]
