@@ -348,6 +348,7 @@ def main():
                  f"({', '.join(fmpc.controllers())}): update FAMILIES")
     repeat = os.path.join(os.path.dirname(os.path.abspath(args.package)), "bin", "fmpc")
     args.repeat_with = repeat if os.path.exists(repeat) else "fmpc"
+    args.out = os.path.abspath(args.out)  # the repeat command lines work from anywhere
     os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     start = time.monotonic()
     rows = []
