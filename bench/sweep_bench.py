@@ -13,7 +13,10 @@ machine's load:
   sweep    the same runs as a study (`fmpc sweep`'s run_study, figures off)
            on the local pool with 1 and with N workers (default: one per core).
 
-Parallel efficiency = runs * t1 / (workers * sweep wall). For each sweep the
+Parallel efficiency = runs * t1 / (workers * sweep wall). On a loaded
+machine the wall times mean little; the CPU efficiency (runs x CPU seconds
+of a single run / CPU seconds of the whole sweep, driver and workers) shows
+what the sweep machinery costs whatever the load. For each sweep the
 wall time is split into where it goes: before the first task starts (study
 file, results table, forking the workers), the workers' busy time in the
 run itself and in the rest of the task (overrides, the row), their idle time
@@ -26,6 +29,7 @@ import argparse
 import json
 import multiprocessing
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -48,11 +52,18 @@ def one_run(controller):
     return ran
 
 
+def _cpu_now():
+    """CPU seconds of this process and of its waited-for children so far."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
+
+
 def single(args):
-    start = CLOCK()
+    """(wall, CPU) seconds per run, one after the other in this process."""
+    start, cpu = CLOCK(), _cpu_now()
     for _ in range(args.runs):
         one_run(args.controller)
-    return (CLOCK() - start) / args.runs
+    return (CLOCK() - start) / args.runs, (_cpu_now() - cpu) / args.runs
 
 
 def _loop(controller, runs):
@@ -109,10 +120,10 @@ def sweep(args, workers, folder):
     with open(path, "w", encoding="utf-8") as f:
         json.dump({"scenario": "paper", "controllers": [args.controller], "runs": args.runs}, f)
     with Trace(folder) as trace:
-        start = CLOCK()
+        start, cpu = CLOCK(), _cpu_now()
         study.run_study(path, out=os.path.join(folder, "out"), workers=workers, figures=False,
                         progress=False)
-        wall = CLOCK() - start
+        wall, cpu = CLOCK() - start, _cpu_now() - cpu
     tasks = trace.tasks()
     first, last = min(t[1] for t in tasks), max(t[2] for t in tasks)
     by_worker = {}
@@ -123,7 +134,7 @@ def sweep(args, workers, folder):
     spans = [(min(b for b, _ in v), max(e for _, e in v)) for v in by_worker.values()]
     idle = sum((e - b) for b, e in spans) - busy  # between a worker's tasks
     tail = sum(last - e for _, e in spans)  # one worker finished, another not
-    return {"wall": wall, "span": last - first, "before": first - start, "run": run, "task": busy - run,
+    return {"wall": wall, "cpu": cpu, "span": last - first, "before": first - start, "run": run, "task": busy - run,
             "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
 
 
@@ -234,7 +245,7 @@ def main():
     results = {"single": [], "pair": [], "cli": [], 1: [], args.workers: []}
     for rep in range(args.repeat):
         load = os.getloadavg()[0]
-        t1 = single(args)
+        t1, c1 = single(args)
         results["single"].append(t1)
         t_pair = pair(args)
         results["pair"].append(t_pair)
@@ -247,8 +258,10 @@ def main():
             s["load"] = os.getloadavg()[0]
             results[workers].append(s)
             s["steady"] = args.runs * t1 / (workers * s["span"])
+            s["cpu_efficiency"] = args.runs * c1 / s["cpu"]
             line.append(f"  {workers} worker(s): {s['wall']:.2f} s, {s['efficiency']:.1%} "
-                        f"(first task to last row: {s['steady']:.1%}) "
+                        f"(first task to last row: {s['steady']:.1%}; CPU: "
+                        f"{s['cpu_efficiency']:.1%} of {s['cpu']:.2f} s) "
                         f"(load {s['load']:.2f}); per worker: before {s['before']:.3f}, "
                         f"run {s['run'] / workers:.3f}, rest of task {s['task'] / workers:.3f}, "
                         f"idle {s['idle'] / workers:.3f}, tail {s['tail'] / workers:.3f}, "
@@ -271,6 +284,8 @@ def main():
               f"; load {min(r['load'] for r in rows):.2f}-{max(r['load'] for r in rows):.2f}")
         print(report(f"  first task to last row, {workers} worker(s), efficiency",
                      [100 * r["steady"] for r in rows], "%"))
+        print(report(f"  CPU, {workers} worker(s): the runs' share of the sweep's CPU time",
+                     [100 * r["cpu_efficiency"] for r in rows], "%"))
     print(report(f"fmpc sweep --workers {args.workers}, efficiency",
                  [100 * e for e in results["cli"]], "%"))
 

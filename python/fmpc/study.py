@@ -44,8 +44,6 @@ import sqlite3
 import sys
 import time
 
-import numpy as np
-
 STUDY_KEYS = ("scenario", "controllers", "set", "grid", "random", "runs", "seed")
 FIXED_COLUMNS = ("run", "controller")
 STATUS_COLUMNS = ("status", "error")
@@ -150,6 +148,9 @@ def run_overrides(study, run):
         point, i = divmod(point, len(options))
         values[key] = options[i]
     values = {k: values[k] for k in study["grid"]}
+    if not study["random"]:
+        return values
+    import numpy as np  # only for random draws: numpy is most of the driver's start-up
     rng = np.random.default_rng([study["seed"], run])
     for key, law in study["random"].items():
         (kind, (a, b)), = law.items()
@@ -426,6 +427,7 @@ def write_figures(out, study, rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
     folder = os.path.join(out, "figures")
     os.makedirs(folder, exist_ok=True)
     ok = [r for r in rows if r["status"] == "ok"]
@@ -529,6 +531,8 @@ def run_study(study_path, out=None, workers=None, dask=None, timeout=None, figur
         results.add(row)
         bar.update(results)
 
+    if study["random"]:
+        import numpy  # noqa: F401 - once, before the workers fork, not in each
     try:
         if dask:
             run_dask(study, tasks, dask, on_row)
