@@ -96,11 +96,11 @@ class Trace:
         path, original = self.path, self.original
 
         def traced(s, run, controller):
-            begin = CLOCK()
+            begin, cpu = CLOCK(), time.process_time()
             row = original(s, run, controller)
-            end = CLOCK()
+            end, cpu = CLOCK(), time.process_time() - cpu
             with open(path, "a", encoding="utf-8") as f:  # one short line: atomic append
-                f.write(f"{os.getpid()} {begin} {end} {row.get('wall_time_s', 0.0)}\n")
+                f.write(f"{os.getpid()} {begin} {end} {row.get('wall_time_s', 0.0)} {cpu}\n")
             return row
 
         study.execute = traced
@@ -111,8 +111,8 @@ class Trace:
 
     def tasks(self):
         with open(self.path, encoding="utf-8") as f:
-            return [(int(p), float(b), float(e), float(w))
-                    for p, b, e, w in (line.split() for line in f)]
+            return [(int(p), float(b), float(e), float(w), float(c))
+                    for p, b, e, w, c in (line.split() for line in f)]
 
 
 def sweep(args, workers, folder):
@@ -127,14 +127,15 @@ def sweep(args, workers, folder):
     tasks = trace.tasks()
     first, last = min(t[1] for t in tasks), max(t[2] for t in tasks)
     by_worker = {}
-    for pid, begin, end, _ in tasks:
+    for pid, begin, end, _, _ in tasks:
         by_worker.setdefault(pid, []).append((begin, end))
     busy = sum(e - b for b, e in sum(by_worker.values(), []))
     run = sum(t[3] for t in tasks)  # the C++ run's own wall_time_s
     spans = [(min(b for b, _ in v), max(e for _, e in v)) for v in by_worker.values()]
     idle = sum((e - b) for b, e in spans) - busy  # between a worker's tasks
     tail = sum(last - e for _, e in spans)  # one worker finished, another not
-    return {"wall": wall, "cpu": cpu, "span": last - first, "before": first - start, "run": run, "task": busy - run,
+    task_cpu = sum(t[4] for t in tasks) / len(tasks)  # a task's CPU in its worker
+    return {"wall": wall, "cpu": cpu, "task_cpu": task_cpu, "span": last - first, "before": first - start, "run": run, "task": busy - run,
             "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
 
 
@@ -231,7 +232,10 @@ def main():
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--controller", default=next(iter(fmpc.controllers())))
     parser.add_argument("--pieces-only", action="store_true", help="the pieces' CPU times only")
+    parser.add_argument("--depth", type=int, default=study.PIPELINE_DEPTH,
+                        help="tasks a worker holds at once (1: no pipeline, as before)")
     args = parser.parse_args()
+    study.PIPELINE_DEPTH = args.depth
     one_run(args.controller)  # warm up (page cache, imports)
     per_run, fixed = pieces(args)
     print(f"load {os.getloadavg()[0]:.2f}; per run (CPU ms, median):")
@@ -261,7 +265,8 @@ def main():
             s["cpu_efficiency"] = args.runs * c1 / s["cpu"]
             line.append(f"  {workers} worker(s): {s['wall']:.2f} s, {s['efficiency']:.1%} "
                         f"(first task to last row: {s['steady']:.1%}; CPU: "
-                        f"{s['cpu_efficiency']:.1%} of {s['cpu']:.2f} s) "
+                        f"{s['cpu_efficiency']:.1%} of {s['cpu']:.2f} s; a task's CPU in "
+                        f"its worker {s['task_cpu'] / c1:.1%} of a single run's) "
                         f"(load {s['load']:.2f}); per worker: before {s['before']:.3f}, "
                         f"run {s['run'] / workers:.3f}, rest of task {s['task'] / workers:.3f}, "
                         f"idle {s['idle'] / workers:.3f}, tail {s['tail'] / workers:.3f}, "

@@ -3,6 +3,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -127,3 +128,27 @@ def test_shipped_studies_load_and_their_overrides_are_valid_keys():
         for run in (0, sweep.run_count(study) - 1):
             overrides = {**study["set"], **sweep.run_overrides(study, run)}
             fmpc.load_scenario(study["scenario"], overrides)  # raises InputError on a bad key
+
+
+def _toy_task(task):
+    """run_pool's task for the test below: 3 crashes, 6 hangs, others echo."""
+    if task == 3:
+        os.kill(os.getpid(), 9)
+    if task == 6:
+        time.sleep(60)
+    return {"task": task, "pid": os.getpid()}
+
+
+def test_the_pool_pipelines_and_a_dead_or_hung_worker_fails_only_its_task():
+    # 12 tasks on 2 workers: each worker holds two while more than 2 wait, so
+    # a crash (3) and a hang (6) each have a task queued behind them, which
+    # must still run, once, elsewhere.
+    rows = []
+    sweep.run_pool(range(12), _toy_task, lambda task, reason: {"task": task, "failed": reason},
+                   2, 1.0, rows.append)
+    by_task = {r["task"]: r for r in rows}
+    assert len(rows) == 12 and sorted(by_task) == list(range(12))
+    assert by_task[3]["failed"] == "worker died (signal 9)"
+    assert by_task[6]["failed"] == "timed out after 1 s"
+    assert all("pid" in r for t, r in by_task.items() if t not in (3, 6))
+    assert len({r["pid"] for r in rows if "pid" in r}) >= 3  # two workers were replaced
