@@ -221,7 +221,9 @@ def _wall_startup():
 
 
 def report(name, values, unit="s"):
-    best, median = min(values), statistics.median(values)
+    """Best (least time, highest percentage) and median of the repetitions."""
+    best = max(values) if unit == "%" else min(values)
+    median = statistics.median(values)
     return f"{name}: best {best:.3f} {unit}, median {median:.3f} {unit}"
 
 
