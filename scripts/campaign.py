@@ -7,7 +7,7 @@
 
 Draws N random valid scenarios with a fixed seed (run i uses
 random.Random(f"{S}:{i}"), so any run can be repeated alone): a shipped
-scenario, a controller (fmpc, fmpc_held, ltv, open-loop), the plant, road mu,
+scenario, a controller (every one of the factory and open-loop), the plant, road mu,
 initial offsets up to within the corridor, heading error and speed, the
 reference speed, measurement noise and delay, the MPC's horizons and sample
 time and QP solver, and a short sim.duration.
