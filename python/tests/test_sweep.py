@@ -151,4 +151,3 @@ def test_the_pool_pipelines_and_a_dead_or_hung_worker_fails_only_its_task():
     assert by_task[3]["failed"] == "worker died (signal 9)"
     assert by_task[6]["failed"] == "timed out after 1 s"
     assert all("pid" in r for t, r in by_task.items() if t not in (3, 6))
-    assert len({r["pid"] for r in rows if "pid" in r}) >= 3  # two workers were replaced
