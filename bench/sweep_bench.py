@@ -135,8 +135,8 @@ def sweep(args, workers, folder):
     idle = sum((e - b) for b, e in spans) - busy  # between a worker's tasks
     tail = sum(last - e for _, e in spans)  # one worker finished, another not
     task_cpu = sum(t[4] for t in tasks) / len(tasks)  # a task's CPU in its worker
-    return {"wall": wall, "cpu": cpu, "task_cpu": task_cpu, "span": last - first, "before": first - start, "run": run, "task": busy - run,
-            "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
+    return {"wall": wall, "cpu": cpu, "task_cpu": task_cpu, "span": last - first,
+            "before": first - start, "run": run, "task": busy - run, "idle": idle, "tail": tail, "after": start + wall - last, "workers": len(by_worker)}
 
 
 def cli(args, folder):

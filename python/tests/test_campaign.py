@@ -61,5 +61,5 @@ def test_a_crashing_fmpc_process_is_a_failure_with_its_command_line(tmp_path):
     proc, rows = campaign(tmp_path, "--fmpc", fake)
     assert proc.returncode == 1
     assert rows[3]["problem"].startswith("exit -11") and rows[3]["command"].startswith(str(fake))
-    assert f"FAILED run 3: exit -11" in proc.stdout
+    assert "FAILED run 3: exit -11" in proc.stdout
     assert sum(bool(r["problem"]) for r in rows.values()) == 1
