@@ -346,6 +346,9 @@ def main():
     if unknown:
         sys.exit(f"campaign: controllers {', '.join(unknown)} are not in fmpc.controllers() "
                  f"({', '.join(fmpc.controllers())}): update FAMILIES")
+    undrawn = sorted(set(fmpc.controllers()) - set(CONTROLLERS))
+    if undrawn:
+        print(f"campaign: not drawn (add them to FAMILIES): {', '.join(undrawn)}", file=sys.stderr)
     repeat = os.path.join(os.path.dirname(os.path.abspath(args.package)), "bin", "fmpc")
     args.repeat_with = repeat if os.path.exists(repeat) else "fmpc"
     args.out = os.path.abspath(args.out)  # the repeat command lines work from anywhere
