@@ -19,15 +19,19 @@ Design choices:
 - Draws are a function of (seed, run) only (numpy's default_rng([seed, run])),
   so a run's overrides do not depend on the order runs execute in, the worker
   count or resuming.
-- The local pool is one long-lived forked process per worker, each given one
-  task at a time: a worker that dies (a crash, a kill) or passes --timeout
-  fails exactly the task it held, with the reason, and is replaced.
+- The local pool (run_pool, also the closed-loop campaign's) is one
+  long-lived forked process per worker, each holding at most two tasks (the
+  running one and the next, while more are pending than there are workers):
+  a worker that dies (a crash, a kill) or passes --timeout fails exactly the
+  task it was running, with the reason, and is replaced; the task queued
+  behind it runs elsewhere.
 - On Dask (--dask ADDRESS) every task is one dask task; a task whose worker
   dies is retried by Dask and, if it keeps killing workers, recorded failed
   (KilledWorker). --timeout is not enforced there.
 """
 
 import argparse
+import collections
 import csv
 import hashlib
 import json
@@ -39,8 +43,6 @@ import signal
 import sqlite3
 import sys
 import time
-
-import numpy as np
 
 STUDY_KEYS = ("scenario", "controllers", "set", "grid", "random", "runs", "seed")
 FIXED_COLUMNS = ("run", "controller")
@@ -146,6 +148,9 @@ def run_overrides(study, run):
         point, i = divmod(point, len(options))
         values[key] = options[i]
     values = {k: values[k] for k in study["grid"]}
+    if not study["random"]:
+        return values
+    import numpy as np  # only for random draws: numpy is most of the driver's start-up
     rng = np.random.default_rng([study["seed"], run])
     for key, law in study["random"].items():
         (kind, (a, b)), = law.items()
@@ -196,25 +201,39 @@ def _execute_task(args):
 
 # ---- the local pool ------------------------------------------------------------
 
-def _worker(conn, study):
+# Tasks a worker holds at once while more are pending than there are workers:
+# the next task waits in the worker's pipe, so a worker never idles for the
+# parent's round trip (receiving a row, writing it, sending the next task).
+PIPELINE_DEPTH = 2
+
+
+def _worker(conn, execute):
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides
     while True:
         task = conn.recv()
         if task is None:
             return
-        conn.send(execute(study, *task))
+        conn.send(execute(task))
 
 
 class _Slot:
-    def __init__(self, ctx, study):
+    """One forked worker and the tasks sent to it, oldest (the running one) first."""
+
+    def __init__(self, ctx, execute):
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker, args=(child, study), daemon=True)
+        self.process = ctx.Process(target=_worker, args=(child, execute), daemon=True)
         self.process.start()
         child.close()
-        self.task = None
-        self.started = 0.0
+        self.tasks = collections.deque()
+        self.started = 0.0  # when the oldest task started (the previous one's row came)
 
-    def stop(self, kill=False):
+    def send(self, task, now):
+        if not self.tasks:
+            self.started = now
+        self.tasks.append(task)
+        self.conn.send(task)
+
+    def signal_stop(self, kill=False):
         try:
             if kill:
                 self.process.kill()
@@ -222,61 +241,90 @@ class _Slot:
                 self.conn.send(None)
         except (OSError, BrokenPipeError):
             pass
+
+    def join(self):
         self.process.join(5)
         if self.process.is_alive():
             self.process.kill()
             self.process.join()
+
+    def stop(self, kill=False):
+        self.signal_stop(kill)
+        self.join()
+
+
+def _death(process):
+    process.join(1)
+    code = process.exitcode
+    if code is not None and code < 0:
+        return f"worker died (signal {-code})"
+    return f"worker died (exit status {code})"
+
+
+def run_pool(tasks, execute, failed_row, workers, timeout, on_row):
+    """Runs execute(task) -> row for every task on `workers` forked processes
+    and calls on_row(row) in the parent as each ends. A worker that dies or
+    holds a task past `timeout` seconds is killed: that task's row is
+    failed_row(task, reason), the tasks queued behind it go back to the front,
+    and a new worker takes its place. `execute` must never raise."""
+    ctx = multiprocessing.get_context("fork")
+    pending = collections.deque(tasks)
+    slots = [_Slot(ctx, execute) for _ in range(max(1, min(workers, len(pending))))]
+
+    def replace(i, reason):
+        s = slots[i]
+        on_row(failed_row(s.tasks.popleft(), reason))
+        pending.extendleft(reversed(s.tasks))
+        s.stop(kill=True)
+        slots[i] = _Slot(ctx, execute)
+
+    try:
+        while pending or any(s.tasks for s in slots):
+            now = time.monotonic()
+            for s in slots:  # one task each first, then the pipeline's second
+                if not s.tasks and pending:
+                    s.send(pending.popleft(), now)
+            for s in slots:
+                if len(s.tasks) < PIPELINE_DEPTH and len(pending) > len(slots):
+                    s.send(pending.popleft(), now)
+            busy = [s for s in slots if s.tasks]
+            ready = multiprocessing.connection.wait(
+                [s.conn for s in busy] + [s.process.sentinel for s in busy],
+                timeout=min(0.5, timeout / 4) if timeout else 0.5)
+            now = time.monotonic()
+            for i, s in enumerate(slots):
+                if not s.tasks:
+                    continue
+                if s.conn in ready:
+                    try:
+                        row = s.conn.recv()
+                    except (EOFError, OSError):
+                        replace(i, _death(s.process))
+                        continue
+                    s.tasks.popleft()
+                    s.started = now
+                    on_row(row)
+                elif s.process.sentinel in ready:
+                    replace(i, _death(s.process))
+                elif timeout and now - s.started > timeout:
+                    replace(i, f"timed out after {timeout:g} s")
+    finally:
+        for s in slots:  # all told first: they exit side by side
+            s.signal_stop(kill=bool(s.tasks))
+        for s in slots:
+            s.join()
+
+
+def run_local(study, tasks, workers, timeout, on_row):
+    """Runs a study's (run, controller) tasks on the local pool."""
+    run_pool(tasks, lambda task: execute(study, *task),
+             lambda task, reason: _failed_row(study, task, reason), workers, timeout, on_row)
 
 
 def _failed_row(study, task, reason):
     run, controller = task
     return {"run": run, "controller": controller, **run_overrides(study, run), "status": "failed",
             "error": reason}
-
-
-def run_local(study, tasks, workers, timeout, on_row):
-    """Runs tasks on `workers` forked processes; calls on_row(row) per task."""
-    ctx = multiprocessing.get_context("fork")
-    pending = list(tasks)
-    slots = [_Slot(ctx, study) for _ in range(max(1, min(workers, len(pending))))]
-    try:
-        while pending or any(s.task is not None for s in slots):
-            for s in slots:
-                if s.task is None and pending:
-                    s.task, s.started = pending.pop(0), time.monotonic()
-                    s.conn.send(s.task)
-            busy = [s for s in slots if s.task is not None]
-            ready = multiprocessing.connection.wait(
-                [s.conn for s in busy] + [s.process.sentinel for s in busy],
-                timeout=min(0.5, timeout / 4) if timeout else 0.5)
-            now = time.monotonic()
-            for i, s in enumerate(slots):
-                if s.task is None:
-                    continue
-                row = None
-                if s.conn in ready:
-                    try:
-                        row = s.conn.recv()
-                    except (EOFError, OSError):
-                        row = None
-                if row is None and (s.process.sentinel in ready or s.conn in ready):
-                    s.process.join(1)
-                    code = s.process.exitcode
-                    reason = f"worker died (signal {-code})" if code is not None and code < 0 \
-                        else f"worker died (exit status {code})"
-                    row = _failed_row(study, s.task, reason)
-                    s.stop(kill=True)
-                    slots[i] = s = _Slot(ctx, study)
-                elif row is None and timeout and now - s.started > timeout:
-                    row = _failed_row(study, s.task, f"timed out after {timeout:g} s")
-                    s.stop(kill=True)
-                    slots[i] = s = _Slot(ctx, study)
-                if row is not None:
-                    s.task = None
-                    on_row(row)
-    finally:
-        for s in slots:
-            s.stop(kill=s.task is not None)
 
 
 def run_dask(study, tasks, address, on_row):
@@ -361,6 +409,10 @@ def write_sqlite(out, columns, rows):
     if os.path.exists(temp):
         os.remove(temp)
     db = sqlite3.connect(temp)
+    # A scratch file renamed when complete, rebuilt from results.csv by every
+    # sweep: no journal and no fsync (the commit's fsync was most of its time).
+    db.execute("PRAGMA journal_mode = OFF")
+    db.execute("PRAGMA synchronous = OFF")
     quoted = ", ".join('"' + c.replace('"', '""') + '"' for c in columns)
     db.execute(f"CREATE TABLE results ({quoted}, PRIMARY KEY (run, controller))")
     db.executemany(f"INSERT OR REPLACE INTO results VALUES ({', '.join('?' * len(columns))})",
@@ -375,6 +427,7 @@ def write_figures(out, study, rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
     folder = os.path.join(out, "figures")
     os.makedirs(folder, exist_ok=True)
     ok = [r for r in rows if r["status"] == "ok"]
@@ -478,6 +531,8 @@ def run_study(study_path, out=None, workers=None, dask=None, timeout=None, figur
         results.add(row)
         bar.update(results)
 
+    if study["random"]:
+        import numpy  # noqa: F401 - once, before the workers fork, not in each
     try:
         if dask:
             run_dask(study, tasks, dask, on_row)
