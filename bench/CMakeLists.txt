@@ -3,7 +3,7 @@ find_package(benchmark REQUIRED)
 file(GLOB FMPC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(FMPC_BENCH_SOURCES)
   add_executable(fmpc_bench ${FMPC_BENCH_SOURCES})
-  target_link_libraries(fmpc_bench PRIVATE fmpc::fmpc benchmark::benchmark_main fmpc_warnings)
+  target_link_libraries(fmpc_bench PRIVATE fmpc::fmpc fmpc::nmpc benchmark::benchmark_main fmpc_warnings)
   target_compile_definitions(fmpc_bench PRIVATE
     FMPC_SHARED_DATA_DIR="${FMPC_SHARED_DIR}/data" FMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   find_package(ALGLIB QUIET)

@@ -3,6 +3,9 @@
 # share/fmpc so an installed fmpc finds them.
 include(CMakePackageConfigHelpers)
 get_property(fmpc_modules GLOBAL PROPERTY FMPC_MODULES)
+# fmpc::nmpc (IPOPT) is not part of the installed package: the installed CLI
+# has it linked in; a consumer of the libraries gets no IPOPT dependency.
+list(REMOVE_ITEM fmpc_modules fmpc_nmpc)
 install(TARGETS fmpc ${fmpc_modules} EXPORT fmpcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

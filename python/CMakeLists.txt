@@ -8,7 +8,7 @@ pybind11_add_module(fmpc_python MODULE NO_EXTRAS src/fmpc_module.cpp)
 set_target_properties(fmpc_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/fmpc)
-target_link_libraries(fmpc_python PRIVATE fmpc::fmpc fmpc_warnings)
+target_link_libraries(fmpc_python PRIVATE fmpc::fmpc fmpc::nmpc fmpc_warnings)
 
 file(GLOB FMPC_PY_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmpc/*.py
      ${CMAKE_CURRENT_SOURCE_DIR}/fmpc/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/fmpc/py.typed)

@@ -16,3 +16,7 @@ add_library(fmpc INTERFACE)
 add_library(fmpc::fmpc ALIAS fmpc)
 target_link_libraries(fmpc INTERFACE ${fmpc_modules})
 target_include_directories(fmpc INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+
+# The NMPC reference on IPOPT: after the umbrella, so fmpc::fmpc (and every
+# layer above) stays free of IPOPT; programs link fmpc::nmpc explicitly.
+add_subdirectory(nmpc)

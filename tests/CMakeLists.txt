@@ -15,7 +15,7 @@ target_compile_definitions(fmpc_test_support PUBLIC
 
 fmpc_add_test(NAME test_support_tests SOURCES support/heap_counter_test.cpp)
 
-foreach(layer common io geometry qp vehicle model control sim scenario apps report layering
+foreach(layer common io geometry qp vehicle model control nmpc sim scenario apps report layering
               reliability fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})

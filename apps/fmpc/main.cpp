@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "fmpc/common/error.hpp"
+#include "fmpc/nmpc/nmpc.hpp"
 
 namespace fmpc::cli {
 std::vector<Command>& Registry() {
@@ -18,6 +19,7 @@ std::vector<Command>& Registry() {
 
 int main(int argc, char** argv) {
   using fmpc::cli::kExitBadInput;
+  fmpc::nmpc::RegisterNmpc();  // `nmpc` in the controller table (fmpc::nmpc, IPOPT)
   CLI::App app{"fmpc: flatness-based model predictive control for autonomous vehicles", "fmpc"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "fmpc 0.1.0");

@@ -18,6 +18,7 @@
 #include "fmpc/control/allocation.hpp"
 #include "fmpc/control/factory.hpp"
 #include "fmpc/io/json.hpp"
+#include "fmpc/nmpc/nmpc.hpp"
 #include "fmpc/qp/qp_solver.hpp"
 #include "fmpc/scenario/results.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
@@ -380,6 +381,7 @@ void BindLoopParts(py::module_& module) {
 PYBIND11_MODULE(_core, m) {
   m.doc() = "fmpc's C++ core (use the package fmpc, docs/python.md)";
   py::register_exception<fmpc::InputError>(m, "InputError", PyExc_ValueError);
+  fmpc::nmpc::RegisterNmpc();  // `nmpc` in the controller table (fmpc::nmpc, IPOPT)
   fmpc::python::BindScenario(m);
   fmpc::python::BindRuns(m);
   fmpc::python::BindLoopParts(m);

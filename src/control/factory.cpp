@@ -1,6 +1,7 @@
 #include "fmpc/control/factory.hpp"
 
 #include <string>
+#include <vector>
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/mpc.hpp"
@@ -37,12 +38,22 @@ constexpr ControllerEntry kControllers[] = {
     {"ltv_paper", "LTV MPC (paper)", &MakeLtv<true>},
 };
 
+// The built-in controllers, then the registered ones.
+std::vector<ControllerEntry>& Table() {
+  static std::vector<ControllerEntry> table(std::begin(kControllers), std::end(kControllers));
+  return table;
+}
+
 }  // namespace
 
-std::span<const ControllerEntry> Controllers() noexcept { return kControllers; }
+void RegisterController(const ControllerEntry& entry) {
+  if (FindController(entry.name) == nullptr) Table().push_back(entry);
+}
+
+std::span<const ControllerEntry> Controllers() noexcept { return Table(); }
 
 const ControllerEntry* FindController(std::string_view name) noexcept {
-  for (const ControllerEntry& e : kControllers) {
+  for (const ControllerEntry& e : Controllers()) {
     if (name == e.name) return &e;
   }
   return nullptr;
@@ -54,7 +65,7 @@ std::unique_ptr<Controller> MakeController(std::string_view name, const Controll
   const ControllerEntry* entry = FindController(name);
   if (entry == nullptr) {
     std::string names;
-    for (const ControllerEntry& e : kControllers)
+    for (const ControllerEntry& e : Controllers())
       names += (names.empty() ? "" : ", ") + std::string(e.name);
     ThrowInputError({"", 0, key}, "one of " + names, Quoted(name));
   }

@@ -16,21 +16,6 @@ namespace fmpc::control {
 
 namespace {
 
-std::vector<Family> EnabledFamilies(const ControllerOptions& options,
-                                    const model::Reference& reference) {
-  const LimitOptions& limits = options.limits;
-  std::vector<Family> families;
-  if (limits.lateral_velocity) families.push_back(Family::kLateralVelocity);
-  if (limits.yaw_rate) families.push_back(Family::kYawRate);
-  if (limits.max_lateral_error > 0) families.push_back(Family::kLateralError);
-  if (limits.max_heading_error > 0) families.push_back(Family::kHeadingError);
-  if (limits.max_speed_error > 0) families.push_back(Family::kSpeedError);
-  if (limits.corridor && reference.path().corridor().bounded()) {
-    families.push_back(Family::kCorridor);
-  }
-  return families;
-}
-
 constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-start roll-out
 
 // Anti-windup bound of the disturbance estimate, in acceleration units
@@ -135,6 +120,21 @@ LaggedStep Lagged(const Matrix5d& ac, const Matrix53d& bc, const Vector5d& c,
 }  // namespace
 
 // ---------------------------------------------------------------- shared
+
+std::vector<Family> EnabledFamilies(const ControllerOptions& options,
+                                    const model::Reference& reference) {
+  const LimitOptions& limits = options.limits;
+  std::vector<Family> families;
+  if (limits.lateral_velocity) families.push_back(Family::kLateralVelocity);
+  if (limits.yaw_rate) families.push_back(Family::kYawRate);
+  if (limits.max_lateral_error > 0) families.push_back(Family::kLateralError);
+  if (limits.max_heading_error > 0) families.push_back(Family::kHeadingError);
+  if (limits.max_speed_error > 0) families.push_back(Family::kSpeedError);
+  if (limits.corridor && reference.path().corridor().bounded()) {
+    families.push_back(Family::kCorridor);
+  }
+  return families;
+}
 
 Eigen::Vector3d MpcController::LagStep(const Eigen::Vector3d& lag,
                                        const Eigen::Vector3d& command) const noexcept {
@@ -493,6 +493,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
   data.lag_state = LagStep(data.lag_state, u0);
   data.force_prev = force;
   data.have_force_prev = true;
+  res.model_force = force;
   if (o.resistance_feedforward) force.fx() += model_.capability.Resistance(data.vx);
   const auto [vy_limit, yaw_limit] = Limits(data.vx);
   res.force = force;

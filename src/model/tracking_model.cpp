@@ -22,18 +22,7 @@ State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
 
 State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
                  const ModelParams& params, double vx) noexcept {
-  const PathFrame f = MakePathFrame(x.psi(), x.v(), ref);
-  const double e_dot = vx * f.sin_theta + x.vy() * f.cos_theta;  // (3)
-  const double ax = u.fx() / params.mass;
-  const double ay = u.fy() / params.mass;
-  State dx;
-  dx.e() = e_dot;
-  dx.psi() = x.gamma() - (ref.kappa + ref.dpsi_pv) * f.speed;  // (4)
-  dx.v() =
-      ax * f.cos_theta - ay * f.sin_theta + ref.kappa * f.speed * e_dot - ref.dv * f.speed;  // (5)
-  dx.vy() = ay - vx * x.gamma();                                                             // (6)
-  dx.gamma() = u.mz() / params.yaw_inertia;                                                  // (7)
-  return dx;
+  return DerivativeOf<double>(x, u, ref, params, vx);
 }
 
 ModelJacobians Jacobians(const State& x, const Input& u, const ReferencePoint& ref,

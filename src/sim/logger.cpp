@@ -46,6 +46,9 @@ void FillRow(LogRow& row, const RowSources& src) noexcept {
     row.qp_iterations = last.qp.iterations;
     row.status = qp::ToString(last.qp.status);
     row.fallback = last.fallback ? 1 : 0;
+    row.stage_cost =
+        control::ClosedLoopStageCost(src.cost, last.location.states.x, last.model_force,
+                                     last.reference_force, {last.vy_limit, last.yaw_rate_limit});
   }
 }
 

@@ -67,6 +67,7 @@ void MetricsAccumulator::Add(const LogRow& r) {
     iterations_.push_back(r.qp_iterations);
     if (r.status != "solved") ++m_.qp_failures;
     if (r.fallback != 0) ++m_.fallbacks;
+    m_.closed_loop_cost += r.stage_cost;
   }
   ++rows_;
   previous_t_ = r.t;

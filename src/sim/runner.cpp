@@ -191,6 +191,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   // Metrics see every step; the log keeps every log_every-th row and the last.
   const long log_every = LogEvery(sc.sim);
   out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps / log_every + 2, kReservedRows)));
+  const control::CommonCostWeights cost = control::CommonWeights(sc.controller);
   MetricsAccumulator metrics(static_cast<std::size_t>(rates_.steps / rates_.mpc_every + 2));
 
   ResetToStart(*plant, sc, ref);
@@ -225,7 +226,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     const Environment env = disturbances.At(t, s_log, loc.ref.psi_p);
     FillRow(row, {t, &truth, &loc,
                   control::SoftLimits(sc.controller.limits, EstimatedMu(sc), truth.body.vx), u,
-                  controller.get(), &env});
+                  controller.get(), &env, cost});
     plant->Log(row, u);
 
     metrics.Add(row);

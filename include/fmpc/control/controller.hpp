@@ -37,6 +37,9 @@ struct StepResult {
   model::Input force = model::Input::Zero();               ///< u to apply now [N, N, N m]
   model::FlatInput flat_input = model::FlatInput::Zero();  ///< ν_0 (FMPC); zeros for the LTV MPC
   model::Input reference_force = model::Input::Zero();     ///< u* at the current station
+  /// The force of the prediction model: `force` without the resistance
+  /// feedforward (what the common cost, control/common_cost.hpp, weighs).
+  model::Input model_force = model::Input::Zero();
   model::Location location;     ///< the measurement on the reference (s, e, x, x_p)
   double vx = 0.0;              ///< v_x used for the limits [m/s]
   double vy_limit = 0.0;        ///< v_y,max at this sample [m/s]

@@ -23,7 +23,7 @@ namespace fmpc::control {
 
 /// One buildable controller.
 struct ControllerEntry {
-  const char* name;   ///< "fmpc", "ltv", "fmpc_paper", "fmpc_paper_held", "ltv_paper"
+  const char* name;   ///< "fmpc", "ltv", "fmpc_paper", "fmpc_paper_held", "ltv_paper", …
   const char* label;  ///< human-readable, e.g. "LTV MPC"
   /// Builds it named `name` (throws InputError for invalid options or road_mu ≤ 0).
   std::unique_ptr<Controller> (*make)(const char* name, const ControllerOptions& options,
@@ -31,7 +31,15 @@ struct ControllerEntry {
                                       const VehicleCapability& capability);
 };
 
-/// Every controller, in the order the CLI lists them.
+/// Adds a controller built outside the core library to the table (the
+/// `nmpc` of fmpc::nmpc: nmpc::RegisterNmpc() calls this, so the core never
+/// links IPOPT). Programs that offer it call the hook once at start-up, before
+/// any other thread reads the table. A name already in the table is ignored.
+/// `entry`'s strings must outlive the program (string literals).
+void RegisterController(const ControllerEntry& entry);
+
+/// Every controller, in the order the CLI lists them (built-in, then
+/// registered).
 [[nodiscard]] std::span<const ControllerEntry> Controllers() noexcept;
 
 /// The entry called `name`, or nullptr.

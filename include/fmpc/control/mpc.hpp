@@ -79,6 +79,11 @@ enum class Family {
   kCorridor
 };
 
+/// The soft-constraint families `options` enables on `reference`, in slack
+/// order (the corridor only where the path has widths).
+[[nodiscard]] std::vector<Family> EnabledFamilies(const ControllerOptions& options,
+                                                  const model::Reference& reference);
+
 /// Most samples a measurement may be late for delay compensation and the
 /// estimator (older ones are treated as this old).
 inline constexpr int kMaxDelaySteps = 4;

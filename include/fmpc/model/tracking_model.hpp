@@ -25,6 +25,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "fmpc/model/types.hpp"
 
@@ -47,6 +48,66 @@ inline constexpr double kMinAbsCosHeading = 1e-6;
 /// ẋ of (3)-(7) with v_x [m/s] given (measured, held constant: the LTV model).
 [[nodiscard]] State Derivative(const State& x, const Input& u, const ReferencePoint& ref,
                                const ModelParams& params, double vx) noexcept;
+
+/// A double as a constant of scalar type T (double, or an automatic-
+/// differentiation number such as ceres::Jet, whose constructor from a double
+/// is explicit and which fmpc::nmpc nests for second derivatives: it
+/// specialises ScalarOf for nested Jets).
+template <class T>
+struct ScalarOf {
+  static T Of(double v) { return T(v); }
+};
+
+/// ẋ of (3)-(7) for any scalar type T, with v_x given: the one implementation
+/// of the model (Derivative() is this with T = double; fmpc::nmpc
+/// differentiates it with Jets). Reference and parameters are constants.
+template <class T>
+Eigen::Matrix<T, 5, 1> DerivativeOf(const Eigen::Matrix<T, 5, 1>& x,
+                                    const Eigen::Matrix<T, 3, 1>& u, const ReferencePoint& ref,
+                                    const ModelParams& params, const T& vx) {
+  using std::cos;
+  using std::sin;
+  const auto c = [](double v) { return ScalarOf<T>::Of(v); };
+  const T theta = x(State::kPsi) + c(ref.psi_pv);
+  const T sin_theta = sin(theta);
+  const T cos_theta = cos(theta);
+  const T speed = x(State::kV) + c(ref.v);                     // V
+  const T e_dot = vx * sin_theta + x(State::kVy) * cos_theta;  // (3)
+  const T ax = u(Input::kFx) / c(params.mass);
+  const T ay = u(Input::kFy) / c(params.mass);
+  Eigen::Matrix<T, 5, 1> dx;
+  dx(State::kE) = e_dot;
+  dx(State::kPsi) = x(State::kGamma) - c(ref.kappa + ref.dpsi_pv) * speed;  // (4)
+  dx(State::kV) =
+      ax * cos_theta - ay * sin_theta + c(ref.kappa) * speed * e_dot - c(ref.dv) * speed;  // (5)
+  dx(State::kVy) = ay - vx * x(State::kGamma);                                             // (6)
+  dx(State::kGamma) = u(Input::kMz) / c(params.yaw_inertia);                               // (7)
+  return dx;
+}
+
+/// v_x consistent with the state, (V + v_y sin θ) / cos θ (|cos θ| floored
+/// at kMinAbsCosHeading), for any scalar type T.
+template <class T>
+T ConsistentVxOf(const Eigen::Matrix<T, 5, 1>& x, const ReferencePoint& ref) {
+  using std::abs;
+  using std::cos;
+  using std::sin;
+  const auto c = [](double v) { return ScalarOf<T>::Of(v); };
+  const T theta = x(State::kPsi) + c(ref.psi_pv);
+  T cos_theta = cos(theta);
+  if (!(abs(cos_theta) >= c(kMinAbsCosHeading))) {
+    cos_theta = cos_theta < c(0.0) ? c(-kMinAbsCosHeading) : c(kMinAbsCosHeading);
+  }
+  return (x(State::kV) + c(ref.v) + x(State::kVy) * sin(theta)) / cos_theta;
+}
+
+/// ẋ of the full model (v_x = ConsistentVxOf) for any scalar type T.
+template <class T>
+Eigen::Matrix<T, 5, 1> DerivativeOf(const Eigen::Matrix<T, 5, 1>& x,
+                                    const Eigen::Matrix<T, 3, 1>& u, const ReferencePoint& ref,
+                                    const ModelParams& params) {
+  return DerivativeOf<T>(x, u, ref, params, ConsistentVxOf<T>(x, ref));
+}
 
 /// Jacobians of ẋ = f(x, u) at fixed station s.
 struct ModelJacobians {

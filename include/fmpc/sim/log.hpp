@@ -30,13 +30,14 @@ struct LogRow {
   WheelArray fx_tyre{}, fy_tyre{};              ///< tyre forces, wheel frame [N]
   double solve_time_us = 0;                     ///< latest QP solve
   double step_time_us = 0;                      ///< latest whole MPC step
-  int qp_iterations = 0;                        ///< latest QP solve
-  int mpc_step = 0;                             ///< 1 where a new MPC solve happened
-  std::string_view status = "open_loop";        ///< latest solve status name
-  int fallback = 0;                             ///< 1 when the command is a fallback
-  double dist_fy = 0, dist_mz = 0;              ///< external side force [N], yaw moment [N m]
-  double road_mu = 0;                           ///< true μ under the vehicle
-  double grade = 0, bank = 0;                   ///< road slope [rad]
+  double stage_cost = 0;  ///< common cost of the latest MPC sample (control/common_cost.hpp)
+  int qp_iterations = 0;  ///< latest QP solve
+  int mpc_step = 0;       ///< 1 where a new MPC solve happened
+  std::string_view status = "open_loop";  ///< latest solve status name
+  int fallback = 0;                       ///< 1 when the command is a fallback
+  double dist_fy = 0, dist_mz = 0;        ///< external side force [N], yaw moment [N m]
+  double road_mu = 0;                     ///< true μ under the vehicle
+  double grade = 0, bank = 0;             ///< road slope [rad]
 
   /// The columns in CSV order, in the one visitor style of
   /// fmpc/common/options.hpp: v.Field(column, value, FieldSpec) with a double,
@@ -85,6 +86,10 @@ struct LogRow {
             {.unit = "us", .doc = "wall time of the latest QP solve"});
     v.Field("step_time_us", self.step_time_us,
             {.unit = "us", .doc = "wall time of the latest whole MPC step"});
+    v.Field("stage_cost", self.stage_cost,
+            {.unit = "-",
+             .doc = "common cost of the latest MPC sample: LTV weights at the measured state "
+                    "and model force"});
     v.Field("qp_iterations", self.qp_iterations,
             {.unit = "-", .doc = "iterations of the latest QP solve"});
     v.Field("mpc_step", self.mpc_step,

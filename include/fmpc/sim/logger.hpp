@@ -6,7 +6,8 @@
 //                    psi_path, psi_ref                   (truth on the reference)
 //   limits           vy_limit, yaw_rate_limit            (at the true v_x)
 //   command          fx_cmd, fy_cmd, mz_cmd              (the controller's forces)
-//   controller       solve_time_us, step_time_us, qp_iterations, status, fallback
+//   controller       solve_time_us, step_time_us, qp_iterations, status, fallback,
+//                    stage_cost (the common cost of its last sample, with `cost`)
 //   environment      dist_fy, dist_mz, road_mu, grade, bank   (Disturbances::At)
 //   plant            ax, ay, fx, fy, mz and the wheels   (Plant::Log)
 //   runner           mpc_step
@@ -22,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fmpc/control/common_cost.hpp"
 #include "fmpc/control/controller.hpp"
 #include "fmpc/model/reference.hpp"
 #include "fmpc/model/types.hpp"
@@ -38,6 +40,7 @@ struct RowSources {
   model::Input command = model::Input::Zero();      ///< commanded global forces
   const control::Controller* controller = nullptr;  ///< nullptr for an open-loop run
   const Environment* environment = nullptr;         ///< the plant's surroundings (nullptr: none)
+  control::CommonCostWeights cost;                  ///< weights of the common cost (stage_cost)
 };
 
 /// Writes every column but the plant's and mpc_step.

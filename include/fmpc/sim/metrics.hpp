@@ -62,6 +62,7 @@ struct Metrics {
   Statistics solve_time_us;         ///< QP solve time over MPC steps [µs]
   Statistics step_time_us;          ///< whole MPC step (linearise, condense, QP, map) [µs]
   Statistics qp_iterations;         ///< active-set changes / IPM steps per MPC step
+  double closed_loop_cost = 0;      ///< Σ of the common stage cost over the MPC samples
   int mpc_steps = 0;
   int qp_failures = 0;     ///< MPC steps whose QP status was not "solved"
   int fallbacks = 0;       ///< MPC steps that applied the fallback command
@@ -95,6 +96,9 @@ struct Metrics {
             {.unit = "rad/s", .doc = "RMS of the steer rate over time and the four wheels"});
     v.Field("rms_torque_rate_nmps", self.rms_torque_rate_nmps,
             {.unit = "N m/s", .doc = "RMS of the torque rate over time and the four wheels"});
+    v.Field("closed_loop_cost", self.closed_loop_cost,
+            {.unit = "-",
+             .doc = "common cost (LTV weights and slack penalty) summed over the MPC samples"});
     v.Section("solve_time_us", self.solve_time_us);
     v.Section("step_time_us", self.step_time_us);
     v.Section("qp_iterations", self.qp_iterations);
