@@ -1,6 +1,7 @@
 // One control step of each MPC (reference sampling, flat maps, constraint
 // linearisation, QP, mapping back), and the paper scenario end to end.
-//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_PaperScenario/<controller>
+//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_NmpcStep/<Hp>/<Hc>,
+//   BM_PaperScenario/<controller>
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -11,6 +12,7 @@
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
 #include "fmpc/model/flat_maps.hpp"
+#include "fmpc/nmpc/nmpc.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
 #include "fmpc/vehicle/params.hpp"
@@ -80,6 +82,9 @@ void StepBenchmark(benchmark::State& state) {
 // BM_FmpcFullStep, BM_LtvFullStep: the full ones (fmpc, ltv).
 void BM_FmpcStep(benchmark::State& state) { StepBenchmark<control::FmpcController, true>(state); }
 void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController, true>(state); }
+// BM_NmpcStep: the IPOPT reference (fmpc::nmpc) on the paper's options, solved
+// to tolerance 1e-8 from the shifted previous solution.
+void BM_NmpcStep(benchmark::State& state) { StepBenchmark<nmpc::NmpcController, true>(state); }
 void BM_FmpcFullStep(benchmark::State& state) {
   StepBenchmark<control::FmpcController, false>(state);
 }
@@ -93,6 +98,7 @@ BENCHMARK(BM_FmpcStep)
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FmpcFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 
