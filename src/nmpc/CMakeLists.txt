@@ -4,7 +4,7 @@
 # IPOPT, and they add `nmpc` to the controller table by nmpc::RegisterNmpc().
 # Ceres is used for its header-only Jet (ceres/jet.h) only; libceres is not linked.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET GLOBAL ipopt)
 find_path(CERES_JET_INCLUDE_DIR ceres/jet.h REQUIRED)
 fmpc_add_module(NAME nmpc
   SOURCES nmpc.cpp transcription.cpp

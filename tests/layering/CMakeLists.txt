@@ -47,16 +47,68 @@ set(violations
   vehicle fmpc/model/types.hpp
   model fmpc/control/mpc.hpp
   control fmpc/sim/runner.hpp
-  sim fmpc/scenario/results.hpp)
+  sim fmpc/scenario/results.hpp
+  control fmpc/nmpc/nmpc.hpp
+  scenario fmpc/nmpc/nmpc.hpp)
 while(violations)
   list(POP_FRONT violations module header)
-  set(source ${layering_gen}/violation_${module}.cpp)
+  # layering_violation.<module>, or .<module>_<header's module> for a second
+  # header of the same module.
+  set(name ${module})
+  if(TARGET fmpc_violation_${module})
+    string(REGEX MATCH "^fmpc/([a-z]+)/" _ ${header})
+    set(name ${module}_${CMAKE_MATCH_1})
+  endif()
+  set(source ${layering_gen}/violation_${name}.cpp)
   file(CONFIGURE OUTPUT ${source} CONTENT "#include \"${header}\"\n")
-  add_library(fmpc_violation_${module} OBJECT EXCLUDE_FROM_ALL ${source})
-  target_link_libraries(fmpc_violation_${module} PRIVATE fmpc::${module})
+  add_library(fmpc_violation_${name} OBJECT EXCLUDE_FROM_ALL ${source})
+  target_link_libraries(fmpc_violation_${name} PRIVATE fmpc::${module})
   string(REPLACE "." "\\." header_regex ${header})
-  add_test(NAME layering_violation.${module} COMMAND ${layering_build} fmpc_violation_${module})
-  set_tests_properties(layering_violation.${module} PROPERTIES
+  add_test(NAME layering_violation.${name} COMMAND ${layering_build} fmpc_violation_${name})
+  set_tests_properties(layering_violation.${name} PROPERTIES
     RESOURCE_LOCK fmpc_build_tree
     PASS_REGULAR_EXPRESSION "${header_regex}: No such file or directory;'${header_regex}' file not found")
 endwhile()
+
+# layering_core_free_of_ipopt: no library of the core (every layer, the
+# umbrella fmpc::fmpc) links IPOPT, directly or through another target; only
+# fmpc::nmpc does (and fmpc::nmpc does, so the check sees it). The link
+# closure is walked at configure time; the test reads its record.
+function(fmpc_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" t "${t}")
+    if(t IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${t})  # targets and plain library names alike
+    if(NOT TARGET ${t})
+      continue()
+    endif()
+    foreach(prop LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(libs ${t} ${prop})
+      if(libs)
+        list(APPEND todo ${libs})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+set(closure_record ${CMAKE_CURRENT_BINARY_DIR}/link_closure.txt)
+set(record "")
+get_property(all_modules GLOBAL PROPERTY FMPC_MODULE_NAMES)
+foreach(module IN LISTS all_modules ITEMS umbrella)
+  if(module STREQUAL "umbrella")
+    set(target fmpc)
+  else()
+    set(target fmpc_${module})
+  endif()
+  fmpc_link_closure(${target} closure)
+  string(APPEND record "${module}: ${closure}\n")
+endforeach()
+file(WRITE ${closure_record} "${record}")
+add_test(NAME layering_core_free_of_ipopt
+         COMMAND ${CMAKE_COMMAND} -DRECORD=${closure_record}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ipopt_closure.cmake)

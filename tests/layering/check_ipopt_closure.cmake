@@ -1,0 +1,22 @@
+# Reads the link closures recorded by tests/layering/CMakeLists.txt (one line
+# "<module>: <targets...>" per library, and "umbrella" for fmpc::fmpc) and
+# fails if IPOPT appears anywhere but in nmpc's, or not in nmpc's.
+file(STRINGS ${RECORD} lines)
+set(nmpc_links_ipopt FALSE)
+foreach(line IN LISTS lines)
+  string(REGEX MATCH "^([a-z_]+):" _ "${line}")
+  set(module ${CMAKE_MATCH_1})
+  string(TOLOWER "${line}" lower)
+  string(FIND "${lower}" "ipopt" at)
+  if(module STREQUAL "nmpc")
+    if(at GREATER_EQUAL 0)
+      set(nmpc_links_ipopt TRUE)
+    endif()
+  elseif(at GREATER_EQUAL 0)
+    message(FATAL_ERROR "fmpc::${module} links IPOPT: ${line}")
+  endif()
+endforeach()
+if(NOT nmpc_links_ipopt)
+  message(FATAL_ERROR "the check is blind: fmpc::nmpc's closure does not show IPOPT")
+endif()
+message(STATUS "no core library links IPOPT; fmpc::nmpc does")
