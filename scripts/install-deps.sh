@@ -21,6 +21,8 @@ packages=(
   zlib1g-dev                              # deflate of --log-format npz
   python3-distributed                     # fmpc sweep --dask (Dask distributed cluster)
   libtinyxml2-dev                         # GPX path files
+  coinor-libipopt-dev                     # IPOPT: the NMPC reference (fmpc::nmpc only)
+  libceres-dev                            # ceres/jet.h: automatic differentiation in fmpc::nmpc (header only)
   clang-14 libclang-rt-14-dev             # libFuzzer targets of every reader (scripts/fuzz.sh)
 )
 

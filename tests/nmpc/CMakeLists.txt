@@ -1,1 +1,2 @@
-fmpc_add_test(NAME nmpc_tests SOURCES nmpc_test.cpp DEPS fmpc::nmpc fmpc::control fmpc::geometry)
+fmpc_add_test(NAME nmpc_tests SOURCES nmpc_test.cpp nmpc_closed_loop_test.cpp
+  DEPS fmpc::nmpc fmpc::fmpc)

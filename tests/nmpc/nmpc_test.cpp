@@ -263,7 +263,6 @@ TEST(Nmpc, ZeroErrorStaysZeroOnAStraightLine) {
 }
 
 TEST(Nmpc, RegistersWithTheFactory) {
-  EXPECT_EQ(control::FindController("nmpc"), nullptr);
   RegisterNmpc();
   RegisterNmpc();  // idempotent
   int count = 0;

@@ -282,6 +282,33 @@ TEST(ClosedLoop, LogPeriodMustBeAMultipleOfTheAllocationPeriod) {
   }
 }
 
+// closed_loop_cost is the stage_cost of the MPC samples summed, and each
+// sample's stage cost holds at least the tracking part of the logged errors
+// under the LTV weights (the input part is non-negative).
+TEST(ClosedLoop, ClosedLoopCostSumsTheSamplesStageCost) {
+  const ScenarioRunner runner(
+      io::LoadScenario("paper", {"sim.duration=1", "sim.log_period=0.001", "initial.e=0.2"}));
+  const control::LtvOptions ltv;
+  for (const char* kind : {"fmpc_paper", "ltv"}) {
+    const RunOutput out = runner.Run(kind);
+    double sum = 0.0;
+    int samples = 0;
+    for (const LogRow& r : out.rows) {
+      if (r.mpc_step == 0) continue;
+      ++samples;
+      sum += r.stage_cost;
+      const double tracking =
+          0.5 * (ltv.q_e * r.e * r.e + ltv.q_psi * r.heading_error * r.heading_error +
+                 ltv.q_v * r.speed_error * r.speed_error);
+      EXPECT_GE(r.stage_cost, tracking - 1e-9 * (1.0 + tracking)) << kind << " t = " << r.t;
+    }
+    EXPECT_EQ(samples, out.metrics.mpc_steps);
+    EXPECT_NEAR(out.metrics.closed_loop_cost, sum, 1e-9 * sum) << kind;
+    // The start 0.2 m off: the first sample alone weighs ½ q_e 0.04 ≈ 204.
+    EXPECT_GT(out.metrics.closed_loop_cost, 0.5 * ltv.q_e * 0.04) << kind;
+  }
+}
+
 TEST(ClosedLoop, OpenLoopStepSteerRuns) {
   const ScenarioRunner runner(io::LoadScenario("step_steer", {"maneuver.steer_deg=2"}));
   const RunOutput out = runner.Run("open_loop");
