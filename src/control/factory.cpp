@@ -1,7 +1,9 @@
 #include "fmpc/control/factory.hpp"
 
+#include <array>
 #include <string>
-#include <vector>
+
+#include "fmpc/common/demand.hpp"
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/mpc.hpp"
@@ -38,19 +40,34 @@ constexpr ControllerEntry kControllers[] = {
     {"ltv_paper", "LTV MPC (paper)", &MakeLtv<true>},
 };
 
-// The built-in controllers, then the registered ones.
-std::vector<ControllerEntry>& Table() {
-  static std::vector<ControllerEntry> table(std::begin(kControllers), std::end(kControllers));
+// The built-in controllers, then the registered ones, in fixed storage (no
+// heap: the loop's allocation tests count from the first MakeController).
+constexpr std::size_t kMaxControllers = 16;
+struct ControllerTable {
+  std::array<ControllerEntry, kMaxControllers> entries{};
+  std::size_t size = 0;
+};
+ControllerTable& Table() {
+  static ControllerTable table = [] {
+    ControllerTable t;
+    for (const ControllerEntry& e : kControllers) t.entries[t.size++] = e;
+    return t;
+  }();
   return table;
 }
 
 }  // namespace
 
 void RegisterController(const ControllerEntry& entry) {
-  if (FindController(entry.name) == nullptr) Table().push_back(entry);
+  if (FindController(entry.name) != nullptr) return;
+  ControllerTable& t = Table();
+  FMPC_DEMAND(t.size < kMaxControllers);
+  t.entries[t.size++] = entry;
 }
 
-std::span<const ControllerEntry> Controllers() noexcept { return Table(); }
+std::span<const ControllerEntry> Controllers() noexcept {
+  return {Table().entries.data(), Table().size};
+}
 
 const ControllerEntry* FindController(std::string_view name) noexcept {
   for (const ControllerEntry& e : Controllers()) {

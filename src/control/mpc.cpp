@@ -247,6 +247,19 @@ PredictionSpace Mpc<X, U>::prediction_space() const noexcept {
 }
 
 template <class X, class U>
+bool Mpc<X, U>::PlannedForces(Eigen::Matrix3Xd& forces) const {
+  const int hp = data_.horizon.hp();
+  forces.resize(3, hp);
+  for (int i = 0; i < hp; ++i) {
+    // The step's prediction state: x_0, then the applied solution's x_i.
+    const X x(i == 0 ? Vector5d(data_.xbar.col(0)) : Vector5d(data_.predicted.col(i - 1)));
+    const ForceMap fm = ForceMapAt(x, data_.refs[static_cast<std::size_t>(i)]);
+    forces.col(i) = fm.w * data_.z.segment<3>(3 * data_.horizon.Block(i)) + fm.n;
+  }
+  return data_.have_prev;
+}
+
+template <class X, class U>
 void Mpc<X, U>::UpdateDisturbance(const Measurement& m, const X& y,
                                   const model::ReferencePoint& ref, int delay,
                                   MpcData& data) const noexcept {

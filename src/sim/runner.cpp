@@ -1,5 +1,6 @@
 #include "fmpc/sim/runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -16,6 +17,53 @@
 namespace fmpc::sim {
 
 namespace {
+
+// controller.reference_gap: at every sample, the controller's plan under the
+// common cost on the full model (control::PlanCost) relative to the NMPC's
+// optimum from the same measurement. The NMPC comes from the controller
+// table (fmpc::nmpc registers it), so sim does not depend on IPOPT. Off: no
+// NMPC is built and value() stays 0.
+class ReferenceGap {
+ public:
+  ReferenceGap(const Scenario& sc, std::string_view name, const model::Reference& ref)
+      : options_(sc.controller), reference_(&ref), mu_(EstimatedMu(sc)) {
+    if (!sc.controller.reference_gap || name == kOpenLoop || name == "nmpc") return;
+    if (control::FindController("nmpc") == nullptr) {
+      ThrowInputError({"", 0, "controller.reference_gap"},
+                      "false in a program without the nmpc controller (fmpc::nmpc)", "true");
+    }
+    nmpc_ = control::MakeController("nmpc", sc.controller, ref, mu_, CapabilityFor(sc),
+                                    "controller.reference_gap");
+  }
+
+  void Reset(const control::Measurement& m) {
+    if (nmpc_) nmpc_->Reset(m);
+  }
+
+  // After the controller's Step at m. Keeps the last value when either side
+  // has no answer (no plan yet, or the NMPC fell back).
+  void Sample(const control::Controller& controller, const control::Measurement& m) {
+    if (!nmpc_) return;
+    const control::StepResult& best = nmpc_->Step(m);
+    const control::StepResult& mine = controller.last();
+    if (best.fallback || !controller.PlannedForces(forces_)) return;
+    const double plan = control::PlanCost(options_, *reference_, mu_, mine.location.states.x,
+                                          mine.location.ref, mine.vx, forces_);
+    constexpr double kSmallestOptimum = 1e-12;  // a zero optimum: the gap of plan vs 1e-12
+    const double gap = plan / std::max(best.qp.objective, kSmallestOptimum) - 1.0;
+    if (std::isfinite(gap)) value_ = gap;
+  }
+
+  [[nodiscard]] double value() const { return value_; }
+
+ private:
+  const control::ControllerOptions& options_;
+  const model::Reference* reference_;
+  double mu_;
+  std::unique_ptr<control::Controller> nmpc_;
+  Eigen::Matrix3Xd forces_;
+  double value_ = 0.0;
+};
 
 bool Finite(const control::Measurement& m) {
   const auto& b = m.body;
@@ -192,10 +240,15 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
   const long log_every = LogEvery(sc.sim);
   out.rows.reserve(static_cast<std::size_t>(std::min(rates_.steps / log_every + 2, kReservedRows)));
   const control::CommonCostWeights cost = control::CommonWeights(sc.controller);
+  ReferenceGap gap(sc, name, ref);
   MetricsAccumulator metrics(static_cast<std::size_t>(rates_.steps / rates_.mpc_every + 2));
 
   ResetToStart(*plant, sc, ref);
-  if (controller) controller->Reset(sensor.Noisy(plant->Measure(0.0)));
+  if (controller) {
+    const control::Measurement m0 = sensor.Noisy(plant->Measure(0.0));
+    controller->Reset(m0);
+    gap.Reset(m0);
+  }
   double s_log = ref.LocateGlobal(plant->Measure(0.0).body).projection.s;
   model::Input u = model::Input::Zero();
   std::optional<Termination> ended;
@@ -213,7 +266,9 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
     LogRow row;
     if (controller) {
       if (k % rates_.mpc_every == 0) {
-        controller->Step(sensor.ForStep(meas));
+        const control::Measurement m = sensor.ForStep(meas);
+        controller->Step(m);
+        gap.Sample(*controller, m);
         row.mpc_step = 1;
       }
       u = controller->Force(meas);
@@ -228,6 +283,7 @@ RunOutput ScenarioRunner::Run(std::string_view name, const ProgressFn& progress,
                   control::SoftLimits(sc.controller.limits, EstimatedMu(sc), truth.body.vx), u,
                   controller.get(), &env, cost});
     plant->Log(row, u);
+    row.cost_gap = gap.value();
 
     metrics.Add(row);
     ended = end.After(row, k);

@@ -5,6 +5,13 @@
 // of the NMPC's problem).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "fmpc/control/common_cost.hpp"
+#include "fmpc/model/flat_maps.hpp"
+
 #include "fmpc/nmpc/nmpc.hpp"
 #include "fmpc/scenario/scenario_file.hpp"
 #include "fmpc/sim/runner.hpp"
@@ -25,6 +32,59 @@ TEST(NmpcClosedLoop, RunsByNameAndMatchesTheLtvCost) {
   EXPECT_LT(nmpc.metrics.max_lateral_error_m, 0.31);
   EXPECT_LT(nmpc.metrics.closed_loop_cost, 1.02 * ltv.metrics.closed_loop_cost)
       << nmpc.metrics.closed_loop_cost << " vs " << ltv.metrics.closed_loop_cost;
+}
+
+}  // namespace
+}  // namespace fmpc::nmpc
+
+namespace fmpc::nmpc {
+namespace {
+
+// controller.reference_gap: the NMPC is the minimum of the common cost on the
+// same model, so a plan's gap is not negative (up to the stations, which the
+// NMPC takes from its warm start and the plan's roll-out from itself), and
+// the LTV MPC's linearised plan is suboptimal somewhere; off, the column is 0.
+TEST(NmpcClosedLoop, ReferenceGapIsNonNegativeAndOffByDefault) {
+  RegisterNmpc();
+  const std::vector<std::string> base = {"sim.plant=kinodynamic", "sim.duration=0.3",
+                                         "initial.e=0.3", "sim.log_period=0.001"};
+  std::vector<std::string> on = base;
+  on.emplace_back("controller.reference_gap=true");
+  for (const char* kind : {"ltv_paper", "fmpc_paper"}) {
+    const sim::RunOutput out = sim::ScenarioRunner(io::LoadScenario("paper", on)).Run(kind);
+    double largest = 0.0;
+    for (const sim::LogRow& r : out.rows) {
+      // From the third sample on: the NMPC's cold start takes its stations
+      // from a roll-out under u* (measured: −1.9 % and −0.24 % at the first
+      // two samples of fmpc_paper).
+      if (r.mpc_step == 0 || r.t < 0.1 - 1e-9) continue;
+      EXPECT_GT(r.cost_gap, -1e-3) << kind << " t = " << r.t;
+      largest = std::max(largest, r.cost_gap);
+    }
+    EXPECT_GT(largest, 0.0) << kind;
+  }
+  const sim::RunOutput off = sim::ScenarioRunner(io::LoadScenario("paper", base)).Run("ltv_paper");
+  for (const sim::LogRow& r : off.rows) EXPECT_EQ(r.cost_gap, 0.0);
+}
+
+// The NMPC's own plan evaluated by control::PlanCost costs its objective
+// (one implementation of the cost and the roll-out on both sides).
+TEST(NmpcClosedLoop, PlanCostOfTheNmpcSolutionIsItsObjective) {
+  const sim::Scenario sc = io::LoadScenario("paper", {"initial.e=0.3"});
+  const sim::ScenarioRunner runner(sc);
+  NmpcController c(sc.controller, runner.reference(), 1.0);
+  const control::Measurement m{0.0,
+                               model::MeasurementFromState(model::State(0.3, 0.0, 0.0, 0.0, 0.0),
+                                                           runner.reference().At(10.0))};
+  c.Reset(m);
+  for (int k = 0; k < 3; ++k) (void)c.Step(m);  // the stations settle on the solution
+  const NmpcSolution& s = c.solution();
+  const int hp = sc.controller.horizon.prediction_steps;
+  Eigen::Matrix3Xd forces(3, hp);
+  for (int i = 0; i < hp; ++i) forces.col(i) = s.inputs.col(std::min<int>(i, s.inputs.cols() - 1));
+  const double plan = control::PlanCost(sc.controller, runner.reference(), 1.0, s.states.col(0),
+                                        s.refs[0], c.last().vx, forces);
+  EXPECT_NEAR(plan, s.objective, 1e-6 * s.objective);
 }
 
 }  // namespace

@@ -17,10 +17,15 @@
 #include <array>
 
 #include "fmpc/control/options.hpp"
+#include "fmpc/model/reference.hpp"
 #include "fmpc/model/tracking_model.hpp"
 #include "fmpc/model/types.hpp"
 
 namespace fmpc::control {
+
+/// RK4 substeps per sample where the full model is rolled out under the
+/// common cost (PlanCost; the NMPC's shooting map uses as many).
+inline constexpr int kCommonRk4Substeps = 4;
 
 struct CommonCostWeights {
   Eigen::Vector3d q = Eigen::Vector3d::Zero();  ///< on e², ψ̃², ṽ² [1/m², 1/rad², s²/m²]
@@ -60,5 +65,16 @@ T InputStageCost(const CommonCostWeights& w, const Eigen::Matrix<T, 3, 1>& u,
 [[nodiscard]] double ClosedLoopStageCost(const CommonCostWeights& w, const model::State& x,
                                          const model::Input& u, const model::Input& u_ref,
                                          const std::array<double, 2>& limits) noexcept;
+
+/// The common cost J (docs/theory.md §11.1) of a plan: the forces `forces`
+/// (3 × H_p, u_0..u_{Hp−1}) applied to the full model (3)-(7) from x0 at the
+/// reference point ref0 over H_p samples of `options.horizon` (RK4,
+/// kCommonRk4Substeps per sample, the reference held within a sample),
+/// stations s_{i+1} = s_i + T_s (ṽ_i + v_r(s_i)), the input stages of
+/// `options.horizon.input_cost`, and one slack per enabled v_y / γ family:
+/// its largest violation over i = 1..H_p of the limits at v_x [m/s] and μ.
+[[nodiscard]] double PlanCost(const ControllerOptions& options, const model::Reference& reference,
+                              double mu, const model::State& x0, const model::ReferencePoint& ref0,
+                              double vx, const Eigen::Matrix3Xd& forces);
 
 }  // namespace fmpc::control

@@ -94,6 +94,14 @@ class Controller {
   [[nodiscard]] virtual const Eigen::VectorXd& predicted_stations() const noexcept = 0;
   /// What the columns of predicted() are.
   [[nodiscard]] virtual PredictionSpace prediction_space() const noexcept = 0;
+  /// The forces [N, N, N m] the last Step planned for the H_p samples,
+  /// u_0..u_{Hp−1} (input blocking applied; the FMPC's flat inputs mapped by
+  /// (15)-(17) along its prediction), into `forces` (resized to 3 × H_p).
+  /// False (and `forces` untouched) for a controller without a plan.
+  virtual bool PlannedForces(Eigen::Matrix3Xd& forces) const {
+    (void)forces;
+    return false;
+  }
 
  protected:
   StepResult result_;

@@ -223,6 +223,7 @@ class Mpc : public MpcController {
  public:
   const StepResult& Step(const Measurement& m) noexcept final;
   [[nodiscard]] PredictionSpace prediction_space() const noexcept final;
+  bool PlannedForces(Eigen::Matrix3Xd& forces) const final;
   /// Also starts the lag state at the nominal input of the start.
   void Reset(const Measurement& m) noexcept override;
 

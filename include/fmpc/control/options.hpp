@@ -194,6 +194,9 @@ struct ControllerOptions {
   bool lag_model = false;
   bool resistance_feedforward = true;  ///< add drag and rolling resistance to F_x
   bool delay_compensation = true;      ///< predict a delayed measurement to the present
+  /// Log `cost_gap` each sample: the plan's common cost on the full model
+  /// relative to the NMPC's optimum (runs IPOPT every sample; needs fmpc::nmpc).
+  bool reference_gap = false;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -210,6 +213,9 @@ struct ControllerOptions {
             {.doc = "predict a delayed measurement forward with the applied inputs"});
     v.Field("lag_model", self.lag_model,
             {.doc = "predict with a first-order lag per force channel (controller.lag)"});
+    v.Field("reference_gap", self.reference_gap,
+            {.doc = "log cost_gap: the plan's common cost on the nonlinear model relative to "
+                    "the nmpc optimum from the same state (runs IPOPT every sample)"});
     v.Section("estimator", self.estimator);
     v.Section("lag", self.lag);
     v.Section("horizon", self.horizon);

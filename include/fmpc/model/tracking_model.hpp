@@ -109,6 +109,28 @@ Eigen::Matrix<T, 5, 1> DerivativeOf(const Eigen::Matrix<T, 5, 1>& x,
   return DerivativeOf<T>(x, u, ref, params, ConsistentVxOf<T>(x, ref));
 }
 
+/// One step of duration `duration` [s] of the full model from x under the
+/// held force u, reference ref held, by `substeps` RK4 substeps, for any
+/// scalar type T (the NMPC's shooting map, the reference gap's roll-out).
+template <class T>
+Eigen::Matrix<T, 5, 1> Rk4StepOf(const Eigen::Matrix<T, 5, 1>& x, const Eigen::Matrix<T, 3, 1>& u,
+                                 const ReferencePoint& ref, const ModelParams& params,
+                                 double duration, int substeps) {
+  using Vec = Eigen::Matrix<T, 5, 1>;
+  const auto c = [](double v) { return ScalarOf<T>::Of(v); };
+  const T h = c(duration / substeps);
+  const T half = c(0.5), sixth = c(1.0 / 6.0), two = c(2.0);
+  Vec xs = x;
+  for (int k = 0; k < substeps; ++k) {
+    const Vec k1 = DerivativeOf<T>(xs, u, ref, params);
+    const Vec k2 = DerivativeOf<T>(Vec(xs + k1 * (half * h)), u, ref, params);
+    const Vec k3 = DerivativeOf<T>(Vec(xs + k2 * (half * h)), u, ref, params);
+    const Vec k4 = DerivativeOf<T>(Vec(xs + k3 * h), u, ref, params);
+    xs += (k1 + k2 * two + k3 * two + k4) * (h * sixth);
+  }
+  return xs;
+}
+
 /// Jacobians of ẋ = f(x, u) at fixed station s.
 struct ModelJacobians {
   Eigen::Matrix<double, 5, 5> df_dx;  ///< ∂ẋ/∂x, rows and columns in State order

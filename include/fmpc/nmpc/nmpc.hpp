@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "fmpc/control/common_cost.hpp"
 #include "fmpc/control/controller.hpp"
 #include "fmpc/control/force_limits.hpp"
 #include "fmpc/control/options.hpp"
@@ -43,7 +44,7 @@ namespace fmpc::nmpc {
 inline constexpr double kTolerance = 1e-8;
 inline constexpr int kMaxIterations = 500;
 /// RK4 substeps per sample of the shooting map Φ (the LTV MPC's roll-out uses as many).
-inline constexpr int kRk4Substeps = 4;
+inline constexpr int kRk4Substeps = control::kCommonRk4Substeps;
 
 /// Φ: one sample T_s [s] of the full model (3)-(7) from x under the held
 /// force u, reference ref held, by RK4 with kRk4Substeps substeps; for any
@@ -53,21 +54,7 @@ Eigen::Matrix<T, 5, 1> ShootingStep(const Eigen::Matrix<T, 5, 1>& x,
                                     const Eigen::Matrix<T, 3, 1>& u,
                                     const model::ReferencePoint& ref,
                                     const model::ModelParams& params, double sample_time) {
-  const auto c = [](double v) { return model::ScalarOf<T>::Of(v); };
-  const T h = c(sample_time / kRk4Substeps);
-  const T half = c(0.5), sixth = c(1.0 / 6.0), two = c(2.0);
-  Eigen::Matrix<T, 5, 1> xs = x;
-  for (int k = 0; k < kRk4Substeps; ++k) {
-    const Eigen::Matrix<T, 5, 1> k1 = model::DerivativeOf<T>(xs, u, ref, params);
-    const Eigen::Matrix<T, 5, 1> k2 =
-        model::DerivativeOf<T>(Eigen::Matrix<T, 5, 1>(xs + k1 * (half * h)), u, ref, params);
-    const Eigen::Matrix<T, 5, 1> k3 =
-        model::DerivativeOf<T>(Eigen::Matrix<T, 5, 1>(xs + k2 * (half * h)), u, ref, params);
-    const Eigen::Matrix<T, 5, 1> k4 =
-        model::DerivativeOf<T>(Eigen::Matrix<T, 5, 1>(xs + k3 * h), u, ref, params);
-    xs += (k1 + k2 * two + k3 * two + k4) * (h * sixth);
-  }
-  return xs;
+  return model::Rk4StepOf<T>(x, u, ref, params, sample_time, kRk4Substeps);
 }
 
 /// Value, Jacobian ∂Φ/∂[x; u] (5 × 8) and the Hessian of λᵀΦ (8 × 8) at one

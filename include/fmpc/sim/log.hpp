@@ -31,6 +31,7 @@ struct LogRow {
   double solve_time_us = 0;                     ///< latest QP solve
   double step_time_us = 0;                      ///< latest whole MPC step
   double stage_cost = 0;  ///< common cost of the latest MPC sample (control/common_cost.hpp)
+  double cost_gap = 0;    ///< plan cost / NMPC optimum − 1 at the latest sample (reference_gap)
   int qp_iterations = 0;  ///< latest QP solve
   int mpc_step = 0;       ///< 1 where a new MPC solve happened
   std::string_view status = "open_loop";  ///< latest solve status name
@@ -90,6 +91,11 @@ struct LogRow {
             {.unit = "-",
              .doc = "common cost of the latest MPC sample: LTV weights at the measured state "
                     "and model force"});
+    v.Field("cost_gap", self.cost_gap,
+            {.unit = "-",
+             .doc = "with controller.reference_gap: the common cost of the latest sample's plan "
+                    "on the nonlinear model over the nmpc optimum from the same state, minus 1 "
+                    "(else 0)"});
     v.Field("qp_iterations", self.qp_iterations,
             {.unit = "-", .doc = "iterations of the latest QP solve"});
     v.Field("mpc_step", self.mpc_step,
