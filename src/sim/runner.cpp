@@ -49,8 +49,11 @@ class ReferenceGap {
     if (best.fallback || !controller.PlannedForces(forces_)) return;
     const double plan = control::PlanCost(options_, *reference_, mu_, mine.location.states.x,
                                           mine.location.ref, mine.vx, forces_);
-    constexpr double kSmallestOptimum = 1e-12;  // a zero optimum: the gap of plan vs 1e-12
-    const double gap = plan / std::max(best.qp.objective, kSmallestOptimum) - 1.0;
+    // Below this the optimum is round-off of a problem with nothing to do
+    // (on the reference): the ratio means nothing, the gap is 0.
+    constexpr double kNegligibleOptimum = 1e-6;
+    const double gap =
+        best.qp.objective < kNegligibleOptimum ? 0.0 : plan / best.qp.objective - 1.0;
     if (std::isfinite(gap)) value_ = gap;
   }
 
