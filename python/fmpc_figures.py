@@ -64,6 +64,7 @@ RUN_STYLES = {
     "ltv_paper": RunStyle("#fc9272", (0, (5, 2)), 0.9, Z_PAPER + 0.2),
     "fmpc_paper_held": RunStyle("#2ca02c", (0, (6, 2, 1, 2)), 0.9, Z_PAPER + 0.4),
     "nmpc_rti": RunStyle("#e6550d", (0, (3, 1, 1, 1)), 1.8, Z_FULL + 0.4),
+    "nmpc": RunStyle("#7f2704", (0, (1, 1)), 2.0, Z_FULL + 0.6),
     "open_loop": RunStyle("#555555", (0, (1, 1.5)), 1.2, Z_OPEN_LOOP),
 }
 COLOURS = {name: s.colour for name, s in RUN_STYLES.items()}

@@ -1,6 +1,9 @@
 #include "fmpc/control/factory.hpp"
 
+#include <array>
 #include <string>
+
+#include "fmpc/common/demand.hpp"
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/mpc.hpp"
@@ -48,12 +51,37 @@ constexpr ControllerEntry kControllers[] = {
     {"nmpc_rti", "NMPC (real-time iteration)", &MakeNmpcRti},
 };
 
+// The built-in controllers, then the registered ones, in fixed storage (no
+// heap: the loop's allocation tests count from the first MakeController).
+constexpr std::size_t kMaxControllers = 16;
+struct ControllerTable {
+  std::array<ControllerEntry, kMaxControllers> entries{};
+  std::size_t size = 0;
+};
+ControllerTable& Table() {
+  static ControllerTable table = [] {
+    ControllerTable t;
+    for (const ControllerEntry& e : kControllers) t.entries[t.size++] = e;
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
-std::span<const ControllerEntry> Controllers() noexcept { return kControllers; }
+void RegisterController(const ControllerEntry& entry) {
+  if (FindController(entry.name) != nullptr) return;
+  ControllerTable& t = Table();
+  FMPC_DEMAND(t.size < kMaxControllers);
+  t.entries[t.size++] = entry;
+}
+
+std::span<const ControllerEntry> Controllers() noexcept {
+  return {Table().entries.data(), Table().size};
+}
 
 const ControllerEntry* FindController(std::string_view name) noexcept {
-  for (const ControllerEntry& e : kControllers) {
+  for (const ControllerEntry& e : Controllers()) {
     if (name == e.name) return &e;
   }
   return nullptr;
@@ -65,7 +93,7 @@ std::unique_ptr<Controller> MakeController(std::string_view name, const Controll
   const ControllerEntry* entry = FindController(name);
   if (entry == nullptr) {
     std::string names;
-    for (const ControllerEntry& e : kControllers)
+    for (const ControllerEntry& e : Controllers())
       names += (names.empty() ? "" : ", ") + std::string(e.name);
     ThrowInputError({"", 0, key}, "one of " + names, Quoted(name));
   }

@@ -16,21 +16,6 @@ namespace fmpc::control {
 
 namespace {
 
-std::vector<Family> EnabledFamilies(const ControllerOptions& options,
-                                    const model::Reference& reference) {
-  const LimitOptions& limits = options.limits;
-  std::vector<Family> families;
-  if (limits.lateral_velocity) families.push_back(Family::kLateralVelocity);
-  if (limits.yaw_rate) families.push_back(Family::kYawRate);
-  if (limits.max_lateral_error > 0) families.push_back(Family::kLateralError);
-  if (limits.max_heading_error > 0) families.push_back(Family::kHeadingError);
-  if (limits.max_speed_error > 0) families.push_back(Family::kSpeedError);
-  if (limits.corridor && reference.path().corridor().bounded()) {
-    families.push_back(Family::kCorridor);
-  }
-  return families;
-}
-
 constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-start roll-out
 
 // Anti-windup bound of the disturbance estimate, in acceleration units
@@ -135,6 +120,21 @@ LaggedStep Lagged(const Matrix5d& ac, const Matrix53d& bc, const Vector5d& c,
 }  // namespace
 
 // ---------------------------------------------------------------- shared
+
+std::vector<Family> EnabledFamilies(const ControllerOptions& options,
+                                    const model::Reference& reference) {
+  const LimitOptions& limits = options.limits;
+  std::vector<Family> families;
+  if (limits.lateral_velocity) families.push_back(Family::kLateralVelocity);
+  if (limits.yaw_rate) families.push_back(Family::kYawRate);
+  if (limits.max_lateral_error > 0) families.push_back(Family::kLateralError);
+  if (limits.max_heading_error > 0) families.push_back(Family::kHeadingError);
+  if (limits.max_speed_error > 0) families.push_back(Family::kSpeedError);
+  if (limits.corridor && reference.path().corridor().bounded()) {
+    families.push_back(Family::kCorridor);
+  }
+  return families;
+}
 
 Eigen::Vector3d MpcController::LagStep(const Eigen::Vector3d& lag,
                                        const Eigen::Vector3d& command) const noexcept {
@@ -285,6 +285,19 @@ Mpc<X, U>::Mpc(std::string name, const ControllerOptions& options, model::Refere
 template <class X, class U>
 PredictionSpace Mpc<X, U>::prediction_space() const noexcept {
   return std::is_same_v<X, model::FlatState> ? PredictionSpace::kFlat : PredictionSpace::kTracking;
+}
+
+template <class X, class U>
+bool Mpc<X, U>::PlannedForces(Eigen::Matrix3Xd& forces) const {
+  const int hp = data_.horizon.hp();
+  forces.resize(3, hp);
+  for (int i = 0; i < hp; ++i) {
+    // The step's prediction state: x_0, then the applied solution's x_i.
+    const X x(i == 0 ? Vector5d(data_.xbar.col(0)) : Vector5d(data_.predicted.col(i - 1)));
+    const ForceMap fm = ForceMapAt(x, data_.refs[static_cast<std::size_t>(i)]);
+    forces.col(i) = fm.w * data_.z.segment<3>(3 * data_.horizon.Block(i)) + fm.n;
+  }
+  return data_.have_prev;
 }
 
 template <class X, class U>
@@ -569,6 +582,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     fallback = true;
   }
   RecordApplied(u0, force, data);
+  res.model_force = force;
   if (o.resistance_feedforward) force.fx() += model_.capability.Resistance(data.vx);
   const auto [vy_limit, yaw_limit] = Limits(data.vx);
   res.force = force;

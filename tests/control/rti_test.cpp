@@ -1,5 +1,5 @@
 // Tests of the real-time iteration `nmpc_rti` (LtvController with
-// LtvLinearisation::kRealTimeIteration; docs/theory.md §11): the exact
+// LtvLinearisation::kRealTimeIteration; docs/theory.md §12): the exact
 // sensitivities of its RK4 map, its convergence to a stationary point of the
 // nonlinear single-shooting cost when iterated at a fixed state, and no heap
 // use in Step. Its closed loop runs in tests/sim/closed_loop_test.cpp.
@@ -24,7 +24,7 @@ namespace fmpc::control {
 namespace {
 
 constexpr double kSpeed = 15.0;  // reference speed [m/s]
-// The nonlinear prediction model of the MPC problem (docs/theory.md §11): RK4
+// The nonlinear prediction model of the MPC problem (docs/theory.md §12): RK4
 // with this many substeps per T_s, the reference held at the step's station.
 constexpr int kSubsteps = 4;
 

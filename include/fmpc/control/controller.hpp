@@ -37,6 +37,9 @@ struct StepResult {
   model::Input force = model::Input::Zero();               ///< u to apply now [N, N, N m]
   model::FlatInput flat_input = model::FlatInput::Zero();  ///< ν_0 (FMPC); zeros for the LTV MPC
   model::Input reference_force = model::Input::Zero();     ///< u* at the current station
+  /// The force of the prediction model: `force` without the resistance
+  /// feedforward (what the common cost, control/common_cost.hpp, weighs).
+  model::Input model_force = model::Input::Zero();
   model::Location location;     ///< the measurement on the reference (s, e, x, x_p)
   double vx = 0.0;              ///< v_x used for the limits [m/s]
   double vy_limit = 0.0;        ///< v_y,max at this sample [m/s]
@@ -91,6 +94,14 @@ class Controller {
   [[nodiscard]] virtual const Eigen::VectorXd& predicted_stations() const noexcept = 0;
   /// What the columns of predicted() are.
   [[nodiscard]] virtual PredictionSpace prediction_space() const noexcept = 0;
+  /// The forces [N, N, N m] the last Step planned for the H_p samples,
+  /// u_0..u_{Hp−1} (input blocking applied; the FMPC's flat inputs mapped by
+  /// (15)-(17) along its prediction), into `forces` (resized to 3 × H_p).
+  /// False (and `forces` untouched) for a controller without a plan.
+  virtual bool PlannedForces(Eigen::Matrix3Xd& forces) const {
+    (void)forces;
+    return false;
+  }
 
  protected:
   StepResult result_;

@@ -88,6 +88,11 @@ enum class Family {
   kCorridor
 };
 
+/// The soft-constraint families `options` enables on `reference`, in slack
+/// order (the corridor only where the path has widths).
+[[nodiscard]] std::vector<Family> EnabledFamilies(const ControllerOptions& options,
+                                                  const model::Reference& reference);
+
 /// Most samples a measurement may be late for delay compensation and the
 /// estimator (older ones are treated as this old).
 inline constexpr int kMaxDelaySteps = 4;
@@ -245,6 +250,7 @@ class Mpc : public MpcController {
  public:
   const StepResult& Step(const Measurement& m) noexcept final;
   [[nodiscard]] PredictionSpace prediction_space() const noexcept final;
+  bool PlannedForces(Eigen::Matrix3Xd& forces) const final;
   /// Also starts the lag state at the nominal input of the start.
   void Reset(const Measurement& m) noexcept override;
 
@@ -361,7 +367,7 @@ struct StepSensitivity {
 /// (`nmpc_rti`): the same QP, linearised along the nonlinear roll-out of the
 /// shifted previous solution with the exact sensitivities of the RK4 map that
 /// defines the nonlinear prediction, so that the QP is the Gauss-Newton model
-/// of the nonlinear MPC problem (docs/theory.md §11).
+/// of the nonlinear MPC problem (docs/theory.md §12).
 class LtvController final : public Mpc<model::State, model::Input> {
  public:
   /// Throws InputError for invalid options. `capability` as for the FMPC.

@@ -145,7 +145,7 @@ enum class LtvLinearisation {
   /// The nonlinear RK4 roll-out of the shifted previous solution, with the
   /// exact sensitivities of that discrete map: one Gauss-Newton SQP step of
   /// the nonlinear MPC per sample, the real-time iteration (`nmpc_rti`;
-  /// docs/theory.md §11).
+  /// docs/theory.md §12).
   kRealTimeIteration,
 };
 
@@ -221,6 +221,9 @@ struct ControllerOptions {
   /// Evaluate each channel's reference feedforward one lag time constant
   /// (controller.lag) ahead along the path, so the delivered force arrives on time.
   bool feedforward_lead = true;
+  /// Log `cost_gap` each sample: the plan's common cost on the full model
+  /// relative to the NMPC's optimum (runs IPOPT every sample; needs fmpc::nmpc).
+  bool reference_gap = false;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -239,6 +242,9 @@ struct ControllerOptions {
             {.doc = "lead each reference feedforward by its channel's lag (controller.lag)"});
     v.Field("lag_model", self.lag_model,
             {.doc = "predict with a first-order lag per force channel (controller.lag)"});
+    v.Field("reference_gap", self.reference_gap,
+            {.doc = "log cost_gap: the plan's common cost on the nonlinear model relative to "
+                    "the nmpc optimum from the same state (runs IPOPT every sample)"});
     v.Section("estimator", self.estimator);
     v.Section("lag", self.lag);
     v.Section("horizon", self.horizon);
