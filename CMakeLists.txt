@@ -39,6 +39,7 @@ include(cmake/FmpcHelpers.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyxml2 REQUIRED)  # GPX and lanelet path files (src/geometry)
 
 # Where the shipped scenarios, vehicles and tracks live (source tree for a
 # build, share/fmpc for an install), and where the shared test data sits.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fmpc/common/error.hpp"
+#include "fmpc/geometry/path_file.hpp"
 
 namespace fmpc::geometry {
 namespace {
@@ -116,11 +117,12 @@ void PathOptions::Validate() const {
     RequireUnset("y0", y0, name);
     RequireUnset("psi0_deg", psi0_deg, name);
   }
-  if (type != PathType::kWaypoints) {
-    no_list("x", x.size(), "waypoints");
-    no_list("y", y.size(), "waypoints");
+  if (type != PathType::kWaypoints || !file.empty()) {
+    const char* what = file.empty() ? "waypoints" : "waypoints besides a file";
+    no_list("x", x.size(), what);
+    no_list("y", y.size(), what);
   }
-  if (type != PathType::kTrack && !file.empty()) {
+  if (type == PathType::kSegments && !file.empty()) {
     ThrowInputError({"", 0, "file"}, std::string("no file for type '") + name + "'", Quoted(file));
   }
   switch (type) {
@@ -134,6 +136,7 @@ void PathOptions::Validate() const {
       RequireUnset("smoothing", smoothing, name);
       return;
     case PathType::kWaypoints: {
+      if (!file.empty()) return;  // the file's points (LoadPathFile checks them)
       if (y.size() != x.size()) {
         ThrowInputError({"", 0, "y"}, std::to_string(x.size()) + " values (as many as x)",
                         std::to_string(y.size()));
@@ -148,10 +151,7 @@ void PathOptions::Validate() const {
       return;
     }
     case PathType::kTrack:
-      if (file.empty())
-        ThrowInputError({"", 0, "file"}, "a track CSV file for type 'track'", "none");
-      RequireUnset("width_left", width_left, name);
-      RequireUnset("width_right", width_right, name);
+      if (file.empty()) ThrowInputError({"", 0, "file"}, "a path file for type 'track'", "none");
       return;
   }
 }
@@ -167,14 +167,23 @@ Path BuildPath(const PathOptions& options) {
                                 options.closed, options.sample_spacing);
       }
       case PathType::kWaypoints:
+        if (!options.file.empty()) break;
         return BuildWaypointPath(options.x, options.y, options.closed, options.smoothing,
                                  options.sample_spacing);
       case PathType::kTrack:
         break;
     }
-    return LoadTrackCsv(options.file, {options.smoothing, options.sample_spacing});
+    // A path file: a track is closed and smoothed by default.
+    const bool track = options.type == PathType::kTrack;
+    const double smoothing =
+        track && options.smoothing == 0.0 ? kDefaultTrackSmoothing : options.smoothing;
+    return LoadPathFile(options.file, {.closed = track || options.closed,
+                                       .smoothing = smoothing,
+                                       .spacing = options.sample_spacing,
+                                       .width_left = options.width_left,
+                                       .width_right = options.width_right});
   }();
-  if (options.type != PathType::kTrack) {
+  if (options.file.empty()) {
     path.set_corridor(Corridor::Constant(options.width_left, options.width_right));
   }
   return path;

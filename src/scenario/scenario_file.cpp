@@ -94,7 +94,7 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
     ThrowInputError({file, 0, "path"}, "a path section (the reference to track)", "none");
   }
 
-  if (scenario.path.type == geometry::PathType::kTrack && !scenario.path.file.empty()) {
+  if (!scenario.path.file.empty() && scenario.path.type != geometry::PathType::kSegments) {
     scenario.path.file =
         ResolveDataFile(scenario.path.file, base_dir, "tracks", ".csv", "path.file");
   }

@@ -186,13 +186,15 @@ TEST(GeometryOptions, ValidateNamesTheField) {
   EXPECT_THAT(path_error(w), HasSubstr("x: expected at least 3 waypoints for a closed path"));
 
   PathOptions t{.type = PathType::kTrack};
-  EXPECT_THAT(path_error(t), HasSubstr("file: expected a track CSV file"));
-  t.file = "x.csv";
-  t.width_right = 2.0;
-  EXPECT_THAT(path_error(t), HasSubstr("width_right: expected 0 (not used by type 'track')"));
+  EXPECT_THAT(path_error(t), HasSubstr("file: expected a path file for type 'track'"));
+  // A waypoint file replaces x and y; segments take no file.
+  PathOptions wf{.type = PathType::kWaypoints, .x = {0, 1}, .y = {0, 1}, .file = "w.csv"};
+  EXPECT_THAT(path_error(wf), HasSubstr("x: expected no waypoints besides a file for type"));
+  EXPECT_THAT(path_error({.file = "w.csv"}),
+              HasSubstr("file: expected no file for type 'segments'"));
   EXPECT_THAT(
       ErrorOf([] { (void)BuildPath({.type = PathType::kTrack, .file = "/no/such/track.csv"}); }),
-      HasSubstr("/no/such/track.csv: expected a readable track CSV file"));
+      HasSubstr("/no/such/track.csv: expected a readable path CSV file"));
 
   const auto speed_error = [](const SpeedOptions& s) { return ErrorOf([&] { s.Validate(); }); };
   const auto speed_check = [](const SpeedOptions& s) { return ErrorOf([&] { CheckOptions(s); }); };

@@ -217,13 +217,11 @@ TEST(TrackCsv, RejectsMalformedFiles) {
       {"nan.csv", header + "0,0,5,5\nnan,1,5,5\n", ":3: x_m: expected a finite number, got 'nan'"},
       {"inf.csv", header + "0,0,5,inf\n", ":2: w_tr_left_m: expected a finite number"},
       {"width.csv", header + "0,0,-1,5\n", ":2: w_tr_right_m: expected a track width >= 0"},
-      {"empty.csv", "", ": expected at least 3 points of a closed track, got 0 points"},
+      {"empty.csv", "", ": expected at least 3 points of a closed path, got 0 points"},
       {"header_only.csv", header, "got 0 points"},
       {"one.csv", header + "1,1,5,5\n", "got 1 points"},
       {"repeated.csv", header + good + "5,5,5,5\n",
        ":5: expected a point distinct from the previous row"},
-      {"closing.csv", header + good + "0,0,5,5\n",
-       ":5: expected a last point distinct from the first"},
       {"empty_field.csv", header + "0,,5,5\n", ":2: y_m: expected a number, got ''"},
   };
   for (const Case& c : cases) {
@@ -233,7 +231,17 @@ TEST(TrackCsv, RejectsMalformedFiles) {
     EXPECT_THAT(message, HasSubstr(c.message)) << c.name;
   }
   EXPECT_THAT(ErrorOf([] { (void)LoadTrackCsv("/nonexistent/track.csv"); }),
-              HasSubstr("/nonexistent/track.csv: expected a readable track CSV file"));
+              HasSubstr("/nonexistent/track.csv: expected a readable path CSV file"));
+}
+
+// A last row repeating the first closes the loop (path_file.hpp): it is
+// dropped, and the track is the one without it.
+TEST(TrackCsv, ALastRowRepeatingTheFirstIsDropped) {
+  const std::string rows = "0,0,5,5\n50,0,5,5\n50,50,5,5\n0,50,5,5\n";
+  const Path plain = LoadTrackCsv(testing::WriteTempFile("plain.csv", rows));
+  const Path repeated = LoadTrackCsv(testing::WriteTempFile("closing.csv", rows + "0,0,5,5\n"));
+  EXPECT_DOUBLE_EQ(repeated.length(), plain.length());
+  EXPECT_DOUBLE_EQ(repeated.Sample(30.0).kappa, plain.Sample(30.0).kappa);
 }
 
 // Issue 15 item 9: a cusp of the smoothed line named no file.

@@ -97,11 +97,11 @@ struct PathOptions {
   std::vector<double> y{};                 ///< [m] waypoint y (waypoints)
   bool closed = false;     ///< segments/waypoints: closed loop (tracks are always closed)
   double smoothing = 0.0;  ///< [m] smoothing length ℓ (waypoints, track); track 0: default
-  std::string file{};      ///< track CSV (track), used as given
+  std::string file{};      ///< path file (track, waypoints; docs/geometry.md §3)
   double sample_spacing = kDefaultSpacing;  ///< [m] node spacing of the path table
   double projection_window = 5.0;           ///< [m] half-width of the local projection search
-  double width_left = 0.0;   ///< [m] corridor to the left (segments/waypoints); 0: unbounded
-  double width_right = 0.0;  ///< [m] corridor to the right (segments/waypoints); 0: unbounded
+  double width_left = 0.0;   ///< [m] corridor to the left (unless the file has widths); 0: none
+  double width_right = 0.0;  ///< [m] corridor to the right (unless the file has widths); 0: none
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -119,13 +119,19 @@ struct PathOptions {
     v.Field("x", self.x,
             {.unit = "m", .doc = "waypoint x coordinates (waypoints); at most 1e5 points"});
     v.Field("y", self.y, {.unit = "m", .doc = "waypoint y coordinates (waypoints)"});
-    v.Field("closed", self.closed, {.doc = "closed loop (segments, waypoints; tracks always are)"});
+    v.Field("closed", self.closed,
+            {.doc = "closed loop (segments, waypoints; tracks always are; a waypoint file also "
+                    "when its ends meet)"});
     v.Field("smoothing", self.smoothing,
             {.unit = "m",
              .doc = "smoothing length of the waypoint/track spline; track 0: default",
              .min = 0.0,
              .max = 1000.0});
-    v.Field("file", self.file, {.doc = "race-track CSV file (track); at most 64 MiB and 1e5 rows"});
+    v.Field("file", self.file,
+            {.doc = "path file (track, waypoints) by extension: .csv (x,y[,width] or "
+                    "x_m,y_m,w_tr_right_m,w_tr_left_m, header optional), .gpx (WGS-84 "
+                    "lat/lon to local east-north), .xml (CommonRoad lanelet centre line); "
+                    "at most 64 MiB and 1e5 points"});
     v.Field("sample_spacing", self.sample_spacing, kSpacingSpec);
     v.Field("projection_window", self.projection_window,
             {.unit = "m",
@@ -134,11 +140,11 @@ struct PathOptions {
              .max = 1000.0});
     v.Field("width_left", self.width_left,
             {.unit = "m",
-             .doc = "corridor half-width to the left (segments, waypoints); 0: none",
+             .doc = "corridor half-width to the left (unless the path file has widths); 0: none",
              .min = 0.0});
     v.Field("width_right", self.width_right,
             {.unit = "m",
-             .doc = "corridor half-width to the right (segments, waypoints); 0: none",
+             .doc = "corridor half-width to the right (unless the path file has widths); 0: none",
              .min = 0.0});
   }
   /// Cross-checks (InputError naming the field): the fields of the chosen
@@ -146,8 +152,9 @@ struct PathOptions {
   void Validate() const;
 };
 
-/// Checks `options` (CheckOptions) and builds the path (LoadTrackCsv opens options.file
-/// as given). Throws InputError.
+/// Checks `options` (CheckOptions) and builds the path (LoadPathFile opens options.file
+/// as given: closed for a track, smoothing 0 there meaning kDefaultTrackSmoothing).
+/// Throws InputError.
 [[nodiscard]] Path BuildPath(const PathOptions& options);
 
 enum class SpeedType { kConstant, kRamp, kRampTime, kSine, kTable, kCurvature };
