@@ -18,8 +18,10 @@ std::string ResolveScenarioFile(const std::string& name_or_file) {
 namespace {
 
 // The scenario file's tree with the overrides applied (recorded in `source`).
+// `vehicle_line`: the line of a `vehicle: NAME` (0: none), whose expanded
+// node has no mark.
 YAML::Node ReadTree(const std::string& file, const std::vector<std::string>& overrides,
-                    YamlSource& source) {
+                    YamlSource& source, int* vehicle_line = nullptr) {
   YAML::Node root = ParseYamlFile(file);
   if (!root.IsMap()) {
     ThrowInputError({file, root.Mark().line + 1, ""}, "a map of scenario sections",
@@ -28,6 +30,7 @@ YAML::Node ReadTree(const std::string& file, const std::vector<std::string>& ove
   // `vehicle: NAME` is short for `vehicle: {file: NAME}`; the long form lets
   // --set vehicle.KEY=VALUE override one parameter.
   if (root["vehicle"] && root["vehicle"].IsScalar()) {
+    if (vehicle_line != nullptr) *vehicle_line = root["vehicle"].Mark().line + 1;
     YAML::Node expanded(YAML::NodeType::Map);
     expanded["file"] = root["vehicle"].Scalar();
     root["vehicle"] = expanded;
@@ -55,11 +58,22 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
                            const std::vector<std::string>& overrides) {
   const std::string file = ResolveScenarioFile(name_or_file);
   YamlSource source{file, {}};
-  YAML::Node root = ReadTree(file, overrides, source);
+  int vehicle_line = 0;
+  YAML::Node root = ReadTree(file, overrides, source, &vehicle_line);
 
   sim::Scenario scenario;
   scenario.name = fs::path(file).stem().string();
   const std::string base_dir = DirName(file);
+  // A shipped name or file that is not found: the message located at its key.
+  const auto resolve = [&](const std::string& name, const char* subdir, const char* key, int line) {
+    try {
+      return ResolveDataFile(name, base_dir, subdir, subdir[0] == 'v' ? ".yaml" : ".csv", key);
+    } catch (const InputError& e) {
+      if (line > 0) throw InputError(file + ":" + std::to_string(line) + ": " + e.what());
+      internal::YamlReader(root, "", source).Relocate(e, true);
+      throw;
+    }
+  };
 
   // The vehicle: a name/file, or {file, overrides...}.
   // (Nodes are taken out of the parsed tree rather than cloned: clones lose
@@ -82,8 +96,11 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
     ThrowInputError({file, vehicle_node.Mark().line + 1, "vehicle"},
                     "a vehicle name or a map with file and overrides", "a list");
   }
+  const bool vehicle_set = std::any_of(overrides.begin(), overrides.end(), [](const auto& o) {
+    return o.rfind("vehicle=", 0) == 0 || o.rfind("vehicle.file=", 0) == 0;
+  });
   const std::string vehicle_file =
-      ResolveDataFile(scenario.vehicle_file, base_dir, "vehicles", ".yaml", "vehicle.file");
+      resolve(scenario.vehicle_file, "vehicles", "vehicle.file", vehicle_set ? 0 : vehicle_line);
   LoadOptionsFile(vehicle_file, scenario.vehicle);
   ReadOptions(vehicle_overrides, source, scenario.vehicle, "vehicle");
 
@@ -95,8 +112,7 @@ sim::Scenario LoadScenario(const std::string& name_or_file,
   }
 
   if (!scenario.path.file.empty() && scenario.path.type != geometry::PathType::kSegments) {
-    scenario.path.file =
-        ResolveDataFile(scenario.path.file, base_dir, "tracks", ".csv", "path.file");
+    scenario.path.file = resolve(scenario.path.file, "tracks", "path.file", 0);
   }
   return scenario;
 }

@@ -91,7 +91,14 @@ const char* RunLabel(std::string_view name) noexcept {
 ScenarioRunner::ScenarioRunner(const Scenario& scenario) : scenario_(scenario) {
   CheckOptions(scenario_);  // ranges of every section and the cross-section checks
   rates_ = RatesOf(scenario_);
-  auto path = std::make_shared<const geometry::Path>(geometry::BuildPath(scenario_.path));
+  std::shared_ptr<const geometry::Path> path;
+  try {  // keys under path. (a path file's own messages name that file)
+    path = std::make_shared<const geometry::Path>(geometry::BuildPath(scenario_.path));
+  } catch (const InputError& e) {
+    const std::string& file = scenario_.path.file;
+    if (!file.empty() && std::string_view(e.what()).starts_with(file + ":")) throw;
+    throw InputError(std::string("path.") + e.what());
+  }
   std::shared_ptr<const geometry::SpeedProfile> speed;
   try {  // the checks that need the path (a closed path's stations): keys under speed.
     speed = std::make_shared<const geometry::SpeedProfile>(

@@ -271,6 +271,38 @@ TEST(Cli, UnknownShippedNamesSuggestTheClosestAndListTheShipped) {
   EXPECT_THAT(r.err, HasSubstr("did you mean 'paper'?; shipped scenarios: double_lane_change"));
 }
 
+// Issue 14: a shipped name written in a scenario file (not --set) is located
+// at its line too; a path file's errors name that file and line, and the keys
+// checked against it name the scenario's line and the path. prefix.
+TEST(Cli, NamesAndPathFilesInAScenarioNameFileAndLine) {
+  const fs::path d = FreshDir("path_file_errors");
+  fs::create_directories(d);
+  const std::string segments =
+      "path:\n  type: segments\n  segments:\n    - {type: line, length: 50}\n";
+  std::ofstream(d / "v.yaml") << "name: v\nvehicle: bmw320i\n" << segments;
+  Result r = Fmpc("run " + (d / "v.yaml").string() + " --no-figures --out " + (d / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("v.yaml:2: vehicle.file: expected an existing file"));
+  EXPECT_THAT(r.err, HasSubstr("did you mean 'bmw_320i'?"));
+  std::ofstream(d / "t.yaml") << "name: t\npath:\n  type: track\n  file: Nurburgring\n";
+  r = Fmpc("run " + (d / "t.yaml").string() + " --no-figures --out " + (d / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("t.yaml:4: path.file: expected an existing file"));
+  EXPECT_THAT(r.err, HasSubstr("shipped tracks: Hockenheim, Monza"));
+
+  std::ofstream(d / "w.csv") << "x,y,width\n0,0,6\n10,0,6\n20,1,6\n30,3,6\n";
+  const std::string w = "name: w\npath:\n  type: waypoints\n  file: w.csv\n";  // 1-4
+  std::ofstream(d / "w.yaml") << w << "  width_left: 3\n";                     // 5
+  r = Fmpc("run " + (d / "w.yaml").string() + " --no-figures --out " + (d / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("w.yaml:5: path.width_left: expected 0 (the corridor comes from "
+                               "the widths in"));
+  std::ofstream(d / "w.csv", std::ios::trunc) << "x,y,width\n0,0,6\n10,0,6\n20,1,wide\n";
+  r = Fmpc("run " + (d / "w.yaml").string() + " --no-figures --out " + (d / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("w.csv:4: width: expected a number, got 'wide'"));
+}
+
 TEST(Cli, DivergedRunStillWritesItsSummaryAndExitsZero) {
   const fs::path d = FreshDir("diverged");
   const Result r =
