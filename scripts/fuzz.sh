@@ -12,7 +12,8 @@
 # copied into DIR/corpus/<target>/ where new inputs also go. A crash, a
 # sanitizer report, a leak, an input slower than 30 s or above 2 GB RSS is
 # written to DIR/artifacts/<target>/ and makes the script exit 1.
-# Targets: scenario overrides vehicle track qp_file.
+# Targets: those of tests/fuzz/CMakeLists.txt (FMPC_FUZZ_TARGETS): scenario
+# overrides vehicle track qp_file path_csv gpx lanelet cli.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -30,7 +31,7 @@ while (($#)); do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(scenario overrides vehicle track qp_file)
+read -ra all <<<"$(sed -n 's/^set(FMPC_FUZZ_TARGETS \(.*\))$/\1/p' tests/fuzz/CMakeLists.txt)"
 ((${#targets[@]})) || targets=("${all[@]}")
 for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: unknown target $t (one of ${all[*]})" >&2; exit 2; }
@@ -40,7 +41,7 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 start=$(date +%s)
 CXX=clang++-14 cmake -G Ninja -B "$build" -DFMPC_FUZZ=ON -DFMPC_BUILD_TESTS=OFF \
-  -DFMPC_BUILD_BENCH=OFF -DFMPC_BUILD_APPS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DFMPC_BUILD_BENCH=OFF -DFMPC_BUILD_APPS=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" "${launcher[@]}" >/dev/null
 cmake --build "$build" -j "$(nproc)" --target $(printf 'fuzz_%s ' "${targets[@]}")
 echo "fuzz.sh: built in $(( $(date +%s) - start )) s"
@@ -53,7 +54,7 @@ seed() {
   case $t in
     scenario) cp -n scenarios/*.yaml "$dir"/ ;;
     vehicle) cp -n vehicles/*.yaml "$dir"/ ;;
-    track)  # every 10th row of each shipped track (a full one takes seconds a run)
+    track|path_csv)  # every 10th row of each shipped track (a full one takes seconds a run)
       for f in tracks/*.csv; do
         [[ -e $dir/${f##*/} ]] || awk 'NR == 1 || NR % 10 == 2' "$f" >"$dir/${f##*/}"
       done ;;
@@ -72,6 +73,14 @@ dictionary() {
   case $1 in
     scenario|vehicle) tr '.' '\n' <<<"$keys" | grep -v '^N$' | sort -u | sed 's/.*/"&: "/' >"$2" ;;
     overrides) sed 's/\.N\./.0./; s/.*/"&="/' <<<"$keys" >"$2" ;;
+    cli)  # the subcommands and options of docs/cli.md
+      { printf '"%s"\n' run compare scenarios keys qp plot sweep
+        grep -o -- '--[a-z][a-z-]*' docs/cli.md | sort -u | sed 's/.*/"&"/'; } >"$2" ;;
+    gpx) printf '%s\n' '<gpx>' '</gpx>' '<trk>' '<trkseg>' '<trkpt' 'lat="' 'lon="' \
+      '<rte>' '<rtept' '/>' '<ele>' | sed 's/"/\\"/g; s/.*/"&"/' >"$2" ;;
+    lanelet) printf '%s\n' '<lanelet id="' '</lanelet>' '<leftBound>' '<rightBound>' \
+      '<point>' '</point>' '<x>' '</x>' '<y>' '</y>' '<successor ref="' |
+      sed 's/"/\\"/g; s/.*/"&"/' >"$2" ;;
     *) return 1 ;;
   esac
 }

@@ -1,37 +1,19 @@
 // fmpc: flatness-based MPC for autonomous vehicles (see README and docs/cli.md).
-#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <functional>
 #include <new>
 #include <string>
 
+#include "app.hpp"
 #include "commands.hpp"
 #include "fmpc/common/error.hpp"
-
-namespace fmpc::cli {
-std::vector<Command>& Registry() {
-  static std::vector<Command> commands;
-  return commands;
-}
-}  // namespace fmpc::cli
 
 int main(int argc, char** argv) {
   using fmpc::cli::kExitBadInput;
   CLI::App app{"fmpc: flatness-based model predictive control for autonomous vehicles", "fmpc"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "fmpc 0.1.0");
-
-  auto commands = fmpc::cli::Registry();
-  std::sort(commands.begin(), commands.end(),
-            [](const auto& a, const auto& b) { return a.order < b.order; });
   std::function<int()> selected;
-  for (auto& command : commands) {
-    CLI::App* sub = app.add_subcommand(command.name, command.help);
-    auto run = std::make_shared<std::function<int()>>();
-    *run = command.setup(*sub);
-    sub->callback([run, &selected] { selected = *run; });
-  }
+  fmpc::cli::BuildApp(app, selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,7 +4,12 @@
 # (tests/fuzz_<reader>_replay) and ctest feeds it the committed seeds
 # (corpus/<reader>/) and the regression inputs (regressions/<reader>/, every
 # crash the fuzzers found), so those stay fixed in the g++ and sanitizer builds.
-set(FMPC_FUZZ_TARGETS scenario overrides vehicle track qp_file)
+# scripts/fuzz.sh reads this list. cli needs the command-line app's objects
+# (apps/, FMPC_BUILD_APPS).
+set(FMPC_FUZZ_TARGETS scenario overrides vehicle track qp_file path_csv gpx lanelet cli)
+if(NOT TARGET fmpc_cli_commands)
+  list(REMOVE_ITEM FMPC_FUZZ_TARGETS cli)
+endif()
 
 add_library(fmpc_fuzz_input OBJECT fuzz_input.cpp)
 target_link_libraries(fmpc_fuzz_input PRIVATE fmpc_warnings)
@@ -28,6 +33,9 @@ foreach(name IN LISTS FMPC_FUZZ_TARGETS)
                          ENVIRONMENT "FMPC_DATA_DIR=${FMPC_SOURCE_DATA_DIR}")
   endif()
   target_link_libraries(${target} PRIVATE fmpc::fmpc fmpc_fuzz_input fmpc_warnings)
+  if(name STREQUAL "cli")
+    target_link_libraries(${target} PRIVATE fmpc_cli_commands)
+  endif()
 endforeach()
 if(FMPC_FUZZ)
   list(TRANSFORM FMPC_FUZZ_TARGETS PREPEND fuzz_ OUTPUT_VARIABLE fmpc_fuzz_binaries)
