@@ -126,6 +126,7 @@ TEST_P(ShippedScenarioTest, Completes) {
   std::vector<std::string> sets;
   // The lap is 4-5 min of simulated time: under the sanitizers only its start.
   if (kSanitized && name == "racetrack") sets.push_back("sim.laps=0.15");
+  if (kSanitized && name == "gpx_loop") sets.push_back("sim.laps=0.3");
   const Scenario sc = io::LoadScenario(name, sets);
   const ScenarioRunner runner(sc);
   const RunOutput out = runner.Run(kind);
@@ -141,7 +142,7 @@ TEST_P(ShippedScenarioTest, Completes) {
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, ShippedScenarioTest,
     ::testing::Combine(::testing::Values("paper", "paper_clothoid", "double_lane_change",
-                                         "low_mu_curve", "racetrack"),
+                                         "low_mu_curve", "racetrack", "gpx_loop"),
                        ::testing::Values("fmpc_paper", "ltv_paper", "fmpc", "ltv")),
     [](const auto& param_info) {
       return std::get<0>(param_info.param) + "_" + std::get<1>(param_info.param);
