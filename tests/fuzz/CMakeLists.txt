@@ -32,7 +32,12 @@ foreach(name IN LISTS FMPC_FUZZ_TARGETS)
     set_tests_properties(fuzz_replay_${name} PROPERTIES TIMEOUT 300
                          ENVIRONMENT "FMPC_DATA_DIR=${FMPC_SOURCE_DATA_DIR}")
   endif()
-  target_link_libraries(${target} PRIVATE fmpc::fmpc fmpc_fuzz_input fmpc_warnings)
+  # The path-file readers need the geometry layer only (so they build first).
+  if(name MATCHES "^(path_csv|gpx|lanelet)$")
+    target_link_libraries(${target} PRIVATE fmpc::geometry fmpc_fuzz_input fmpc_warnings)
+  else()
+    target_link_libraries(${target} PRIVATE fmpc::fmpc fmpc_fuzz_input fmpc_warnings)
+  endif()
   if(name STREQUAL "cli")
     target_link_libraries(${target} PRIVATE fmpc_cli_commands)
   endif()
