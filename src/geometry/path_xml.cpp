@@ -100,6 +100,12 @@ void AddGpxPoint(PathPoints& points, const std::string& file, const XMLElement& 
   const double so = std::sin(origin[1]), co = std::cos(origin[1]);
   const double east = -so * dx + co * dy;
   const double north = -sl * co * dx - sl * so * dy + cl * dz;
+  if (!(std::hypot(east, north) <= kMaxGpxDistance)) {
+    ThrowInputError({file, e.GetLineNum(), ElementName(e)},
+                    "a point within " + NumberText(kMaxGpxDistance / 1000.0) +
+                        " km of the first (the local east-north frame's range)",
+                    NumberText(std::round(std::hypot(east, north)) / 1000.0) + " km away");
+  }
   internal::AddPoint(points, file, e.GetLineNum(), "track point", east, north);
 }
 

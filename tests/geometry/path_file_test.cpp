@@ -238,6 +238,10 @@ TEST(PathFile, ErrorsNameTheFileAndLine) {
        ":5: trkpt.lon: expected a finite number, got 'east'"},
       {"nolon.gpx", gpx + "<trkpt lat=\"1\"/>\n</trkseg></trk></gpx>",
        ":5: trkpt.lon: expected an attribute, got none"},
+      // 1° of latitude (111 km) from the first point: beyond kMaxGpxDistance
+      {"far.gpx", gpx + "<trkpt lat=\"2\" lon=\"2\"/>\n</trkseg></trk></gpx>",
+       ":5: trkpt: expected a point within 50 km of the first (the local east-north frame's "
+       "range), got 110."},
       {"root.gpx", "<kml/>", ":1: expected a <gpx> root element, got <kml>"},
       {"empty.gpx", "<gpx>\n</gpx>", ": expected at least 2 points, got 0 points"},
       {"none.xml", "<commonRoad>\n</commonRoad>", ":1: expected <lanelet> elements"},

@@ -42,13 +42,18 @@ inline constexpr double kEndsMeetFraction = 0.25;
 /// "file:line: column: expected ..., got ..." (kMaxInputFileBytes, kMaxWaypoints).
 [[nodiscard]] PathPoints ReadPathCsv(const std::string& file);
 
+/// Largest distance of a GPX point from the first [m]: the tangent plane is
+/// exact to d³ / (6 R²) ≈ 0.5 m there (a longer ride is split into files).
+inline constexpr double kMaxGpxDistance = 50e3;
+
 /// Reads a GPX 1.0/1.1 file: every `trk/trkseg/trkpt` (else every
 /// `rte/rtept`) in document order, `lat` and `lon` in degrees on the WGS-84
 /// ellipsoid (height 0, `ele` ignored), mapped to the local east-north plane
 /// tangent to the ellipsoid at the first point (geodetic -> ECEF -> ENU, up
 /// dropped): horizontal distances are exact to about d³ / (6 R²) (4 µm at
-/// 1 km, 4 mm at 10 km from the first point). Throws InputError naming the
-/// file, line and element.
+/// 1 km, 4 mm at 10 km from the first point); a point farther than
+/// kMaxGpxDistance is refused. Throws InputError naming the file, line and
+/// element.
 [[nodiscard]] PathPoints ReadGpx(const std::string& file);
 
 /// Reads a CommonRoad-style XML file: the chain of `lanelet` elements that
