@@ -126,8 +126,8 @@ TEST(WaypointBounds, ATrackFileOfTooManyRowsIsRefusedAtTheFirstRowTooMany) {
     (void)geometry::LoadTrackCsv(file);
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("many_rows.csv:100002: expected at most 100000 points (rows) "
-                                    "in a track file"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("many_rows.csv:100002: expected at most 100000 points in a path file"));
   }
 }
 
