@@ -126,7 +126,8 @@ TEST_P(ShippedScenarioTest, Completes) {
   std::vector<std::string> sets;
   // The lap is 4-5 min of simulated time: under the sanitizers only its start.
   if (kSanitized && name == "racetrack") sets.push_back("sim.laps=0.15");
-  if (kSanitized && name == "gpx_loop") sets.push_back("sim.laps=0.3");
+  // The GPX loop: half a lap (two of its four corners) keeps the test < 2 s.
+  if (name == "gpx_loop") sets.push_back(kSanitized ? "sim.laps=0.25" : "sim.laps=0.5");
   const Scenario sc = io::LoadScenario(name, sets);
   const ScenarioRunner runner(sc);
   const RunOutput out = runner.Run(kind);
