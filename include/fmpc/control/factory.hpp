@@ -23,7 +23,7 @@ namespace fmpc::control {
 
 /// One buildable controller.
 struct ControllerEntry {
-  const char* name;   ///< "fmpc", "ltv", "fmpc_paper", "fmpc_paper_held", "ltv_paper", "nmpc_rti", …
+  const char* name;  ///< "fmpc", "ltv", "fmpc_paper", "fmpc_paper_held", "ltv_paper", "nmpc_rti", …
   const char* label;  ///< human-readable, e.g. "LTV MPC"
   /// Builds it named `name` (throws InputError for invalid options or road_mu ≤ 0).
   std::unique_ptr<Controller> (*make)(const char* name, const ControllerOptions& options,
