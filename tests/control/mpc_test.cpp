@@ -16,6 +16,7 @@
 #include "fmpc/model/tracking_model.hpp"
 #include "support/heap_counter.hpp"
 #include "support/rk4.hpp"
+#include "support/test_references.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -23,16 +24,8 @@ namespace {
 constexpr double kSpeed = 15.0;
 
 model::Reference MakeReference(double curvature, double speed = kSpeed) {
-  const std::vector<geometry::Segment> segments = {geometry::Line(40.0),
-                                                   geometry::Arc(curvature, 300.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.1));
-  geometry::SpeedOptions so;
-  so.type = geometry::SpeedType::kConstant;
-  so.v0 = speed;
-  auto profile =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  return model::Reference(path, profile, model::ModelParams{});
+  return testing::SegmentReference({geometry::Line(40.0), geometry::Arc(curvature, 300.0)}, speed,
+                                   0.1);
 }
 
 // A measurement at station s with tracking state x (pose on the path normal).
@@ -415,15 +408,9 @@ namespace {
 // constant speed) exactly once the start transient has decayed, where the
 // plain feedforward arrives τ late (error τ·dF/dt). On the arc the lead is 0.
 TEST(FeedforwardLead, CancelsAFirstOrderLagOfARamp) {
-  const std::vector<geometry::Segment> segments = {
-      geometry::Line(20.0), geometry::Clothoid(80.0, 0.0, 0.04), geometry::Arc(0.04, 100.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.05));
-  geometry::SpeedOptions so;
-  so.v0 = kSpeed;
-  auto profile =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  const model::Reference ref(path, profile, model::ModelParams{});
+  const model::Reference ref = testing::SegmentReference(
+      {geometry::Line(20.0), geometry::Clothoid(80.0, 0.0, 0.04), geometry::Arc(0.04, 100.0)},
+      kSpeed, 0.05);
   const double tau = 0.05, dt = 1e-3;
   const Eigen::Vector3d taus(tau, tau, tau);
   const double decay = std::exp(-dt / tau);

@@ -19,6 +19,7 @@
 #include "fmpc/model/tracking_model.hpp"
 #include "support/heap_counter.hpp"
 #include "support/rk4.hpp"
+#include "support/test_references.hpp"
 
 namespace fmpc::control {
 namespace {
@@ -29,16 +30,7 @@ constexpr double kSpeed = 15.0;  // reference speed [m/s]
 constexpr int kSubsteps = 4;
 
 model::Reference CurveReference() {
-  const std::vector<geometry::Segment> segments = {geometry::Line(40.0),
-                                                   geometry::Arc(0.02, 300.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.1));
-  geometry::SpeedOptions so;
-  so.type = geometry::SpeedType::kConstant;
-  so.v0 = kSpeed;
-  auto profile =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  return model::Reference(path, profile, model::ModelParams{});
+  return testing::SegmentReference({geometry::Line(40.0), geometry::Arc(0.02, 300.0)}, kSpeed, 0.1);
 }
 
 // nmpc_rti's options without the features that add terms to the cost

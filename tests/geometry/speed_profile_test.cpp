@@ -184,6 +184,24 @@ TEST(SpeedProfile, TableIsAC2InterpolantThroughThePoints) {
             track);
       }),
       HasSubstr("table_s[2]: expected a station in [0, "));
+  // The same table with its stations as fractions of the lap (table_s_unit:
+  // lap) is the same profile; 1 is the lap's end, s = 0 again.
+  SpeedOptions f = c;
+  f.table_s_unit = StationUnit::kLap;
+  for (double& s : f.table_s) s /= length;
+  const SpeedProfile r = BuildSpeedProfile(f, track);
+  for (const double s : {0.0, 77.0, 1500.0, 2222.0, length - 1.0}) {
+    EXPECT_NEAR(r.Sample(s).v, q.Sample(s).v, 1e-9) << s;
+  }
+  f.table_s = {0.0, 0.25, 0.5, 1.0};
+  f.table_v = {20.0, 30.0, 25.0, 20.0};
+  const SpeedProfile lap = BuildSpeedProfile(f, track);
+  EXPECT_NEAR(lap.Sample(0.5 * length).v, 25.0, 1e-9);
+  EXPECT_NEAR(lap.Sample(length - 1e-7).v, 20.0, 1e-6);
+  f.table_s = {0.0, 0.5, 1.5};
+  f.table_v = {20.0, 30.0, 20.0};
+  EXPECT_THAT(ErrorOf([&] { (void)BuildSpeedProfile(f, track); }),
+              HasSubstr("table_s[2]: expected a fraction of the path length in [0, 1]"));
 }
 
 /// Checks the limits of a curvature profile on `path` at 5 cm steps.

@@ -18,6 +18,7 @@
 #include "fmpc/geometry/options.hpp"
 #include "fmpc/model/flat_maps.hpp"
 #include "fmpc/model/tracking_model.hpp"
+#include "support/test_references.hpp"
 
 namespace fmpc::nmpc {
 namespace {
@@ -25,16 +26,8 @@ namespace {
 constexpr double kSpeed = 15.0;
 
 model::Reference MakeReference(double curvature) {
-  const std::vector<geometry::Segment> segments = {geometry::Line(40.0),
-                                                   geometry::Arc(curvature, 300.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.1));
-  geometry::SpeedOptions so;
-  so.type = geometry::SpeedType::kConstant;
-  so.v0 = kSpeed;
-  auto profile =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  return model::Reference(path, profile, model::ModelParams{});
+  return testing::SegmentReference({geometry::Line(40.0), geometry::Arc(curvature, 300.0)}, kSpeed,
+                                   0.1);
 }
 
 control::Measurement At(const model::Reference& ref, double s, const model::State& x) {

@@ -15,6 +15,7 @@
 #include "fmpc/sim/kinodynamic_plant.hpp"
 #include "fmpc/sim/runner.hpp"
 #include "support/heap_counter.hpp"
+#include "support/test_references.hpp"
 
 namespace fmpc::sim {
 namespace {
@@ -33,16 +34,12 @@ constexpr bool kSanitized = false;
 model::Reference CurvedReference() {
   const std::vector<geometry::Segment> segments = {
       geometry::Line(10.0), geometry::Clothoid(30.0, 0.0, 0.03), geometry::Arc(0.03, 100.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.05));
   geometry::SpeedOptions so;
   so.type = geometry::SpeedType::kSine;
   so.v0 = 14.0;
   so.amplitude = 1.5;
   so.wavelength = 60.0;
-  auto speed =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  return model::Reference(path, speed, model::ModelParams{});
+  return testing::SegmentReference(segments, so, 0.05);
 }
 
 struct ExactnessGap {

@@ -22,6 +22,7 @@
 #include "fmpc/sim/kinodynamic_plant.hpp"
 #include "fmpc/sim/runner.hpp"
 #include "fmpc/vehicle/params.hpp"
+#include "support/test_references.hpp"
 
 namespace fmpc::sim {
 namespace {
@@ -35,15 +36,7 @@ constexpr double kDt = 0.001;
 constexpr int kEvery = 50;  // T_s = 0.05 s
 
 model::Reference Straight() {
-  const std::vector<geometry::Segment> segments = {geometry::Line(1000.0)};
-  auto path =
-      std::make_shared<const geometry::Path>(geometry::BuildSegmentPath({}, segments, false, 0.5));
-  geometry::SpeedOptions so;
-  so.type = geometry::SpeedType::kConstant;
-  so.v0 = kSpeed;
-  auto profile =
-      std::make_shared<const geometry::SpeedProfile>(geometry::BuildSpeedProfile(so, *path));
-  return model::Reference(path, profile, model::ModelParams{});
+  return testing::SegmentReference({geometry::Line(1000.0)}, kSpeed, 0.5);
 }
 
 // An external wrench on the body [N, N, N m] (a grade θ: F_x = −m g sin θ).

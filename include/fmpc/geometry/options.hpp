@@ -163,6 +163,12 @@ inline constexpr ChoiceName<SpeedType> kSpeedTypeNames[] = {
     {"ramp_time", SpeedType::kRampTime}, {"sine", SpeedType::kSine},
     {"table", SpeedType::kTable},        {"curvature", SpeedType::kCurvature}};
 
+/// Unit of the table's stations: metres, or fractions of the path length
+/// (a lap on a closed path: 0.5 is halfway round).
+enum class StationUnit { kMetre, kLap };
+inline constexpr ChoiceName<StationUnit> kStationUnitNames[] = {{"m", StationUnit::kMetre},
+                                                                {"lap", StationUnit::kLap}};
+
 /// Reference speed v_r(s). Per type:
 ///   constant   v = v0
 ///   ramp       v0 → v1 over s ∈ [s0, s1], quintic smoothstep (C², v'' = 0 at both ends)
@@ -172,7 +178,8 @@ inline constexpr ChoiceName<SpeedType> kSpeedTypeNames[] = {
 ///   sine       v = v0 + amplitude·sin(2π s / wavelength + phase)
 ///   table      C² cubic spline through (table_s, table_v): v' = 0 at both ends (open),
 ///              periodic on a closed path, stations in [0, L] (a last station at L,
-///              to 1e-9 L, is s = 0 again: same speed as a station at 0, or it is one)
+///              to 1e-9 L, is s = 0 again: same speed as a station at 0, or it is one);
+///              with table_s_unit = lap the stations are fractions of L in [0, 1]
 ///   curvature  largest v with v ≤ v_max, v²|κ| ≤ ay_max, ax_min ≤ v v' ≤ ax_max
 ///              (forward–backward pass in v²/2), smoothed over ±smoothing [m]
 ///              without leaving those limits
@@ -191,13 +198,14 @@ struct SpeedOptions {
   double wavelength = 100.0;      ///< [m] sine wavelength
   double phase_deg = 0.0;         ///< [deg] sine phase
   std::vector<double> table_s{};  ///< [m] table stations, strictly increasing
-  std::vector<double> table_v{};  ///< [m/s] table speeds
-  double ay_max = 6.0;            ///< [m/s²] curvature: lateral acceleration limit
-  double ax_max = 3.0;            ///< [m/s²] curvature: acceleration limit
-  double ax_min = -6.0;           ///< [m/s²] curvature: braking limit (negative)
-  double v_max = 30.0;            ///< [m/s] curvature: speed cap
-  double smoothing = 10.0;        ///< [m] curvature: smoothing half-width
-  double sample_spacing = 0.5;    ///< [m] node spacing of the speed table
+  StationUnit table_s_unit = StationUnit::kMetre;  ///< metres, or fractions of the path length
+  std::vector<double> table_v{};                   ///< [m/s] table speeds
+  double ay_max = 6.0;          ///< [m/s²] curvature: lateral acceleration limit
+  double ax_max = 3.0;          ///< [m/s²] curvature: acceleration limit
+  double ax_min = -6.0;         ///< [m/s²] curvature: braking limit (negative)
+  double v_max = 30.0;          ///< [m/s] curvature: speed cap
+  double smoothing = 10.0;      ///< [m] curvature: smoothing half-width
+  double sample_spacing = 0.5;  ///< [m] node spacing of the speed table
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -225,6 +233,9 @@ struct SpeedOptions {
     v.Field("phase_deg", self.phase_deg,
             {.unit = "deg", .doc = "sine phase", .min = -360.0, .max = 360.0});
     v.Field("table_s", self.table_s, {.unit = "m", .doc = "table stations, strictly increasing"});
+    v.Choice("table_s_unit", self.table_s_unit,
+             std::span<const ChoiceName<StationUnit>>(kStationUnitNames),
+             {.doc = "unit of table_s: m | lap (fractions of the path length, in [0, 1])"});
     v.Field("table_v", self.table_v, {.unit = "m/s", .doc = "table speeds", .min = 0.0});
     v.Field("ay_max", self.ay_max,
             {.unit = "m/s^2",
