@@ -46,7 +46,8 @@
 # summary.json's `settings` echoes the options (inputs, not results): a key
 # that only one build writes (an option added, renamed or removed) is listed
 # but not counted as a difference unless --strict-keys; a changed value of a
-# key both write is a difference. When results change on purpose, move the
+# key both write is a difference. A metric only the new build writes (a
+# metric added) is listed, not counted; one only the baseline writes is. When results change on purpose, move the
 # default baseline (and CI's) to the commit that changed them.
 #
 # Prints one line per file and a table of files compared / identical /
@@ -240,8 +241,10 @@ def compare_json(a_path, b_path):
             continue
         if k not in a or k not in b:
             where = "the baseline" if k in a else "the new build"
-            (diffs if strict_keys or not k.startswith("settings.") else added).append(
-                f"{k}: only in {where}")
+            # An option either build lacks, or a metric the new build adds, is
+            # listed, not counted; a metric the new build lost is a difference.
+            listed = k.startswith("settings.") or (k in b and ".metrics." in k)
+            (diffs if strict_keys or not listed else added).append(f"{k}: only in {where}")
         elif not same(a[k], b[k], f"{a_path}: {k}",
                       isinstance(a[k], Num) and isinstance(b[k], Num)):
             diffs.append(f"{k}: {a[k]} vs {b[k]}")
