@@ -65,7 +65,7 @@ void ExpectWellListed(const T& options, std::size_t expected_fields) {
 TEST(GeometryOptions, EachFieldNamedOnceWithDocAndUnit) {
   ExpectWellListed(SegmentOptions{}, 7);
   ExpectWellListed(PathOptions{}, 14);
-  ExpectWellListed(SpeedOptions{}, 19);
+  ExpectWellListed(SpeedOptions{}, 20);
 }
 
 TEST(GeometryOptions, BuildsSegmentPaths) {
