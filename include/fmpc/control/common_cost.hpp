@@ -41,7 +41,9 @@ template <class T>
 T TrackingStageCost(const CommonCostWeights& w, const Eigen::Matrix<T, 5, 1>& x) {
   using model::State;
   const auto c = [](double v) { return model::ScalarOf<T>::Of(v); };
-  const T e = x(State::kE), psi = x(State::kPsi), v = x(State::kV);
+  const T& e = x(State::kE);
+  const T& psi = x(State::kPsi);
+  const T& v = x(State::kV);
   return (e * e * c(w.q(0)) + psi * psi * c(w.q(1)) + v * v * c(w.q(2))) * c(0.5);
 }
 
