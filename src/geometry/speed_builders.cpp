@@ -114,21 +114,26 @@ SpeedProfile Sine(const SpeedOptions& o, const Path& path) {
 /// C² cubic spline through the table: node slopes m_i from
 /// h_i m_{i−1} + 2(h_{i−1} + h_i) m_i + h_{i−1} m_{i+1} = 3(h_i δ_{i−1} + h_{i−1} δ_i);
 /// open: m = 0 at both ends; closed: periodic with the lap.
+/// `options` with its table stations in metres (table_s_unit: lap → × length).
+SpeedOptions InMetres(const SpeedOptions& options, double length) {
+  SpeedOptions o = options;
+  if (o.table_s_unit != StationUnit::kLap) return o;
+  for (std::size_t i = 0; i < o.table_s.size(); ++i) {
+    if (!(o.table_s[i] >= 0.0 && o.table_s[i] <= 1.0)) {
+      ThrowInputError({"", 0, "table_s[" + std::to_string(i) + "]"},
+                      "a fraction of the path length in [0, 1] (table_s_unit: lap)",
+                      NumberText(o.table_s[i]));
+    }
+    // The last station at 1 is exactly the length (the lap's end).
+    o.table_s[i] = o.table_s[i] == 1.0 ? length : o.table_s[i] * length;
+  }
+  return o;
+}
+
 SpeedProfile Table(const SpeedOptions& options, const Path& path) {
   const bool periodic = path.closed();
   const double period = path.length();
-  SpeedOptions o = options;
-  if (o.table_s_unit == StationUnit::kLap) {  // fractions of the length → metres
-    for (std::size_t i = 0; i < o.table_s.size(); ++i) {
-      if (!(o.table_s[i] >= 0.0 && o.table_s[i] <= 1.0)) {
-        ThrowInputError({"", 0, "table_s[" + std::to_string(i) + "]"},
-                        "a fraction of the path length in [0, 1] (table_s_unit: lap)",
-                        NumberText(o.table_s[i]));
-      }
-      // The last station at 1 is exactly the length (the lap's end).
-      o.table_s[i] = o.table_s[i] == 1.0 ? period : o.table_s[i] * period;
-    }
-  }
+  const SpeedOptions o = InMetres(options, period);
   // Closed: a last station at L (to 1e-9 L, e.g. L as printed in full) is the
   // lap's start again. With a station at 0 too, its speed must be the same
   // and it is dropped; else it becomes the station at 0.
