@@ -18,21 +18,32 @@ namespace fmpc::sim {
 
 namespace {
 
+// The problem the reference gap's NMPC solves and the plans are costed in:
+// the scenario's controller options with a free force per sample (H_c = H_p)
+// and every applied input weighted (input_cost: prediction), so that every
+// plan -- the LTV MPC's blocked moves and the FMPC's flat moves, whose forces
+// vary within a block -- lies in the NMPC's feasible set (docs/theory.md §11.3).
+control::ControllerOptions GapOptions(control::ControllerOptions o) {
+  o.horizon.control_steps = o.horizon.prediction_steps;
+  o.horizon.input_cost = control::InputCostHorizon::kPrediction;
+  return o;
+}
+
 // controller.reference_gap: at every sample, the controller's plan under the
 // common cost on the full model (control::PlanCost) relative to the NMPC's
-// optimum from the same measurement. The NMPC comes from the controller
-// table (fmpc::nmpc registers it), so sim does not depend on IPOPT. Off: no
-// NMPC is built and value() stays 0.
+// optimum from the same measurement, both in GapOptions. The NMPC comes from
+// the controller table (fmpc::nmpc registers it), so sim does not depend on
+// IPOPT. Off: no NMPC is built and value() stays 0.
 class ReferenceGap {
  public:
   ReferenceGap(const Scenario& sc, std::string_view name, const model::Reference& ref)
-      : options_(sc.controller), reference_(&ref), mu_(EstimatedMu(sc)) {
+      : options_(GapOptions(sc.controller)), reference_(&ref), mu_(EstimatedMu(sc)) {
     if (!sc.controller.reference_gap || name == kOpenLoop || name == "nmpc") return;
     if (control::FindController("nmpc") == nullptr) {
       ThrowInputError({"", 0, "controller.reference_gap"},
                       "false in a program without the nmpc controller (fmpc::nmpc)", "true");
     }
-    nmpc_ = control::MakeController("nmpc", sc.controller, ref, mu_, CapabilityFor(sc),
+    nmpc_ = control::MakeController("nmpc", options_, ref, mu_, CapabilityFor(sc),
                                     "controller.reference_gap");
   }
 
@@ -60,7 +71,7 @@ class ReferenceGap {
   [[nodiscard]] double value() const { return value_; }
 
  private:
-  const control::ControllerOptions& options_;
+  control::ControllerOptions options_;
   const model::Reference* reference_;
   double mu_;
   std::unique_ptr<control::Controller> nmpc_;

@@ -40,30 +40,36 @@ TEST(NmpcClosedLoop, RunsByNameAndMatchesTheLtvCost) {
 namespace fmpc::nmpc {
 namespace {
 
-// controller.reference_gap: the NMPC is the minimum of the common cost on the
-// same model, so a plan's gap is not negative (up to the stations, which the
-// NMPC takes from its warm start and the plan's roll-out from itself), and
-// the LTV MPC's linearised plan is suboptimal somewhere; off, the column is 0.
+// controller.reference_gap: the NMPC, with a free force per sample (H_c =
+// H_p, every input weighted), is the minimum of the common cost over a set
+// that holds every plan, so a plan's gap is not negative (up to the stations,
+// which the NMPC takes from its warm start and the plan's roll-out from
+// itself), and a blocked plan (H_c = 1) is suboptimal somewhere; off, the
+// column is 0. The second case crosses the paper's curvature jump on the
+// twin-track plant, where the NMPC with the plan's H_c = 1 measured −4 % to
+// −23 % (its one held force cannot follow the feedforward the FMPC's flat
+// moves carry within the block).
 TEST(NmpcClosedLoop, ReferenceGapIsNonNegativeAndOffByDefault) {
   RegisterNmpc();
-  const std::vector<std::string> base = {"sim.plant=kinodynamic", "sim.duration=0.3",
-                                         "initial.e=0.3", "sim.log_period=0.001"};
-  std::vector<std::string> on = base;
-  on.emplace_back("controller.reference_gap=true");
-  for (const char* kind : {"ltv_paper", "fmpc_paper"}) {
-    const sim::RunOutput out = sim::ScenarioRunner(io::LoadScenario("paper", on)).Run(kind);
-    double largest = 0.0;
-    for (const sim::LogRow& r : out.rows) {
-      // From the third sample on: the NMPC's cold start takes its stations
-      // from a roll-out under u* (measured: −1.9 % and −0.24 % at the first
-      // two samples of fmpc_paper).
-      if (r.mpc_step == 0 || r.t < 0.1 - 1e-9) continue;
-      EXPECT_GT(r.cost_gap, -1e-3) << kind << " t = " << r.t;
-      largest = std::max(largest, r.cost_gap);
+  const std::vector<std::vector<std::string>> cases = {
+      {"sim.plant=kinodynamic", "sim.duration=0.3", "initial.e=0.3"},
+      {"initial.s=20", "sim.duration=1.0"}};
+  for (const std::vector<std::string>& base : cases) {
+    std::vector<std::string> on = base;
+    on.emplace_back("controller.reference_gap=true");
+    for (const char* kind : {"ltv_paper", "fmpc_paper"}) {
+      const sim::RunOutput out = sim::ScenarioRunner(io::LoadScenario("paper", on)).Run(kind);
+      double largest = 0.0;
+      for (const sim::LogRow& r : out.rows) {
+        if (r.mpc_step == 0) continue;
+        EXPECT_GT(r.cost_gap, -1e-3) << kind << " " << base[0] << " t = " << r.t;
+        largest = std::max(largest, r.cost_gap);
+      }
+      EXPECT_GT(largest, 0.01) << kind;
     }
-    EXPECT_GT(largest, 0.0) << kind;
   }
-  const sim::RunOutput off = sim::ScenarioRunner(io::LoadScenario("paper", base)).Run("ltv_paper");
+  const sim::RunOutput off =
+      sim::ScenarioRunner(io::LoadScenario("paper", {"sim.duration=0.3"})).Run("ltv_paper");
   for (const sim::LogRow& r : off.rows) EXPECT_EQ(r.cost_gap, 0.0);
 }
 

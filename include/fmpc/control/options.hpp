@@ -222,7 +222,9 @@ struct ControllerOptions {
   /// (controller.lag) ahead along the path, so the delivered force arrives on time.
   bool feedforward_lead = true;
   /// Log `cost_gap` each sample: the plan's common cost on the full model
-  /// relative to the NMPC's optimum (runs IPOPT every sample; needs fmpc::nmpc).
+  /// relative to the optimum of an NMPC with a free force per sample (H_c = H_p,
+  /// every input weighted; docs/theory.md §11.3). Runs IPOPT every sample;
+  /// needs fmpc::nmpc.
   bool reference_gap = false;
 
   template <class Self, class V>
@@ -244,7 +246,8 @@ struct ControllerOptions {
             {.doc = "predict with a first-order lag per force channel (controller.lag)"});
     v.Field("reference_gap", self.reference_gap,
             {.doc = "log cost_gap: the plan's common cost on the nonlinear model relative to "
-                    "the nmpc optimum from the same state (runs IPOPT every sample)"});
+                    "the optimum of an nmpc with a free force per sample (H_c = H_p) from the same "
+                    "state (runs IPOPT every sample)"});
     v.Section("estimator", self.estimator);
     v.Section("lag", self.lag);
     v.Section("horizon", self.horizon);
