@@ -28,4 +28,17 @@ DisturbanceGain DesignDisturbanceGain(const Eigen::Matrix<double, 5, 3>& b, cons
   return out;
 }
 
+Eigen::Matrix<double, 3, 5> OffsetFreeGain(const ControllerOptions& options,
+                                           const Eigen::Matrix<double, 5, 3>& b,
+                                           const Eigen::Vector3d& scale) {
+  if (!options.offset_free) return Eigen::Matrix<double, 3, 5>::Zero();
+  const double ts = options.horizon.sample_time;
+  const EstimatorOptions& est = options.estimator;
+  const Eigen::Vector3d w_diag =
+      (est.disturbance_std * est.disturbance_std * ts) * scale.cwiseAbs2();
+  const Eigen::Matrix<double, 5, 5> v =
+      2.0 * est.measurement_std * est.measurement_std * Eigen::Matrix<double, 5, 5>::Identity();
+  return DesignDisturbanceGain(b, Matrix3d(w_diag.asDiagonal()), v).gain;
+}
+
 }  // namespace fmpc::control

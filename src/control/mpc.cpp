@@ -18,10 +18,6 @@ namespace {
 
 constexpr int kRolloutSubsteps = 4;  // RK4 substeps per sample in the LTV cold-start roll-out
 
-// Anti-windup bound of the disturbance estimate, in acceleration units
-// [m/s², rad/s²] per channel (scaled like the channels).
-constexpr double kMaxDisturbance = 30.0;
-
 // The options after the same checks a scenario file gets (ranges, Validate).
 const ControllerOptions& Checked(const ControllerOptions& options) {
   CheckOptions(options);
@@ -47,18 +43,8 @@ MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Re
   Eigen::VectorXd rho(layout.slacks());
   rho.head(n).setConstant(limits.slack_penalty);
   if (layout.rate_rows > 0) rho(n) = limits.rate_penalty;
-  // The estimator: d a random walk of intensity σ_d per √s in acceleration
-  // units, scaled to the channels; the residual's noise from the two
-  // measurements it differences, V = σ_m² (I + A Aᵀ) ≈ 2 σ_m² I.
   const double ts = checked.horizon.sample_time;
-  const EstimatorOptions& est = checked.estimator;
-  const Eigen::Vector3d w_diag =
-      (est.disturbance_std * est.disturbance_std * ts) * dist_scale.cwiseAbs2();
-  const Matrix5d v = 2.0 * est.measurement_std * est.measurement_std * Matrix5d::Identity();
-  const Eigen::Matrix<double, 3, 5> gain =
-      checked.offset_free
-          ? DesignDisturbanceGain(dist_b, Eigen::Matrix3d(w_diag.asDiagonal()), v).gain
-          : Eigen::Matrix<double, 3, 5>::Zero();
+  const Eigen::Matrix<double, 3, 5> gain = OffsetFreeGain(checked, dist_b, dist_scale);
   return {
       std::move(name),
       checked,

@@ -7,6 +7,7 @@
 
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/common_cost.hpp"
+#include "fmpc/control/estimator.hpp"
 #include "fmpc/control/factory.hpp"
 #include "fmpc/control/mpc.hpp"
 #include "fmpc/vehicle/params.hpp"
@@ -79,6 +80,14 @@ model::ModelJacobians AutodiffJacobians(const model::State& x, const model::Inpu
 // ---------------------------------------------------------------- controller
 
 struct NmpcController::Impl {
+  Impl(std::string name_, const control::ControllerOptions& options_, model::Reference reference_,
+       double mu_, const control::VehicleCapability& capability_)
+      : name(std::move(name_)),
+        options(options_),
+        reference(std::move(reference_)),
+        mu(mu_),
+        capability(capability_) {}
+
   std::string name;
   control::ControllerOptions options;
   model::Reference reference;
@@ -92,8 +101,19 @@ struct NmpcController::Impl {
   double s_prev = 0.0;
   Eigen::Matrix<double, 5, Eigen::Dynamic> predicted;
   Eigen::VectorXd stations;
+  // The offset-free estimator (controller.offset_free; the LTV MPC's design,
+  // control::OffsetFreeGain, on the residual of Φ): L, the bound on |d̂|, and
+  // the last measured state, its reference, the move applied and its time.
+  Eigen::Matrix<double, 3, 5> gain = Eigen::Matrix<double, 3, 5>::Zero();
+  Vector3 d_max = Vector3::Zero();
+  Vector5 y_prev = Vector5::Zero();
+  model::ReferencePoint ref_prev;
+  Vector3 u_prev = Vector3::Zero();
+  double t_prev = 0.0;
+  bool have_y_prev = false;
 
   void WarmStart(const model::Location& loc, Eigen::VectorXd& w0);
+  void UpdateDisturbance(const control::Measurement& m, const model::Location& loc);
   void SetRows(double vx, const Eigen::VectorXd& w0);
   void Solve(const control::Measurement& m, control::StepResult& res);
 };
@@ -111,7 +131,7 @@ void NmpcController::Impl::WarmStart(const model::Location& loc, Eigen::VectorXd
   Vector5 x = p.x0;
   for (int i = 0; i < p.hp; ++i) {
     const model::ReferencePoint& ref = p.refs[static_cast<std::size_t>(i)];
-    p.u_ref.col(i) = model::ReferenceInput(ref, params);
+    p.u_ref.col(i) = model::ReferenceInput(ref, params) - p.d_hat;
     const int j = p.Block(i);
     if (i == j) {
       w0.segment<3>(p.U(j)) = have_prev ? Vector3(w.segment<3>(p.U(std::min(j + 1, p.hc - 1))))
@@ -121,7 +141,7 @@ void NmpcController::Impl::WarmStart(const model::Location& loc, Eigen::VectorXd
     if (have_prev && i + 1 < p.hp) {
       next = w.segment<5>(p.X(i + 2));
     } else {
-      const Vector3 u = w0.segment<3>(p.U(j));
+      const Vector3 u = w0.segment<3>(p.U(j)) + p.d_hat;
       const Vector5 from = have_prev ? Vector5(w.segment<5>(p.X(p.hp))) : x;
       next = ShootingStep<double>(from, u, have_prev ? p.refs[static_cast<std::size_t>(i)] : ref,
                                   params, ts);
@@ -132,6 +152,27 @@ void NmpcController::Impl::WarmStart(const model::Location& loc, Eigen::VectorXd
         reference.At(ref.s + ts * (x(model::State::kV) + ref.v));
     x = next;
   }
+}
+
+// d̂ ← d̂ + L (y − Φ(y_prev, u_prev + d̂)) when the last measurement is one
+// sample old (the LTV MPC's estimator with its residual taken on Φ), bounded
+// per channel; then the measurement becomes y_prev.
+void NmpcController::Impl::UpdateDisturbance(const control::Measurement& m,
+                                             const model::Location& loc) {
+  internal::Problem& p = problem;
+  const double ts = p.sample_time;
+  if (options.offset_free && have_y_prev && std::abs(m.t - t_prev - ts) < 1e-6 * ts) {
+    const Vector5 expected =
+        ShootingStep<double>(y_prev, Vector3(u_prev + p.d_hat), ref_prev, reference.params(), ts);
+    const Vector5 residual = Vector5(loc.states.x) - expected;
+    if (residual.allFinite()) {
+      p.d_hat = (p.d_hat + gain * residual).cwiseMax(-d_max).cwiseMin(d_max);
+    }
+  }
+  y_prev = loc.states.x;
+  ref_prev = loc.ref;
+  t_prev = m.t;
+  have_y_prev = true;
 }
 
 // The soft families (the LTV MPC's, control::EnabledFamilies) and the force
@@ -204,6 +245,7 @@ void NmpcController::Impl::Solve(const control::Measurement& m, control::StepRes
   s_prev = loc.projection.s;
   internal::Problem& p = problem;
   Eigen::VectorXd w0;
+  UpdateDisturbance(m, loc);
   WarmStart(loc, w0);
   SetRows(m.body.vx, w0);
   // Slacks start at the violation of the warm start (feasible rows).
@@ -240,6 +282,8 @@ void NmpcController::Impl::Solve(const control::Measurement& m, control::StepRes
   res.reference_force = model::ReferenceInput(loc.ref, reference.params());
   if (!force.allFinite()) force = res.reference_force;
   res.model_force = force;
+  res.disturbance = p.d_hat;
+  u_prev = force;
   if (options.resistance_feedforward) force.fx() += capability.Resistance(m.body.vx);
   const auto [vy_limit, yaw_limit] = control::SoftLimits(options.limits, mu, m.body.vx);
   res.force = force;
@@ -260,25 +304,18 @@ void NmpcController::Impl::Solve(const control::Measurement& m, control::StepRes
 NmpcController::NmpcController(const control::ControllerOptions& options,
                                const model::Reference& reference, double road_mu,
                                const control::VehicleCapability& capability, std::string name)
-    : impl_(std::make_unique<Impl>(Impl{std::move(name),
-                                        options,
-                                        reference,
-                                        road_mu,
-                                        capability,
-                                        {},
-                                        {},
-                                        {},
-                                        {},
-                                        false,
-                                        0.0,
-                                        {},
-                                        {}})) {
+    : impl_(std::make_unique<Impl>(std::move(name), options, reference, road_mu, capability)) {
   CheckOptions(options);
   if (!(road_mu > 0.0) || !std::isfinite(road_mu)) {
     ThrowInputError({"", 0, "road.mu"}, "a positive friction coefficient", NumberText(road_mu));
   }
   Impl& d = *impl_;
   d.families = control::EnabledFamilies(options, reference);
+  const model::ModelParams& params = reference.params();
+  const Eigen::Vector3d scale(params.mass, params.mass, params.yaw_inertia);
+  d.gain = control::OffsetFreeGain(
+      options, control::LtvController::DesignModel(options, reference).B, scale);
+  d.d_max = control::kMaxDisturbance * scale;
   internal::Problem& p = d.problem;
   p.hp = options.horizon.prediction_steps;
   p.hc = options.horizon.control_steps;
@@ -308,6 +345,8 @@ std::string_view NmpcController::name() const noexcept { return impl_->name; }
 void NmpcController::Reset(const control::Measurement& m) noexcept {
   result_ = control::StepResult{};
   impl_->have_prev = false;
+  impl_->have_y_prev = false;
+  impl_->problem.d_hat.setZero();
   impl_->s_prev = impl_->reference.LocateGlobal(m.body).projection.s;
 }
 

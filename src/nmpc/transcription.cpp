@@ -128,7 +128,7 @@ class Nlp final : public Ipopt::TNLP {
     const Eigen::Map<const Eigen::VectorXd> w(x, n);
     for (int i = 0; i < p_.hp; ++i) {
       const Vector5 xi = i == 0 ? Vector5(p_.x0) : Vector5(w.segment<5>(p_.X(i)));
-      const Vector3 u = w.segment<3>(p_.U(p_.Block(i)));
+      const Vector3 u = w.segment<3>(p_.U(p_.Block(i))) + p_.d_hat;
       const Vector5 next = ShootingStep<double>(xi, u, p_.refs[static_cast<std::size_t>(i)],
                                                 p_.params, p_.sample_time);
       Eigen::Map<Vector5>(g + 5 * i) = w.segment<5>(p_.X(i + 1)) - next;
@@ -164,7 +164,7 @@ class Nlp final : public Ipopt::TNLP {
       Eigen::Matrix<double, 5, 8> jac = Eigen::Matrix<double, 5, 8>::Zero();
       if (!structure) {
         const model::State xi = i == 0 ? Vector5(p_.x0) : Vector5(w.segment<5>(p_.X(i)));
-        const model::Input u = w.segment<3>(p_.U(p_.Block(i)));
+        const model::Input u = w.segment<3>(p_.U(p_.Block(i))) + p_.d_hat;
         jac = ShootingJacobian(xi, u, p_.refs[static_cast<std::size_t>(i)], p_.params,
                                p_.sample_time);
       }
@@ -259,7 +259,7 @@ class Nlp final : public Ipopt::TNLP {
  private:
   ShootingDerivatives Shooting(const Eigen::VectorXd& w, int i, const Vector5* lambda) const {
     const model::State xi = i == 0 ? Vector5(p_.x0) : Vector5(w.segment<5>(p_.X(i)));
-    const model::Input u = w.segment<3>(p_.U(p_.Block(i)));
+    const model::Input u = w.segment<3>(p_.U(p_.Block(i))) + p_.d_hat;
     return DifferentiateShooting(xi, u, p_.refs[static_cast<std::size_t>(i)], p_.params,
                                  p_.sample_time, lambda != nullptr ? *lambda : Vector5::Zero());
   }

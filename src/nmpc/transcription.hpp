@@ -33,7 +33,9 @@ struct Problem {
   control::CommonCostWeights weights;
   model::State x0;
   std::vector<model::ReferencePoint> refs;  ///< s_0 .. s_Hp
-  Eigen::Matrix3Xd u_ref;                   ///< u*_i, i = 0..Hp−1
+  Eigen::Matrix3Xd u_ref;  ///< u*_i − d̂, i = 0..Hp−1 (the offset-free target)
+  /// d̂: the estimated input disturbance, added to every move in Φ (offset_free).
+  Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();
   std::vector<SoftFamily> families;
   std::vector<InputRow> input_rows;
 

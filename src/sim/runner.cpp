@@ -22,10 +22,14 @@ namespace {
 // the scenario's controller options with a free force per sample (H_c = H_p)
 // and every applied input weighted (input_cost: prediction), so that every
 // plan -- the LTV MPC's blocked moves and the FMPC's flat moves, whose forces
-// vary within a block -- lies in the NMPC's feasible set (docs/theory.md §11.3).
+// vary within a block -- lies in the NMPC's feasible set (docs/theory.md §11.3),
+// without the offset-free estimator.
 control::ControllerOptions GapOptions(control::ControllerOptions o) {
   o.horizon.control_steps = o.horizon.prediction_steps;
   o.horizon.input_cost = control::InputCostHorizon::kPrediction;
+  // Its own estimator would difference the measurements against moves it
+  // never applied; the plans' d̂ is not shared (theory §11.3).
+  o.offset_free = false;
   return o;
 }
 

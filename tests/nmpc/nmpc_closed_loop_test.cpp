@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,29 @@ TEST(NmpcClosedLoop, ReferenceGapIsNonNegativeAndOffByDefault) {
   const sim::RunOutput off =
       sim::ScenarioRunner(io::LoadScenario("paper", {"sim.duration=0.3"})).Run("ltv_paper");
   for (const sim::LogRow& r : off.rows) EXPECT_EQ(r.cost_gap, 0.0);
+}
+
+// controller.offset_free: a constant 1.5 kN side force on the straight of
+// `paper` (model-exact plant). Without the estimator the NMPC settles at an
+// offset (measured 0.21 m at 1.5 s); with it d̂ absorbs the force and the
+// lateral error returns to zero (the offset-free property: at a steady state
+// with a constant disturbance the estimator's residual, hence the error, is 0).
+TEST(NmpcClosedLoop, OffsetFreeRemovesTheSteadyOffsetOfASideForce) {
+  RegisterNmpc();
+  const std::vector<std::string> base = {"sim.plant=kinodynamic", "sim.duration=1.5",
+                                         "disturbance.side_force=1500"};
+  auto final_error = [&](const char* offset_free) {
+    std::vector<std::string> set = base;
+    set.emplace_back(std::string("controller.offset_free=") + offset_free);
+    const sim::RunOutput out = sim::ScenarioRunner(io::LoadScenario("paper", set)).Run("nmpc");
+    EXPECT_TRUE(out.metrics.completed);
+    EXPECT_EQ(out.metrics.fallbacks, 0);
+    return out.rows.back().e;
+  };
+  const double with = final_error("true");
+  const double without = final_error("false");
+  EXPECT_GT(std::abs(without), 0.15);
+  EXPECT_LT(std::abs(with), 0.01);
 }
 
 // The NMPC's own plan evaluated by control::PlanCost costs its objective

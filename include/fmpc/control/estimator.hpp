@@ -17,6 +17,8 @@
 
 #include <Eigen/Core>
 
+#include "fmpc/control/options.hpp"
+
 namespace fmpc::control {
 
 using Matrix3d = Eigen::Matrix3d;
@@ -34,5 +36,20 @@ struct DisturbanceGain {
 [[nodiscard]] DisturbanceGain DesignDisturbanceGain(const Eigen::Matrix<double, 5, 3>& b,
                                                     const Matrix3d& w,
                                                     const Eigen::Matrix<double, 5, 5>& v);
+
+/// Anti-windup bound of the disturbance estimate, in acceleration units
+/// [m/s², rad/s²] per channel (scaled like the channels: |d̂_k| ≤ this · scale_k).
+inline constexpr double kMaxDisturbance = 30.0;
+
+/// The offset-free estimator of `options` (offset_free, estimator,
+/// horizon.sample_time) for residual matrix b (5×3, the decision input's
+/// one-sample effect) and channel scale `scale` (m, m, I_z for forces): d a
+/// random walk of intensity σ_d per √s in acceleration units, scaled to the
+/// channels; the residual's noise from the two measurements it differences,
+/// V = σ_m² (I + A Aᵀ) ≈ 2 σ_m² I. L = 0 when offset_free is off. Shared by
+/// both MPCs and the NMPC (fmpc::nmpc).
+[[nodiscard]] Eigen::Matrix<double, 3, 5> OffsetFreeGain(const ControllerOptions& options,
+                                                         const Eigen::Matrix<double, 5, 3>& b,
+                                                         const Eigen::Vector3d& scale);
 
 }  // namespace fmpc::control

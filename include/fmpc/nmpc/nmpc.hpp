@@ -21,8 +21,11 @@
 // It is a reference, not a real-time controller: Step allocates (inside
 // IPOPT) and takes milliseconds. It never throws out of Step: a failed solve
 // applies the warm start's first move (the previous solution shifted) and says
-// so. Not modelled (unlike the LTV MPC): the offset-free estimator, delay
-// compensation, the lag model and the soft force-rate rows.
+// so. With controller.offset_free (as the LTV MPC): the input disturbance
+// d̂ (F_x, F_y, M_z) is estimated from the one-sample residual of Φ with the
+// LTV MPC's gain (control::OffsetFreeGain), Φ sees u + d̂ and the input cost
+// targets u* − d̂. Not modelled (unlike the LTV MPC): delay compensation, the
+// lag model and the soft force-rate rows.
 #pragma once
 
 #include <Eigen/Core>
