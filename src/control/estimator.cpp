@@ -1,6 +1,7 @@
 #include "fmpc/control/estimator.hpp"
 
 #include <Eigen/Cholesky>
+#include <cmath>
 
 #include "fmpc/common/demand.hpp"
 
@@ -39,6 +40,11 @@ Eigen::Matrix<double, 3, 5> OffsetFreeGain(const ControllerOptions& options,
   const Eigen::Matrix<double, 5, 5> v =
       2.0 * est.measurement_std * est.measurement_std * Eigen::Matrix<double, 5, 5>::Identity();
   return DesignDisturbanceGain(b, Matrix3d(w_diag.asDiagonal()), v).gain;
+}
+
+bool CurvatureJumps(const model::ReferencePoint& a, const model::ReferencePoint& b) noexcept {
+  const double continued = a.kappa + 0.5 * (a.dkappa + b.dkappa) * (b.s - a.s);
+  return std::abs(b.kappa - continued) > kCurvatureJump;
 }
 
 }  // namespace fmpc::control

@@ -292,8 +292,13 @@ void Mpc<X, U>::UpdateDisturbance(const Measurement& m, const X& y,
                                   MpcData& data) const noexcept {
   const double ts = model_.options.horizon.sample_time;
   // One sample between the two measurements: the residual of the input that
-  // acted between them (decided `delay` samples before the last one).
-  if (data.have_y_prev && std::abs(m.t - data.t_prev - ts) < 1e-6 * ts) {
+  // acted between them (decided `delay` samples before the last one). Not
+  // over a jump of the reference's curvature: both predictions assume a
+  // reference whose κ is differentiable (the flat map (15)-(17) reads κ',
+  // the LTV MPC holds κ over the sample), so the residual there is an
+  // artefact of the coordinates, not a disturbance (docs/theory.md §10.1).
+  if (data.have_y_prev && std::abs(m.t - data.t_prev - ts) < 1e-6 * ts &&
+      !CurvatureJumps(data.ref_prev, ref)) {
     const auto k = static_cast<std::size_t>(delay);
     const AppliedInput in{data.history.applied[k], data.history.lag_applied[k], data.d_hat};
     const X predicted = Propagate(X(data.y_prev), in, data.ref_prev, data.vx_prev);

@@ -155,13 +155,15 @@ void NmpcController::Impl::WarmStart(const model::Location& loc, Eigen::VectorXd
 }
 
 // d̂ ← d̂ + L (y − Φ(y_prev, u_prev + d̂)) when the last measurement is one
-// sample old (the LTV MPC's estimator with its residual taken on Φ), bounded
-// per channel; then the measurement becomes y_prev.
+// sample old and the curvature does not jump between them (the LTV MPC's
+// estimator with its residual taken on Φ), bounded per channel; then the
+// measurement becomes y_prev.
 void NmpcController::Impl::UpdateDisturbance(const control::Measurement& m,
                                              const model::Location& loc) {
   internal::Problem& p = problem;
   const double ts = p.sample_time;
-  if (options.offset_free && have_y_prev && std::abs(m.t - t_prev - ts) < 1e-6 * ts) {
+  if (options.offset_free && have_y_prev && std::abs(m.t - t_prev - ts) < 1e-6 * ts &&
+      !control::CurvatureJumps(ref_prev, loc.ref)) {
     const Vector5 expected =
         ShootingStep<double>(y_prev, Vector3(u_prev + p.d_hat), ref_prev, reference.params(), ts);
     const Vector5 residual = Vector5(loc.states.x) - expected;

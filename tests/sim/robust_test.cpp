@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -271,6 +272,27 @@ TEST(SoftLimitMargin, ScalesThePeakYawRateOnTheModelExactPlant) {
   const double none = peak("0"), backed_off = peak("0.08");
   EXPECT_GT(none, 0.98) << "the soft limit is active";
   EXPECT_NEAR(backed_off / none, 1.0 - 0.08, 0.02);
+}
+
+// Without a disturbance the estimator has nothing to find: across the
+// paper's line-to-arc curvature jump (model-exact plant) the offset-free
+// FMPC's yaw moment stays that of the FMPC without the estimator (within
+// 20 %). Updating d̂ over the jump sample, where the flat coordinates jump
+// with κ, gave a spike of 3.9 kN m against 0.75 kN m without (theory §10.1).
+TEST(OffsetFree, ACurvatureJumpIsNotADisturbance) {
+  auto peak_moment = [](const char* offset_free) {
+    const ScenarioRunner runner(
+        io::LoadScenario("paper", {"sim.plant=kinodynamic", "initial.s=20", "sim.duration=1.5",
+                                   std::string("controller.offset_free=") + offset_free}));
+    const RunOutput out = runner.Run("fmpc");
+    EXPECT_TRUE(out.metrics.completed) << offset_free;
+    double peak = 0.0;
+    for (const LogRow& r : out.rows) peak = std::max(peak, std::abs(r.mz_cmd));
+    return peak;
+  };
+  const double without = peak_moment("false");
+  EXPECT_GT(without, 300.0) << "the arc needs a yaw moment";
+  EXPECT_LT(peak_moment("true"), 1.2 * without);
 }
 
 // With the measurement one sample late, delay compensation predicts it to

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "fmpc/control/options.hpp"
+#include "fmpc/model/types.hpp"
 
 namespace fmpc::control {
 
@@ -51,5 +52,16 @@ inline constexpr double kMaxDisturbance = 30.0;
 [[nodiscard]] Eigen::Matrix<double, 3, 5> OffsetFreeGain(const ControllerOptions& options,
                                                          const Eigen::Matrix<double, 5, 3>& b,
                                                          const Eigen::Vector3d& scale);
+
+/// The curvature jumps between reference points a and b (b.s ≥ a.s): κ_b
+/// differs from its trapezoidal continuation κ_a + ½ (κ'_a + κ'_b)(s_b − s_a)
+/// by more than kCurvatureJump. The estimators skip the update over such a
+/// sample: their predictions assume a differentiable κ (the flat map reads κ',
+/// the tracking models hold κ over the sample), so the residual there is an
+/// artefact of the coordinates, not a disturbance (docs/theory.md §10.1).
+inline constexpr double kCurvatureJump =
+    1e-3;  ///< [1/m]; a clothoid's κ' step of 1e-3 1/m² over 1 m leaves 5e-4
+[[nodiscard]] bool CurvatureJumps(const model::ReferencePoint& a,
+                                  const model::ReferencePoint& b) noexcept;
 
 }  // namespace fmpc::control
