@@ -7,7 +7,8 @@
 
 Draws N random valid scenarios with a fixed seed (run i uses
 random.Random(f"{S}:{i}"), so any run can be repeated alone): a shipped
-scenario, a controller (every one of the factory and open-loop), the plant, road mu,
+scenario, a controller (every real-time one of the factory, and open-loop;
+not the IPOPT reference nmpc), the plant, road mu,
 initial offsets up to within the corridor, heading error and speed, the
 reference speed, measurement noise and delay, the MPC's horizons and sample
 time and QP solver, and a short sim.duration.
@@ -69,11 +70,15 @@ SCENARIOS = {
 }
 # The controller is drawn in two steps: a family (the first campaign's four-way
 # pick, kept so that every other draw of a seed stays what it was), then the
-# variant within it from a stream of its own. Every controller of the factory
-# is drawn (main() checks the names against fmpc.controllers()).
+# variant within it from a stream of its own. Every real-time controller of the
+# factory is drawn (main() checks the names against fmpc.controllers()): the
+# real-time iteration nmpc_rti is the LTV MPC's code, so it is in that family.
 FAMILIES = {"fmpc": ["fmpc", "fmpc_paper"], "fmpc_held": ["fmpc_paper_held"],
-            "ltv": ["ltv", "ltv_paper"], "open-loop": ["open-loop"]}
+            "ltv": ["ltv", "ltv_paper", "nmpc_rti"], "open-loop": ["open-loop"]}
 CONTROLLERS = [c for variants in FAMILIES.values() for c in variants]
+# Not drawn, by choice: the IPOPT reference (tens of ms per sample, it
+# allocates; tests/nmpc and scripts/nmpc_results.sh run it).
+NOT_DRAWN = {"nmpc"}
 BAD_STDERR = re.compile(r"Sanitizer|runtime error:|terminate called|Assertion|"
                         r"Segmentation|core dumped|what\(\)")
 NON_FINITE = re.compile(r"(?i)\b-?(nan|inf|infinity)\b")
@@ -346,7 +351,7 @@ def main():
     if unknown:
         sys.exit(f"campaign: controllers {', '.join(unknown)} are not in fmpc.controllers() "
                  f"({', '.join(fmpc.controllers())}): update FAMILIES")
-    undrawn = sorted(set(fmpc.controllers()) - set(CONTROLLERS))
+    undrawn = sorted(set(fmpc.controllers()) - set(CONTROLLERS) - NOT_DRAWN)
     if undrawn:
         print(f"campaign: not drawn (add them to FAMILIES): {', '.join(undrawn)}", file=sys.stderr)
     repeat = os.path.join(os.path.dirname(os.path.abspath(args.package)), "bin", "fmpc")
