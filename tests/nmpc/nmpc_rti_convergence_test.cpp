@@ -168,10 +168,11 @@ Case Solve(int hc) {
 }
 
 // Tolerances [N, N m]. The RTI's fixed point carries the round-off of its
-// condensed QP (cond(H) ε |U|: q/r ≈ 1e8, so ~1e-8 |U| ≈ 4e-5 N at most;
-// measured 3.4e-6 N); the test's Newton optimum the central differences'.
-constexpr double kRtiStationarity = 1e-5;  // |∂J/∂U_k| / (r_k · 1 N)
-constexpr double kRtiAgreement = 1e-5;
+// condensed QP, cond(H) ε |U| with cond(H) ≈ q/r ≈ 1e8: about 1e-8 |U|, 4e-5 N
+// here (measured 3.4e-6 N); the test's Newton optimum that of the central
+// differences, far below.
+constexpr double kRtiStationarity = 4e-5;  // |∂J/∂U_k| / (r_k · 1 N)
+constexpr double kRtiAgreement = 4e-5;
 // IPOPT stops at a scaled NLP error of 1e-8 (tol; the dual infeasibility is
 // scaled by s_d ≥ 1 from the multipliers): a reduced gradient |∇J| of order
 // 1e-8 s_d, so an error of |∇J| / λ_min(∇²J) in U, λ_min ≥ min r_k ≈ 2e-4
