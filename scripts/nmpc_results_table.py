@@ -101,8 +101,10 @@ def goal_table(data):
             t = m["step_time_us"]["p50"]
             y_rti = rti["step_time_us"]["p50"] / t
             y_nmpc = n["step_time_us"]["p50"] / t
+            # nmpc_rti has the full options: a like-for-like cost for fmpc only.
             gap_rti = m["closed_loop_cost"] / rti["closed_loop_cost"] - 1.0
-            print(f"| {name} | {f} vs {ref} | {100 * gap:+.1f} % | {100 * gap_rti:+.1f} % |"
+            rti_cell = f"{100 * gap_rti:+.1f} %" if ref == "nmpc" else "(other problem)"
+            print(f"| {name} | {f} vs {ref} | {100 * gap:+.1f} % | {rti_cell} |"
                   f" 1/{y_rti:.1f} | 1/{y_nmpc:.0f} |"
                   f" {'met' if gap <= COST_GOAL else 'not met'} |"
                   f" {'met' if y_rti >= TIME_GOAL else 'not met'} |")
