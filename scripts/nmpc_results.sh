@@ -8,7 +8,8 @@
 # step_steer is skipped: it is an open-loop manoeuvre (--controller open-loop).
 # nmpc solves IPOPT to 1e-8 every sample (~30 ms): a Monza lap takes minutes.
 # Usage: scripts/nmpc_results.sh [BUILD_DIR] [SCENARIO...]
-#   extra `fmpc compare` arguments (e.g. --set sim.duration=60) in $FMPC_ARGS.
+#   extra `fmpc compare` arguments (e.g. --set sim.duration=60) in $FMPC_ARGS,
+#   another output folder in $NMPC_RESULTS_OUT.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fmpc=${1:-build}/bin/fmpc
@@ -17,7 +18,7 @@ scenarios=("$@")
 if [ ${#scenarios[@]} -eq 0 ]; then
   scenarios=(paper paper_clothoid double_lane_change low_mu_curve gpx_loop racetrack)
 fi
-out=out/nmpc_results
+out=${NMPC_RESULTS_OUT:-out/nmpc_results}
 controllers=fmpc_paper,ltv_paper,fmpc,ltv,nmpc_rti,nmpc
 mkdir -p "$out"
 for scenario in "${scenarios[@]}"; do
