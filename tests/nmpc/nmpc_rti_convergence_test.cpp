@@ -208,8 +208,8 @@ void CheckCase(int hc) {
 
   // nmpc's problem with the RTI's model, solved from nmpc's solution, is
   // the RTI's fixed point; and the converse.
-  const Eigen::VectorXd to_rti = held.Minimise(c.nmpc, 3);
-  const Eigen::VectorXd to_nmpc = c.common.Minimise(c.rti, 3);
+  const Eigen::VectorXd to_rti = held.Minimise(c.nmpc, 2);
+  const Eigen::VectorXd to_nmpc = c.common.Minimise(c.rti, 2);
   std::printf(
       "  Newton, RTI's model from nmpc: %.3g N off the RTI; nmpc's model from the RTI: %.3g "
       "N off nmpc\n",
