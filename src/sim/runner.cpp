@@ -23,13 +23,15 @@ namespace {
 // and every applied input weighted (input_cost: prediction), so that every
 // plan -- the LTV MPC's blocked moves and the FMPC's flat moves, whose forces
 // vary within a block -- lies in the NMPC's feasible set (docs/theory.md §11.3),
-// without the offset-free estimator.
+// without the offset-free estimator and with the soft limits not backed off.
 control::ControllerOptions GapOptions(control::ControllerOptions o) {
   o.horizon.control_steps = o.horizon.prediction_steps;
   o.horizon.input_cost = control::InputCostHorizon::kPrediction;
   // Its own estimator would difference the measurements against moves it
   // never applied; the plans' d̂ is not shared (theory §11.3).
   o.offset_free = false;
+  // The common cost's slacks are on the full limits (theory §11.1).
+  o.limits.margin = 0.0;
   return o;
 }
 

@@ -3,7 +3,8 @@
 //
 //   min  Σ_{i=1..Hp} ½ xᵢᵀQxᵢ + Σ_{i∈I} ½ (u_{b(i)} − u*ᵢ)ᵀR(u_{b(i)} − u*ᵢ) + Σ_f ρ ξ_f
 //   s.t. x_{i+1} = Φ(x_i, u_{b(i)}; s_i),   i = 0..Hp−1,  x_0 measured
-//        lo_{f,i} − ξ_f ≤ g_f(x_i) ≤ hi_{f,i} + ξ_f,  ξ_f ≥ 0   (the LTV's soft families)
+//        lo_{f,i} − ξ_f ≤ g_f(x_i) ≤ hi_{f,i} + ξ_f,  ξ_f ≥ 0   (the LTV's soft families,
+//                                       |v_y|, |γ| backed off by controller.limits.margin)
 //        the LTV's force limits on u_0..u_{Hc−1} (controller.limits.forces)
 //
 // with the common cost (control/common_cost.hpp), b(i) = min(i, Hc−1)
