@@ -29,11 +29,13 @@ for scenario in "${scenarios[@]}"; do
   end=$(date +%s.%N)
   echo "$scenario $(echo "$end - $start" | bc)" | tee -a "$out/wall_times.txt"
   # nmpc on the paper variants' problem (control::PaperOptions: no force
-  # rows, corridor or resistance feedforward; nmpc has no estimator either way).
+  # rows, corridor, resistance feedforward, estimator or back-off; the
+  # delay compensation, lag model and feedforward lead nmpc does not have).
   # shellcheck disable=SC2086
   nice -n 19 "$fmpc" compare "$scenario" --controllers nmpc --no-figures --quiet \
     --out "$out/${scenario}_nmpc_paper" --set controller.limits.forces=false \
     --set controller.limits.corridor=false --set controller.resistance_feedforward=false \
+    --set controller.offset_free=false --set controller.limits.margin=0 \
     ${FMPC_ARGS:-}
   echo "${scenario}_nmpc_paper $(echo "$(date +%s.%N) - $end" | bc)" | tee -a "$out/wall_times.txt"
 done
