@@ -162,19 +162,26 @@ void Drop(Wset& w, int k) {
   ++w.updates;
 }
 
+// J = L⁻ᵀ (Q = I) when J is not current for the factor; only while q = 0
+// (any J = L⁻ᵀQ serves the empty set). Formed when the first constraint
+// enters: a solve with no active constraint never needs it.
+void EnsureJ(Wset& w, const HessianFactor& f) {
+  if (w.j_current) return;
+  FMPC_DEMAND(w.q == 0);
+  f.InverseTranspose(w.j);
+  w.j_current = true;
+  w.updates = 0;
+}
+
 // The active set re-added in order (dependent or unbounded sides skipped) from
-// q = 0 on J, formed as L⁻ᵀ (a triangular solve) unless J is still L⁻ᵀQ for
-// the current factor (q = 0 is consistent with any such J). jt_normal: scratch (n).
+// q = 0 on J (formed as L⁻ᵀ by EnsureJ unless still current; not at all when
+// the set is empty). jt_normal: scratch (n).
 void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
                    Eigen::VectorXd& jt_normal) {
   const int old_q = w.q;
   for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-  if (!w.j_current) {
-    f.InverseTranspose(w.j);
-    w.j_current = true;
-    w.updates = 0;
-  }
   w.q = 0;
+  if (old_q > 0) EnsureJ(w, f);
   for (int k = 0; k < old_q; ++k) {
     const int row = w.w_row[k];
     // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
@@ -189,23 +196,29 @@ void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
 
 // Solution x (n) and multipliers w.w_u of min ½xᵀ(H+E)x + g_effᵀx s.t. the
 // active sides hold with equality:
-// x = J1 R⁻ᵀb − J2 J2ᵀg_eff, u = R⁻¹(R⁻ᵀb + J1ᵀg_eff). jt_g, rt_b: scratch (n).
-void ComputePrimalDual(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_eff,
-                       Eigen::VectorXd& x, Eigen::VectorXd& jt_g, Eigen::VectorXd& rt_b) {
+// x = J1 R⁻ᵀb − J2 J2ᵀg_eff, u = R⁻¹(R⁻ᵀb + J1ᵀg_eff); with q = 0,
+// x = −(L Lᵀ)⁻¹g_eff by two triangular solves (no J). jt_g, rt_b: scratch (n).
+void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f,
+                       const Eigen::VectorXd& g_eff, Eigen::VectorXd& x, Eigen::VectorXd& jt_g,
+                       Eigen::VectorXd& rt_b) {
   const int q = w.q, n = p.n();
+  if (q == 0) {
+    x = -g_eff;
+    f.Solve(x);
+    return;
+  }
   jt_g.noalias() = w.j.transpose() * g_eff;
   for (int k = 0; k < q; ++k) rt_b(k) = -w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   SolveUpperTransposed(w.r, q, rt_b);
-  x.setZero();  // (a negated product would evaluate into a temporary)
+  x.noalias() = w.j.leftCols(q) * rt_b.head(q);
   x.noalias() -= w.j.rightCols(n - q) * jt_g.tail(n - q);
-  if (q > 0) x.noalias() += w.j.leftCols(q) * rt_b.head(q);
   w.w_u.head(q) = rt_b.head(q) + jt_g.head(q);
   SolveUpper(w.r, q, w.w_u);
 }
 
 // ComputePrimalDual into v.x from v.g_eff.
-void ComputePrimalDual(Wset& w, const ProblemData& p, ActiveSetVectors& v) {
-  ComputePrimalDual(w, p, v.g_eff, v.x, v.jt_g, v.rt_b);
+void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f, ActiveSetVectors& v) {
+  ComputePrimalDual(w, p, f, v.g_eff, v.x, v.jt_g, v.rt_b);
 }
 
 // Picks the next row to add at the iterate x: an equality row not yet active,
@@ -265,13 +278,14 @@ bool CarriedSetIsPoor(const Wset& w, const ProblemData& p) {
 // and the set is poor (CarriedSetIsPoor), the empty set; else active
 // inequalities with negative multipliers dropped until (x, u) is dual
 // feasible (needed after a warm start with new data). Writes v.x, w.w_u.
-bool RestoreDualFeasibility(Wset& w, const ProblemData& p, int max_iterations, bool discard_if_poor,
-                            ActiveSetVectors& v, int& iterations) {
-  ComputePrimalDual(w, p, v);
+bool RestoreDualFeasibility(Wset& w, const ProblemData& p, const HessianFactor& f,
+                            int max_iterations, bool discard_if_poor, ActiveSetVectors& v,
+                            int& iterations) {
+  ComputePrimalDual(w, p, f, v);
   if (discard_if_poor && w.q > 0 && CarriedSetIsPoor(w, p)) {
     for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
     w.q = 0;
-    ComputePrimalDual(w, p, v);
+    ComputePrimalDual(w, p, f, v);
   }
   for (;;) {
     int worst = -1;
@@ -286,7 +300,7 @@ bool RestoreDualFeasibility(Wset& w, const ProblemData& p, int max_iterations, b
     if (iterations >= max_iterations) return false;
     Drop(w, worst);
     ++iterations;
-    ComputePrimalDual(w, p, v);
+    ComputePrimalDual(w, p, f, v);
   }
 }
 
@@ -327,9 +341,9 @@ struct AddRowScratch {
   Eigen::VectorXd& dual_dir;
   Eigen::VectorXd& primal_dir;
 };
-GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int row, int side,
-                Eigen::VectorXd& x, const AddRowScratch& scratch, Eigen::VectorXd& dy,
-                KktProducts& products, int& iterations) {
+GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
+                int row, int side, Eigen::VectorXd& x, const AddRowScratch& scratch,
+                Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
   const int n = p.n();
   const double bound = BoundOf(p, row, side);
   const bool equality = IsEquality(p, row);
@@ -340,6 +354,7 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
   for (;;) {
     if (iterations >= settings.max_iterations) return GiResult::kMaxIterations;
     const int q = w.q;
+    EnsureJ(w, f);
     NormalProduct(w.j, p, row, side, d);
     r.head(q) = d.head(q);
     SolveUpper(w.r, q, r);
@@ -406,10 +421,11 @@ GiResult AddRow(Wset& w, const ProblemData& p, const QpSettings& settings, int r
 // more additions the final (x, u) is recomputed from the factors once (no
 // drift of the incremental steps; O(n² + nm), the order of one change) and
 // checked again; after fewer, the incremental (x, u) is kept.
-GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, bool discard_if_poor,
-               ActiveSetVectors& v, Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
+GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
+               bool discard_if_poor, ActiveSetVectors& v, Eigen::VectorXd& dy,
+               KktProducts& products, int& iterations) {
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
-  if (!RestoreDualFeasibility(w, p, settings.max_iterations, discard_if_poor, v, iterations)) {
+  if (!RestoreDualFeasibility(w, p, f, settings.max_iterations, discard_if_poor, v, iterations)) {
     return GiResult::kMaxIterations;
   }
   const AddRowScratch scratch{v.ax, v.jt_normal, v.dual_dir, v.primal_dir};
@@ -420,11 +436,12 @@ GiResult RunGi(Wset& w, const ProblemData& p, const QpSettings& settings, bool d
     const int row = SelectRow(w, p, settings, v.x, v.ax, side);
     if (row < 0) {
       if (clean) break;
-      ComputePrimalDual(w, p, v);
+      ComputePrimalDual(w, p, f, v);
       clean = true;
       continue;
     }
-    const GiResult res = AddRow(w, p, settings, row, side, v.x, scratch, dy, products, iterations);
+    const GiResult res =
+        AddRow(w, p, f, settings, row, side, v.x, scratch, dy, products, iterations);
     if (res != GiResult::kOptimal) return res;
     if (!v.x.allFinite()) return GiResult::kNumerical;
     clean = ++changes < kCleanAfterChanges;
@@ -524,7 +541,7 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
     outer_iterations = outer;
     SetEffectiveGradient(p, f, v);
     const GiResult res =
-        RunGi(w, p, settings, discard_if_poor && outer == 1, v, y, ws.products, iterations);
+        RunGi(w, p, f, settings, discard_if_poor && outer == 1, v, y, ws.products, iterations);
     if (res == GiResult::kInfeasible) {
       status = QpStatus::kPrimalInfeasible;  // y holds the certificate
       break;

@@ -1,6 +1,7 @@
 // Cholesky factor of H + diag(e) with a proximal diagonal e where H is
 // singular. The inverse factor L⁻ᵀ of the Goldfarb–Idnani method is formed by
-// a triangular solve only when the active-set method (re)builds J.
+// a triangular solve only when the first constraint enters the active set;
+// the unconstrained solution takes two triangular solves (Solve).
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -127,6 +128,15 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
     return;
   }
   has_prox = e.maxCoeff() > 0.0;
+}
+
+void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
+  if (diagonal) {
+    v.array() /= lower.diagonal().array().square();
+    return;
+  }
+  lower.triangularView<Eigen::Lower>().solveInPlace(v);
+  lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
 }
 
 void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {

@@ -18,8 +18,9 @@ namespace internal {
 /// L Lᵀ = H + diag(e). e is the proximal diagonal: zero when H is safely
 /// positive definite, σ on the pivots that were numerically zero, or a uniform
 /// shift τ when H had (slightly) negative curvature. See docs/qp.md. No inverse
-/// is stored: the active-set method forms J = L⁻ᵀ by a triangular solve when it
-/// (re)builds its factors (InverseTranspose).
+/// is stored: the active-set method forms J = L⁻ᵀ by a triangular solve when
+/// the first constraint enters (InverseTranspose); with no active constraint
+/// it solves with L directly (Solve).
 struct HessianFactor {
   Eigen::MatrixXd lower;   ///< n×n, L in the lower triangle (only the diagonal when `diagonal`)
   Eigen::VectorXd e;       ///< n, proximal diagonal
@@ -34,6 +35,8 @@ struct HessianFactor {
   /// Factorises h (full symmetric, n×n). Never throws; may allocate only for
   /// n ≳ 1000 (Eigen's blocked kernels, see docs/qp.md §9).
   void Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept;
+  /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
+  void Solve(Eigen::VectorXd& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular) by a triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
 };
@@ -110,8 +113,10 @@ struct ActiveSetState {
   std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
   int q = 0;                           ///< active-set size
   bool j_current = false;  ///< J = L⁻ᵀQ (Q orthogonal) for the current factor: q = 0 may reuse it
-  bool jr_valid = false;  ///< J, R match W, the factor and A (implies j_current)
-  int updates = 0;        ///< Givens add/drop updates since J was formed as L⁻ᵀ
+  /// R matches W and A, and J matches the factor when q > 0 (q = 0 needs no J:
+  /// it is formed when the first constraint enters, EnsureJ in active_set.cpp)
+  bool jr_valid = false;
+  int updates = 0;  ///< Givens add/drop updates since J was formed as L⁻ᵀ
 };
 
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
