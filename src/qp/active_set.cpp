@@ -112,47 +112,19 @@ void SolveUpperTransposed(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
   }
 }
 
-// Reflects the trailing columns q.. of J so that d = Jᵀn becomes
-// [d(0..q−1); ρ; 0] with ρ = ‖d(q..)‖ > 0: one Householder reflection
-// P = I − τvvᵀ (v = d(q..) ± ρe₁) applied as J2 ← J2·P, then column q negated
-// when needed for ρ > 0. 4n(n−q) flops in vectorised column operations
-// (Givens needed 6n(n−q) in n−q scalar rotations); zero entries of d (a bound
-// row of a fresh J = L⁻ᵀ) are skipped. w.reflect: scratch (n).
-void ReflectTail(Wset& w, Eigen::VectorXd& d, int q) {
-  const int m = static_cast<int>(d.size()) - q;
-  if (m <= 1) {
-    if (m == 1 && d(q) < 0.0) {
-      w.j.col(q) = -w.j.col(q);
-      d(q) = -d(q);
-    }
-    return;
-  }
-  auto v = d.tail(m);
-  const double rho = v.norm();
-  if (rho == 0.0) return;
-  const double v0 = v(0);
-  const double beta = v0 >= 0.0 ? -rho : rho;  // P·d(q..) = beta·e₁
-  v(0) = v0 - beta;
-  const double tau = 1.0 / (rho * (rho + std::abs(v0)));  // 2 / vᵀv
-  Eigen::VectorXd& jv = w.reflect;
-  jv.setZero();
-  for (int c = 0; c < m; ++c) {
-    if (v(c) != 0.0) jv += v(c) * w.j.col(q + c);
-  }
-  for (int c = 0; c < m; ++c) {
-    if (v(c) != 0.0) w.j.col(q + c) -= (tau * v(c)) * jv;
-  }
-  v.setZero();
-  v(0) = rho;
-  if (beta < 0.0) w.j.col(q) = -w.j.col(q);
-}
-
 // Appends (row, side) with multiplier u_value; jt_normal must hold Jᵀn of
-// the side (it is reflected to [R's new column; 0] on the way).
+// the side (it is rotated to [R's new column; 0] on the way).
 void Append(Wset& w, Eigen::VectorXd& jt_normal, int row, int side, double u_value) {
   const int q = w.q;
   Eigen::VectorXd& d = jt_normal;
-  ReflectTail(w, d, q);
+  for (int k = static_cast<int>(d.size()) - 1; k > q; --k) {
+    const double b = d(k);
+    if (b == 0.0) continue;
+    const Givens rot = MakeGivens(d(k - 1), b);
+    d(k - 1) = rot.rho;
+    d(k) = 0.0;
+    RotateColumns(w.j, k - 1, k, rot.c, rot.s);
+  }
   w.r.col(q).head(q + 1) = d.head(q + 1);
   w.w_row[q] = row;
   w.w_side[q] = static_cast<std::int8_t>(side);

@@ -107,7 +107,6 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   w.w_row.assign(n, 0);
   w.w_side.assign(n, 0);
   w.w_u.setZero(n);
-  w.reflect.setZero(n);
   w.slot_of_row.assign(m, -1);
   w.redundant.assign(m, 0);
   x.setZero(n);

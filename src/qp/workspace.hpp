@@ -116,8 +116,7 @@ struct ActiveSetState {
   /// R matches W and A, and J matches the factor when q > 0 (q = 0 needs no J:
   /// it is formed when the first constraint enters, EnsureJ in active_set.cpp)
   bool jr_valid = false;
-  Eigen::VectorXd reflect;  ///< n, scratch of the Householder update of J (Append)
-  int updates = 0;          ///< Householder/Givens add/drop updates since J was formed as L⁻ᵀ
+  int updates = 0;  ///< Givens add/drop updates since J was formed as L⁻ᵀ
 };
 
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
