@@ -194,31 +194,39 @@ void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
   w.jr_valid = true;
 }
 
-// Solution x (n) and multipliers w.w_u of min ½xᵀ(H+E)x + g_effᵀx s.t. the
-// active sides hold with equality:
-// x = J1 R⁻ᵀb − J2 J2ᵀg_eff, u = R⁻¹(R⁻ᵀb + J1ᵀg_eff); with q = 0,
-// x = −(L Lᵀ)⁻¹g_eff by two triangular solves (no J). jt_g, rt_b: scratch (n).
-void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f,
-                       const Eigen::VectorXd& g_eff, Eigen::VectorXd& x, Eigen::VectorXd& jt_g,
-                       Eigen::VectorXd& rt_b) {
-  const int q = w.q, n = p.n();
-  if (q == 0) {
-    x = -g_eff;
-    f.Solve(x);
-    return;
-  }
-  jt_g.noalias() = w.j.transpose() * g_eff;
+// Multipliers w.w_u (leading q > 0) of min ½xᵀ(H+E)x + g_effᵀx s.t. the
+// active sides hold with equality: u = R⁻¹(R⁻ᵀb + J1ᵀg_eff), O(nq + q²);
+// leaves rt_b = R⁻ᵀb and jt_g.head(q) = J1ᵀg_eff. jt_g, rt_b: scratch (n).
+void ComputeMultipliers(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_eff,
+                        Eigen::VectorXd& jt_g, Eigen::VectorXd& rt_b) {
+  const int q = w.q;
+  jt_g.head(q).noalias() = w.j.leftCols(q).transpose() * g_eff;
   for (int k = 0; k < q; ++k) rt_b(k) = -w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   SolveUpperTransposed(w.r, q, rt_b);
-  x.noalias() = w.j.leftCols(q) * rt_b.head(q);
-  x.noalias() -= w.j.rightCols(n - q) * jt_g.tail(n - q);
   w.w_u.head(q) = rt_b.head(q) + jt_g.head(q);
   SolveUpper(w.r, q, w.w_u);
 }
 
-// ComputePrimalDual into v.x from v.g_eff.
+// The solution x (n) of that problem after ComputeMultipliers:
+// x = J1 R⁻ᵀb − J2 J2ᵀg_eff, O(n²).
+void ComputePrimal(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_eff, Eigen::VectorXd& x,
+                   Eigen::VectorXd& jt_g, const Eigen::VectorXd& rt_b) {
+  const int q = w.q, n = p.n();
+  jt_g.tail(n - q).noalias() = w.j.rightCols(n - q).transpose() * g_eff;
+  x.noalias() = w.j.leftCols(q) * rt_b.head(q);
+  x.noalias() -= w.j.rightCols(n - q) * jt_g.tail(n - q);
+}
+
+// x and w.w_u (ComputeMultipliers, ComputePrimal) into v.x from v.g_eff; with
+// q = 0, x = −(L Lᵀ)⁻¹g_eff by two triangular solves (no J).
 void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f, ActiveSetVectors& v) {
-  ComputePrimalDual(w, p, f, v.g_eff, v.x, v.jt_g, v.rt_b);
+  if (w.q == 0) {
+    v.x = -v.g_eff;
+    f.Solve(v.x);
+    return;
+  }
+  ComputeMultipliers(w, p, v.g_eff, v.jt_g, v.rt_b);
+  ComputePrimal(w, p, v.g_eff, v.x, v.jt_g, v.rt_b);
 }
 
 // Picks the next row to add at the iterate x: an equality row not yet active,
@@ -279,10 +287,17 @@ bool CarriedSetIsPoor(const Wset& w, const ProblemData& p) {
 bool RestoreDualFeasibility(Wset& w, const ProblemData& p, const HessianFactor& f,
                             int max_iterations, bool discard_if_poor, ActiveSetVectors& v,
                             int& iterations) {
-  ComputePrimalDual(w, p, f, v);
-  if (discard_if_poor && w.q > 0 && CarriedSetIsPoor(w, p)) {
-    for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-    w.q = 0;
+  if (discard_if_poor && w.q > 0) {
+    // The multipliers decide (O(nq)); x only for a set that is kept.
+    ComputeMultipliers(w, p, v.g_eff, v.jt_g, v.rt_b);
+    if (CarriedSetIsPoor(w, p)) {
+      for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+      w.q = 0;
+      ComputePrimalDual(w, p, f, v);
+    } else {
+      ComputePrimal(w, p, v.g_eff, v.x, v.jt_g, v.rt_b);
+    }
+  } else {
     ComputePrimalDual(w, p, f, v);
   }
   for (;;) {
