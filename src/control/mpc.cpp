@@ -746,6 +746,12 @@ model::State LtvController::Rollout(const model::State& x, const AppliedInput& i
                                     StepSensitivity* sensitivity) const noexcept {
   const double h = model_.options.horizon.sample_time / kRolloutSubsteps;
   const auto& p = model_.reference.params();
+  // The real-time iteration rolls out the full model (3)-(7), v_x consistent
+  // with the state (the NMPC's model); the LTV MPC holds the measured v_x.
+  const bool full = model_.options.ltv.linearisation == LtvLinearisation::kRealTimeIteration;
+  auto derivative = [&](const model::State& xk, const model::Input& uk) {
+    return full ? model::Derivative(xk, uk, ref, p) : model::Derivative(xk, uk, ref, p, vx);
+  };
   // The delivered force at time t into the sample: the command (with the
   // lag model: approached from the lag state, τ ȧ + a = u), plus d̂.
   const Eigen::Array3d rate = model_.lag_tau.cwiseInverse().array();
@@ -759,7 +765,8 @@ model::State LtvController::Rollout(const model::State& x, const AppliedInput& i
   // D(t) = diag(e^{−t/τ}) with the lag model, 0 without.
   using Sens = Eigen::Matrix<double, 5, 11>;
   auto stage = [&](const model::State& xk, const model::Input& uk, const Sens& dxk, double t) {
-    const model::ModelJacobians j = model::Jacobians(xk, uk, ref, p, vx);
+    const model::ModelJacobians j =
+        full ? model::Jacobians(xk, uk, ref, p) : model::Jacobians(xk, uk, ref, p, vx);
     Sens ds;
     ds.noalias() = j.df_dx * dxk;
     if (!model_.lag) {
@@ -777,13 +784,13 @@ model::State LtvController::Rollout(const model::State& x, const AppliedInput& i
   for (int k = 0; k < kRolloutSubsteps; ++k) {
     const double t = k * h;
     const model::Input u0 = force(t), u1 = force(t + 0.5 * h), u2 = force(t + h);
-    const model::State k1 = model::Derivative(xs, u0, ref, p, vx);
+    const model::State k1 = derivative(xs, u0);
     const model::State x2 = xs + 0.5 * h * k1;
-    const model::State k2 = model::Derivative(x2, u1, ref, p, vx);
+    const model::State k2 = derivative(x2, u1);
     const model::State x3 = xs + 0.5 * h * k2;
-    const model::State k3 = model::Derivative(x3, u1, ref, p, vx);
+    const model::State k3 = derivative(x3, u1);
     const model::State x4 = xs + h * k3;
-    const model::State k4 = model::Derivative(x4, u2, ref, p, vx);
+    const model::State k4 = derivative(x4, u2);
     if (sensitivity != nullptr) {
       const Sens s1 = stage(xs, u0, s, t);
       const Sens s2 = stage(x2, u1, s + 0.5 * h * s1, t + 0.5 * h);

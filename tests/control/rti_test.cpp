@@ -47,12 +47,12 @@ ControllerOptions RtiOptions(int hp) {
 // The nonlinear single-shooting cost of the MPC problem at the stations
 // `refs` (held as parameters, as in every QP of the iteration):
 //   ½ Σ_{i=1..Hp} q·(e_i², ψ̃_i², ṽ_i²) + ½ Σ_{i=0..Hp−1} (u_i − u*_i)ᵀ R (u_i − u*_i),
-//   x_{i+1} = RK4 of (3)-(7) with v_x held, from x_0, over T_s.
+//   x_{i+1} = RK4 of the full (3)-(7) (v_x consistent with the state, the
+//   real-time iteration's model) from x_0, over T_s.
 struct ShootingCost {
   std::vector<model::ReferencePoint> refs;
   model::ModelParams params;
   model::State x0;
-  double vx = 0.0;
   ControllerOptions o;
 
   [[nodiscard]] double operator()(const Eigen::VectorXd& u) const {
@@ -68,7 +68,7 @@ struct ShootingCost {
       cost += 0.5 * r.dot(du.cwiseAbs2());
       x = fmpc::testing::IntegrateRk4(
           [&](const model::State& s) -> model::State {
-            return model::Derivative(s, ui, ref, params, vx);
+            return model::Derivative(s, ui, ref, params);
           },
           x, o.horizon.sample_time, kSubsteps);
       cost += 0.5 * (q(0) * x.e() * x.e() + q(1) * x.psi() * x.psi() + q(2) * x.v() * x.v());
@@ -175,11 +175,11 @@ TEST(NmpcRti, IteratingAtAFixedStateConvergesToAStationaryPoint) {
   const MpcData& data = c.data();
   EXPECT_EQ(data.z.tail(c.horizon().slacks()).cwiseAbs().maxCoeff(), 0.0);
   const auto [vy_limit, yaw_limit] = c.Limits(m.body.vx);
-  const ShootingCost cost{data.refs, ref.params(), c.last().location.states.x, m.body.vx, o};
+  const ShootingCost cost{data.refs, ref.params(), c.last().location.states.x, o};
   model::State xi = cost.x0;
   for (int i = 0; i < hp; ++i) {
-    xi = c.Rollout(xi, {u_star.segment<3>(3 * i), {}, {}}, data.refs[static_cast<std::size_t>(i)],
-                   m.body.vx);
+    xi = c.Rollout(xi, AppliedInput{.command = u_star.segment<3>(3 * i)},
+                   data.refs[static_cast<std::size_t>(i)], m.body.vx);
     EXPECT_LT(std::abs(xi.vy()), 0.9 * vy_limit) << i;
     EXPECT_LT(std::abs(xi.gamma()), 0.9 * yaw_limit) << i;
   }

@@ -1,14 +1,13 @@
 // nmpc_rti iterated at a fixed state against nmpc's solution from the same
 // state, reference and options (models: docs/theory.md §11.2 and §12).
 //
-// The two solve the same cost, soft constraints, stations and input blocking
-// but not the same model: nmpc's shooting map has v_x consistent with the
-// state (model::ConsistentVxOf), the real-time iteration's RK4 map holds the
-// measured v_x over the horizon (LtvController::Rollout, as the LTV MPC
-// does). So the RTI's fixed point is not nmpc's solution; the test shows it
-// is nmpc's problem solved with the RTI's model: Newton's method on that
-// problem (the test's own RK4 and central differences), started at nmpc's
-// solution, lands on the RTI's fixed point, and the converse.
+// The two solve the same problem: cost, soft constraints, stations, input
+// blocking and model -- (3)-(7) by RK4 with v_x consistent with the state
+// (model::ConsistentVxOf; LtvController::Rollout in the RTI mode, nmpc's
+// shooting map). The RTI's fixed point is nmpc's solution, to the round-off
+// of each; both are stationary points of the test's own reduced cost
+// (RK4 and central differences), and neither is one of the LTV MPC's model
+// with v_x held at the measurement (which the RTI used before).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -82,23 +81,6 @@ struct ReducedProblem {
     }
     return g;
   }
-
-  // Newton's method with the Hessian by central differences of Gradient.
-  [[nodiscard]] Eigen::VectorXd Minimise(Eigen::VectorXd u, int iterations) const {
-    const Eigen::Index n = u.size();
-    for (int it = 0; it < iterations; ++it) {
-      Eigen::MatrixXd hess(n, n);
-      for (Eigen::Index k = 0; k < n; ++k) {
-        Eigen::VectorXd up = u, um = u;
-        up(k) += 1.0;
-        um(k) -= 1.0;
-        hess.col(k) = (Gradient(up) - Gradient(um)) / 2.0;
-      }
-      const Eigen::MatrixXd sym = 0.5 * (hess + hess.transpose());
-      u -= sym.ldlt().solve(Gradient(u));
-    }
-    return u;
-  }
 };
 
 struct Case {
@@ -169,16 +151,14 @@ Case Solve(int hc) {
 
 // Tolerances [N, N m]. The RTI's fixed point carries the round-off of its
 // condensed QP, cond(H) ε |U| with cond(H) ≈ q/r ≈ 1e8: about 1e-8 |U|, 4e-5 N
-// here (measured 3.4e-6 N); the test's Newton optimum that of the central
-// differences, far below.
+// here (measured 3.4e-6 N).
 constexpr double kRtiStationarity = 4e-5;  // |∂J/∂U_k| / (r_k · 1 N)
-constexpr double kRtiAgreement = 4e-5;
 // IPOPT stops at a scaled NLP error of 1e-8 (tol; the dual infeasibility is
 // scaled by s_d ≥ 1 from the multipliers): a reduced gradient |∇J| of order
 // 1e-8 s_d, so an error of |∇J| / λ_min(∇²J) in U, λ_min ≥ min r_k ≈ 2e-4
 // 1/N²: 5e-5 s_d N. Measured: stationarity 9e-6 and 1.3e-4 r_k·1 N.
 constexpr double kNmpcStationarity = 1e-3;  // |∂J/∂U_k| / (r_k · 1 N)
-constexpr double kNmpcAgreement = 1e-3;
+constexpr double kNmpcAgreement = 1e-3;     // measured 8.8e-6 N (H_c = 10), 7.1e-5 N (H_c = 1)
 
 void CheckCase(int hc) {
   const Case c = Solve(hc);
@@ -187,8 +167,8 @@ void CheckCase(int hc) {
 
   ReducedProblem held = c.common;
   held.consistent_vx = false;
-  // Each is a stationary point of its own model's problem, not of the other's
-  // (gradients relative to the input cost's curvature times 1 N, r_k · 1 N).
+  // Both are stationary points of the common problem (gradients relative to
+  // the input cost's curvature times 1 N, r_k · 1 N), not of the held-v_x one.
   const Eigen::Vector3d r = c.common.w.r;
   auto relative = [&](const Eigen::VectorXd& g) {
     double worst = 0.0;
@@ -196,33 +176,22 @@ void CheckCase(int hc) {
     return worst;
   };
   const double g_nmpc = relative(c.common.Gradient(c.nmpc));
-  const double g_rti = relative(held.Gradient(c.rti));
-  const double g_cross = relative(c.common.Gradient(c.rti));
+  const double g_rti = relative(c.common.Gradient(c.rti));
+  const double g_held = relative(held.Gradient(c.rti));
   std::printf("H_c = %d: |U_rti - U_nmpc| = %.4g N (first move F_x %.3f / %.3f, M_z %.3f / %.3f)\n",
               hc, MaxAbs(c.rti - c.nmpc), c.rti(0), c.nmpc(0), c.rti(2), c.nmpc(2));
-  std::printf("  stationarity / (r 1 N): nmpc %.3g, rti (held v_x) %.3g, rti (consistent) %.3g\n",
-              g_nmpc, g_rti, g_cross);
+  std::printf("  stationarity / (r 1 N): nmpc %.3g, rti %.3g, rti on the held-v_x model %.3g\n",
+              g_nmpc, g_rti, g_held);
   EXPECT_LT(g_nmpc, kNmpcStationarity);
   EXPECT_LT(g_rti, kRtiStationarity);
-  EXPECT_GT(g_cross, 1.0);
-
-  // nmpc's problem with the RTI's model, solved from nmpc's solution, is
-  // the RTI's fixed point; and the converse.
-  const Eigen::VectorXd to_rti = held.Minimise(c.nmpc, 2);
-  const Eigen::VectorXd to_nmpc = c.common.Minimise(c.rti, 2);
-  std::printf(
-      "  Newton, RTI's model from nmpc: %.3g N off the RTI; nmpc's model from the RTI: %.3g "
-      "N off nmpc\n",
-      MaxAbs(to_rti - c.rti), MaxAbs(to_nmpc - c.nmpc));
-  EXPECT_LT(MaxAbs(to_rti - c.rti), kRtiAgreement);
-  EXPECT_LT(MaxAbs(to_nmpc - c.nmpc), kNmpcAgreement);
-  // The check can fail: the model difference is far above the tolerance.
-  EXPECT_GT(MaxAbs(c.rti - c.nmpc), 1e3 * kNmpcAgreement);
+  EXPECT_GT(g_held, 1.0);  // the check can tell the two models apart
+  // The same point: within what IPOPT's 1e-8 leaves (the RTI's error is smaller).
+  EXPECT_LT(MaxAbs(c.rti - c.nmpc), kNmpcAgreement);
 }
 
-TEST(NmpcRtiConvergence, FixedPointIsNmpcsProblemWithTheHeldVx) { CheckCase(kHp); }
+TEST(NmpcRtiConvergence, FixedPointIsNmpcsSolution) { CheckCase(kHp); }
 
-TEST(NmpcRtiConvergence, FixedPointIsNmpcsProblemWithTheHeldVxWithBlocking) { CheckCase(1); }
+TEST(NmpcRtiConvergence, FixedPointIsNmpcsSolutionWithBlocking) { CheckCase(1); }
 
 }  // namespace
 }  // namespace fmpc::nmpc

@@ -380,10 +380,11 @@ class LtvController final : public Mpc<model::State, model::Input> {
                                                         const model::Reference& reference);
 
   /// The nonlinear prediction model: one sample T_s of (3)-(7) with v_x [m/s]
-  /// held, the reference held at ref, RK4 with a fixed number of substeps,
-  /// driven by `input` (with the lag model: the delivered force approaching
-  /// the command from the lag state). With `sensitivity`, also its exact
-  /// derivatives (the RK4 stages differentiated).
+  /// held (the real-time iteration, nmpc_rti: v_x consistent with the state,
+  /// the full model; vx is then unused), the reference held at ref, RK4 with a fixed number of
+  /// substeps, driven by `input` (with the lag model: the delivered force approaching the command
+  /// from the lag state). With `sensitivity`, also its exact derivatives (the RK4 stages
+  /// differentiated).
   [[nodiscard]] model::State Rollout(const model::State& x, const AppliedInput& input,
                                      const model::ReferencePoint& ref, double vx,
                                      StepSensitivity* sensitivity = nullptr) const noexcept;
