@@ -1,5 +1,7 @@
 #include "fmpc/control/horizon.hpp"
 
+#include <algorithm>
+#include <cstdint>
 #include <limits>
 
 #include "fmpc/common/demand.hpp"
@@ -38,12 +40,22 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       gamma_(5 * hp_, 3 * hc_),
       dstack_(5 * hp_),
       free_(5 * hp_),
+      gamma_t_(3 * hc_, 5 * hp_),
+      tracked_gamma_(3 * hp_, 3 * hc_),
+      weighted_gamma_(3 * hp_, 3 * hc_),
+      tracked_free_(3 * hp_),
       h_(num_variables(), num_variables()),
-      c_(num_rows(), num_variables()),
+      ct_(num_variables(), num_rows()),
       g_(num_variables()),
       l_(num_rows()),
       u_(num_rows()),
-      block_count_(hc_) {
+      block_count_(hc_),
+      pair_a_(static_cast<std::size_t>(layout.families * hp_), RowVector5d::Zero()),
+      pair_live_(static_cast<std::size_t>(layout.families * hp_), 0),
+      pair_set_(static_cast<std::size_t>(layout.families * hp_), 0),
+      rate_block_(static_cast<std::size_t>(layout.rate_rows), -1),
+      input_block_(static_cast<std::size_t>(layout.input_rows), -1),
+      row_changed_(static_cast<std::size_t>(num_rows()), 0) {
   CheckOptions(options);  // ranges and Validate(), as for a file
   FMPC_DEMAND(layout.families >= 0 && layout.rate_rows >= 0 && layout.input_rows >= 0);
   for (int t : tracked_) FMPC_DEMAND(t >= 0 && t < 5);
@@ -52,28 +64,33 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) ++block_count_(Block(i));
   // Constant part of the constraint matrix: slack columns and slack bounds.
-  c_.setZero();
+  ct_.setZero();
   const int families = layout_.families;
   for (int f = 0; f < families; ++f) {
     const int slack = 3 * hc_ + f;
     for (int i = 0; i < hp_; ++i) {
       const int row = 2 * (f * hp_ + i);
-      c_(row, slack) = -1.0;     // a x_i + b − ξ ≤ hi
-      c_(row + 1, slack) = 1.0;  // a x_i + b + ξ ≥ lo
+      ct_(slack, row) = -1.0;     // a x_i + b − ξ ≤ hi
+      ct_(slack, row + 1) = 1.0;  // a x_i + b + ξ ≥ lo
     }
-    c_(2 * families * hp_ + f, slack) = 1.0;  // ξ_f ≥ 0
+    ct_(slack, 2 * families * hp_ + f) = 1.0;  // ξ_f ≥ 0
   }
   if (layout_.rate_rows > 0) {
     const int slack = 3 * hc_ + families;
     for (int k = 0; k < layout_.rate_rows; ++k) {
-      c_(RateRow(k), slack) = -1.0;
-      c_(RateRow(k) + 1, slack) = 1.0;
+      ct_(slack, RateRow(k)) = -1.0;
+      ct_(slack, RateRow(k) + 1) = 1.0;
     }
-    c_(RateRow(layout_.rate_rows), slack) = 1.0;  // ξ_r ≥ 0
+    ct_(slack, RateRow(layout_.rate_rows)) = 1.0;  // ξ_r ≥ 0
   }
+  changed_rows_.reserve(static_cast<std::size_t>(num_rows()));
   ClearConstraints();
   phi_.setZero();
   gamma_.setZero();
+  gamma_t_.setZero();
+  tracked_gamma_.setZero();
+  weighted_gamma_.setZero();
+  tracked_free_.setZero();
   lambda_.setZero();
   psi_.setZero();
   gd_.setZero();
@@ -133,6 +150,8 @@ void Horizon::Condense() {
     }
   }
   if (lag_) CondenseLag();
+  GatherTracked();
+  AcknowledgeRows(false);  // Γ changed: every state row of C is rebuilt
 }
 
 void Horizon::CondenseLag() {
@@ -163,16 +182,38 @@ void Horizon::CondenseLag() {
   }
 }
 
-void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+void Horizon::GatherTracked() {
+  // S: row 3i + k = the tracked row t_k of Γ_{i+1}; and Γᵀ.
   const int nu = 3 * hc_;
-  h_.setZero();
-  auto huu = h_.topLeftCorner(nu, nu);
+  gamma_t_ = gamma_.transpose();
   for (int i = 0; i < hp_; ++i) {
     for (int k = 0; k < 3; ++k) {
-      const auto row = gamma_.row(5 * i + tracked_[static_cast<std::size_t>(k)]).head(nu);
-      huu.noalias() += q(k) * row.transpose() * row;
+      tracked_gamma_.row(3 * i + k) =
+          gamma_.row(5 * i + tracked_[static_cast<std::size_t>(k)]).head(nu);
     }
   }
+}
+
+void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  // H_uu = Sᵀ diag(q) S, S block lower triangular: stage i's rows are zero
+  // beyond column 3(b(i) + 1), so block column j of H only sums stages ≥ j.
+  // The lower triangle is built panel by panel of kPanelBlocks block columns
+  // (one matrix product each, over the stages and columns that can be
+  // non-zero), then mirrored.
+  const int nu = 3 * hc_;
+  for (int i = 0; i < hp_; ++i)
+    weighted_gamma_.middleRows<3>(3 * i) = q.asDiagonal() * tracked_gamma_.middleRows<3>(3 * i);
+  h_.setZero();
+  for (int p0 = 0; p0 < hc_; p0 += kPanelBlocks) {
+    const int c0 = 3 * p0;
+    const int width = 3 * std::min(kPanelBlocks, hc_ - p0);
+    const int rows = 3 * hp_ - c0;  // stages p0 .. Hp−1
+    h_.block(c0, c0, nu - c0, width).noalias() =
+        tracked_gamma_.block(c0, c0, rows, nu - c0).transpose() *
+        weighted_gamma_.block(c0, c0, rows, width);
+  }
+  auto huu = h_.topLeftCorner(nu, nu);
+  for (int c = 1; c < nu; ++c) huu.col(c).head(c) = huu.row(c).head(c).transpose();
   for (int j = 0; j < hc_; ++j) {
     for (int k = 0; k < 3; ++k) huu(3 * j + k, 3 * j + k) += block_count_(j) * r(k);
   }
@@ -188,14 +229,14 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
   free_ += dstack_;
   if (!input_offset.isZero(0.0)) free_.noalias() += gd_ * input_offset;
   if (lag_) free_.noalias() += psi_ * lag_state;
-  g_.setZero();
-  auto gu = g_.head(nu);
+  // g_U = Sᵀ diag(q) f, f = the tracked rows of the free response.
   for (int i = 0; i < hp_; ++i) {
     for (int k = 0; k < 3; ++k) {
-      const int row = 5 * i + tracked_[static_cast<std::size_t>(k)];
-      gu.noalias() += (q(k) * free_(row)) * gamma_.row(row).head(nu).transpose();
+      tracked_free_(3 * i + k) = q(k) * free_(5 * i + tracked_[static_cast<std::size_t>(k)]);
     }
   }
+  auto gu = g_.head(nu);
+  gu.noalias() = tracked_gamma_.transpose() * tracked_free_;
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
@@ -210,40 +251,74 @@ int Horizon::InputRow(int k) const {
 }
 
 void Horizon::ClearConstraints() {
-  const int nu = 3 * hc_;
-  auto clear_pairs = [&](int first, int pairs) {
-    for (int row = first; row < first + 2 * pairs; row += 2) {
-      c_.row(row).head(nu).setZero();
-      c_.row(row + 1).head(nu).setZero();
-      l_(row) = -kInf;
-      u_(row) = kInf;
-      l_(row + 1) = -kInf;
-      u_(row + 1) = kInf;
-    }
-  };
+  // Bounds now; the C rows of the state pairs lazily (FinishConstraints), so
+  // that a pair set again with the same row a keeps its C row unchanged.
+  l_.setConstant(-kInf);
+  u_.setConstant(kInf);
   const int families = layout_.families;
-  clear_pairs(0, families * hp_);
   l_.segment(2 * families * hp_, families).setZero();
-  u_.segment(2 * families * hp_, families).setConstant(kInf);
+  std::fill(pair_set_.begin(), pair_set_.end(), std::uint8_t{0});
   if (layout_.rate_rows > 0) {
-    clear_pairs(RateRow(0), layout_.rate_rows);
     l_(RateRow(layout_.rate_rows)) = 0.0;
-    u_(RateRow(layout_.rate_rows)) = kInf;
+    for (int k = 0; k < layout_.rate_rows; ++k) ClearInputBlocks(RateRow(k), rate_block_, k, 2);
   }
-  for (int k = 0; k < layout_.input_rows; ++k) {
-    c_.row(InputRow(k)).head(nu).setZero();
-    l_(InputRow(k)) = -kInf;
-    u_(InputRow(k)) = kInf;
+  for (int k = 0; k < layout_.input_rows; ++k) ClearInputBlocks(InputRow(k), input_block_, k, 1);
+}
+
+void Horizon::ClearInputBlocks(int row, std::vector<int>& blocks, int k, int pairs) {
+  const auto kk = static_cast<std::size_t>(k);
+  const int j = blocks[kk];
+  if (j < 0) return;
+  for (int r = row; r < row + pairs; ++r) {
+    ct_.block<3, 1>(3 * j, r).setZero();
+    if (j > 0) ct_.block<3, 1>(3 * (j - 1), r).setZero();
+    MarkChanged(r);
   }
+  blocks[kk] = -1;
+}
+
+void Horizon::MarkChanged(int row) {
+  auto& flag = row_changed_[static_cast<std::size_t>(row)];
+  if (all_rows_changed_ || flag != 0) return;
+  flag = 1;
+  changed_rows_.push_back(row);  // each row once: capacity num_rows(), no allocation
+}
+
+void Horizon::FinishConstraints() {
+  const int nu = 3 * hc_;
+  for (std::size_t p = 0; p < pair_set_.size(); ++p) {
+    if (pair_set_[p] != 0 || pair_live_[p] == 0) continue;
+    const int row = 2 * static_cast<int>(p);
+    ct_.col(row).head(nu).setZero();
+    ct_.col(row + 1).head(nu).setZero();
+    pair_live_[p] = 0;
+    MarkChanged(row);
+    MarkChanged(row + 1);
+  }
+}
+
+void Horizon::AcknowledgeRows(bool sent) {
+  for (int row : changed_rows_) row_changed_[static_cast<std::size_t>(row)] = 0;
+  changed_rows_.clear();
+  all_rows_changed_ = !sent;
 }
 
 void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double lo, double hi) {
   FMPC_DEMAND(f >= 0 && f < layout_.families && i >= 1 && i <= hp_);
-  const int row = 2 * (f * hp_ + (i - 1));
-  const int nu = 3 * hc_;
+  const auto p = static_cast<std::size_t>(f * hp_ + (i - 1));
+  const int row = 2 * static_cast<int>(p);
   const int srow = 5 * (i - 1);
-  c_.row(row).head(nu).noalias() = a * gamma_.middleRows<5>(srow);
-  c_.row(row + 1).head(nu) = c_.row(row).head(nu);
+  if (all_rows_changed_ || pair_live_[p] == 0 || pair_a_[p] != a) {
+    // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there).
+    const int used = 3 * (Block(i - 1) + 1);
+    ct_.col(row).head(used).noalias() = gamma_t_.block(0, srow, used, 5) * a.transpose();
+    ct_.col(row + 1).head(used) = ct_.col(row).head(used);
+    pair_a_[p] = a;
+    pair_live_[p] = 1;
+    MarkChanged(row);
+    MarkChanged(row + 1);
+  }
+  pair_set_[p] = 1;
   const double offset = a.dot(free_.segment<5>(srow)) + b;
   u_(row) = hi - offset;
   l_(row + 1) = lo - offset;
@@ -253,10 +328,14 @@ void Horizon::SetRateRow(int k, int j, const Eigen::RowVector3d& w,
                          const Eigen::RowVector3d& w_prev, double lo, double hi) {
   FMPC_DEMAND(k >= 0 && k < layout_.rate_rows && j >= 0 && j < hc_);
   const int row = RateRow(k);
-  c_.row(row).head(3 * hc_).setZero();
-  c_.block<1, 3>(row, 3 * j) = w;
-  if (j > 0) c_.block<1, 3>(row, 3 * (j - 1)) = -w_prev;
-  c_.row(row + 1).head(3 * hc_) = c_.row(row).head(3 * hc_);
+  ClearInputBlocks(row, rate_block_, k, 2);
+  for (int r = row; r < row + 2; ++r) {
+    ct_.block<3, 1>(3 * j, r) = w.transpose();
+    if (j > 0) ct_.block<3, 1>(3 * (j - 1), r) = -w_prev.transpose();
+  }
+  rate_block_[static_cast<std::size_t>(k)] = j;
+  MarkChanged(row);
+  MarkChanged(row + 1);
   u_(row) = hi;
   l_(row + 1) = lo;
 }
@@ -264,19 +343,22 @@ void Horizon::SetRateRow(int k, int j, const Eigen::RowVector3d& w,
 void Horizon::SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, double hi) {
   FMPC_DEMAND(k >= 0 && k < layout_.input_rows && j >= 0 && j < hc_);
   const int row = InputRow(k);
-  c_.row(row).head(3 * hc_).setZero();
-  c_.block<1, 3>(row, 3 * j) = w;
+  ClearInputBlocks(row, input_block_, k, 1);
+  ct_.block<3, 1>(3 * j, row) = w.transpose();
+  input_block_[static_cast<std::size_t>(k)] = j;
+  MarkChanged(row);
   l_(row) = lo;
   u_(row) = hi;
 }
 
 void Horizon::Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
-                      Eigen::Ref<Eigen::Matrix<double, 5, Eigen::Dynamic>> states) const {
+                      Eigen::Matrix<double, 5, Eigen::Dynamic>& states) const {
   FMPC_DEMAND(states.cols() >= hp_);
-  for (int i = 0; i < hp_; ++i) {
-    states.col(i).noalias() = gamma_.middleRows<5>(5 * i) * z.head(3 * hc_);
-    states.col(i) += free_.segment<5>(5 * i);
-  }
+  // The stacked states x_1..x_Hp are the first 5 H_p entries of `states`
+  // (column-major): one product Γ U + free response.
+  Eigen::Map<Eigen::VectorXd> stacked(states.data(), 5 * hp_);
+  stacked.noalias() = gamma_ * z.head(3 * hc_);
+  stacked += free_;
 }
 
 }  // namespace fmpc::control

@@ -453,6 +453,29 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
 }
 
 template <class X, class U>
+bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
+  Horizon& h = data.horizon;
+  h.FinishConstraints();
+  // Only the changed rows (the FMPC: those that depend on the state or the
+  // reference; all of them after a new model). Each row is a contiguous
+  // column of Cᵀ, checked before any is sent: SetConstraintRow does not
+  // throw, and a non-finite row leaves the solver unchanged.
+  const Eigen::MatrixXd& ct = h.CT();
+  bool ok = true;
+  if (h.AllRowsChanged()) {
+    ok = ct.allFinite();
+    for (int row = 0; ok && row < ct.cols(); ++row) data.qp.SetConstraintRow(row, ct.col(row));
+  } else {
+    for (int row : h.ChangedRows()) ok = ok && ct.col(row).allFinite();
+    for (int row : h.ChangedRows()) {
+      if (ok) data.qp.SetConstraintRow(row, ct.col(row));
+    }
+  }
+  h.AcknowledgeRows(ok);
+  return ok;
+}
+
+template <class X, class U>
 void Mpc<X, U>::SetForceRows(MpcData& data) const noexcept {
   if (model_.force_steps == 0) return;
   const LimitOptions& limits = model_.options.limits;
@@ -555,7 +578,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     horizon.BuildGradient(x0, data.u_ref, model_.q, model_.r, model_.rho, data.d_hat,
                           data.history.lag_state);
     SetConstraintRows(data);
-    ok = data.qp.UpdateConstraints(horizon.C());  // false (solver unchanged) if not finite
+    ok = SendConstraints(data);
   }
   qp::QpSummary summary;
   if (ok) {

@@ -121,6 +121,7 @@ TEST(Horizon, ConstraintRowsMatchTheirDefinition) {
     h.SetConstraint(0, i, a0, 0.3, -1.5, 1.5);
     if (i % 2 == 0) h.SetConstraint(1, i, a1, -0.2, -0.7, 0.7);
   }
+  h.FinishConstraints();
   const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
   const auto x = p.Simulate(z);
   const Eigen::VectorXd cz = h.C() * z;
@@ -157,6 +158,7 @@ TEST(Horizon, RateAndInputRowsMatchTheirDefinition) {
   h.SetRateRow(0, 0, w0, wp, -1.0, 2.0);                         // block 0: no previous block
   h.SetRateRow(3, 2, w1, wp, -0.5, 0.25);
   h.SetInputRow(1, 1, w1, -3.0, 4.0);
+  h.FinishConstraints();
   const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
   const Eigen::VectorXd cz = h.C() * z;
   const double xi_rate = z(10);
@@ -236,6 +238,61 @@ TEST(Horizon, LaggedPredictionEqualsTheAugmentedRecursion) {
   }
 }
 
+// Incremental constraint rows: over passes that set different rows, C equals
+// the C of a fresh horizon given only that pass's rows, and every row that
+// differs from the previous pass's C is listed in ChangedRows.
+TEST(Horizon, ChangedRowsCoverEveryChangeOfC) {
+  std::srand(11);
+  const Problem p(6, 3);
+  const HorizonLayout layout{.families = 1, .rate_rows = 3, .input_rows = 2};  // 2 slacks
+  Horizon h(p.options, p.tracked, layout);
+  Build(p, h);
+  const RowVector5d a0 = RowVector5d::Random(), a1 = RowVector5d::Random();
+  const Eigen::RowVector3d w = Eigen::RowVector3d::Random(), wp = Eigen::RowVector3d::Random();
+  auto set_pass = [&](Horizon& target, int pass) {
+    target.ClearConstraints();
+    for (int i = 1; i <= 6; ++i) {
+      // Some steps unset, some with a new a, the rest with the same a as before.
+      if ((i + pass) % 3 != 0)
+        target.SetConstraint(0, i, i % 2 == 0 && pass % 2 == 0 ? a1 : a0, 0.1 * i, -1.0, 1.0);
+    }
+    target.SetRateRow(pass % 3, pass % 3, w, wp, -1.0, 1.0);
+    target.SetInputRow(pass % 2, (pass + 1) % 3, w, -1.0, 1.0);
+    target.FinishConstraints();
+  };
+  set_pass(h, 0);
+  EXPECT_TRUE(h.AllRowsChanged());  // a new Γ: every row goes to the QP
+  h.AcknowledgeRows(true);
+  Eigen::MatrixXd previous = h.C();
+  for (int pass = 1; pass < 6; ++pass) {
+    set_pass(h, pass);
+    Horizon fresh(p.options, p.tracked, layout);
+    Build(p, fresh);
+    set_pass(fresh, pass);
+    EXPECT_EQ(h.C(), fresh.C()) << "pass " << pass;
+    EXPECT_EQ(h.l(), fresh.l());
+    EXPECT_EQ(h.u(), fresh.u());
+    ASSERT_FALSE(h.AllRowsChanged());
+    std::vector<bool> listed(static_cast<std::size_t>(h.num_rows()), false);
+    for (int row : h.ChangedRows()) {
+      EXPECT_FALSE(listed[static_cast<std::size_t>(row)]) << "row " << row << " listed twice";
+      listed[static_cast<std::size_t>(row)] = true;
+    }
+    int changed = 0;
+    for (int row = 0; row < h.num_rows(); ++row) {
+      if (h.C().row(row) == previous.row(row)) continue;
+      ++changed;
+      EXPECT_TRUE(listed[static_cast<std::size_t>(row)]) << "pass " << pass << " row " << row;
+    }
+    EXPECT_GT(changed, 0);
+    EXPECT_LT(static_cast<int>(h.ChangedRows().size()), h.num_rows());  // not everything
+    h.AcknowledgeRows(true);
+    previous = h.C();
+  }
+  Build(p, h);  // a new model (Condense): every row again
+  EXPECT_TRUE(h.AllRowsChanged());
+}
+
 TEST(Horizon, StepsUseNoHeap) {
   std::srand(9);
   const Problem p(10, 2);
@@ -245,6 +302,15 @@ TEST(Horizon, StepsUseNoHeap) {
   Build(p, h);
   h.ClearConstraints();
   h.SetConstraint(1, 4, RowVector5d::Ones(), 0.0, -1.0, 1.0);
+  h.FinishConstraints();
+  h.AcknowledgeRows(true);
+  for (int pass = 0; pass < 2; ++pass) {  // incremental passes: the changed-row list
+    h.ClearConstraints();
+    h.SetConstraint(0, 3, RowVector5d::Ones(), 0.0, -1.0, 1.0);
+    h.SetConstraint(1, 4, RowVector5d::Constant(pass), 0.0, -1.0, 1.0);
+    h.FinishConstraints();
+    h.AcknowledgeRows(true);
+  }
   EXPECT_EQ(counter.count(), 0u);
 }
 

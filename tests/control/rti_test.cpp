@@ -178,8 +178,8 @@ TEST(NmpcRti, IteratingAtAFixedStateConvergesToAStationaryPoint) {
   const ShootingCost cost{data.refs, ref.params(), c.last().location.states.x, m.body.vx, o};
   model::State xi = cost.x0;
   for (int i = 0; i < hp; ++i) {
-    xi = c.Rollout(xi, {u_star.segment<3>(3 * i), {}, {}}, data.refs[static_cast<std::size_t>(i)],
-                   m.body.vx);
+    xi = c.Rollout(xi, AppliedInput{.command = u_star.segment<3>(3 * i)},
+                   data.refs[static_cast<std::size_t>(i)], m.body.vx);
     EXPECT_LT(std::abs(xi.vy()), 0.9 * vy_limit) << i;
     EXPECT_LT(std::abs(xi.gamma()), 0.9 * yaw_limit) << i;
   }

@@ -25,6 +25,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "fmpc/common/options.hpp"
@@ -159,14 +161,27 @@ class Horizon {
   void SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, double hi);
   /// Makes every constraint row inactive (call at the start of each step).
   void ClearConstraints();
+  /// Ends a step's constraint rows: zeroes the state rows left unset since
+  /// ClearConstraints. C() is the step's matrix after this call.
+  void FinishConstraints();
+  /// The rows of C changed since the last AcknowledgeRows(true), each once
+  /// (valid unless AllRowsChanged()). A state pair set again with the same a
+  /// on the same Γ keeps its row; every Condense() changes all rows.
+  std::span<const int> ChangedRows() const { return changed_rows_; }
+  bool AllRowsChanged() const { return all_rows_changed_; }
+  /// The consumer of C has taken the changes (sent = true) or has not
+  /// (false: the next step reports every row changed).
+  void AcknowledgeRows(bool sent);
 
   /// The predicted states x_1..x_Hp (columns) for a decision vector z.
   void Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
-               Eigen::Ref<Eigen::Matrix<double, 5, Eigen::Dynamic>> states) const;
+               Eigen::Matrix<double, 5, Eigen::Dynamic>& states) const;
 
   const Eigen::MatrixXd& H() const { return h_; }
   const Eigen::VectorXd& g() const { return g_; }
-  const Eigen::MatrixXd& C() const { return c_; }
+  /// C is stored transposed (a row of C is a contiguous column of Cᵀ).
+  Eigen::Transpose<const Eigen::MatrixXd> C() const { return ct_.transpose(); }
+  const Eigen::MatrixXd& CT() const { return ct_; }
   const Eigen::VectorXd& l() const { return l_; }
   const Eigen::VectorXd& u() const { return u_; }
   /// Φ_i, Γ_i of step i = 1..Hp (rows 5(i−1) .. 5i−1 of the stacks).
@@ -175,7 +190,13 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
-  void CondenseLag();         // the lag terms of Γ and Ψ (Condense with SetLag)
+  void CondenseLag();                     // the lag terms of Γ and Ψ (Condense with SetLag)
+  void GatherTracked();                   // S from Γ (Condense's last step)
+  static constexpr int kPanelBlocks = 8;  // block columns of H per product (BuildHessian)
+  void MarkChanged(int row);              // adds row to ChangedRows
+  // Zeroes the input blocks that rows row..row+pairs−1 used (blocks[k]: the
+  // block j of input row k, j − 1 too for j > 0; −1: none).
+  void ClearInputBlocks(int row, std::vector<int>& blocks, int k, int pairs);
   int RateRow(int k) const;   // first row of soft input pair k (k = rate_rows: its ξ_r ≥ 0 row)
   int InputRow(int k) const;  // hard input row k
   const int hp_, hc_;
@@ -193,14 +214,26 @@ class Horizon {
   Eigen::Matrix<double, Eigen::Dynamic, 3>
       psi_;  // 5Hp × 3: the states' dependence on the initial lag state a_0
   Eigen::Matrix<double, Eigen::Dynamic, 3>
-      gd_;                  // 5Hp × 3: on a constant input offset d added to every applied input
-  Eigen::MatrixXd phi_;     // 5Hp × 5
-  Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
-  Eigen::VectorXd dstack_;  // 5Hp
-  Eigen::VectorXd free_;    // 5Hp: Φ x0 + D
-  Eigen::MatrixXd h_, c_;
+      gd_;                   // 5Hp × 3: on a constant input offset d added to every applied input
+  Eigen::MatrixXd phi_;      // 5Hp × 5
+  Eigen::MatrixXd gamma_;    // 5Hp × 3Hc
+  Eigen::VectorXd dstack_;   // 5Hp
+  Eigen::VectorXd free_;     // 5Hp: Φ x0 + D
+  Eigen::MatrixXd gamma_t_;  // Γᵀ: 3Hc × 5Hp (Γ_iᵀ contiguous, for the C rows)
+  // S: 3Hp × 3Hc, the tracked rows of Γ (row 3i + k: t_k of Γ_{i+1}); diag(q) S; diag(q) f.
+  Eigen::MatrixXd tracked_gamma_, weighted_gamma_;
+  Eigen::VectorXd tracked_free_;  // 3Hp: q_k times the tracked rows of the free response
+  Eigen::MatrixXd h_, ct_;        // H; Cᵀ (num_variables × num_rows)
   Eigen::VectorXd g_, l_, u_;
   Eigen::VectorXi block_count_;  // per block of U: how many weighted inputs use it
+  // Constraint-row bookkeeping (per state pair p = f·Hp + i − 1): the a of its
+  // C rows, whether C holds them (live) and whether this step set them.
+  std::vector<RowVector5d> pair_a_;
+  std::vector<std::uint8_t> pair_live_, pair_set_;
+  std::vector<int> rate_block_, input_block_;  // the block j each rate/input row uses (−1: none)
+  std::vector<std::uint8_t> row_changed_;      // row is in changed_rows_
+  std::vector<int> changed_rows_;
+  bool all_rows_changed_ = true;
 };
 
 }  // namespace fmpc::control

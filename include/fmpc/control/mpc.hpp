@@ -312,6 +312,9 @@ class Mpc : public MpcController {
   void RecordApplied(const U& u0, const model::Input& force, MpcData& data) const noexcept;
   void SetConstraintRows(MpcData& data) const noexcept;
   void SetForceRows(MpcData& data) const noexcept;
+  /// Hands the constraint rows that changed to the QP (all of them after a
+  /// new model); false (solver unchanged) if one is not finite.
+  bool SendConstraints(MpcData& data) const noexcept;
   /// The solution, the previous one shifted, or the nominal input.
   bool Decide(const qp::QpSummary& summary, MpcData& data) const noexcept;
 };
