@@ -351,6 +351,29 @@ void Horizon::SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, 
   u_(row) = hi;
 }
 
+void Horizon::ShiftActiveSet(std::span<const std::int8_t> last, int input_rows_per_step,
+                             std::span<std::int8_t> next) const {
+  const auto rows = static_cast<std::size_t>(num_rows());
+  FMPC_DEMAND(last.size() == rows && next.size() == rows);
+  FMPC_DEMAND(layout_.rate_rows % hc_ == 0);
+  FMPC_DEMAND(layout_.input_rows == 0 ||
+              (input_rows_per_step > 0 && layout_.input_rows % input_rows_per_step == 0));
+  std::copy(last.begin(), last.end(), next.begin());  // the slack rows keep their state
+  // `stages` groups of `per` rows from row `first`: group s takes group s + 1.
+  auto shift = [&](int first, int stages, int per) {
+    for (int s = 0; s + 1 < stages; ++s) {
+      const auto to = static_cast<std::size_t>(first + s * per);
+      std::copy_n(last.begin() + static_cast<std::ptrdiff_t>(to) + per, per,
+                  next.begin() + static_cast<std::ptrdiff_t>(to));
+    }
+  };
+  for (int f = 0; f < layout_.families; ++f) shift(2 * f * hp_, hp_, 2);
+  if (layout_.rate_rows > 0) shift(RateRow(0), hc_, 2 * layout_.rate_rows / hc_);
+  if (layout_.input_rows > 0) {
+    shift(InputRow(0), layout_.input_rows / input_rows_per_step, input_rows_per_step);
+  }
+}
+
 void Horizon::Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
                       Eigen::Matrix<double, 5, Eigen::Dynamic>& states) const {
   FMPC_DEMAND(states.cols() >= hp_);

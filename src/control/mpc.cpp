@@ -198,6 +198,7 @@ ControllerOptions PaperOptions(ControllerOptions options) noexcept {
   options.delay_compensation = false;
   options.lag_model = false;
   options.feedforward_lead = false;
+  options.shifted_warm_start = false;
   options.limits.margin = 0.0;
   options.limits.forces = false;
   options.limits.corridor = false;
@@ -221,7 +222,8 @@ MpcData::MpcData(const MpcModel& model, TrackedRows tracked)
       z_prev(Eigen::VectorXd::Zero(horizon.num_variables())),
       predicted(Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, horizon.hp())),
       stations_next(Eigen::VectorXd::Zero(horizon.hp())),
-      force_maps(static_cast<std::size_t>(model.force_steps)) {
+      force_maps(static_cast<std::size_t>(model.force_steps)),
+      shifted_active(static_cast<std::size_t>(horizon.num_rows()), 0) {
   Reset();
 }
 
@@ -453,6 +455,17 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
 }
 
 template <class X, class U>
+void Mpc<X, U>::ShiftWarmStart(MpcData& data) const noexcept {
+  const ControllerOptions& o = model_.options;
+  if (!o.shifted_warm_start || !o.qp.warm_start || data.horizon.hc() < 2 || !data.have_prev) {
+    return;
+  }
+  const int per_step = model_.force_steps > 0 ? model_.layout.input_rows / model_.force_steps : 0;
+  data.horizon.ShiftActiveSet(data.qp.active_set(), per_step, data.shifted_active);
+  data.qp.WarmStart(data.shifted_active);  // valid sides and size: does not throw
+}
+
+template <class X, class U>
 bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
   Horizon& h = data.horizon;
   h.FinishConstraints();
@@ -581,6 +594,7 @@ void Mpc<X, U>::Sample(const Measurement& m, MpcData& data, StepResult& res) con
     ok = SendConstraints(data);
   }
   qp::QpSummary summary;
+  if (ok && !repeat) ShiftWarmStart(data);
   if (ok) {
     summary = data.qp.Solve(horizon.g(), horizon.l(), horizon.u());  // non-finite: a status
   } else {

@@ -117,6 +117,43 @@ TEST_P(ContractTest, SoftConstraintsRespectedWhenFeasible) {
   }
 }
 
+// The shifted warm start (the full controllers' default with H_c > 1) changes
+// where the QP starts, not what it solves: along a receding horizon with
+// active soft constraints, every sample's solution equals a cold solve of
+// the same QP (H, C, g, l, u as the controller built them).
+TEST_P(ContractTest, ShiftedWarmStartSolvesTheSameQp) {
+  if (GetParam().ends_with("_paper"))
+    GTEST_SKIP() << "the paper variants keep the plain warm start";
+  ControllerOptions o;
+  o.horizon.control_steps = 5;
+  o.limits.vy_factor = 0.004;  // v_y,max = 0.6 m/s at 15 m/s: rows become active
+  ASSERT_TRUE(o.shifted_warm_start);
+  const model::Reference ref = MakeReference(0.02);
+  auto c = Make(GetParam(), o, ref);
+  model::State x = model::State::Zero();
+  x.e() = 1.0;
+  c->Reset(At(ref, 60.0, x));
+  int active = 0;
+  for (int k = 0; k < 20; ++k) {
+    x.e() = std::cos(0.3 * k);
+    const Measurement m{0.05 * k, model::MeasurementFromState(x, ref.At(60.0 + 0.75 * k))};
+    const StepResult& r = c->Step(m);
+    ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved) << k;
+    const Horizon& h = c->horizon();
+    qp::QpSettings cold_settings = o.qp;
+    cold_settings.warm_start = false;
+    qp::QpSolver cold(h.num_variables(), h.num_rows(), cold_settings);
+    cold.SetHessian(h.H());
+    cold.SetConstraints(h.C());
+    ASSERT_EQ(cold.Solve(h.g(), h.l(), h.u()).status, qp::QpStatus::kSolved) << k;
+    const Eigen::VectorXd& z = c->qp().x();
+    EXPECT_LE((z - cold.x()).lpNorm<Eigen::Infinity>(), 1e-6 * (1.0 + z.lpNorm<Eigen::Infinity>()))
+        << "sample " << k;
+    active += r.qp.active_constraints;
+  }
+  EXPECT_GT(active, 0);  // the active set had something to shift
+}
+
 TEST_P(ContractTest, StepUsesNoHeapAfterWarmUp) {
   ControllerOptions o;
   const model::Reference ref = MakeReference(0.02);

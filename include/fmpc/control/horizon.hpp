@@ -173,6 +173,15 @@ class Horizon {
   /// (false: the next step reports every row changed).
   void AcknowledgeRows(bool sent);
 
+  /// The receding-horizon guess of the next active set (−1 / 0 / +1 per row,
+  /// as qp::QpSolver::active_set) from the last one: every per-stage group
+  /// moves forward by one stage — the state rows by one step i, the rate
+  /// rows by one block of U, the input rows by one step of
+  /// `input_rows_per_step` rows — and its last stage keeps its own state;
+  /// the slack rows ξ ≥ 0 keep theirs. No heap use.
+  void ShiftActiveSet(std::span<const std::int8_t> last, int input_rows_per_step,
+                      std::span<std::int8_t> next) const;
+
   /// The predicted states x_1..x_Hp (columns) for a decision vector z.
   void Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
                Eigen::Matrix<double, 5, Eigen::Dynamic>& states) const;

@@ -51,6 +51,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -178,6 +179,7 @@ struct MpcData {
   Eigen::Matrix<double, 5, Eigen::Dynamic> predicted;  ///< x_1..x_Hp of the applied z
   Eigen::VectorXd stations_next;                       ///< s_1..s_Hp [m]
   std::vector<ForceMap> force_maps;                    ///< per force step (limits.forces)
+  std::vector<std::int8_t> shifted_active;             ///< the shifted warm start's active set
   // Offset-free estimation and delay compensation.
   Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
   InputHistory history;  ///< the inputs applied, the lag state, the last force
@@ -315,6 +317,8 @@ class Mpc : public MpcController {
   /// Hands the constraint rows that changed to the QP (all of them after a
   /// new model); false (solver unchanged) if one is not finite.
   bool SendConstraints(MpcData& data) const noexcept;
+  /// The shifted warm start (options.shifted_warm_start) of a new sample.
+  void ShiftWarmStart(MpcData& data) const noexcept;
   /// The solution, the previous one shifted, or the nominal input.
   bool Decide(const qp::QpSummary& summary, MpcData& data) const noexcept;
 };

@@ -221,6 +221,9 @@ struct ControllerOptions {
   /// Evaluate each channel's reference feedforward one lag time constant
   /// (controller.lag) ahead along the path, so the delivered force arrives on time.
   bool feedforward_lead = true;
+  /// Start each sample's QP from the last active set moved forward by one
+  /// stage (Horizon::ShiftActiveSet; only with H_c > 1 and qp.warm_start).
+  bool shifted_warm_start = true;
   /// Log `cost_gap` each sample: the plan's common cost on the full model
   /// relative to the NMPC's optimum (runs IPOPT every sample; needs fmpc::nmpc).
   bool reference_gap = false;
@@ -240,6 +243,8 @@ struct ControllerOptions {
             {.doc = "predict a delayed measurement forward with the applied inputs"});
     v.Field("feedforward_lead", self.feedforward_lead,
             {.doc = "lead each reference feedforward by its channel's lag (controller.lag)"});
+    v.Field("shifted_warm_start", self.shifted_warm_start,
+            {.doc = "start each QP from the last active set shifted by one stage (H_c > 1)"});
     v.Field("lag_model", self.lag_model,
             {.doc = "predict with a first-order lag per force channel (controller.lag)"});
     v.Field("reference_gap", self.reference_gap,
