@@ -40,7 +40,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       gamma_(5 * hp_, 3 * hc_),
       dstack_(5 * hp_),
       free_(5 * hp_),
-      gamma_t_(3 * hc_, 5 * hp_),
+      tracked_t_(3 * hc_, 3 * hp_),
       tracked_gamma_(3 * hp_, 3 * hc_),
       weighted_gamma_(3 * hp_, 3 * hc_),
       tracked_free_(3 * hp_),
@@ -87,7 +87,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   ClearConstraints();
   phi_.setZero();
   gamma_.setZero();
-  gamma_t_.setZero();
+  tracked_t_.setZero();
   tracked_gamma_.setZero();
   weighted_gamma_.setZero();
   tracked_free_.setZero();
@@ -183,15 +183,15 @@ void Horizon::CondenseLag() {
 }
 
 void Horizon::GatherTracked() {
-  // S: row 3i + k = the tracked row t_k of Γ_{i+1}; and Γᵀ.
+  // S: row 3i + k = the tracked row t_k of Γ_{i+1}; and Sᵀ.
   const int nu = 3 * hc_;
-  gamma_t_ = gamma_.transpose();
   for (int i = 0; i < hp_; ++i) {
     for (int k = 0; k < 3; ++k) {
       tracked_gamma_.row(3 * i + k) =
           gamma_.row(5 * i + tracked_[static_cast<std::size_t>(k)]).head(nu);
     }
   }
+  tracked_t_ = tracked_gamma_.transpose();
 }
 
 void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
@@ -209,8 +209,8 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
     const int width = 3 * std::min(kPanelBlocks, hc_ - p0);
     const int rows = 3 * hp_ - c0;  // stages p0 .. Hp−1
     h_.block(c0, c0, nu - c0, width).noalias() =
-        tracked_gamma_.block(c0, c0, rows, nu - c0).transpose() *
-        weighted_gamma_.block(c0, c0, rows, width);
+        weighted_gamma_.block(c0, c0, rows, nu - c0).transpose() *
+        tracked_gamma_.block(c0, c0, rows, width);
   }
   auto huu = h_.topLeftCorner(nu, nu);
   for (int c = 1; c < nu; ++c) huu.col(c).head(c) = huu.row(c).head(c).transpose();
@@ -236,7 +236,7 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
     }
   }
   auto gu = g_.head(nu);
-  gu.noalias() = tracked_gamma_.transpose() * tracked_free_;
+  gu.noalias() = tracked_t_ * tracked_free_;  // column by column, in the order of the stages
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
@@ -311,7 +311,7 @@ void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double
   if (all_rows_changed_ || pair_live_[p] == 0 || pair_a_[p] != a) {
     // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there).
     const int used = 3 * (Block(i - 1) + 1);
-    ct_.col(row).head(used).noalias() = gamma_t_.block(0, srow, used, 5) * a.transpose();
+    ct_.col(row).head(used).transpose().noalias() = a * gamma_.middleRows<5>(srow).leftCols(used);
     ct_.col(row + 1).head(used) = ct_.col(row).head(used);
     pair_a_[p] = a;
     pair_live_[p] = 1;

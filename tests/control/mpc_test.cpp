@@ -151,7 +151,10 @@ TEST_P(ContractTest, ShiftedWarmStartSolvesTheSameQp) {
         << "sample " << k;
     active += r.qp.active_constraints;
   }
-  EXPECT_GT(active, 0);  // the active set had something to shift
+  EXPECT_GT(active, 0);                // the active set had something to shift
+  fmpc::testing::HeapCounter counter;  // the shift itself uses no heap
+  c->Step({1.0, model::MeasurementFromState(x, ref.At(76.0))});
+  EXPECT_EQ(counter.count(), 0u);
 }
 
 TEST_P(ContractTest, StepUsesNoHeapAfterWarmUp) {

@@ -223,12 +223,12 @@ class Horizon {
   Eigen::Matrix<double, Eigen::Dynamic, 3>
       psi_;  // 5Hp × 3: the states' dependence on the initial lag state a_0
   Eigen::Matrix<double, Eigen::Dynamic, 3>
-      gd_;                   // 5Hp × 3: on a constant input offset d added to every applied input
-  Eigen::MatrixXd phi_;      // 5Hp × 5
-  Eigen::MatrixXd gamma_;    // 5Hp × 3Hc
-  Eigen::VectorXd dstack_;   // 5Hp
-  Eigen::VectorXd free_;     // 5Hp: Φ x0 + D
-  Eigen::MatrixXd gamma_t_;  // Γᵀ: 3Hc × 5Hp (Γ_iᵀ contiguous, for the C rows)
+      gd_;                  // 5Hp × 3: on a constant input offset d added to every applied input
+  Eigen::MatrixXd phi_;     // 5Hp × 5
+  Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
+  Eigen::VectorXd dstack_;  // 5Hp
+  Eigen::VectorXd free_;    // 5Hp: Φ x0 + D
+  Eigen::MatrixXd tracked_t_;  // Sᵀ: 3Hc × 3Hp (the gradient's product)
   // S: 3Hp × 3Hc, the tracked rows of Γ (row 3i + k: t_k of Γ_{i+1}); diag(q) S; diag(q) f.
   Eigen::MatrixXd tracked_gamma_, weighted_gamma_;
   Eigen::VectorXd tracked_free_;  // 3Hp: q_k times the tracked rows of the free response
