@@ -39,13 +39,14 @@ def test_in_process_and_one_process_per_draw_end_alike(tmp_path):
 
 
 def test_a_crashed_and_a_hung_worker_are_failures_and_the_campaign_completes(tmp_path):
-    # 2 s: a 0.1 s run takes ~20 ms, and stays far below it on a loaded machine
-    proc, rows = campaign(tmp_path, "--timeout", "2",
+    # 5 s: a 0.1 s run takes ~20 ms; 2 s failed once under the full ctest -j2
+    # (IPOPT tests beside it), where a worker's first draw also pays its start-up
+    proc, rows = campaign(tmp_path, "--timeout", "5",
                           env={"FMPC_CAMPAIGN_TEST_FAULT": "2:crash,5:hang"})
     assert proc.returncode == 1
     assert sorted(rows) == list(range(8))
     assert rows[2]["status"] == "crash" and rows[2]["problem"] == "worker died (signal 11)"
-    assert rows[5]["status"] == "timeout" and rows[5]["problem"] == "hang: no end within 2 s"
+    assert rows[5]["status"] == "timeout" and rows[5]["problem"] == "hang: no end within 5 s"
     assert [r for i, r in rows.items() if i not in (2, 5) and r["problem"]] == []
     # the report repeats each failed run by its fmpc command line
     assert f"FAILED run 2: worker died (signal 11)\n  {rows[2]['command']}" in proc.stdout
