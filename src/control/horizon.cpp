@@ -305,8 +305,9 @@ void Horizon::AcknowledgeRows(bool sent) {
 
 void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double lo, double hi) {
   FMPC_DEMAND(f >= 0 && f < layout_.families && i >= 1 && i <= hp_);
-  const auto p = static_cast<std::size_t>(f * hp_ + (i - 1));
-  const int row = 2 * static_cast<int>(p);
+  const int pair = f * hp_ + (i - 1);
+  const auto p = static_cast<std::size_t>(pair);
+  const int row = 2 * pair;
   const int srow = 5 * (i - 1);
   if (all_rows_changed_ || pair_live_[p] == 0 || pair_a_[p] != a) {
     // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there).
@@ -362,9 +363,8 @@ void Horizon::ShiftActiveSet(std::span<const std::int8_t> last, int input_rows_p
   // `stages` groups of `per` rows from row `first`: group s takes group s + 1.
   auto shift = [&](int first, int stages, int per) {
     for (int s = 0; s + 1 < stages; ++s) {
-      const auto to = static_cast<std::size_t>(first + s * per);
-      std::copy_n(last.begin() + static_cast<std::ptrdiff_t>(to) + per, per,
-                  next.begin() + static_cast<std::ptrdiff_t>(to));
+      const std::ptrdiff_t to = first + s * per;
+      std::copy_n(last.begin() + to + per, per, next.begin() + to);
     }
   };
   for (int f = 0; f < layout_.families; ++f) shift(2 * f * hp_, hp_, 2);
