@@ -197,6 +197,11 @@ std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu, double v
   return {limits.vy_factor * v * mug, limits.yaw_rate_factor * mug / v};
 }
 
+std::array<double, 2> RowLimits(const LimitOptions& limits, double mu, double vx) noexcept {
+  const auto [vy, yaw] = SoftLimits(limits, mu, vx);
+  return {(1.0 - limits.margin) * vy, (1.0 - limits.margin) * yaw};
+}
+
 MpcData::MpcData(const MpcModel& model, TrackedRows tracked)
     : horizon(model.options.horizon, tracked, model.layout),
       qp(horizon.num_variables(), horizon.num_rows(), model.options.qp),
@@ -401,8 +406,8 @@ void Mpc<X, U>::RecordApplied(const U& u0, const model::Input& force,
 
 template <class X, class U>
 void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
-  const auto [vy_limit, yaw_limit] = Limits(data.vx);
   const LimitOptions& limits = model_.options.limits;
+  const auto [vy_limit, yaw_limit] = RowLimits(limits, model_.mu, data.vx);
   const geometry::Corridor& corridor = model_.reference.path().corridor();
   const double half_width = model_.capability.half_width;
   data.horizon.ClearConstraints();
@@ -416,7 +421,7 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
         case Family::kLateralVelocity:
         case Family::kYawRate:
           row = LimitRow(family, X(data.xbar.col(i)), ref);
-          limit = (1.0 - limits.margin) * (family == Family::kYawRate ? yaw_limit : vy_limit);
+          limit = family == Family::kYawRate ? yaw_limit : vy_limit;
           break;
         case Family::kLateralError:
           row.a(X::kE) = 1.0;

@@ -182,10 +182,7 @@ void NmpcController::Impl::UpdateDisturbance(const control::Measurement& m,
 void NmpcController::Impl::SetRows(double vx, const Eigen::VectorXd& w0) {
   internal::Problem& p = problem;
   const control::LimitOptions& limits = options.limits;
-  // The LTV MPC's back-off of the |v_y| and |γ| rows (controller.limits.margin).
-  const auto [vy_full, yaw_full] = control::SoftLimits(limits, mu, vx);
-  const double vy_limit = (1.0 - limits.margin) * vy_full;
-  const double yaw_limit = (1.0 - limits.margin) * yaw_full;
+  const auto [vy_limit, yaw_limit] = control::RowLimits(limits, mu, vx);  // backed off
   const geometry::Corridor& corridor = reference.path().corridor();
   for (std::size_t f = 0; f < families.size(); ++f) {
     internal::SoftFamily& fam = p.families[f];

@@ -70,6 +70,12 @@ namespace fmpc::control {
 [[nodiscard]] std::array<double, 2> SoftLimits(const LimitOptions& limits, double mu,
                                                double vx) noexcept;
 
+/// The limits the soft v_y and γ rows use: SoftLimits backed off by
+/// (1 − limits.margin) (controller.limits.margin). The MPCs and the NMPC
+/// bound their predictions by these; the logged limits are SoftLimits.
+[[nodiscard]] std::array<double, 2> RowLimits(const LimitOptions& limits, double mu,
+                                              double vx) noexcept;
+
 /// The change of the zero-error feedforward (15)-(17) at `ref` when channel
 /// k's reference is read tau(k) ahead in time (station s + v_r tau(k)), in
 /// model::Input order [F_x, F_y, M_z]. Added to a force re-evaluated at the
