@@ -44,6 +44,7 @@ void RequireSize(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::
 }
 
 void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& a) {
+  if (a.allFinite()) return;  // one vectorised pass; the index only on failure
   for (Eigen::Index j = 0; j < a.cols(); ++j) {
     for (Eigen::Index i = 0; i < a.rows(); ++i) {
       if (!std::isfinite(a(i, j))) {
@@ -54,6 +55,7 @@ void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixX
 }
 
 void RequireFiniteVector(const char* name, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (v.allFinite()) return;
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v(i))) {
       ThrowInputError(At(Index1(name, i)), "a finite number", NumberText(v(i)));
@@ -196,12 +198,14 @@ struct MatrixDefect {
 MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
                                double symmetry_tol) noexcept {
   MatrixDefect d;
-  for (Eigen::Index j = 0; j < h.cols(); ++j) {
-    for (Eigen::Index i = 0; i < h.rows(); ++i) {
-      if (!std::isfinite(h(i, j))) {
-        d.row = i;
-        d.col = j;
-        return d;
+  if (!h.allFinite()) {
+    for (Eigen::Index j = 0; j < h.cols(); ++j) {
+      for (Eigen::Index i = 0; i < h.rows(); ++i) {
+        if (!std::isfinite(h(i, j))) {
+          d.row = i;
+          d.col = j;
+          return d;
+        }
       }
     }
   }
@@ -254,24 +258,41 @@ bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   return true;
 }
 
-void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
-  Workspace& ws = *ws_;
-  RequireSize("A", A.rows(), A.cols(), ws.m, ws.n);
-  RequireFiniteMatrix("A", A);
-  const bool ok = UpdateConstraints(A);
-  FMPC_DEMAND(ok);
-}
+namespace {
 
-bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
-  Workspace& ws = *ws_;
-  FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
-  if (!A.allFinite()) return false;
+void StoreConstraints(QpSolver::Workspace& ws,
+                      const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
   ws.problem.at = A.transpose();
   for (int i = 0; i < ws.m; ++i) {
     ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
     ws.problem.ClassifyRow(i);
   }
   ws.active_set.jr_valid = false;
+}
+
+// Stores a checked row i of A (finite, n entries) and what depends on it.
+template <class Row>
+void StoreConstraintRow(QpSolver::Workspace& ws, int i, const Row& a) noexcept {
+  ws.problem.at.col(i) = a;
+  ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+  ws.problem.ClassifyRow(i);
+  if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
+}
+
+}  // namespace
+
+void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  Workspace& ws = *ws_;
+  RequireSize("A", A.rows(), A.cols(), ws.m, ws.n);
+  RequireFiniteMatrix("A", A);
+  StoreConstraints(ws, A);
+}
+
+bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
+  Workspace& ws = *ws_;
+  FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
+  if (!A.allFinite()) return false;
+  StoreConstraints(ws, A);
   return true;
 }
 
@@ -283,14 +304,21 @@ void QpSolver::SetConstraintRow(
                     std::to_string(i));
   }
   RequireSize("a", a.rows(), a.cols(), ws.n, 1);
-  for (Eigen::Index k = 0; k < a.size(); ++k) {
-    if (!std::isfinite(a(k)))
-      ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
+  if (!a.allFinite()) {
+    for (Eigen::Index k = 0; k < a.size(); ++k) {
+      if (!std::isfinite(a(k)))
+        ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
+    }
   }
-  ws.problem.at.col(i) = a;
-  ws.problem.row_norm(i) = a.norm();
-  ws.problem.ClassifyRow(i);
-  if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
+  StoreConstraintRow(ws, i, a);
+}
+
+bool QpSolver::UpdateConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a) noexcept {
+  Workspace& ws = *ws_;
+  FMPC_DEMAND(i >= 0 && i < ws.m && a.size() == ws.n);
+  if (!a.allFinite()) return false;
+  StoreConstraintRow(ws, i, a);
+  return true;
 }
 
 void QpSolver::SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g) {

@@ -257,6 +257,49 @@ TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
   EXPECT_LE((warm.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
 }
 
+// UpdateConstraintRow, the control-loop form: a non-finite row is refused and
+// leaves the solver as it was (the next solve repeats the last solution); a
+// finite one gives the cold solution of the changed problem, with no heap use.
+TEST_P(QpContract, UpdateConstraintRowRefusesNonFiniteAndMatchesAColdSolve) {
+  const QpProblem p = Lipmwalk().steps[3];
+  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  const Eigen::VectorXd before = qp.x();
+  int row = -1;
+  for (int i = 0; i < p.m() && row < 0; ++i) {
+    if (qp.active_set()[i] != 0) row = i;
+  }
+  ASSERT_GE(row, 0);
+  Eigen::MatrixXd at = p.A.transpose();  // rows of A as contiguous columns
+  at(0, row) = std::nan("");
+  Eigen::VectorXd unchanged(p.n());
+  std::size_t heap = 1;
+  {
+    fmpc::testing::HeapCounter counter;
+    EXPECT_FALSE(qp.UpdateConstraintRow(row, at.col(row)));
+    at.col(row) = 1.5 * p.A.row(row).transpose();  // tilts an active constraint
+    ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+    unchanged = qp.x();
+    EXPECT_TRUE(qp.UpdateConstraintRow(row, at.col(row)));
+    ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+    heap = counter.count();
+  }
+  EXPECT_EQ(heap, 0u);
+  // Active set: the same working set again, round-off only; IPM: a warm
+  // restart that stops at the 1e-9 KKT tolerances again (x within ~1e-5).
+  const bool as = GetParam() == QpSolverKind::kActiveSet;
+  EXPECT_LE((unchanged - before).lpNorm<Eigen::Infinity>(), as ? 1e-12 : 1e-4);
+  QpProblem changed = p;
+  changed.A = at.transpose();
+  const QpProblemSolution cold = SolveQpProblem(changed, SettingsFor(GetParam()));
+  ASSERT_EQ(cold.summary.status, QpStatus::kSolved);
+  const double tol = as ? 1e-9 : 1e-6;  // as in RowUpdateOfAnActiveRowMatchesAColdSolve
+  EXPECT_LE((qp.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
+  EXPECT_GT((qp.x() - before).lpNorm<Eigen::Infinity>(), 1e3 * tol);  // the row did change x
+}
+
 // ShiftWarmStart(rows) is the receding-horizon guess an MPC would build by
 // hand: the previous active set moved up by one stage (LIPMWALK: 2 rows), so
 // it gives the same solves as WarmStart(shifted active set), and without a

@@ -180,6 +180,13 @@ class QpSolver {
   /// column-major matrix binds without a copy); H is not refactorised.
   /// Throws InputError (argument "a" / "i").
   void SetConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>& a);
+  /// Control-loop form of SetConstraintRow: noexcept, no allocation, for a
+  /// contiguous a (a column of a column-major matrix, e.g. of Aᵀ; a strided
+  /// expression would bind through a heap temporary). 0 ≤ i < m and n entries
+  /// are a precondition; a non-finite a leaves the solver unchanged and
+  /// returns false.
+  [[nodiscard]] bool UpdateConstraintRow(int i,
+                                         const Eigen::Ref<const Eigen::VectorXd>& a) noexcept;
 
   /// g: n, finite. Throws InputError (argument "g", index).
   void SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g);
