@@ -25,7 +25,7 @@ qp::QpSolverKind ParseSolver(std::string name) {
   for (const auto& [key, kind] : qp::QpSettings::kSolverNames) {
     if (name == key) return kind;
   }
-  ThrowInputError({"", 0, "--solver"}, "active_set or interior_point", Quoted(name));
+  ThrowInputError({"", 0, "--solver"}, "active_set, interior_point or dual_active_set", Quoted(name));
 }
 
 int Execute(const QpArgs& args) {
@@ -68,7 +68,7 @@ const CommandRegistrar kQp({
           auto args = std::make_shared<QpArgs>();
           sub.add_option("file", args->file, "QP problem file (format of data/maros_meszaros/txt)")
               ->required();
-          sub.add_option("--solver", args->solver, "active_set | interior_point")
+          sub.add_option("--solver", args->solver, "active_set | interior_point | dual_active_set")
               ->capture_default_str();
           sub.add_flag("--json", args->json,
                        "print one JSON object: status, objective, iterations, solve_time_us, x");

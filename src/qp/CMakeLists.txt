@@ -1,6 +1,7 @@
 fmpc_add_module(NAME qp
   SOURCES
     active_set.cpp
+    dual_active_set.cpp
     hessian_factor.cpp
     interior_point.cpp
     kkt.cpp

@@ -18,9 +18,6 @@ namespace {
 using Ws = QpSolver::Workspace;
 using Wset = ActiveSetState;
 
-// A row enters the active set when violated by more than this fraction of its
-// share of the primal tolerance (so the final point meets the tolerance).
-constexpr double kViolationFraction = 0.1;
 // n is treated as linearly dependent on the active normals when the part of
 // Jᵀn outside the active range is this small relative to ‖Jᵀn‖.
 constexpr double kDependenceTol = 1e-11;
@@ -32,21 +29,7 @@ constexpr int kCleanAfterChanges = 8;
 // carry them over solves; round-off in the rotations accumulates otherwise).
 constexpr int kRefreshUpdates = 200;
 
-enum class GiResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
-
-bool IsEquality(const ProblemData& p, int i) { return p.l(i) == p.u(i); }
-double BoundOf(const ProblemData& p, int i, int side) { return side > 0 ? p.u(i) : p.l(i); }
-
-// GI slack nᵀx − b = side·(bound − aᵀx); negative when violated.
-double Slack(double bound, double a_x, int side) { return side * (bound - a_x); }
-
-// The primal tolerance of one row, and the fraction of it that makes a row enter.
-double RowTol(const QpSettings& s, double a_x, double bound) {
-  return s.eps_abs + s.eps_rel * std::max(std::abs(a_x), std::abs(bound));
-}
-double ViolationTol(const QpSettings& s, double a_x, double bound) {
-  return kViolationFraction * RowTol(s, a_x, bound);
-}
+using GiResult = InnerResult;
 
 // jt_normal = Jᵀn for n = −side·a_row (a simple bound a_ij·x_j: a row of J, O(n)).
 void NormalProduct(const Eigen::MatrixXd& j, const ProblemData& p, int row, int side,
@@ -229,11 +212,13 @@ void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f, Ac
   ComputePrimal(w, p, v.g_eff, v.x, v.jt_g, v.rt_b);
 }
 
+}  // namespace
+
 // Picks the next row to add at the iterate x: an equality row not yet active,
 // else the most violated inequality (violation / ‖a_i‖). Returns −1 when none
 // is violated. ax: scratch (m).
 int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
-              const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) {
+              const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) noexcept {
   p.Multiply(x, ax);
   int best = -1;
   double best_score = 0.0;
@@ -270,15 +255,17 @@ int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
 // multipliers (w.w_u, just computed) at the new gradient and bounds (e.g. a
 // receding horizon moved the constraints). Dropping them one by one would cost
 // more than starting from the empty set, which is free: any J = L⁻ᵀQ serves q = 0.
-bool CarriedSetIsPoor(const Wset& w, const ProblemData& p) {
+bool CarriedSetIsPoor(const Wset& w, const ProblemData& p, const Eigen::VectorXd& lambda) noexcept {
   int inequalities = 0, negative = 0;
   for (int k = 0; k < w.q; ++k) {
     if (IsEquality(p, w.w_row[k])) continue;
     ++inequalities;
-    negative += w.w_u(k) < 0.0;
+    negative += lambda(k) < 0.0;
   }
   return 2 * negative > inequalities;
 }
+
+namespace {
 
 // Solution of the working set (ComputePrimalDual), then: when discard_if_poor
 // and the set is poor (CarriedSetIsPoor), the empty set; else active
@@ -290,7 +277,7 @@ bool RestoreDualFeasibility(Wset& w, const ProblemData& p, const HessianFactor& 
   if (discard_if_poor && w.q > 0) {
     // The multipliers decide (O(nq)); x only for a set that is kept.
     ComputeMultipliers(w, p, v.g_eff, v.jt_g, v.rt_b);
-    if (CarriedSetIsPoor(w, p)) {
+    if (CarriedSetIsPoor(w, p, w.w_u)) {
       for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
       w.q = 0;
       ComputePrimalDual(w, p, f, v);
@@ -553,8 +540,10 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
   for (int outer = 1;; ++outer) {
     outer_iterations = outer;
     SetEffectiveGradient(p, f, v);
-    const GiResult res =
-        RunGi(w, p, f, settings, discard_if_poor && outer == 1, v, y, ws.products, iterations);
+    const bool discard = discard_if_poor && outer == 1;
+    const GiResult res = ws.settings.solver == QpSolverKind::kDualActiveSet
+                             ? RunDualInner(ws, discard, y, iterations)
+                             : RunGi(w, p, f, settings, discard, v, y, ws.products, iterations);
     if (res == GiResult::kInfeasible) {
       status = QpStatus::kPrimalInfeasible;  // y holds the certificate
       break;
@@ -615,7 +604,8 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   const bool warm_x = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
   const bool carried = !ws.warm_pending;  // the working set of the previous solve
   ws.warm_pending = false;
-  if (w.updates > kRefreshUpdates) w.j_current = w.jr_valid = false;
+  const bool dual = ws.settings.solver == QpSolverKind::kDualActiveSet;
+  if (!dual && w.updates > kRefreshUpdates) w.j_current = w.jr_valid = false;
   int iterations = 0;
   KktCheck kkt;
   QpStatus status = QpStatus::kNumericalFailure;
@@ -623,8 +613,10 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   // A second attempt from freshly rebuilt factors when the first ends without
   // meeting the tolerances on factors carried over from earlier solves.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const bool fresh = !w.j_current;  // J formed as L⁻ᵀ in this attempt
-    if (!w.jr_valid) {
+    bool fresh = !w.j_current;  // J formed as L⁻ᵀ in this attempt
+    if (dual) {
+      fresh = PrepareDual(ws);
+    } else if (!w.jr_valid) {
       RebuildFactor(w, p, f, v.jt_normal);
     } else {
       for (int k = w.q - 1; k >= 0; --k) {  // sides whose bound was removed

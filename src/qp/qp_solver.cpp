@@ -81,8 +81,9 @@ const char* ToString(QpStatus status) noexcept {
 }
 
 void QpSettings::Validate() const {
-  if (solver != QpSolverKind::kActiveSet && solver != QpSolverKind::kInteriorPoint) {
-    ThrowInputError(At("solver"), "active_set or interior_point",
+  if (solver != QpSolverKind::kActiveSet && solver != QpSolverKind::kInteriorPoint &&
+      solver != QpSolverKind::kDualActiveSet) {
+    ThrowInputError(At("solver"), "active_set, interior_point or dual_active_set",
                     std::to_string(static_cast<int>(solver)));
   }
 }
@@ -112,7 +113,8 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   x.setZero(n);
   y.setZero(m);
   active.assign(m, 0);
-  if (settings.solver == QpSolverKind::kActiveSet) {
+  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n);
+  if (settings.solver != QpSolverKind::kInteriorPoint) {
     for (Eigen::VectorXd* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
                                  &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
       vec->setZero(n);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -119,6 +121,27 @@ struct ActiveSetState {
   int updates = 0;  ///< Givens add/drop updates since J was formed as L⁻ᵀ
 };
 
+/// The dual active-set method's factors (dual_active_set.cpp), for the working
+/// set of ActiveSetState (same slots, w_u = λ ≥ 0 on inequalities): with the
+/// one-sided rows n_kᵀx ≤ b_k of the slots (n = side·a, b = side·bound) and
+/// L Lᵀ = H + E, column k of `m` is m_k = L⁻¹n_k (kept between solves: valid
+/// while ActiveSetState::jr_valid) and `ut` holds L_G D Lᵀ_G = M_WᵀM_W:
+/// ut(k, i) = L_G(i, k) for k < i, ut(k, k) = D_k. Sized only for that solver.
+struct DualState {
+  Eigen::MatrixXd m;         ///< n×n, columns m_k of the q slots
+  Eigen::MatrixXd ut;        ///< n×n, LDLᵀ of M_WᵀM_W (upper triangle, D on the diagonal)
+  Eigen::VectorXd v;         ///< n, L⁻¹g_eff
+  Eigen::VectorXd lam_star;  ///< n (leading q), λ* = argmin of the dual on W
+  Eigen::VectorXd dir;       ///< n (leading q), step direction of λ on W
+  Eigen::VectorXd m_new;     ///< n, L⁻¹n of the row being added
+  Eigen::VectorXd z;         ///< n, new row of L_G (leading q) while adding
+  Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu)
+  int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
+};
+
+/// Sizes d for n variables (dual_active_set.cpp; construction only).
+void SizeDualState(DualState& d, int n);
+
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
 /// holds; the helpers take the ones they read or write as arguments.
 struct ActiveSetVectors {
@@ -196,7 +219,8 @@ struct QpSolver::Workspace {
   internal::HessianFactor factor;  ///< of problem.h; written by SetHessian/UpdateHessian
   internal::KktProducts products;
   internal::ActiveSetState active_set;
-  internal::ActiveSetVectors gi;  ///< (sized for the active-set method only)
+  internal::ActiveSetVectors gi;  ///< (sized for both active-set methods only)
+  internal::DualState dual;       ///< (sized for the dual active-set method only)
   internal::IpmState ipm;         ///< (sized for the interior point only)
 
   // ---- solution and warm start: written by the algorithms, read by QpSolver
@@ -223,6 +247,52 @@ bool IsUnboundedDirection(const ProblemData& problem, double tol, const Eigen::V
 /// uᵀdy⁺ − lᵀdy⁻ < 0, relative tolerance tol. Overwrites products.aty.
 bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Eigen::VectorXd& dy,
                                 KktProducts& products) noexcept;
+
+// ---- shared by the two active-set methods (active_set.cpp, dual_active_set.cpp)
+
+/// Outcome of one inner (fixed proximal centre) active-set solve.
+enum class InnerResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
+
+/// A row enters the active set when violated by more than this fraction of its
+/// share of the primal tolerance (so the final point meets the tolerance).
+inline constexpr double kViolationFraction = 0.1;
+
+inline bool IsEquality(const ProblemData& p, int i) { return p.l(i) == p.u(i); }
+inline double BoundOf(const ProblemData& p, int i, int side) { return side > 0 ? p.u(i) : p.l(i); }
+/// Slack side·(bound − aᵀx) of a one-sided row; negative when violated.
+inline double Slack(double bound, double a_x, int side) { return side * (bound - a_x); }
+/// The primal tolerance of one row, and the fraction of it that makes a row enter.
+inline double RowTol(const QpSettings& s, double a_x, double bound) {
+  return s.eps_abs + s.eps_rel * std::max(std::abs(a_x), std::abs(bound));
+}
+inline double ViolationTol(const QpSettings& s, double a_x, double bound) {
+  return kViolationFraction * RowTol(s, a_x, bound);
+}
+
+/// The next row to add at x: an inactive equality row, else the most violated
+/// inequality (violation / ‖a_i‖, beyond ViolationTol), skipping rows marked
+/// redundant; −1 when none. side ← ±1; ax (m) ← A·x.
+int SelectRow(const ActiveSetState& w, const ProblemData& p, const QpSettings& settings,
+              const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) noexcept;
+
+/// True when more than half of the working set's inequalities have a negative
+/// multiplier in lambda (leading q).
+bool CarriedSetIsPoor(const ActiveSetState& w, const ProblemData& p,
+                      const Eigen::VectorXd& lambda) noexcept;
+
+/// Dual active-set inner solve (dual_active_set.cpp) of min ½xᵀ(H+E)x + g_effᵀx
+/// s.t. l ≤ Ax ≤ u from ws.active_set with λ = ws.active_set.w_u: reads
+/// ws.gi.g_eff; writes ws.gi.x, ws.gi.ax (= A·x on kOptimal), w_u; dy (m): the
+/// Farkas certificate on kInfeasible. discard_if_poor: a carried-over set
+/// whose λ* is mostly negative is discarded first.
+InnerResult RunDualInner(QpSolver::Workspace& ws, bool discard_if_poor, Eigen::VectorXd& dy,
+                         int& iterations) noexcept;
+
+/// Before a dual solve: the LDLᵀ of the working set built from scratch when
+/// A, H or W changed since (ActiveSetState::jr_valid false) or after many
+/// updates, sides with an infinite bound dropped, λ = 0. Returns true when the
+/// factor was built from scratch.
+bool PrepareDual(QpSolver::Workspace& ws) noexcept;
 
 /// Forgets the GI working set (J, R are rebuilt from J0 at the next solve).
 void ClearActiveSet(ActiveSetState& active_set) noexcept;

@@ -16,7 +16,7 @@ class ClosedForm : public ::testing::TestWithParam<QpSolverKind> {
   QpSettings settings() const { return SettingsFor(GetParam()); }
   // Accuracy of x on well-conditioned problems: the active-set solution is
   // exact up to round-off; the IPM stops at the KKT tolerances (1e-9).
-  double XTol() const { return GetParam() == QpSolverKind::kActiveSet ? 1e-12 : 1e-8; }
+  double XTol() const { return GetParam() != QpSolverKind::kInteriorPoint ? 1e-12 : 1e-8; }
 
   // Solves with the given data and checks KKT at the stated tolerances when solved.
   QpSummary Solve(QpSolver& qp, const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
@@ -322,7 +322,8 @@ std::string SolverParamName(const ::testing::TestParamInfo<QpSolverKind>& p) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, ClosedForm,
-                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint),
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
+                                           QpSolverKind::kDualActiveSet),
                          SolverParamName);
 
 }  // namespace

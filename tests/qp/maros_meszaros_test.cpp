@@ -30,19 +30,35 @@ bool AbsoluteReference(const std::string& name) {
 }
 
 // Solver variants: the active set with the full KKT check (as `fmpc qp`), the
-// active set with the working-set termination test (the default), the IPM.
-enum class Variant { kActiveSet, kActiveSetFast, kInteriorPoint };
+// active set with the working-set termination test (the default), the IPM,
+// and the dual active-set method (DAQP's) both ways.
+enum class Variant { kActiveSet, kActiveSetFast, kInteriorPoint, kDual, kDualFast };
+
+bool Fast(Variant v) { return v == Variant::kActiveSetFast || v == Variant::kDualFast; }
 using Param = std::tuple<std::string, Variant>;
 
 QpSettings SettingsOf(Variant v) {
   if (v == Variant::kInteriorPoint) return SettingsFor(QpSolverKind::kInteriorPoint);
+  if (v == Variant::kDual || v == Variant::kDualFast) {
+    return SettingsFor(QpSolverKind::kDualActiveSet, v == Variant::kDual);
+  }
   return SettingsFor(QpSolverKind::kActiveSet, v == Variant::kActiveSet);
 }
 
 const char* VariantName(Variant v) {
-  return v == Variant::kActiveSet       ? "active_set"
-         : v == Variant::kActiveSetFast ? "active_set_fast"
-                                        : "interior_point";
+  switch (v) {
+    case Variant::kActiveSet:
+      return "active_set";
+    case Variant::kActiveSetFast:
+      return "active_set_fast";
+    case Variant::kInteriorPoint:
+      return "interior_point";
+    case Variant::kDual:
+      return "dual_active_set";
+    case Variant::kDualFast:
+      return "dual_active_set_fast";
+  }
+  return "?";
 }
 
 // Solves cold with exactly these settings (SolveQpProblem forces the full check).
@@ -76,7 +92,7 @@ TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
 
   const QpSettings settings = SettingsOf(variant);
   const QpProblemSolution sol =
-      variant == Variant::kActiveSetFast ? SolveCold(p, settings) : SolveQpProblem(p, settings);
+      Fast(variant) ? SolveCold(p, settings) : SolveQpProblem(p, settings);
   ASSERT_EQ(sol.summary.status, QpStatus::kSolved) << name << " " << VariantName(variant);
 
   const double tol = AbsoluteReference(name) ? 1e-5 : 1e-5 * std::abs(f_ref);
@@ -88,7 +104,7 @@ TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
   EXPECT_LE(k.comp, k.comp_tol) << name;
   // The summary reports the same residuals and objective as the check.
   EXPECT_NEAR(sol.summary.primal_residual, k.primal, 1e-12 * (1 + k.primal_tol));
-  if (variant != Variant::kActiveSetFast) {
+  if (!Fast(variant)) {
     EXPECT_NEAR(sol.summary.dual_residual, k.dual, 0.01 * k.dual_tol);  // round-off apart
   }
   EXPECT_NEAR(sol.summary.objective + p.r, 0.5 * sol.x.dot(p.H * sol.x) + p.g.dot(sol.x) + p.r,
@@ -111,7 +127,8 @@ INSTANTIATE_TEST_SUITE_P(Qp, MarosMeszaros,
                          ::testing::Combine(::testing::ValuesIn(kProblems),
                                             ::testing::Values(Variant::kActiveSet,
                                                               Variant::kActiveSetFast,
-                                                              Variant::kInteriorPoint)),
+                                                              Variant::kInteriorPoint,
+                                                              Variant::kDual, Variant::kDualFast)),
                          ParamName);
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST_P(MpcSequence, WarmStartedSequenceMatchesReference) {
     cold_iterations += c.iterations;
     shifted_iterations += h.iterations;
   }
-  if (kind == QpSolverKind::kActiveSet) {
+  if (kind != QpSolverKind::kInteriorPoint) {
     // A good guess of the active set saves active-set changes. WHLIPBAL's
     // active set persists from step to step; LIPMWALK's moves by one stage:
     // there the carried-over set is discarded (never worse than cold) and the
@@ -92,7 +92,8 @@ std::string ParamName(const ::testing::TestParamInfo<Param>& p) {
 INSTANTIATE_TEST_SUITE_P(
     Qp, MpcSequence,
     ::testing::Combine(::testing::Values(std::string("LIPMWALK"), std::string("WHLIPBAL")),
-                       ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint)),
+                       ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
+                                         QpSolverKind::kDualActiveSet)),
     ParamName);
 
 }  // namespace

@@ -253,7 +253,7 @@ TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
   ASSERT_EQ(cold.summary.status, QpStatus::kSolved);
   // Active set: exact; IPM: both stop at the 1e-9 KKT tolerances on a
   // degenerate problem (LIPMWALK has a duplicated row).
-  const double tol = GetParam() == QpSolverKind::kActiveSet ? 1e-9 : 1e-6;
+  const double tol = GetParam() != QpSolverKind::kInteriorPoint ? 1e-9 : 1e-6;
   EXPECT_LE((warm.x() - cold.x).lpNorm<Eigen::Infinity>(), tol);
 }
 
@@ -349,7 +349,8 @@ TEST_P(QpContract, RowsChangingKindBetweenSolvesMatchFreshSolvers) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, QpContract,
-                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint),
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
+                                           QpSolverKind::kDualActiveSet),
                          [](const ::testing::TestParamInfo<QpSolverKind>& p) {
                            return std::string(SolverName(p.param));
                          });

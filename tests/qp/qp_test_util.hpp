@@ -103,7 +103,9 @@ inline QpSettings SettingsFor(QpSolverKind kind, bool full_check = true) {
 }
 
 inline const char* SolverName(QpSolverKind kind) {
-  return kind == QpSolverKind::kActiveSet ? "active_set" : "interior_point";
+  return kind == QpSolverKind::kActiveSet       ? "active_set"
+         : kind == QpSolverKind::kDualActiveSet ? "dual_active_set"
+                                                : "interior_point";
 }
 
 }  // namespace fmpc::qp::testing

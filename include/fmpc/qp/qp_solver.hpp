@@ -8,12 +8,15 @@
 // follow the convention  H x + g + Aᵀ y = 0,  y_i > 0 only where row i sits at
 // u_i, y_i < 0 only where it sits at l_i.
 //
-// Two solvers behind one settings choice (see docs/qp.md for the maths):
+// Three solvers behind one settings choice (see docs/qp.md for the maths):
 //  - active_set (default): Goldfarb–Idnani dual active-set method on the cached
 //    factor of H, warm-started from the previous active set; a singular H is
 //    handled by partial proximal outer iterations (exact optimum, no drift).
 //  - interior_point: Mehrotra predictor–corrector, for cross-checks and for
 //    problems with many active constraints.
+//  - dual_active_set: the dual active-set method with recursive LDLᵀ updates
+//    of M_W M_Wᵀ, M = A L⁻ᵀ (Arnström–Bemporad–Axehill, DAQP) on the same
+//    factor, warm start and proximal outer iterations as active_set.
 //
 // Usage (FMPC: constant H, a few rows of A change per step):
 //   QpSolver qp(n, m, settings);      // allocates everything
@@ -63,7 +66,7 @@ enum class QpStatus {
 /// "non_convex", "numerical_failure".
 [[nodiscard]] const char* ToString(QpStatus status) noexcept;
 
-enum class QpSolverKind { kActiveSet, kInteriorPoint };
+enum class QpSolverKind { kActiveSet, kInteriorPoint, kDualActiveSet };
 
 /// Solver options. kSolved requires (both solvers), with ‖·‖ = ∞-norm:
 ///   primal:  ‖Ax − Π[l,u](Ax)‖ ≤ eps_abs + eps_rel·max(‖Ax‖, ‖Π[l,u](Ax)‖)
@@ -95,12 +98,14 @@ struct QpSettings {
   bool full_kkt_check = false;
 
   static constexpr ChoiceName<QpSolverKind> kSolverNames[] = {
-      {"active_set", QpSolverKind::kActiveSet}, {"interior_point", QpSolverKind::kInteriorPoint}};
+      {"active_set", QpSolverKind::kActiveSet},
+      {"interior_point", QpSolverKind::kInteriorPoint},
+      {"dual_active_set", QpSolverKind::kDualActiveSet}};
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
     v.Choice("solver", self.solver, std::span(kSolverNames),
-             {.doc = "QP algorithm: active_set | interior_point"});
+             {.doc = "QP algorithm: active_set | interior_point | dual_active_set"});
     v.Field("eps_abs", self.eps_abs,
             {.unit = "-", .doc = "absolute KKT tolerance", .min = 1e-15, .max = 1});
     v.Field("eps_rel", self.eps_rel,

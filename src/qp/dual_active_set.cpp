@@ -1,0 +1,383 @@
+// Dual active-set method with recursive LDLᵀ updates (Arnström, Bemporad,
+// Axehill, IEEE TAC 2022: DAQP) on the cached factor L Lᵀ = H + E of
+// hessian_factor.cpp; the proximal outer iterations, the warm start and the
+// termination test are those of active_set.cpp (RunOuter), which calls
+// RunDualInner for each proximal subproblem. docs/qp.md §3.1.
+//
+// Row i, side s (s = +1: a_iᵀx ≤ u_i, s = −1: a_iᵀx ≥ l_i) is the one-sided
+// row nᵀx ≤ b with n = s·a_i, b = s·bound, multiplier λ ≥ 0 (y_i = s·λ, as
+// the GI multiplier u of active_set.cpp). With m_k = L⁻¹n_k (columns of
+// M_W), v = L⁻¹g_eff and x = −L⁻ᵀ(v + M_W λ), the dual on the working set W
+// is  min ½λᵀ(M_WᵀM_W)λ + (b + M_Wᵀv)ᵀλ,  λ ≥ 0 on inequalities; its
+// gradient in λ_j is the slack b_j − n_jᵀx.
+#include <algorithm>
+#include <cmath>
+
+#include "workspace.hpp"
+
+namespace fmpc::qp::internal {
+namespace {
+
+using Ws = QpSolver::Workspace;
+using Wset = ActiveSetState;
+
+// A row is linearly dependent on W when the new pivot of M_WᵀM_W is at most
+// this fraction of ‖m‖² (‖part of m outside range(M_W)‖ ≤ 1e-6·‖m‖).
+constexpr double kSingularTol = 1e-12;
+// Entries of a direction up to this fraction of its ∞-norm do not block.
+constexpr double kBlockingTol = 1e-13;
+// The LDLᵀ is rebuilt from scratch after this many updates (round-off of
+// the recursive updates accumulates over warm-started solves).
+constexpr int kRefreshUpdates = 200;
+// Refinement steps of λ* at the end of an inner solve (RefineLambdaStar).
+constexpr int kMaxRefinements = 3;
+
+// v ← L⁻¹v.
+void ForwardSolve(const HessianFactor& f, Eigen::VectorXd& v) {
+  if (f.diagonal) {
+    v.array() /= f.lower.diagonal().array();
+  } else {
+    f.lower.triangularView<Eigen::Lower>().solveInPlace(v);
+  }
+}
+
+// v ← L⁻ᵀv.
+void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
+  if (f.diagonal) {
+    v.array() /= f.lower.diagonal().array();
+  } else {
+    f.lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+  }
+}
+
+// m ← L⁻¹n for n = side·a_row. A simple bound c·x_j (bounds as bounds):
+// m = side·c·L⁻¹e_j, zero above entry j, by forward substitution from row j,
+// O((n − j)²/2) instead of O(n²) (O(1) for a diagonal L).
+void ColumnOf(const HessianFactor& f, const ProblemData& p, int row, int side, Eigen::VectorXd& m) {
+  const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
+  if (var < 0) {
+    m = side * p.at.col(row);
+    ForwardSolve(f, m);
+    return;
+  }
+  m.setZero();
+  const double c = side * p.bound_coef(row);
+  if (f.diagonal) {
+    m(var) = c / f.lower(var, var);
+    return;
+  }
+  m(var) = c;
+  for (int k = var; k < n; ++k) {
+    m(k) /= f.lower(k, k);
+    const double mk = m(k);
+    if (mk != 0.0 && k + 1 < n) m.tail(n - k - 1) -= mk * f.lower.col(k).tail(n - k - 1);
+  }
+}
+
+// r (leading q) ← (L_G D L_Gᵀ)⁻¹r.
+void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
+  for (int i = 1; i < q; ++i) r(i) -= ut.col(i).head(i).dot(r.head(i));
+  for (int i = 0; i < q; ++i) r(i) /= ut(i, i);
+  for (int k = q - 1; k > 0; --k) r.head(k) -= r(k) * ut.col(k).head(k);
+}
+
+// The new row of L_G for m_new appended at slot q: d.z (leading q) ← D·l
+// (l: the row of L_G), O(nq + q²); returns the new pivot ‖m‖² − Σ z_k²/D_k.
+double NewPivot(DualState& d, int q) {
+  Eigen::VectorXd& z = d.z;
+  z.head(q).noalias() = d.m.leftCols(q).transpose() * d.m_new;
+  for (int i = 1; i < q; ++i) z(i) -= d.ut.col(i).head(i).dot(z.head(i));
+  double pivot = d.m_new.squaredNorm();
+  for (int k = 0; k < q; ++k) pivot -= z(k) * z(k) / d.ut(k, k);
+  return pivot;
+}
+
+// Appends (row, side) with multiplier lambda after NewPivot(d, w.q) = pivot.
+void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivot) {
+  const int q = w.q;
+  d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
+  d.ut(q, q) = pivot;
+  d.m.col(q) = d.m_new;
+  w.w_row[q] = row;
+  w.w_side[q] = static_cast<std::int8_t>(side);
+  w.w_u(q) = lambda;
+  w.slot_of_row[row] = q;
+  w.q = q + 1;
+  ++d.updates;
+}
+
+// Removes slot k: row and column k leave L_G, and the trailing block takes
+// the rank-one update D_k·l lᵀ (l: column k of L_G below k), O(q²)
+// (Gill, Golub, Murray, Saunders 1974, method C1). M_W's columns shift.
+void Remove(Wset& w, DualState& d, int k) {
+  const int q = w.q;
+  Eigen::VectorXd& l = d.u;  // scratch
+  for (int c = k + 1; c < q; ++c) l(c - k - 1) = d.ut(k, c);
+  double alpha = d.ut(k, k);
+  w.slot_of_row[w.w_row[k]] = -1;
+  for (int c = k + 1; c < q; ++c) {
+    d.ut.col(c - 1).head(k) = d.ut.col(c).head(k);
+    for (int i = k; i < c; ++i) d.ut(i, c - 1) = d.ut(i + 1, c);
+    d.m.col(c - 1) = d.m.col(c);
+    w.w_row[c - 1] = w.w_row[c];
+    w.w_side[c - 1] = w.w_side[c];
+    w.w_u(c - 1) = w.w_u(c);
+    w.slot_of_row[w.w_row[c - 1]] = c - 1;
+  }
+  const int nq = q - 1;
+  for (int j = k; j < nq; ++j) {
+    const double pj = l(j - k), dj = d.ut(j, j);
+    const double dn = dj + alpha * pj * pj;
+    const double beta = pj * alpha / dn;
+    alpha = dj * alpha / dn;
+    d.ut(j, j) = dn;
+    for (int i = j + 1; i < nq; ++i) {
+      l(i - k) -= pj * d.ut(j, i);
+      d.ut(j, i) += beta * l(i - k);
+    }
+  }
+  w.q = nq;
+  ++d.updates;
+}
+
+// λ* (leading q) of the dual on W: (M_WᵀM_W)λ* = −(b_W + M_Wᵀv), O(nq + q²).
+void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
+  const int q = w.q;
+  d.lam_star.head(q).noalias() = d.m.leftCols(q).transpose() * d.v;
+  for (int k = 0; k < q; ++k) {
+    d.lam_star(k) = -d.lam_star(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
+  }
+  LdlSolve(d.ut, q, d.lam_star);
+}
+
+// x = −L⁻ᵀ(v + M_W λ), λ = w.w_u, O(nq + n²/2).
+void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
+  d.u = d.v;
+  d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
+  x = -d.u;
+  BackSolveTransposed(f, x);
+}
+
+// The blocking inequality of λ + t·dir, t ∈ [0, t_max): min λ_k / (−dir_k)
+// over dir_k < −threshold; −1 if none. t ← the ratio (t_max if none).
+int Blocking(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir, double threshold,
+             double t_max, double& t) {
+  int block = -1;
+  t = t_max;
+  for (int k = 0; k < w.q; ++k) {
+    if (IsEquality(p, w.w_row[k]) || dir(k) >= -threshold) continue;
+    const double ratio = w.w_u(k) / -dir(k);
+    if (ratio < t || (block < 0 && ratio <= t)) {
+      t = ratio;
+      block = k;
+    }
+  }
+  return block;
+}
+
+// Adds (row, side), violated at x = ws.gi.x. When m is dependent on M_W the
+// pivot is zero: λ moves along dir = (−(M_WᵀM_W)⁻¹M_Wᵀm, 1), which leaves x
+// unchanged (M_W dir_W + m = 0) and lowers the dual by −slack per unit, until
+// an inequality of W blocks and leaves; with no blocking row the dual is
+// unbounded and (side, s_k·dir_k) is a Farkas certificate (checked). Rows
+// dependent and within round-off of their bound are skipped (marked
+// redundant), as in the GI method. dy (m): the certificate.
+InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iterations) {
+  const ProblemData& p = ws.problem;
+  const QpSettings& s = ws.settings;
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
+  ColumnOf(ws.factor, p, row, side, d.m_new);
+  const double norm2 = d.m_new.squaredNorm();
+  double lambda = 0.0;
+  for (;;) {
+    const int q = w.q;
+    const double pivot = NewPivot(d, q);
+    if (q < p.n() && pivot > kSingularTol * norm2) {
+      Append(w, d, row, side, lambda, pivot);
+      return InnerResult::kOptimal;
+    }
+    const double bound = BoundOf(p, row, side);
+    const double a_x = ws.gi.ax(row), slack = Slack(bound, a_x, side);
+    const double primal_tol = s.eps_abs + s.eps_rel * ws.gi.ax.lpNorm<Eigen::Infinity>();
+    if ((IsEquality(p, row) && std::abs(slack) <= ViolationTol(s, a_x, bound)) ||
+        std::abs(slack) <= kViolationFraction * primal_tol) {
+      w.redundant[row] = 1;
+      return InnerResult::kOptimal;
+    }
+    Eigen::VectorXd& dir = d.dir;
+    dir.head(q) = -d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
+    for (int k = q - 1; k > 0; --k) dir.head(k) -= dir(k) * d.ut.col(k).head(k);
+    const double dir_max = q > 0 ? dir.head(q).cwiseAbs().maxCoeff() : 0.0;
+    double t = kInf;
+    const int block = Blocking(w, p, dir, kBlockingTol * dir_max, kInf, t);
+    if (block < 0) {
+      dy.setZero();
+      dy(row) = side;
+      for (int k = 0; k < q; ++k) dy(w.w_row[k]) += w.w_side[k] * dir(k);
+      if (IsInfeasibilityCertificate(p, s.infeasibility_tol, dy, ws.products)) {
+        return InnerResult::kInfeasible;
+      }
+      if (q >= p.n() || !(pivot > 0.0)) return InnerResult::kNumerical;
+      Append(w, d, row, side, lambda, pivot);  // not certified: nearly dependent
+      return InnerResult::kOptimal;
+    }
+    if (iterations >= s.max_iterations) return InnerResult::kMaxIterations;
+    w.w_u.head(q) += t * dir.head(q);
+    lambda += t;
+    w.w_u(block) = 0.0;
+    Remove(w, d, block);
+    ++iterations;
+  }
+}
+
+// Iterative refinement on W at the end of an inner solve: with the slacks
+// s_k = side·(bound − a_kᵀx) of the rows of W at x (ax = A·x), the dual
+// gradient on W computed from A (not from M_WᵀM_W, whose condition is the
+// square of M_W's), d.dir ← δλ = −(M_WᵀM_W)⁻¹s, O(q²). The caller moves
+// λ += δλ and x −= L⁻ᵀM_W δλ incrementally: recomputing x = −L⁻ᵀ(v + M_W λ)
+// from large multipliers would cancel to the same round-off again. False
+// (nothing done) when every |s_k| is within a tenth of its row's primal
+// tolerance and every λ_k|s_k| within a tenth of the complementarity
+// tolerance of §2 (its scale estimated as max(|gᵀx|, Σ_k |λ_k a_kᵀx|)).
+bool RefinementStep(const Wset& w, const ProblemData& p, const QpSettings& s, DualState& d,
+                    const Eigen::VectorXd& x, const Eigen::VectorXd& ax) {
+  double scale = std::abs(p.g.dot(x));
+  for (int k = 0; k < w.q; ++k) scale += std::abs(w.w_u(k) * ax(w.w_row[k]));
+  const double comp_tol = kViolationFraction * (s.eps_abs + s.eps_rel * scale);
+  bool needed = false;
+  for (int k = 0; k < w.q; ++k) {
+    const int row = w.w_row[k], side = w.w_side[k];
+    const double bound = BoundOf(p, row, side);
+    const double slack = Slack(bound, ax(row), side);
+    d.dir(k) = -slack;
+    needed = needed || std::abs(slack) > ViolationTol(s, ax(row), bound) ||
+             std::abs(w.w_u(k) * slack) > comp_tol;
+  }
+  if (needed) LdlSolve(d.ut, w.q, d.dir);
+  return needed;
+}
+
+// λ + dir keeps λ_k ≥ 0 on the inequalities of W.
+bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir) {
+  for (int k = 0; k < w.q; ++k) {
+    if (!IsEquality(p, w.w_row[k]) && w.w_u(k) + dir(k) < 0.0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void SizeDualState(DualState& d, int n) {
+  d.m.setZero(n, n);
+  d.ut.setZero(n, n);
+  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u}) vec->setZero(n);
+  d.updates = 0;
+}
+
+bool PrepareDual(Ws& ws) noexcept {
+  const ProblemData& p = ws.problem;
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
+  const bool rebuild = !w.jr_valid || d.updates > kRefreshUpdates;
+  if (rebuild) {
+    const int old_q = w.q;
+    for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+    w.q = 0;
+    for (int k = 0; k < old_q; ++k) {  // slot w.q ≤ k: w_row[k] is read before it is overwritten
+      const int row = w.w_row[k];
+      // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+      const int side = w.w_side[k];
+      if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n()) continue;
+      ColumnOf(ws.factor, p, row, side, d.m_new);
+      const double pivot = NewPivot(d, w.q);
+      if (pivot > kSingularTol * d.m_new.squaredNorm()) Append(w, d, row, side, 0.0, pivot);
+    }
+    w.jr_valid = true;
+    d.updates = 0;
+  } else {
+    for (int k = w.q - 1; k >= 0; --k) {  // sides whose bound was removed
+      if (!std::isfinite(BoundOf(p, w.w_row[k], w.w_side[k]))) Remove(w, d, k);
+    }
+  }
+  w.w_u.head(w.q).setZero();
+  return rebuild;
+}
+
+InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
+                         int& iterations) noexcept {
+  const ProblemData& p = ws.problem;
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
+  ActiveSetVectors& v = ws.gi;
+  std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
+  d.v = v.g_eff;
+  ForwardSolve(ws.factor, d.v);
+  for (int k = 0; k < w.q; ++k) {  // any λ ≥ 0 on W is a dual-feasible start
+    if (!IsEquality(p, w.w_row[k])) w.w_u(k) = std::max(w.w_u(k), 0.0);
+  }
+  bool check_poor = discard_if_poor && w.q > 0;
+  bool refined = false;  // λ* holds a refined value (RefineLambdaStar)
+  int refinements = 0;   // since the last addition
+  for (;;) {
+    if (!refined) LambdaStar(w, p, d);
+    refined = false;
+    if (!d.lam_star.head(w.q).allFinite()) return InnerResult::kNumerical;
+    if (check_poor) {
+      check_poor = false;
+      if (CarriedSetIsPoor(w, p, d.lam_star)) {
+        for (int k = 0; k < w.q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+        w.q = 0;
+        continue;
+      }
+    }
+    // Step from λ towards λ*: the first inequality to reach 0 leaves W.
+    d.dir.head(w.q) = d.lam_star.head(w.q) - w.w_u.head(w.q);
+    double t = 1.0;
+    int block = -1;
+    for (int k = 0; k < w.q; ++k) {
+      if (IsEquality(p, w.w_row[k]) || d.lam_star(k) >= 0.0) continue;
+      const double ratio = w.w_u(k) / -d.dir(k);
+      if (block < 0 || ratio < t) {
+        t = ratio;
+        block = k;
+      }
+    }
+    if (iterations >= ws.settings.max_iterations) return InnerResult::kMaxIterations;
+    if (block >= 0) {
+      w.w_u.head(w.q) += t * d.dir.head(w.q);
+      w.w_u(block) = 0.0;
+      Remove(w, d, block);
+      ++iterations;
+      continue;
+    }
+    w.w_u.head(w.q) = d.lam_star.head(w.q);
+    Primal(w, ws.factor, d, v.x);
+    if (!v.x.allFinite()) return InnerResult::kNumerical;
+    int side = 0;
+    int row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
+    bool restart = false;  // a refinement step leaves the dual-feasible set
+    while (row < 0 && refinements < kMaxRefinements &&
+           RefinementStep(w, p, ws.settings, d, v.x, v.ax)) {
+      ++refinements;
+      if (!StaysDualFeasible(w, p, d.dir)) {
+        d.lam_star.head(w.q) = w.w_u.head(w.q) + d.dir.head(w.q);
+        restart = refined = true;
+        break;
+      }
+      w.w_u.head(w.q) += d.dir.head(w.q);
+      d.u.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
+      BackSolveTransposed(ws.factor, d.u);
+      v.x -= d.u;
+      row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
+    }
+    if (restart) continue;
+    if (row < 0) return InnerResult::kOptimal;
+    const InnerResult res = AddRow(ws, row, side, dy, iterations);
+    if (res != InnerResult::kOptimal) return res;
+    refinements = 0;
+    ++iterations;
+  }
+}
+
+}  // namespace fmpc::qp::internal
