@@ -21,9 +21,14 @@ namespace {
 using Ws = QpSolver::Workspace;
 using Wset = ActiveSetState;
 
-// A row is linearly dependent on W when the new pivot of M_WᵀM_W is at most
-// this fraction of ‖m‖² (‖part of m outside range(M_W)‖ ≤ 1e-6·‖m‖).
-constexpr double kSingularTol = 1e-12;
+// A row is linearly dependent on W when the part of m outside range(M_W) is
+// at most this fraction of ‖m‖ (GI's kDependenceTol): new pivot ≤ tol²‖m‖².
+constexpr double kDependenceTol = 1e-11;
+constexpr double kSingularTol = kDependenceTol * kDependenceTol;
+// The new pivot of M_WᵀM_W is the Cholesky (Schur) value ‖m‖² − Σ z_k²/D_k,
+// except below this fraction of ‖m‖², where that difference has lost most
+// digits to cancellation: there the directly computed ‖r‖² (NewPivot).
+constexpr double kCancellation = 1e-8;
 // Entries of a direction up to this fraction of its ∞-norm do not block.
 constexpr double kBlockingTol = 1e-13;
 // The LDLᵀ is rebuilt from scratch after this many updates (round-off of
@@ -82,14 +87,24 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 }
 
 // The new row of L_G for m_new appended at slot q: d.z (leading q) ← D·l
-// (l: the row of L_G), O(nq + q²); returns the new pivot ‖m‖² − Σ z_k²/D_k.
-double NewPivot(DualState& d, int q) {
+// (l: the row of L_G), and d.dir (leading q) ← −(M_WᵀM_W)⁻¹M_Wᵀm, O(nq + q²).
+// Returns the new pivot as ‖r‖² for the part r = m + M_W·dir of m outside
+// range(M_W), computed as a vector (O(nq)): ‖m‖² − Σ z_k²/D_k would cancel to
+// round-off of ‖m‖², too coarse to tell a dependent row (as GI's test).
+double NewPivot(DualState& d, int q, double& outside) {
   Eigen::VectorXd& z = d.z;
+  Eigen::VectorXd& dir = d.dir;
   z.head(q).noalias() = d.m.leftCols(q).transpose() * d.m_new;
   for (int i = 1; i < q; ++i) z(i) -= d.ut.col(i).head(i).dot(z.head(i));
-  double pivot = d.m_new.squaredNorm();
+  dir.head(q) = -z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
+  for (int k = q - 1; k > 0; --k) dir.head(k) -= dir(k) * d.ut.col(k).head(k);
+  d.u = d.m_new;
+  d.u.noalias() += d.m.leftCols(q) * dir.head(q);
+  outside = d.u.squaredNorm();
+  const double norm2 = d.m_new.squaredNorm();
+  double pivot = norm2;
   for (int k = 0; k < q; ++k) pivot -= z(k) * z(k) / d.ut(k, k);
-  return pivot;
+  return outside < kCancellation * norm2 ? outside : pivot;
 }
 
 // Appends (row, side) with multiplier lambda after NewPivot(d, w.q) = pivot.
@@ -192,8 +207,9 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
   double lambda = 0.0;
   for (;;) {
     const int q = w.q;
-    const double pivot = NewPivot(d, q);
-    if (q < p.n() && pivot > kSingularTol * norm2) {
+    double outside = 0.0;
+    const double pivot = NewPivot(d, q, outside);
+    if (q < p.n() && outside > kSingularTol * norm2 && pivot > 0.0) {
       Append(w, d, row, side, lambda, pivot);
       return InnerResult::kOptimal;
     }
@@ -205,9 +221,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
       w.redundant[row] = 1;
       return InnerResult::kOptimal;
     }
-    Eigen::VectorXd& dir = d.dir;
-    dir.head(q) = -d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
-    for (int k = q - 1; k > 0; --k) dir.head(k) -= dir(k) * d.ut.col(k).head(k);
+    const Eigen::VectorXd& dir = d.dir;  // NewPivot's −(M_WᵀM_W)⁻¹M_Wᵀm
     const double dir_max = q > 0 ? dir.head(q).cwiseAbs().maxCoeff() : 0.0;
     double t = kInf;
     const int block = Blocking(w, p, dir, kBlockingTol * dir_max, kInf, t);
@@ -290,8 +304,11 @@ bool PrepareDual(Ws& ws) noexcept {
       const int side = w.w_side[k];
       if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n()) continue;
       ColumnOf(ws.factor, p, row, side, d.m_new);
-      const double pivot = NewPivot(d, w.q);
-      if (pivot > kSingularTol * d.m_new.squaredNorm()) Append(w, d, row, side, 0.0, pivot);
+      double outside = 0.0;
+      const double pivot = NewPivot(d, w.q, outside);
+      if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
+        Append(w, d, row, side, 0.0, pivot);
+      }
     }
     w.jr_valid = true;
     d.updates = 0;
