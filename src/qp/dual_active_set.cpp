@@ -34,7 +34,10 @@ constexpr double kBlockingTol = 1e-13;
 // The LDLᵀ is rebuilt from scratch after this many updates (round-off of
 // the recursive updates accumulates over warm-started solves).
 constexpr int kRefreshUpdates = 200;
-// Refinement steps of λ* at the end of an inner solve (RefineLambdaStar).
+// Refinement steps on W at the end of an inner solve (RefinementStep), taken
+// while a slack of W exceeds this fraction of its primal tolerance (or
+// λ_k|s_k| of the complementarity tolerance).
+constexpr double kRefineFraction = 1e-3;
 constexpr int kMaxRefinements = 3;
 
 // v ← L⁻¹v.
@@ -251,21 +254,21 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
 // square of M_W's), d.dir ← δλ = −(M_WᵀM_W)⁻¹s, O(q²). The caller moves
 // λ += δλ and x −= L⁻ᵀM_W δλ incrementally: recomputing x = −L⁻ᵀ(v + M_W λ)
 // from large multipliers would cancel to the same round-off again. False
-// (nothing done) when every |s_k| is within a tenth of its row's primal
-// tolerance and every λ_k|s_k| within a tenth of the complementarity
+// (nothing done) when every |s_k| is within kRefineFraction of its row's primal
+// tolerance and every λ_k|s_k| within kRefineFraction of the complementarity
 // tolerance of §2 (its scale estimated as max(|gᵀx|, Σ_k |λ_k a_kᵀx|)).
 bool RefinementStep(const Wset& w, const ProblemData& p, const QpSettings& s, DualState& d,
                     const Eigen::VectorXd& x, const Eigen::VectorXd& ax) {
   double scale = std::abs(p.g.dot(x));
   for (int k = 0; k < w.q; ++k) scale += std::abs(w.w_u(k) * ax(w.w_row[k]));
-  const double comp_tol = kViolationFraction * (s.eps_abs + s.eps_rel * scale);
+  const double comp_tol = kRefineFraction * (s.eps_abs + s.eps_rel * scale);
   bool needed = false;
   for (int k = 0; k < w.q; ++k) {
     const int row = w.w_row[k], side = w.w_side[k];
     const double bound = BoundOf(p, row, side);
     const double slack = Slack(bound, ax(row), side);
     d.dir(k) = -slack;
-    needed = needed || std::abs(slack) > ViolationTol(s, ax(row), bound) ||
+    needed = needed || std::abs(slack) > kRefineFraction * RowTol(s, ax(row), bound) ||
              std::abs(w.w_u(k) * slack) > comp_tol;
   }
   if (needed) LdlSolve(d.ut, w.q, d.dir);

@@ -105,10 +105,14 @@ namespace {
 // A warm-started solver runs for a long time in a controller: the Givens
 // updates of its factors must not accumulate into lost accuracy (this failed
 // at the ~600th solve before the factors were refreshed from J0).
-TEST(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
+class MpcSequenceLongRun : public ::testing::TestWithParam<QpSolverKind> {};
+
+TEST_P(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
   std::vector<QpProblem> steps;
   for (int k = 0; k < 30; ++k) steps.push_back(LoadMpcBenchmark("WHLIPBAL" + std::to_string(k)));
-  QpSolver qp(steps[0].n(), steps[0].m());
+  QpSettings settings;  // the default (working-set) termination test
+  settings.solver = GetParam();
+  QpSolver qp(steps[0].n(), steps[0].m(), settings);
   qp.SetHessian(steps[0].H);
   qp.SetConstraints(steps[0].A);
   int solved = 0, total = 0, kkt_ok = 0;
@@ -130,6 +134,12 @@ TEST(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
   EXPECT_EQ(kkt_ok, total);
   EXPECT_LT(worst_dual, 1e-6);
 }
+
+INSTANTIATE_TEST_SUITE_P(Qp, MpcSequenceLongRun,
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
+                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
+                           return std::string(SolverName(p.param));
+                         });
 
 }  // namespace
 }  // namespace fmpc::qp::testing

@@ -261,9 +261,18 @@ TEST_P(QpContract, RowUpdateOfAnActiveRowMatchesAColdSolve) {
 // hand: the previous active set moved up by one stage (LIPMWALK: 2 rows), so
 // it gives the same solves as WarmStart(shifted active set), and without a
 // previous solution it is a cold start; out-of-range stages are rejected.
+// Both active-set methods.
+void ShiftWarmStartEqualsHandShift(QpSolverKind kind);
 TEST(QpShiftWarmStart, EqualsTheHandShiftedActiveSet) {
+  for (const QpSolverKind kind : {QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet}) {
+    SCOPED_TRACE(SolverName(kind));
+    ShiftWarmStartEqualsHandShift(kind);
+  }
+}
+
+void ShiftWarmStartEqualsHandShift(QpSolverKind kind) {
   const auto& seq = Lipmwalk().steps;
-  const QpSettings settings = SettingsFor(QpSolverKind::kActiveSet);
+  const QpSettings settings = SettingsFor(kind);
   QpSolver by_api(seq[0].n(), seq[0].m(), settings), by_hand(seq[0].n(), seq[0].m(), settings);
   for (QpSolver* qp : {&by_api, &by_hand}) {
     qp->SetHessian(seq[0].H);
@@ -355,13 +364,18 @@ INSTANTIATE_TEST_SUITE_P(Qp, QpContract,
                            return std::string(SolverName(p.param));
                          });
 
-TEST(QpWarmStart, FromTheOptimalActiveSetNeedsNoIteration) {
+// Both active-set methods (the parameter).
+class QpWarmStart : public ::testing::TestWithParam<QpSolverKind> {};
+
+TEST_P(QpWarmStart, FromTheOptimalActiveSetNeedsNoIteration) {
   const QpProblem p = LoadMarosMeszaros("HS118");
-  const QpProblemSolution cold = SolveQpProblem(p);
+  QpSettings settings = SettingsFor(GetParam());
+  const QpProblemSolution cold = SolveQpProblem(p, settings);
   ASSERT_EQ(cold.summary.status, QpStatus::kSolved);
   ASSERT_GT(cold.summary.iterations, 10);
 
-  QpSolver qp(p.n(), p.m());
+  settings.full_kkt_check = false;
+  QpSolver qp(p.n(), p.m(), settings);
   qp.SetHessian(p.H);
   qp.SetConstraints(p.A);
   qp.SetGradient(p.g);
@@ -385,10 +399,12 @@ TEST(QpWarmStart, FromTheOptimalActiveSetNeedsNoIteration) {
   EXPECT_EQ(s.iterations, 0);
 }
 
-TEST(QpWarmStart, ConsecutiveLtvSolvesMatchColdSolves) {
+TEST_P(QpWarmStart, ConsecutiveLtvSolvesMatchColdSolves) {
   // New H every step with the warm start on: same optimum as a fresh solver.
   const auto& seq = Lipmwalk().steps;
-  QpSolver qp(seq[0].n(), seq[0].m());
+  QpSettings settings;
+  settings.solver = GetParam();
+  QpSolver qp(seq[0].n(), seq[0].m(), settings);
   for (int k = 0; k < 30; ++k) {
     const Eigen::MatrixXd H = (1.0 + 0.05 * (k % 7)) * seq[k].H;
     qp.SetHessian(H);
@@ -400,6 +416,12 @@ TEST(QpWarmStart, ConsecutiveLtvSolvesMatchColdSolves) {
     EXPECT_LE((qp.x() - cold.x).lpNorm<Eigen::Infinity>(), 1e-9) << k;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Qp, QpWarmStart,
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
+                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
+                           return std::string(SolverName(p.param));
+                         });
 
 }  // namespace
 }  // namespace fmpc::qp::testing
