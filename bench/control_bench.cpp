@@ -1,7 +1,7 @@
 // One control step of each MPC (reference sampling, flat maps, constraint
 // linearisation, QP, mapping back), and the paper scenario end to end.
-//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc>, BM_NmpcRtiStep/<Hp>/<Hc>, BM_NmpcStep/<Hp>/<Hc>,
-//   BM_PaperScenario/<controller>
+//   BM_FmpcStep/<Hp>/<Hc>, BM_LtvStep/<Hp>/<Hc> (…Dual: qp.solver dual_active_set),
+//   BM_NmpcRtiStep/<Hp>/<Hc>, BM_NmpcStep/<Hp>/<Hc>, BM_PaperScenario/<controller>
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -55,11 +55,13 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
 // with the C-class vehicle's capability. kLinearisation: the LTV model's
 // (kRealTimeIteration: nmpc_rti); kEstimator = false switches only the
 // offset-free estimator and target correction off (the difference is their cost).
+// kQp: the QP algorithm (qp.solver).
 template <class Controller, bool kPaper,
           control::LtvLinearisation kLinearisation = control::LtvLinearisation::kPrediction,
-          bool kEstimator = !kPaper>
+          bool kEstimator = !kPaper, qp::QpSolverKind kQp = qp::QpSolverKind::kActiveSet>
 void StepBenchmark(benchmark::State& state) {
   control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
+  o.qp.solver = kQp;
   o.ltv.linearisation = kLinearisation;
   o.offset_free = kEstimator;
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
@@ -88,6 +90,15 @@ void StepBenchmark(benchmark::State& state) {
 // BM_FmpcFullStep, BM_LtvFullStep: the full ones (fmpc, ltv).
 void BM_FmpcStep(benchmark::State& state) { StepBenchmark<control::FmpcController, true>(state); }
 void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController, true>(state); }
+// BM_FmpcStepDual, BM_LtvStepDual: the same with qp.solver = dual_active_set.
+void BM_FmpcStepDual(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, true, control::LtvLinearisation::kPrediction, false,
+                qp::QpSolverKind::kDualActiveSet>(state);
+}
+void BM_LtvStepDual(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, control::LtvLinearisation::kPrediction, false,
+                qp::QpSolverKind::kDualActiveSet>(state);
+}
 // BM_NmpcStep: the IPOPT reference (fmpc::nmpc) on the paper's options, solved
 // to tolerance 1e-8 from the shifted previous solution.
 void BM_NmpcStep(benchmark::State& state) { StepBenchmark<nmpc::NmpcController, true>(state); }
@@ -124,6 +135,16 @@ BENCHMARK(BM_FmpcStep)
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvStep)->Args({10, 1})->Args({10, 10})->Args({50, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FmpcStepDual)
+    ->Args({10, 1})
+    ->Args({10, 10})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvStepDual)
+    ->Args({10, 1})
+    ->Args({10, 10})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FmpcFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);

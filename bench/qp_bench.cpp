@@ -22,6 +22,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -375,17 +376,20 @@ void AlglibSequence(benchmark::State& state, const std::string& family, Alglib a
 #endif
 
 const char* SolverName(QpSolverKind kind) {
-  return kind == QpSolverKind::kActiveSet ? "active_set" : "interior_point";
+  return fmpc::ChoiceToName(kind, std::span(QpSettings::kSolverNames));
 }
+
+bool IsActiveSet(QpSolverKind kind) { return kind != QpSolverKind::kInteriorPoint; }
+
+constexpr QpSolverKind kKinds[] = {QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
+                                   QpSolverKind::kDualActiveSet};
 
 [[maybe_unused]] const bool kRegistered = [] {
   for (const std::string family : {"LIPMWALK", "WHLIPBAL"}) {
-    for (const QpSolverKind kind : {QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint}) {
+    for (const QpSolverKind kind : kKinds) {
       for (const Warm warm : {Warm::kPrevious, Warm::kShifted, Warm::kCold, Warm::kNewHessian}) {
-        if (warm == Warm::kShifted && (family != "LIPMWALK" || kind != QpSolverKind::kActiveSet)) {
-          continue;
-        }
-        if (warm == Warm::kNewHessian && kind != QpSolverKind::kActiveSet) continue;
+        if (warm == Warm::kShifted && (family != "LIPMWALK" || !IsActiveSet(kind))) continue;
+        if (warm == Warm::kNewHessian && !IsActiveSet(kind)) continue;
         const std::string suffix = warm == Warm::kCold         ? "_cold"
                                    : warm == Warm::kShifted    ? "_shifted"
                                    : warm == Warm::kNewHessian ? "_new_hessian"
@@ -414,7 +418,7 @@ const char* SolverName(QpSolverKind kind) {
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
   for (const char* name : kMarosMeszaros) {
-    for (const QpSolverKind kind : {QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint}) {
+    for (const QpSolverKind kind : kKinds) {
       benchmark::RegisterBenchmark(("BM_Qp/" + std::string(name) + "/" + SolverName(kind)).c_str(),
                                    QpMarosMeszaros, std::string(name), kind)
           ->Unit(benchmark::kMicrosecond)

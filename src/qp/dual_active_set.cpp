@@ -158,14 +158,25 @@ void Remove(Wset& w, DualState& d, int k) {
   ++d.updates;
 }
 
-// λ* (leading q) of the dual on W: (M_WᵀM_W)λ* = −(b_W + M_Wᵀv), O(nq + q²).
+// λ* (leading q) of the dual on W: (M_WᵀM_W)λ* = −(b_W + M_Wᵀv), O(nq + q²),
+// then one correction from the residual b_W + M_Wᵀ(v + M_W λ*) (Björck's
+// corrected semi-normal equations: the accuracy of a QR of M_W rather than
+// that of the squared condition of M_WᵀM_W), another O(nq + q²). d.u: scratch.
 void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
   const int q = w.q;
+  Eigen::VectorXd& r = d.dir;  // scratch: the residual, then the correction
   d.lam_star.head(q).noalias() = d.m.leftCols(q).transpose() * d.v;
   for (int k = 0; k < q; ++k) {
     d.lam_star(k) = -d.lam_star(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   }
   LdlSolve(d.ut, q, d.lam_star);
+  if (q == 0) return;
+  d.u = d.v;
+  d.u.noalias() += d.m.leftCols(q) * d.lam_star.head(q);
+  r.head(q).noalias() = d.m.leftCols(q).transpose() * d.u;
+  for (int k = 0; k < q; ++k) r(k) = -r(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
+  LdlSolve(d.ut, q, r);
+  d.lam_star.head(q) += r.head(q);
 }
 
 // x = −L⁻ᵀ(v + M_W λ), λ = w.w_u, O(nq + n²/2).
@@ -193,14 +204,32 @@ int Blocking(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir, do
   return block;
 }
 
+// Append after NewPivot, and λ* of the enlarged W from the quantities of the
+// addition rather than a new solve: the dual gradient is 0 on the old rows of
+// W (λ = λ* there, or moved along a null direction since) and the slack s < 0
+// on the new one, so δλ_new = −s/pivot > 0 and δλ_W = δλ_new·dir (dir of
+// NewPivot), O(q). A fresh solve would lose the sign of δλ_new to round-off
+// when the pivot is small (a nearly dependent row: seen as add/drop cycling).
+void AppendWithStar(Wset& w, DualState& d, int row, int side, double lambda, double pivot,
+                    double slack) {
+  const int q = w.q;
+  const double step = -slack / pivot;
+  d.lam_star.head(q) = w.w_u.head(q) + step * d.dir.head(q);
+  d.lam_star(q) = lambda + step;
+  Append(w, d, row, side, lambda, pivot);
+}
+
 // Adds (row, side), violated at x = ws.gi.x. When m is dependent on M_W the
 // pivot is zero: λ moves along dir = (−(M_WᵀM_W)⁻¹M_Wᵀm, 1), which leaves x
 // unchanged (M_W dir_W + m = 0) and lowers the dual by −slack per unit, until
 // an inequality of W blocks and leaves; with no blocking row the dual is
 // unbounded and (side, s_k·dir_k) is a Farkas certificate (checked). Rows
 // dependent and within round-off of their bound are skipped (marked
-// redundant), as in the GI method. dy (m): the certificate.
-InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iterations) {
+// redundant), as in the GI method. dy (m): the certificate. appended: the row
+// entered W (then d.lam_star holds λ* of the new W, AppendWithStar).
+InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iterations,
+                   bool& appended) {
+  appended = false;
   const ProblemData& p = ws.problem;
   const QpSettings& s = ws.settings;
   Wset& w = ws.active_set;
@@ -212,12 +241,13 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
     const int q = w.q;
     double outside = 0.0;
     const double pivot = NewPivot(d, q, outside);
-    if (q < p.n() && outside > kSingularTol * norm2 && pivot > 0.0) {
-      Append(w, d, row, side, lambda, pivot);
-      return InnerResult::kOptimal;
-    }
     const double bound = BoundOf(p, row, side);
     const double a_x = ws.gi.ax(row), slack = Slack(bound, a_x, side);
+    if (q < p.n() && outside > kSingularTol * norm2 && pivot > 0.0) {
+      AppendWithStar(w, d, row, side, lambda, pivot, slack);
+      appended = true;
+      return InnerResult::kOptimal;
+    }
     const double primal_tol = s.eps_abs + s.eps_rel * ws.gi.ax.lpNorm<Eigen::Infinity>();
     if ((IsEquality(p, row) && std::abs(slack) <= ViolationTol(s, a_x, bound)) ||
         std::abs(slack) <= kViolationFraction * primal_tol) {
@@ -236,7 +266,8 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
         return InnerResult::kInfeasible;
       }
       if (q >= p.n() || !(pivot > 0.0)) return InnerResult::kNumerical;
-      Append(w, d, row, side, lambda, pivot);  // not certified: nearly dependent
+      AppendWithStar(w, d, row, side, lambda, pivot, slack);  // not certified: nearly dependent
+      appended = true;
       return InnerResult::kOptimal;
     }
     if (iterations >= s.max_iterations) return InnerResult::kMaxIterations;
@@ -337,11 +368,11 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
     if (!IsEquality(p, w.w_row[k])) w.w_u(k) = std::max(w.w_u(k), 0.0);
   }
   bool check_poor = discard_if_poor && w.q > 0;
-  bool refined = false;  // λ* holds a refined value (RefineLambdaStar)
-  int refinements = 0;   // since the last addition
+  bool star_known = false;  // d.lam_star is already λ* (refinement, or an addition)
+  int refinements = 0;      // since the last addition
   for (;;) {
-    if (!refined) LambdaStar(w, p, d);
-    refined = false;
+    if (!star_known) LambdaStar(w, p, d);
+    star_known = false;
     if (!d.lam_star.head(w.q).allFinite()) return InnerResult::kNumerical;
     if (check_poor) {
       check_poor = false;
@@ -376,25 +407,23 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
     if (!v.x.allFinite()) return InnerResult::kNumerical;
     int side = 0;
     int row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
-    bool restart = false;  // a refinement step leaves the dual-feasible set
+    // Refinement of round-off only: a step that would leave the dual-feasible
+    // set is beyond the accuracy of the factor and is not taken (the KKT
+    // test of the caller decides).
     while (row < 0 && refinements < kMaxRefinements &&
-           RefinementStep(w, p, ws.settings, d, v.x, v.ax)) {
+           RefinementStep(w, p, ws.settings, d, v.x, v.ax) && StaysDualFeasible(w, p, d.dir)) {
       ++refinements;
-      if (!StaysDualFeasible(w, p, d.dir)) {
-        d.lam_star.head(w.q) = w.w_u.head(w.q) + d.dir.head(w.q);
-        restart = refined = true;
-        break;
-      }
       w.w_u.head(w.q) += d.dir.head(w.q);
       d.u.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
       BackSolveTransposed(ws.factor, d.u);
       v.x -= d.u;
       row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
     }
-    if (restart) continue;
     if (row < 0) return InnerResult::kOptimal;
-    const InnerResult res = AddRow(ws, row, side, dy, iterations);
+    bool appended = false;
+    const InnerResult res = AddRow(ws, row, side, dy, iterations, appended);
     if (res != InnerResult::kOptimal) return res;
+    star_known = appended;  // λ* of the new W is known
     refinements = 0;
     ++iterations;
   }
