@@ -18,7 +18,7 @@ def check(cond, what):
         failures.append(what)
 
 
-for solver in ("active_set", "interior_point"):
+for solver in ("active_set", "interior_point", "dual_active_set"):
     run = subprocess.run([fmpc, "qp", hs21, "--solver", solver, "--json"],
                          capture_output=True, text=True)
     check(run.returncode == 0, f"{solver} --json exit {run.returncode}: {run.stderr}")
