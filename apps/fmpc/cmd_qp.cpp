@@ -25,7 +25,8 @@ qp::QpSolverKind ParseSolver(std::string name) {
   for (const auto& [key, kind] : qp::QpSettings::kSolverNames) {
     if (name == key) return kind;
   }
-  ThrowInputError({"", 0, "--solver"}, "active_set, interior_point or dual_active_set", Quoted(name));
+  ThrowInputError({"", 0, "--solver"}, "active_set, interior_point or dual_active_set",
+                  Quoted(name));
 }
 
 int Execute(const QpArgs& args) {

@@ -295,7 +295,9 @@ bool RefinementStep(const Wset& w, const ProblemData& p, const QpSettings& s, Du
   const double comp_tol = kRefineFraction * (s.eps_abs + s.eps_rel * scale);
   bool needed = false;
   for (int k = 0; k < w.q; ++k) {
-    const int row = w.w_row[k], side = w.w_side[k];
+    const int row = w.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+    const int side = w.w_side[k];
     const double bound = BoundOf(p, row, side);
     const double slack = Slack(bound, ax(row), side);
     d.dir(k) = -slack;
