@@ -1,6 +1,7 @@
 #include "fmpc/control/horizon.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -38,6 +39,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       gd_(5 * hp_, 3),
       phi_(5 * hp_, 5),
       gamma_(5 * hp_, 3 * hc_),
+      gamma_t_(3 * hc_, 5 * hp_),
       dstack_(5 * hp_),
       free_(5 * hp_),
       tracked_t_(3 * hc_, 3 * hp_),
@@ -87,6 +89,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   ClearConstraints();
   phi_.setZero();
   gamma_.setZero();
+  gamma_t_.setZero();
   tracked_t_.setZero();
   tracked_gamma_.setZero();
   weighted_gamma_.setZero();
@@ -183,15 +186,18 @@ void Horizon::CondenseLag() {
 }
 
 void Horizon::GatherTracked() {
-  // S: row 3i + k = the tracked row t_k of Γ_{i+1}; and Sᵀ.
+  // Γᵀ by stage (its causal part; the rest stays zero), then S: row 3i + k =
+  // the tracked row t_k of Γ_{i+1}, and Sᵀ from the columns of Γᵀ.
   const int nu = 3 * hc_;
   for (int i = 0; i < hp_; ++i) {
+    const int used = 3 * (Block(i) + 1);
+    gamma_t_.block(0, 5 * i, used, 5) = gamma_.block(5 * i, 0, 5, used).transpose();
     for (int k = 0; k < 3; ++k) {
-      tracked_gamma_.row(3 * i + k) =
-          gamma_.row(5 * i + tracked_[static_cast<std::size_t>(k)]).head(nu);
+      const int t = 5 * i + tracked_[static_cast<std::size_t>(k)];
+      tracked_gamma_.row(3 * i + k) = gamma_.row(t).head(nu);
+      tracked_t_.col(3 * i + k) = gamma_t_.col(t);
     }
   }
-  tracked_t_ = tracked_gamma_.transpose();
 }
 
 void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
@@ -255,6 +261,7 @@ void Horizon::ClearConstraints() {
   // that a pair set again with the same row a keeps its C row unchanged.
   l_.setConstant(-kInf);
   u_.setConstant(kInf);
+  rows_finite_ = true;
   const int families = layout_.families;
   l_.segment(2 * families * hp_, families).setZero();
   std::fill(pair_set_.begin(), pair_set_.end(), std::uint8_t{0});
@@ -310,10 +317,19 @@ void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double
   const int row = 2 * pair;
   const int srow = 5 * (i - 1);
   if (all_rows_changed_ || pair_live_[p] == 0 || pair_a_[p] != a) {
-    // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there).
+    // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there):
+    // the row is a Γ_i over those columns, from the contiguous columns of Γ_iᵀ.
     const int used = 3 * (Block(i - 1) + 1);
-    ct_.col(row).head(used).transpose().noalias() = a * gamma_.middleRows<5>(srow).leftCols(used);
-    ct_.col(row + 1).head(used) = ct_.col(row).head(used);
+    const auto g = gamma_t_.middleCols<5>(srow).topRows(used);
+    auto upper = ct_.col(row).head(used);
+    // Each entry sums the five products in the order of Eigen's (SSE2)
+    // five-term dot product, (p0 + p2) + (p1 + p3) + p4, which this row was
+    // computed with before: C is the same bit for bit.
+    upper = ((g.col(0) * a(0) + g.col(2) * a(2)) + (g.col(1) * a(1) + g.col(3) * a(3))) +
+            g.col(4) * a(4);
+    ct_.col(row + 1).head(used) = upper;
+    // A finite sum has finite terms; an overflowing one is checked term by term.
+    if (!std::isfinite(upper.sum()) && !upper.allFinite()) rows_finite_ = false;
     pair_a_[p] = a;
     pair_live_[p] = 1;
     MarkChanged(row);
@@ -334,6 +350,7 @@ void Horizon::SetRateRow(int k, int j, const Eigen::RowVector3d& w,
     ct_.block<3, 1>(3 * j, r) = w.transpose();
     if (j > 0) ct_.block<3, 1>(3 * (j - 1), r) = -w_prev.transpose();
   }
+  if (!w.allFinite() || !w_prev.allFinite()) rows_finite_ = false;
   rate_block_[static_cast<std::size_t>(k)] = j;
   MarkChanged(row);
   MarkChanged(row + 1);
@@ -346,6 +363,7 @@ void Horizon::SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, 
   const int row = InputRow(k);
   ClearInputBlocks(row, input_block_, k, 1);
   ct_.block<3, 1>(3 * j, row) = w.transpose();
+  if (!w.allFinite()) rows_finite_ = false;
   input_block_[static_cast<std::size_t>(k)] = j;
   MarkChanged(row);
   l_(row) = lo;

@@ -466,18 +466,16 @@ bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
   Horizon& h = data.horizon;
   h.FinishConstraints();
   // Only the changed rows (the FMPC: those that depend on the state or the
-  // reference; all of them after a new model). Each row is a contiguous
-  // column of Cᵀ, checked before any is sent: SetConstraintRow does not
-  // throw, and a non-finite row leaves the solver unchanged.
-  const Eigen::MatrixXd& ct = h.CT();
-  bool ok = true;
-  if (h.AllRowsChanged()) {
-    ok = ct.allFinite();
-    for (int row = 0; ok && row < ct.cols(); ++row) data.qp.SetConstraintRow(row, ct.col(row));
-  } else {
-    for (int row : h.ChangedRows()) ok = ok && ct.col(row).allFinite();
-    for (int row : h.ChangedRows()) {
-      if (ok) data.qp.SetConstraintRow(row, ct.col(row));
+  // reference; all of them after a new model), each a contiguous column of
+  // Cᵀ. The Horizon checked every row it wrote: a non-finite one sends
+  // nothing and leaves the solver unchanged (SetConstraintRow does not throw).
+  const bool ok = h.RowsFinite();
+  if (ok) {
+    const Eigen::MatrixXd& ct = h.CT();
+    if (h.AllRowsChanged()) {
+      for (int row = 0; row < ct.cols(); ++row) data.qp.SetConstraintRow(row, ct.col(row));
+    } else {
+      for (int row : h.ChangedRows()) data.qp.SetConstraintRow(row, ct.col(row));
     }
   }
   h.AcknowledgeRows(ok);

@@ -169,6 +169,11 @@ class Horizon {
   /// on the same Γ keeps its row; every Condense() changes all rows.
   std::span<const int> ChangedRows() const { return changed_rows_; }
   bool AllRowsChanged() const { return all_rows_changed_; }
+  /// Whether every C row set since ClearConstraints is finite. The rows not
+  /// set since then are zero or the constant slack rows, or were set with
+  /// the same a on the same Γ before (finite if the consumer took them), so
+  /// after FinishConstraints a true here means the changed rows are finite.
+  bool RowsFinite() const { return rows_finite_; }
   /// The consumer of C has taken the changes (sent = true) or has not
   /// (false: the next step reports every row changed).
   void AcknowledgeRows(bool sent);
@@ -226,6 +231,7 @@ class Horizon {
       gd_;                  // 5Hp × 3: on a constant input offset d added to every applied input
   Eigen::MatrixXd phi_;     // 5Hp × 5
   Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
+  Eigen::MatrixXd gamma_t_;  // 3Hc × 5Hp: Γᵀ, column 5(i−1) + k = row k of Γ_i (causal part)
   Eigen::VectorXd dstack_;  // 5Hp
   Eigen::VectorXd free_;    // 5Hp: Φ x0 + D
   Eigen::MatrixXd tracked_t_;  // Sᵀ: 3Hc × 3Hp (the gradient's product)
@@ -243,6 +249,7 @@ class Horizon {
   std::vector<std::uint8_t> row_changed_;      // row is in changed_rows_
   std::vector<int> changed_rows_;
   bool all_rows_changed_ = true;
+  bool rows_finite_ = true;  // RowsFinite()
 };
 
 }  // namespace fmpc::control
