@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "fmpc/common/demand.hpp"
 #include "fmpc/common/error.hpp"
@@ -12,6 +13,35 @@ namespace fmpc::control {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Eigen 3.4's matrix-vector product (GeneralMatrixVector.h) sums every entry
+// of y = M x over panels of kGemvPanel columns, left to right, when M has at
+// least kGemvPanelFrom columns (in one pass over all of them otherwise).
+constexpr int kGemvPanelFrom = 128;
+constexpr int kGemvPanel = 16;
+
+// y = M x for a matrix M whose non-zeros in columns j0 .. j1−1 all lie in
+// rows rows(j0, j1) = {first, end}: the dense product restricted to those
+// rows, panel by panel, so that every entry is summed as the dense product
+// sums it (the rows left out would add an exact zero). Below kGemvPanelFrom
+// columns, the dense product itself.
+template <class Rows>
+void BandedProduct(const Eigen::MatrixXd& m, const Eigen::Ref<const Eigen::VectorXd>& x,
+                   Eigen::Ref<Eigen::VectorXd> y, Rows rows) {
+  const auto cols = static_cast<int>(m.cols());
+  if (cols < kGemvPanelFrom) {
+    y.noalias() = m * x;
+    return;
+  }
+  y.setZero();
+  for (int j0 = 0; j0 < cols; j0 += kGemvPanel) {
+    const int width = std::min(kGemvPanel, cols - j0);
+    const auto [first, end] = rows(j0, j0 + width);
+    if (end <= first) continue;
+    y.segment(first, end - first).noalias() +=
+        m.block(first, j0, end - first, width) * x.segment(j0, width);
+  }
+}
 }  // namespace
 
 void HorizonOptions::Validate() const {
@@ -242,7 +272,10 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
     }
   }
   auto gu = g_.head(nu);
-  gu.noalias() = tracked_t_ * tracked_free_;  // column by column, in the order of the stages
+  // Sᵀ's column 3i + k (stage i) is zero below row 3(b(i) + 1).
+  BandedProduct(tracked_t_, tracked_free_, gu, [this, nu](int, int j1) {
+    return std::pair{0, std::min(nu, 3 * (Block((j1 - 1) / 3) + 1))};
+  });
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
@@ -398,7 +431,10 @@ void Horizon::Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
   // The stacked states x_1..x_Hp are the first 5 H_p entries of `states`
   // (column-major): one product Γ U + free response.
   Eigen::Map<Eigen::VectorXd> stacked(states.data(), 5 * hp_);
-  stacked.noalias() = gamma_ * z.head(3 * hc_);
+  // Γ's column j (block j/3) is zero above stage j/3 (row 5·(j/3)).
+  BandedProduct(gamma_, z.head(3 * hc_), stacked, [this](int j0, int) {
+    return std::pair{5 * (j0 / 3), 5 * hp_};
+  });
   stacked += free_;
 }
 
