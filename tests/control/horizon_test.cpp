@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "fmpc/common/error.hpp"
@@ -291,6 +293,59 @@ TEST(Horizon, ChangedRowsCoverEveryChangeOfC) {
   }
   Build(p, h);  // a new model (Condense): every row again
   EXPECT_TRUE(h.AllRowsChanged());
+}
+
+// Predict runs over Γ's non-zero rows only (panel by panel once H_c >= 43):
+// it must equal the dense product Γ U + free response bit for bit, and the
+// condensed QP must still be the MPC problem, at sizes on both sides.
+TEST(Horizon, CausalProductsEqualTheDenseOnes) {
+  for (const auto& [hp, hc] : {std::pair{50, 50}, std::pair{60, 45}, std::pair{12, 5}}) {
+    std::srand(hp + hc);
+    const Problem p(hp, hc);
+    Horizon h(p.options, p.tracked, HorizonLayout{.families = 2});
+    Build(p, h);
+    const Eigen::VectorXd z = Eigen::VectorXd::Random(h.num_variables());
+    Eigen::Matrix<double, 5, Eigen::Dynamic> states(5, hp);
+    fmpc::testing::HeapCounter counter;
+    h.BuildGradient(p.x0, p.u_ref, p.q, p.r, p.rho);
+    h.Predict(z, states);
+    EXPECT_EQ(counter.count(), 0u);
+    const Eigen::VectorXd dense = h.Gamma() * z.head(3 * hc) + h.FreeResponse();
+    EXPECT_EQ(Eigen::Map<const Eigen::VectorXd>(states.data(), 5 * hp), dense) << hp << "/" << hc;
+    // The gradient: J(z) − J(0) = ½ zᵀHz + gᵀz.
+    const double quad = 0.5 * z.dot(h.H() * z) + h.g().dot(z);
+    EXPECT_NEAR(p.Cost(z) - p.Cost(Eigen::VectorXd::Zero(h.num_variables())), quad,
+                1e-9 * (1 + std::abs(quad)));
+  }
+}
+
+// RowsFinite reports a non-finite C row, NaN or overflowing, until the next
+// ClearConstraints.
+TEST(Horizon, RowsFiniteReportsANonFiniteRow) {
+  std::srand(5);
+  const Problem p(6, 6);
+  Horizon h(p.options, p.tracked, HorizonLayout{.families = 2, .input_rows = 1});
+  Build(p, h);
+  const double big = std::numeric_limits<double>::max();
+  const RowVector5d ok = RowVector5d::Random();
+  const std::vector<RowVector5d> bad = {RowVector5d::Constant(std::nan("")),
+                                        RowVector5d::Constant(big)};  // a·Γ overflows
+  for (const RowVector5d& a : bad) {
+    h.ClearConstraints();
+    h.SetConstraint(0, 3, ok, 0.0, -1.0, 1.0);
+    EXPECT_TRUE(h.RowsFinite());
+    h.SetConstraint(1, 4, a, 0.0, -1.0, 1.0);
+    h.FinishConstraints();
+    EXPECT_FALSE(h.RowsFinite());
+    EXPECT_FALSE(h.C().allFinite());
+    h.AcknowledgeRows(false);
+  }
+  h.ClearConstraints();
+  h.SetConstraint(1, 4, RowVector5d::Constant(1e300), 0.0, -1.0, 1.0);  // large, finite
+  h.FinishConstraints();
+  EXPECT_EQ(h.RowsFinite(), h.C().allFinite());
+  h.SetInputRow(0, 2, Eigen::RowVector3d::Constant(std::nan("")), -1.0, 1.0);
+  EXPECT_FALSE(h.RowsFinite());
 }
 
 TEST(Horizon, StepsUseNoHeap) {

@@ -228,12 +228,12 @@ class Horizon {
   Eigen::Matrix<double, Eigen::Dynamic, 3>
       psi_;  // 5Hp × 3: the states' dependence on the initial lag state a_0
   Eigen::Matrix<double, Eigen::Dynamic, 3>
-      gd_;                  // 5Hp × 3: on a constant input offset d added to every applied input
-  Eigen::MatrixXd phi_;     // 5Hp × 5
-  Eigen::MatrixXd gamma_;   // 5Hp × 3Hc
+      gd_;                   // 5Hp × 3: on a constant input offset d added to every applied input
+  Eigen::MatrixXd phi_;      // 5Hp × 5
+  Eigen::MatrixXd gamma_;    // 5Hp × 3Hc
   Eigen::MatrixXd gamma_t_;  // 3Hc × 5Hp: Γᵀ, column 5(i−1) + k = row k of Γ_i (causal part)
-  Eigen::VectorXd dstack_;  // 5Hp
-  Eigen::VectorXd free_;    // 5Hp: Φ x0 + D
+  Eigen::VectorXd dstack_;   // 5Hp
+  Eigen::VectorXd free_;     // 5Hp: Φ x0 + D
   Eigen::MatrixXd tracked_t_;  // Sᵀ: 3Hc × 3Hp (the gradient's product)
   // S: 3Hp × 3Hc, the tracked rows of Γ (row 3i + k: t_k of Γ_{i+1}); diag(q) S; diag(q) f.
   Eigen::MatrixXd tracked_gamma_, weighted_gamma_;
