@@ -411,10 +411,12 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
   const geometry::Corridor& corridor = model_.reference.path().corridor();
   const double half_width = model_.capability.half_width;
   data.horizon.ClearConstraints();
-  for (int f = 0; f < static_cast<int>(model_.families.size()); ++f) {
-    const Family family = model_.families[static_cast<std::size_t>(f)];
-    for (int i = 1; i <= data.horizon.hp(); ++i) {
-      const model::ReferencePoint& ref = data.refs[static_cast<std::size_t>(i)];
+  // Step by step, every family at a step in turn: their rows a·Γ_i read the
+  // same Γ_i, which the second one then finds in cache.
+  for (int i = 1; i <= data.horizon.hp(); ++i) {
+    const model::ReferencePoint& ref = data.refs[static_cast<std::size_t>(i)];
+    for (int f = 0; f < static_cast<int>(model_.families.size()); ++f) {
+      const Family family = model_.families[static_cast<std::size_t>(f)];
       StateRow row;
       double limit = 0.0;
       switch (family) {
