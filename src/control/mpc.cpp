@@ -470,14 +470,16 @@ bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
   // Only the changed rows (the FMPC: those that depend on the state or the
   // reference; all of them after a new model), each a contiguous column of
   // Cᵀ. The Horizon checked every row it wrote: a non-finite one sends
-  // nothing and leaves the solver unchanged (SetConstraintRow does not throw).
-  const bool ok = h.RowsFinite();
+  // nothing and leaves the solver unchanged. (UpdateConstraintRow checks
+  // again; were it to refuse a row, the next step sends every row.)
+  bool ok = h.RowsFinite();
   if (ok) {
     const Eigen::MatrixXd& ct = h.CT();
+    auto send = [&](int row) { ok = data.qp.UpdateConstraintRow(row, ct.col(row)) && ok; };
     if (h.AllRowsChanged()) {
-      for (int row = 0; row < ct.cols(); ++row) data.qp.SetConstraintRow(row, ct.col(row));
+      for (int row = 0; row < ct.cols(); ++row) send(row);
     } else {
-      for (int row : h.ChangedRows()) data.qp.SetConstraintRow(row, ct.col(row));
+      for (int row : h.ChangedRows()) send(row);
     }
   }
   h.AcknowledgeRows(ok);
