@@ -216,16 +216,16 @@ void Horizon::CondenseLag() {
 }
 
 void Horizon::GatherTracked() {
-  // Γᵀ by stage (its causal part; the rest stays zero), then S: row 3i + k =
-  // the tracked row t_k of Γ_{i+1}, and Sᵀ from the columns of Γᵀ.
-  const int nu = 3 * hc_;
+  // Γᵀ by stage, then S: row 3i + k = the tracked row t_k of Γ_{i+1}, and
+  // Sᵀ from the columns of Γᵀ; all three over the causal part only (the
+  // rest is zero, since construction).
   for (int i = 0; i < hp_; ++i) {
     const int used = 3 * (Block(i) + 1);
     gamma_t_.block(0, 5 * i, used, 5) = gamma_.block(5 * i, 0, 5, used).transpose();
     for (int k = 0; k < 3; ++k) {
       const int t = 5 * i + tracked_[static_cast<std::size_t>(k)];
-      tracked_gamma_.row(3 * i + k) = gamma_.row(t).head(nu);
-      tracked_t_.col(3 * i + k) = gamma_t_.col(t);
+      tracked_gamma_.row(3 * i + k).head(used) = gamma_t_.col(t).head(used).transpose();
+      tracked_t_.col(3 * i + k).head(used) = gamma_t_.col(t).head(used);
     }
   }
 }
