@@ -1,8 +1,10 @@
 #include "fmpc/control/horizon.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "fmpc/common/demand.hpp"
 #include "fmpc/common/error.hpp"
@@ -11,6 +13,35 @@ namespace fmpc::control {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Eigen 3.4's matrix-vector product (GeneralMatrixVector.h) sums every entry
+// of y = M x over panels of kGemvPanel columns, left to right, when M has at
+// least kGemvPanelFrom columns (in one pass over all of them otherwise).
+constexpr int kGemvPanelFrom = 128;
+constexpr int kGemvPanel = 16;
+
+// y = M x for a matrix M whose non-zeros in columns j0 .. j1−1 all lie in
+// rows rows(j0, j1) = {first, end}: the dense product restricted to those
+// rows, panel by panel, so that every entry is summed as the dense product
+// sums it (the rows left out would add an exact zero). Below kGemvPanelFrom
+// columns, the dense product itself.
+template <class Rows>
+void BandedProduct(const Eigen::MatrixXd& m, const Eigen::Ref<const Eigen::VectorXd>& x,
+                   Eigen::Ref<Eigen::VectorXd> y, Rows rows) {
+  const auto cols = static_cast<int>(m.cols());
+  if (cols < kGemvPanelFrom) {
+    y.noalias() = m * x;
+    return;
+  }
+  y.setZero();
+  for (int j0 = 0; j0 < cols; j0 += kGemvPanel) {
+    const int width = std::min(kGemvPanel, cols - j0);
+    const auto [first, end] = rows(j0, j0 + width);
+    if (end <= first) continue;
+    y.segment(first, end - first).noalias() +=
+        m.block(first, j0, end - first, width) * x.segment(j0, width);
+  }
+}
 }  // namespace
 
 void HorizonOptions::Validate() const {
@@ -38,6 +69,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       gd_(5 * hp_, 3),
       phi_(5 * hp_, 5),
       gamma_(5 * hp_, 3 * hc_),
+      gamma_t_(3 * hc_, 5 * hp_),
       dstack_(5 * hp_),
       free_(5 * hp_),
       tracked_t_(3 * hc_, 3 * hp_),
@@ -87,6 +119,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   ClearConstraints();
   phi_.setZero();
   gamma_.setZero();
+  gamma_t_.setZero();
   tracked_t_.setZero();
   tracked_gamma_.setZero();
   weighted_gamma_.setZero();
@@ -183,15 +216,18 @@ void Horizon::CondenseLag() {
 }
 
 void Horizon::GatherTracked() {
-  // S: row 3i + k = the tracked row t_k of Γ_{i+1}; and Sᵀ.
-  const int nu = 3 * hc_;
+  // Γᵀ by stage, then S: row 3i + k = the tracked row t_k of Γ_{i+1}, and
+  // Sᵀ from the columns of Γᵀ; all three over the causal part only (the
+  // rest is zero, since construction).
   for (int i = 0; i < hp_; ++i) {
+    const int used = 3 * (Block(i) + 1);
+    gamma_t_.block(0, 5 * i, used, 5) = gamma_.block(5 * i, 0, 5, used).transpose();
     for (int k = 0; k < 3; ++k) {
-      tracked_gamma_.row(3 * i + k) =
-          gamma_.row(5 * i + tracked_[static_cast<std::size_t>(k)]).head(nu);
+      const int t = 5 * i + tracked_[static_cast<std::size_t>(k)];
+      tracked_gamma_.row(3 * i + k).head(used) = gamma_t_.col(t).head(used).transpose();
+      tracked_t_.col(3 * i + k).head(used) = gamma_t_.col(t).head(used);
     }
   }
-  tracked_t_ = tracked_gamma_.transpose();
 }
 
 void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
@@ -236,7 +272,10 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
     }
   }
   auto gu = g_.head(nu);
-  gu.noalias() = tracked_t_ * tracked_free_;  // column by column, in the order of the stages
+  // Sᵀ's column 3i + k (stage i) is zero below row 3(b(i) + 1).
+  BandedProduct(tracked_t_, tracked_free_, gu, [this, nu](int, int j1) {
+    return std::pair{0, std::min(nu, 3 * (Block((j1 - 1) / 3) + 1))};
+  });
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
@@ -255,6 +294,7 @@ void Horizon::ClearConstraints() {
   // that a pair set again with the same row a keeps its C row unchanged.
   l_.setConstant(-kInf);
   u_.setConstant(kInf);
+  rows_finite_ = true;
   const int families = layout_.families;
   l_.segment(2 * families * hp_, families).setZero();
   std::fill(pair_set_.begin(), pair_set_.end(), std::uint8_t{0});
@@ -310,10 +350,19 @@ void Horizon::SetConstraint(int f, int i, const RowVector5d& a, double b, double
   const int row = 2 * pair;
   const int srow = 5 * (i - 1);
   if (all_rows_changed_ || pair_live_[p] == 0 || pair_a_[p] != a) {
-    // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there).
+    // Γ_i is zero beyond its first b(i) + 1 blocks (so is this C row there):
+    // the row is a Γ_i over those columns, from the contiguous columns of Γ_iᵀ.
     const int used = 3 * (Block(i - 1) + 1);
-    ct_.col(row).head(used).transpose().noalias() = a * gamma_.middleRows<5>(srow).leftCols(used);
-    ct_.col(row + 1).head(used) = ct_.col(row).head(used);
+    const auto g = gamma_t_.middleCols<5>(srow).topRows(used);
+    auto upper = ct_.col(row).head(used);
+    // Each entry sums the five products in the order of Eigen's (SSE2)
+    // five-term dot product, (p0 + p2) + (p1 + p3) + p4, which this row was
+    // computed with before: C is the same bit for bit.
+    upper = ((g.col(0) * a(0) + g.col(2) * a(2)) + (g.col(1) * a(1) + g.col(3) * a(3))) +
+            g.col(4) * a(4);
+    ct_.col(row + 1).head(used) = upper;
+    // A finite sum has finite terms; an overflowing one is checked term by term.
+    if (!std::isfinite(upper.sum()) && !upper.allFinite()) rows_finite_ = false;
     pair_a_[p] = a;
     pair_live_[p] = 1;
     MarkChanged(row);
@@ -334,6 +383,7 @@ void Horizon::SetRateRow(int k, int j, const Eigen::RowVector3d& w,
     ct_.block<3, 1>(3 * j, r) = w.transpose();
     if (j > 0) ct_.block<3, 1>(3 * (j - 1), r) = -w_prev.transpose();
   }
+  if (!w.allFinite() || !w_prev.allFinite()) rows_finite_ = false;
   rate_block_[static_cast<std::size_t>(k)] = j;
   MarkChanged(row);
   MarkChanged(row + 1);
@@ -346,6 +396,7 @@ void Horizon::SetInputRow(int k, int j, const Eigen::RowVector3d& w, double lo, 
   const int row = InputRow(k);
   ClearInputBlocks(row, input_block_, k, 1);
   ct_.block<3, 1>(3 * j, row) = w.transpose();
+  if (!w.allFinite()) rows_finite_ = false;
   input_block_[static_cast<std::size_t>(k)] = j;
   MarkChanged(row);
   l_(row) = lo;
@@ -380,7 +431,10 @@ void Horizon::Predict(const Eigen::Ref<const Eigen::VectorXd>& z,
   // The stacked states x_1..x_Hp are the first 5 H_p entries of `states`
   // (column-major): one product Γ U + free response.
   Eigen::Map<Eigen::VectorXd> stacked(states.data(), 5 * hp_);
-  stacked.noalias() = gamma_ * z.head(3 * hc_);
+  // Γ's column j (block j/3) is zero above stage j/3 (row 5·(j/3)).
+  BandedProduct(gamma_, z.head(3 * hc_), stacked, [this](int j0, int) {
+    return std::pair{5 * (j0 / 3), 5 * hp_};
+  });
   stacked += free_;
 }
 

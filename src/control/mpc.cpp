@@ -411,10 +411,12 @@ void Mpc<X, U>::SetConstraintRows(MpcData& data) const noexcept {
   const geometry::Corridor& corridor = model_.reference.path().corridor();
   const double half_width = model_.capability.half_width;
   data.horizon.ClearConstraints();
-  for (int f = 0; f < static_cast<int>(model_.families.size()); ++f) {
-    const Family family = model_.families[static_cast<std::size_t>(f)];
-    for (int i = 1; i <= data.horizon.hp(); ++i) {
-      const model::ReferencePoint& ref = data.refs[static_cast<std::size_t>(i)];
+  // Step by step, every family at a step in turn: their rows a·Γ_i read the
+  // same Γ_i, which the second one then finds in cache.
+  for (int i = 1; i <= data.horizon.hp(); ++i) {
+    const model::ReferencePoint& ref = data.refs[static_cast<std::size_t>(i)];
+    for (int f = 0; f < static_cast<int>(model_.families.size()); ++f) {
+      const Family family = model_.families[static_cast<std::size_t>(f)];
       StateRow row;
       double limit = 0.0;
       switch (family) {
@@ -466,18 +468,18 @@ bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
   Horizon& h = data.horizon;
   h.FinishConstraints();
   // Only the changed rows (the FMPC: those that depend on the state or the
-  // reference; all of them after a new model). Each row is a contiguous
-  // column of Cᵀ, checked before any is sent: SetConstraintRow does not
-  // throw, and a non-finite row leaves the solver unchanged.
-  const Eigen::MatrixXd& ct = h.CT();
-  bool ok = true;
-  if (h.AllRowsChanged()) {
-    ok = ct.allFinite();
-    for (int row = 0; ok && row < ct.cols(); ++row) data.qp.SetConstraintRow(row, ct.col(row));
-  } else {
-    for (int row : h.ChangedRows()) ok = ok && ct.col(row).allFinite();
-    for (int row : h.ChangedRows()) {
-      if (ok) data.qp.SetConstraintRow(row, ct.col(row));
+  // reference; all of them after a new model), each a contiguous column of
+  // Cᵀ. The Horizon checked every row it wrote: a non-finite one sends
+  // nothing and leaves the solver unchanged. (UpdateConstraintRow checks
+  // again; were it to refuse a row, the next step sends every row.)
+  bool ok = h.RowsFinite();
+  if (ok) {
+    const Eigen::MatrixXd& ct = h.CT();
+    auto send = [&](int row) { ok = data.qp.UpdateConstraintRow(row, ct.col(row)) && ok; };
+    if (h.AllRowsChanged()) {
+      for (int row = 0; row < ct.cols(); ++row) send(row);
+    } else {
+      for (int row : h.ChangedRows()) send(row);
     }
   }
   h.AcknowledgeRows(ok);
