@@ -55,12 +55,15 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
 // with the C-class vehicle's capability. kLinearisation: the LTV model's
 // (kRealTimeIteration: nmpc_rti); kEstimator = false switches only the
 // offset-free estimator and target correction off (the difference is their cost).
+// kFactor: controller.hessian_factor (the *Dense / *Riccati variants force one).
 template <class Controller, bool kPaper,
           control::LtvLinearisation kLinearisation = control::LtvLinearisation::kPrediction,
-          bool kEstimator = !kPaper>
+          bool kEstimator = !kPaper,
+          control::HessianFactorization kFactor = control::HessianFactorization::kAuto>
 void StepBenchmark(benchmark::State& state) {
   control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
   o.ltv.linearisation = kLinearisation;
+  o.hessian_factor = kFactor;
   o.offset_free = kEstimator;
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
@@ -134,6 +137,38 @@ BENCHMARK(BM_NmpcRtiStep)
     ->Args({10, 10})
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
+// The condensed Hessian's factorisation forced (docs/qp.md §3.1): the
+// crossover of `controller.hessian_factor: auto` at H_c = H_p.
+constexpr auto kDense = control::HessianFactorization::kDense;
+constexpr auto kRiccati = control::HessianFactorization::kRiccati;
+constexpr auto kRti = control::LtvLinearisation::kRealTimeIteration;
+constexpr auto kPrediction = control::LtvLinearisation::kPrediction;
+void BM_LtvStepDense(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kPrediction, false, kDense>(state);
+}
+void BM_LtvStepRiccati(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kPrediction, false, kRiccati>(state);
+}
+void BM_FmpcStepDense(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, true, kPrediction, false, kDense>(state);
+}
+void BM_NmpcRtiStepDense(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kRti, false, kDense>(state);
+}
+BENCHMARK(BM_LtvStepDense)
+    ->Args({10, 10})
+    ->Args({20, 20})
+    ->Args({30, 30})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvStepRiccati)
+    ->Args({10, 10})
+    ->Args({20, 20})
+    ->Args({30, 30})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FmpcStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcRtiStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcRtiFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 
 // The FMPC's continuous flat feedforward at the allocation rate (projection +

@@ -1,5 +1,6 @@
 #include "fmpc/control/horizon.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cstdint>
 #include <limits>
@@ -56,6 +57,13 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       rate_block_(static_cast<std::size_t>(layout.rate_rows), -1),
       input_block_(static_cast<std::size_t>(layout.input_rows), -1),
       row_changed_(static_cast<std::size_t>(num_rows()), 0) {
+  if (hc_ == hp_) {  // the stage-wise factor's storage (BuildHessianFactored)
+    factor_.setZero(3 * hc_, 3 * hc_);
+    inverse_factor_.setZero(3 * hc_, 3 * hc_);
+    closed_loop_.setZero(5, 3 * hc_);
+    closed_loop_next_.setZero(5, 3 * hc_);
+    stage_.resize(static_cast<std::size_t>(hp_));
+  }
   CheckOptions(options);  // ranges and Validate(), as for a file
   FMPC_DEMAND(layout.families >= 0 && layout.rate_rows >= 0 && layout.input_rows >= 0);
   for (int t : tracked_) FMPC_DEMAND(t >= 0 && t < 5);
@@ -216,6 +224,104 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
   for (int c = 1; c < nu; ++c) huu.col(c).head(c) = huu.row(c).head(c).transpose();
   for (int j = 0; j < hc_; ++j) {
     for (int k = 0; k < 3; ++k) huu(3 * j + k, 3 * j + k) += block_count_(j) * r(k);
+  }
+}
+
+namespace {
+
+// U upper triangular with U Uᵀ = m (m symmetric positive definite): the
+// Cholesky factor of the reversed matrix, reversed (E m E = L Lᵀ, U = E L E).
+Eigen::Matrix3d UpperCholesky(const Eigen::Matrix3d& m) {
+  const Eigen::Matrix3d reversed = m.reverse();
+  const Eigen::Matrix3d lower = reversed.llt().matrixL();
+  return lower.reverse();
+}
+
+}  // namespace
+
+void Horizon::BuildHessianFactored(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  FMPC_DEMAND(StageWise());
+  RiccatiBackward(q, r);
+  StageWiseHessian(r);
+  StageWiseFactor();
+  StageWiseInverseFactor();
+}
+
+void Horizon::RiccatiBackward(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  // x_{k+1} = A_k x_k + B_k u_k (k = 0..Hp−1) with cost Σ_{k=1..Hp} x_kᵀQx_k +
+  // Σ_k u_kᵀRu_k = Σ_k (u_k + K_k x_k)ᵀRe_k(u_k + K_k x_k) for x_0 = 0.
+  Matrix5d qx = Matrix5d::Zero();
+  for (std::size_t k = 0; k < 3; ++k) qx(tracked_[k], tracked_[k]) += q(static_cast<int>(k));
+  Matrix5d p = qx;  // P_{k+1}: closed-loop cost-to-go (Joseph form, stays PSD)
+  Matrix5d w = qx;  // W_{k+1}: open-loop cost-to-go (H's blocks)
+  for (int i = hp_ - 1; i >= 0; --i) {
+    const auto k = static_cast<std::size_t>(i);
+    const Matrix5d& a = a_[k];
+    const Matrix53d& b = b_[k];
+    RiccatiStage& st = stage_[k];
+    st.bw.noalias() = b.transpose() * w;
+    const Eigen::Matrix<double, 3, 5> bp = b.transpose() * p;
+    Eigen::Matrix3d re = bp * b;
+    re.diagonal() += r;
+    st.u = UpperCholesky(re);
+    st.u_inv_t = st.u.triangularView<Eigen::Upper>().solve(Eigen::Matrix3d::Identity()).transpose();
+    // K = Re⁻¹BᵀPA = U⁻ᵀU⁻¹BᵀPA.
+    st.k.noalias() = st.u_inv_t * (st.u_inv_t.transpose() * (bp * a));
+    st.ku.noalias() = st.k.transpose() * st.u;
+    st.a_cl = a;
+    st.a_cl.noalias() -= b * st.k;
+    if (i == 0) break;  // P_0, W_0 are not needed
+    Matrix5d next = qx;
+    next.noalias() += st.a_cl.transpose() * p * st.a_cl;
+    next.noalias() += st.k.transpose() * r.asDiagonal() * st.k;
+    p = 0.5 * (next + next.transpose());
+    Matrix5d wn = qx;
+    wn.noalias() += a.transpose() * w * a;
+    w = 0.5 * (wn + wn.transpose());
+  }
+}
+
+void Horizon::StageWiseHessian(const Eigen::Vector3d& r) {
+  // Block row i, columns j ≤ i: H_ij = B_iᵀW_{i+1}Γ_{i+1,j} (+R on the
+  // diagonal), Γ_{i+1} = rows 5i.. of Γ; then mirrored.
+  const int nu = 3 * hc_;
+  auto huu = h_.topLeftCorner(nu, nu);
+  for (int i = 0; i < hp_; ++i) {
+    const int used = 3 * (i + 1);
+    huu.block(3 * i, 0, 3, used).noalias() =
+        stage_[static_cast<std::size_t>(i)].bw * gamma_.block(5 * i, 0, 5, used);
+    huu.block<3, 3>(3 * i, 3 * i).diagonal() += r;
+  }
+  for (int c = 1; c < nu; ++c) huu.col(c).head(c) = huu.row(c).head(c).transpose();
+}
+
+void Horizon::StageWiseFactor() {
+  // F = Tᵀ blockdiag(U_k): block column k is [Γ_{k,0..k−1}ᵀ K_kᵀU_k; U_k]
+  // (x_k = rows 5(k−1).. of Γ); zero below the diagonal blocks.
+  for (int k = 0; k < hp_; ++k) {
+    const RiccatiStage& st = stage_[static_cast<std::size_t>(k)];
+    factor_.block<3, 3>(3 * k, 3 * k) = st.u.triangularView<Eigen::Upper>();
+    if (k == 0) continue;
+    factor_.block(0, 3 * k, 3 * k, 3).noalias() =
+        gamma_.block(5 * (k - 1), 0, 5, 3 * k).transpose() * st.ku;
+  }
+}
+
+void Horizon::StageWiseInverseFactor() {
+  // J = T⁻¹ blockdiag(U_k⁻ᵀ): u = J w is u_k = U_k⁻ᵀw_k − K_k x_k with
+  // x_{k+1} = (A_k − B_kK_k) x_k + B_kU_k⁻ᵀw_k, x_0 = 0. Row block k of J is
+  // [−K_k ∂x_k/∂w_{0..k−1}, U_k⁻ᵀ]; zero above the diagonal blocks.
+  for (int k = 0; k < hp_; ++k) {
+    const RiccatiStage& st = stage_[static_cast<std::size_t>(k)];
+    const int used = 3 * k;
+    if (k > 0) {
+      inverse_factor_.block(3 * k, 0, 3, used).noalias() = -st.k * closed_loop_.leftCols(used);
+    }
+    inverse_factor_.block<3, 3>(3 * k, 3 * k) = st.u_inv_t.triangularView<Eigen::Lower>();
+    if (k + 1 == hp_) break;
+    if (k > 0) closed_loop_next_.leftCols(used).noalias() = st.a_cl * closed_loop_.leftCols(used);
+    closed_loop_next_.middleCols<3>(used).noalias() = b_[static_cast<std::size_t>(k)] * st.u_inv_t;
+    closed_loop_.swap(closed_loop_next_);
   }
 }
 

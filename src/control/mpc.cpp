@@ -6,6 +6,7 @@
 #include <numbers>
 #include <type_traits>
 
+#include "fmpc/common/demand.hpp"
 #include "fmpc/common/error.hpp"
 #include "fmpc/control/estimator.hpp"
 #include "fmpc/model/flat_maps.hpp"
@@ -62,7 +63,8 @@ MpcModel MakeModel(std::string name, const ControllerOptions& options, model::Re
       kMaxDisturbance * dist_scale,
       checked.lag_model,
       lag_tau,
-      checked.lag_model ? Eigen::Vector3d((-ts / lag_tau.array()).exp()) : Eigen::Vector3d::Zero()};
+      checked.lag_model ? Eigen::Vector3d((-ts / lag_tau.array()).exp()) : Eigen::Vector3d::Zero(),
+      checked.StageWiseHessian()};
 }
 
 template <class X>
@@ -176,6 +178,40 @@ void LimitOptions::Validate() const {
     ThrowInputError({"", 0, "polygon_sides"}, "an even number of sides",
                     std::to_string(polygon_sides));
   }
+}
+
+void ControllerOptions::Validate() const {
+  const bool applies = horizon.control_steps == horizon.prediction_steps && !lag_model;
+  if (hessian_factor == HessianFactorization::kRiccati && !applies) {
+    ThrowInputError({"", 0, "hessian_factor"},
+                    "auto or dense unless horizon.control_steps = horizon.prediction_steps and "
+                    "lag_model is off (riccati factorises stage by stage)",
+                    "riccati");
+  }
+}
+
+bool ControllerOptions::StageWiseHessian() const noexcept {
+  const int hc = horizon.control_steps;
+  const bool applies = hc == horizon.prediction_steps && !lag_model;
+  switch (hessian_factor) {
+    case HessianFactorization::kDense:
+      return false;
+    case HessianFactorization::kRiccati:
+      return applies;
+    case HessianFactorization::kAuto:
+      break;
+  }
+  return applies && hc >= kStageWiseMinSteps;
+}
+
+bool MpcController::FactorHessian(MpcData& data) const noexcept {
+  Horizon& h = data.horizon;
+  if (model_.stage_wise) {
+    h.BuildHessianFactored(model_.q, model_.r);
+    return data.qp.UpdateHessianFactored(h.H(), h.Factor(), h.InverseFactor());
+  }
+  h.BuildHessian(model_.q, model_.r);
+  return data.qp.UpdateHessian(h.H());  // false (solver unchanged) if not finite/symmetric
 }
 
 ControllerOptions PaperOptions(ControllerOptions options) noexcept {
@@ -685,8 +721,13 @@ FmpcController::FmpcController(const ControllerOptions& options, model::Referenc
   }
   // The prediction model is LTI: condense, build H and factorise it once.
   data_.horizon.SetConstantModel(brunovsky_.A, b0_, brunovsky_.d, b1_);
-  data_.horizon.BuildHessian(model_.q, model_.r);
-  data_.qp.SetHessian(data_.horizon.H());
+  if (model_.stage_wise) {
+    const bool ok = FactorHessian(data_);  // finite: a constant model from checked options
+    FMPC_DEMAND(ok);
+  } else {
+    data_.horizon.BuildHessian(model_.q, model_.r);
+    data_.qp.SetHessian(data_.horizon.H());
+  }
 }
 
 model::FlatState FmpcController::PredictionState(const model::Location& loc) const noexcept {
@@ -875,9 +916,7 @@ bool LtvController::UpdateModel(MpcData& data) const noexcept {
     SetLinearisedModels(data);
   }
   data.horizon.Condense();
-  data.horizon.BuildHessian(model_.q, model_.r);
-  return data.qp.UpdateHessian(
-      data.horizon.H());  // false (solver unchanged) if not finite/symmetric
+  return FactorHessian(data);
 }
 
 void LtvController::SetLinearisedModels(MpcData& data) const noexcept {

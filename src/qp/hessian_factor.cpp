@@ -106,6 +106,7 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
   shift = 0.0;
   nonconvex = false;
   valid = true;
+  upper = false;
   diagonal = IsDiagonal(h);
   auto attempt = [&](double tau) {
     if (diagonal) return TryFactorizeDiagonal(h, tau, sigma, zero_pivot, *this);
@@ -130,9 +131,39 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
   has_prox = e.maxCoeff() > 0.0;
 }
 
+bool HessianFactor::SetUpperFactor(const Eigen::MatrixXd& h,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& f,
+                                   const QpSettings& settings) noexcept {
+  const Eigen::Index n = h.rows(), k = f.rows(), tail = n - k;
+  const double max_diag = n > 0 ? h.diagonal().cwiseAbs().maxCoeff() : 0.0;
+  const double scale = max_diag > 0.0 ? max_diag : 1.0;
+  const double zero_pivot = kPivotTol * scale;
+  if (k == 0 || (f.diagonal().array().square() <= zero_pivot).any()) return false;
+  if (tail > 0 && !h.rightCols(tail).isZero(0.0)) return false;  // h symmetric: the rows too
+  sigma = settings.prox_sigma * scale;
+  shift = 0.0;
+  nonconvex = false;
+  valid = true;
+  diagonal = false;
+  upper = true;
+  lower.topLeftCorner(k, k).triangularView<Eigen::Upper>() = f;
+  lower.topRightCorner(k, tail).setZero();
+  lower.bottomRightCorner(tail, tail).triangularView<Eigen::Upper>().setZero();
+  lower.diagonal().tail(tail).setConstant(std::sqrt(sigma));
+  e.head(k).setZero();
+  e.tail(tail).setConstant(sigma);
+  has_prox = tail > 0;
+  return true;
+}
+
 void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
   if (diagonal) {
     v.array() /= lower.diagonal().array().square();
+    return;
+  }
+  if (upper) {  // (F Fᵀ)⁻¹v = F⁻ᵀ(F⁻¹v)
+    lower.triangularView<Eigen::Upper>().solveInPlace(v);
+    lower.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
     return;
   }
   lower.triangularView<Eigen::Lower>().solveInPlace(v);
@@ -145,10 +176,23 @@ void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
     j.diagonal() = lower.diagonal().cwiseInverse();
     return;
   }
+  const Eigen::Index n = lower.rows();
+  if (upper) {
+    // Column c of J = F⁻ᵀ solves Fᵀx = e_c and is zero above row c: forward
+    // substitution from row c, row k of Fᵀ being column k of F (contiguous).
+    for (Eigen::Index c = 0; c < n; ++c) {
+      auto x = j.col(c);
+      for (Eigen::Index k = c; k < n; ++k) {
+        const double rhs =
+            (k == c ? 1.0 : 0.0) - lower.col(k).segment(c, k - c).dot(x.segment(c, k - c));
+        x(k) = rhs / lower(k, k);
+      }
+    }
+    return;
+  }
   // Column c of L⁻¹ solves L x = e_c and is zero above row c: forward
   // substitution from row c (n³/6 flops in all, a third of a solve against
   // the full identity), then J = (L⁻¹)ᵀ.
-  const Eigen::Index n = lower.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     auto x = j.col(c);
     for (Eigen::Index k = c; k < n; ++k) {

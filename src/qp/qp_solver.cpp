@@ -254,6 +254,33 @@ bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   return true;
 }
 
+bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& F,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& J) noexcept {
+  Workspace& ws = *ws_;
+  const Eigen::Index n = ws.n, k = F.rows(), tail = n - k;
+  FMPC_DEMAND(H.rows() == n && H.cols() == n && F.cols() == k && k <= n && J.rows() == k &&
+              J.cols() == k);
+  if (!H.allFinite() || !F.allFinite() || !J.allFinite()) return false;
+  ws.problem.h.triangularView<Eigen::Lower>() = H;
+  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  internal::ActiveSetState& w = ws.active_set;
+  w.jr_valid = false;
+  if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {
+    ws.factor.Factorize(ws.problem.h, ws.settings);
+    w.j_current = false;
+    return true;
+  }
+  // J = blockdiag(F⁻ᵀ, I/√σ) with Q = I: what EnsureJ would form.
+  w.j.topLeftCorner(k, k) = J;
+  w.j.topRightCorner(k, tail).setZero();
+  w.j.bottomRows(tail).setZero();
+  w.j.bottomRightCorner(tail, tail).diagonal().setConstant(1.0 / std::sqrt(ws.factor.sigma));
+  w.j_current = true;
+  w.updates = 0;
+  return true;
+}
+
 void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   Workspace& ws = *ws_;
   RequireSize("A", A.rows(), A.cols(), ws.m, ws.n);

@@ -30,14 +30,29 @@ struct HessianFactor {
   bool diagonal = false;   ///< H is diagonal: L = diag(lower), O(n) factor and solves
   double sigma = 0.0;      ///< proximal weight used on deficient pivots
   double shift = 0.0;      ///< uniform shift τ (0 unless H was indefinite)
+  /// `lower` holds an UPPER triangular F with F Fᵀ = H + E in its upper
+  /// triangle (SetUpperFactor: a factor given from outside, the MPCs'
+  /// stage-wise one), not L; Solve and InverseTranspose honour it (J = F⁻ᵀ is
+  /// then lower triangular). False after Factorize.
+  bool upper = false;
 
   void Resize(int n);
   /// Factorises h (full symmetric, n×n). Never throws; may allocate only for
   /// n ≳ 1000 (Eigen's blocked kernels, see docs/qp.md §9).
   void Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept;
+  /// Takes F (k×k upper triangular, F Fᵀ = H's leading k×k block) as the
+  /// factor of h (n×n, full symmetric) when h is zero outside that block and
+  /// every pivot F_jj² is above Factorize's zero-pivot threshold: the trailing
+  /// n − k pivots get the proximal weight σ exactly as Factorize gives a zero
+  /// block, E = diag(0, σI). False (factor unchanged) otherwise: then call
+  /// Factorize. No heap use.
+  [[nodiscard]] bool SetUpperFactor(const Eigen::MatrixXd& h,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& f,
+                                    const QpSettings& settings) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
   void Solve(Eigen::VectorXd& v) const noexcept;
-  /// j (n×n) ← L⁻ᵀ (upper triangular) by a triangular solve against I.
+  /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
+  /// triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
 };
 

@@ -293,6 +293,55 @@ TEST(Horizon, ChangedRowsCoverEveryChangeOfC) {
   EXPECT_TRUE(h.AllRowsChanged());
 }
 
+// The stage-wise (Riccati) factor against the dense condensing (itself
+// checked against the direct cost above): BuildHessianFactored's H equals
+// BuildHessian's, F Fᵀ = H, F upper and J lower triangular, Jᵀ H J = I.
+TEST(Horizon, StageWiseFactorReproducesTheCondensedHessian) {
+  for (const int n : {1, 2, 7, 30}) {
+    std::srand(7 * n);
+    const Problem p(n, n);
+    Horizon dense(p.options, p.tracked, HorizonLayout{.families = 2});
+    Horizon staged(p.options, p.tracked, HorizonLayout{.families = 2});
+    Build(p, dense);
+    for (int i = 0; i < n; ++i) staged.SetStepModel(i, p.a[i], p.b[i], p.d[i]);
+    staged.Condense();
+    ASSERT_TRUE(staged.StageWise());
+    staged.BuildHessianFactored(p.q, p.r);
+    const int nu = 3 * n;
+    const Eigen::MatrixXd h = dense.H().topLeftCorner(nu, nu);
+    const double scale = h.norm();
+    EXPECT_LT((staged.H() - dense.H()).norm(), 1e-12 * scale) << n;
+    EXPECT_EQ(staged.H(), staged.H().transpose());
+    const Eigen::MatrixXd& f = staged.Factor();
+    const Eigen::MatrixXd& j = staged.InverseFactor();
+    EXPECT_LT((f * f.transpose() - h).norm(), 1e-12 * scale) << n;
+    EXPECT_EQ(Eigen::MatrixXd(f.triangularView<Eigen::StrictlyLower>()).norm(), 0.0);
+    EXPECT_EQ(Eigen::MatrixXd(j.triangularView<Eigen::StrictlyUpper>()).norm(), 0.0);
+    const Eigen::MatrixXd jhj = j.transpose() * h * j;
+    EXPECT_LT((jhj - Eigen::MatrixXd::Identity(nu, nu)).cwiseAbs().maxCoeff(), 1e-10) << n;
+    // F is the reversed-order Cholesky factor: unique, so equal to the dense
+    // one of the reversed matrix (E H E = L Lᵀ gives F = E L E).
+    const Eigen::MatrixXd reversed = h.reverse();
+    const Eigen::MatrixXd l = reversed.llt().matrixL();
+    EXPECT_LT((Eigen::MatrixXd(l.reverse()) - f).norm(), 1e-10 * f.norm()) << n;
+    fmpc::testing::HeapCounter counter;
+    staged.Condense();
+    staged.BuildHessianFactored(p.q, p.r);
+    EXPECT_EQ(counter.count(), 0u);
+  }
+}
+
+TEST(Horizon, StageWiseAppliesOnlyWithoutBlockingAndLag) {
+  const Problem p(6, 3);
+  Horizon blocked(p.options, p.tracked, HorizonLayout{});
+  EXPECT_FALSE(blocked.StageWise());
+  const Problem q(6, 6);
+  Horizon lagged(q.options, q.tracked, HorizonLayout{});
+  EXPECT_TRUE(lagged.StageWise());
+  lagged.SetLag(Eigen::Vector3d::Constant(0.5));
+  EXPECT_FALSE(lagged.StageWise());
+}
+
 TEST(Horizon, StepsUseNoHeap) {
   std::srand(9);
   const Problem p(10, 2);

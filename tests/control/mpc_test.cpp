@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "fmpc/common/error.hpp"
 #include "fmpc/geometry/builders.hpp"
 #include "fmpc/geometry/options.hpp"
 #include "fmpc/model/flat_maps.hpp"
@@ -475,6 +476,79 @@ TEST(FeedforwardLead, CancelsAFirstOrderLagOfARamp) {
   EXPECT_LT(worst_led, 0.05 * worst_plain);
   const model::ReferencePoint arc = ref.At(150.0);
   EXPECT_LT(FeedforwardLead(ref, arc, taus).norm(), 1e-6 * rate);
+}
+
+// The stage-wise (Riccati) factor of H against the QP's dense Cholesky in
+// closed loop: every MPC at H_c = H_p = 50 gives the same forces to round-off
+// over varying states with active limits, and its step uses no heap. The
+// QPs stop at the KKT tolerance 1e-9 of their (differently rounded) factors,
+// so the plans agree to ~1e-9 relative; nmpc_rti linearises along the
+// previous plan's nonlinear roll-out and amplifies that difference from
+// sample to sample (dense against dense with eps 3e-10 instead of 1e-9
+// drifts as far), so for it the first sample is compared (1e-8).
+class StageWiseTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StageWiseTest, MatchesTheDenseFactorAndUsesNoHeap) {
+  ControllerOptions o;
+  o.horizon.prediction_steps = o.horizon.control_steps = 50;
+  const model::Reference ref = MakeReference(0.02);
+  o.hessian_factor = HessianFactorization::kDense;
+  auto dense = Make(GetParam(), o, ref);
+  o.hessian_factor = HessianFactorization::kRiccati;
+  auto staged = Make(GetParam(), o, ref);
+  EXPECT_FALSE(dense->model().stage_wise);
+  EXPECT_TRUE(staged->model().stage_wise);
+  std::vector<Measurement> ms;
+  for (int k = 0; k < 8; ++k) {
+    model::State x = model::State::Zero();
+    x.e() = 0.3 * std::sin(0.7 * k);
+    x.v() = -0.5;
+    x.vy() = 0.3 * std::cos(0.5 * k);
+    ms.push_back({0.05 * k, model::MeasurementFromState(x, ref.At(60.0 + 0.7 * k))});
+  }
+  dense->Reset(ms[0]);
+  staged->Reset(ms[0]);
+  const bool rti = GetParam() == "nmpc_rti";
+  const double tol = rti ? 1e-8 : 1e-9;
+  int active = 0, sample = 0;
+  for (const Measurement& m : ms) {
+    const StepResult& rd = dense->Step(m);
+    const model::Input fd = rd.force;
+    active += rd.qp.active_constraints;
+    fmpc::testing::HeapCounter counter;
+    const StepResult& rs = staged->Step(m);
+    EXPECT_EQ(counter.count(), 0u);
+    if (rti && sample++ > 0) continue;
+    EXPECT_EQ(rs.qp.status, rd.qp.status);
+    EXPECT_LT((rs.force - fd).cwiseAbs().maxCoeff(), tol * (1.0 + fd.cwiseAbs().maxCoeff()))
+        << rs.force.transpose() << " vs " << fd.transpose();
+  }
+  EXPECT_GT(active, 0);  // the comparison covers active constraints
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMpc, StageWiseTest,
+                         ::testing::Values("fmpc", "ltv", "nmpc_rti", "ltv_paper"));
+
+TEST(HessianFactor, AutoPicksRiccatiForLongUnblockedHorizonsOnly) {
+  ControllerOptions o;  // auto
+  o.horizon.prediction_steps = 10;
+  o.horizon.control_steps = 1;
+  EXPECT_FALSE(o.StageWiseHessian());  // the paper's 10/1
+  o.horizon.control_steps = 10;
+  EXPECT_EQ(o.StageWiseHessian(), kStageWiseMinSteps <= 10);
+  o.horizon.prediction_steps = o.horizon.control_steps = 50;
+  EXPECT_TRUE(o.StageWiseHessian());
+  o.lag_model = true;
+  EXPECT_FALSE(o.StageWiseHessian());
+  o.hessian_factor = HessianFactorization::kRiccati;
+  EXPECT_THROW(o.Validate(), InputError);
+  o.lag_model = false;
+  o.horizon.control_steps = 49;
+  EXPECT_THROW(o.Validate(), InputError);
+  o.horizon.control_steps = 50;
+  EXPECT_NO_THROW(o.Validate());
+  o.hessian_factor = HessianFactorization::kDense;
+  EXPECT_FALSE(o.StageWiseHessian());
 }
 
 }  // namespace

@@ -137,6 +137,23 @@ class Horizon {
   /// Condense() when the model changed; it does not depend on x_0.
   void BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
 
+  /// Whether the stage-wise (Riccati) factorisation applies: H_c = H_p (each
+  /// block of U is one stage's input) and no lag. docs/qp.md §3.1.
+  bool StageWise() const { return hc_ == hp_ && !lag_; }
+  /// BuildHessian's H (StageWise() only), built in O(H_p²) from the open-loop
+  /// cost-to-go W_i = Q + A_iᵀW_{i+1}A_i (H_ij = B_iᵀW_{i+1}Γ_{i+1,j}, i ≥ j),
+  /// and its stage-wise factor from the backward Riccati recursion
+  /// P_Hp = Q, Re_k = R + B_kᵀP_{k+1}B_k = U_kU_kᵀ (U_k upper triangular),
+  /// K_k = Re_k⁻¹B_kᵀP_{k+1}A_k, P_k = Q + (A_k − B_kK_k)ᵀP_{k+1}(A_k − B_kK_k) + K_kᵀRK_k:
+  /// H_uu = F Fᵀ with F = Tᵀ blockdiag(U_k) upper triangular (T block unit
+  /// lower triangular, T_kj = K_kΓ_kj) and J = F⁻ᵀ = T⁻¹ blockdiag(U_k⁻ᵀ) lower
+  /// triangular, T⁻¹ from the closed-loop transition A_k − B_kK_k. Q = diag(q)
+  /// on the tracked rows, R = diag(r). O(H_p²) in all; no heap use.
+  void BuildHessianFactored(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
+  /// F and J = F⁻ᵀ (3H_c × 3H_c) of the last BuildHessianFactored.
+  const Eigen::MatrixXd& Factor() const { return factor_; }
+  const Eigen::MatrixXd& InverseFactor() const { return inverse_factor_; }
+
   /// Free response Φ x_0 + D + G d and the gradient g for x_0, the
   /// input references u*_i (column i of u_ref, i = 0..Hp−1), q, r, the slack
   /// penalties ρ and a known input offset d added to every applied input
@@ -199,8 +216,22 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
-  void CondenseLag();                     // the lag terms of Γ and Ψ (Condense with SetLag)
-  void GatherTracked();                   // S from Γ (Condense's last step)
+  void CondenseLag();    // the lag terms of Γ and Ψ (Condense with SetLag)
+  void GatherTracked();  // S from Γ (Condense's last step)
+  // BuildHessianFactored's parts: the backward recursions (stage_), H, F, J.
+  void RiccatiBackward(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
+  void StageWiseHessian(const Eigen::Vector3d& r);
+  void StageWiseFactor();
+  void StageWiseInverseFactor();
+  // Per stage k of the Riccati recursion (BuildHessianFactored).
+  struct RiccatiStage {
+    Eigen::Matrix<double, 3, 5> bw;  // B_kᵀ W_{k+1} (open-loop cost-to-go)
+    Eigen::Matrix<double, 3, 5> k;   // K_k
+    Eigen::Matrix3d u;               // U_k: Re_k = U_k U_kᵀ, upper triangular
+    Eigen::Matrix3d u_inv_t;         // U_k⁻ᵀ (lower triangular)
+    Eigen::Matrix<double, 5, 3> ku;  // K_kᵀ U_k (F's off-diagonal blocks)
+    Matrix5d a_cl;                   // A_k − B_k K_k
+  };
   static constexpr int kPanelBlocks = 8;  // block columns of H per product (BuildHessian)
   void MarkChanged(int row);              // adds row to ChangedRows
   // Zeroes the input blocks that rows row..row+pairs−1 used (blocks[k]: the
@@ -233,6 +264,10 @@ class Horizon {
   Eigen::MatrixXd tracked_gamma_, weighted_gamma_;
   Eigen::VectorXd tracked_free_;  // 3Hp: q_k times the tracked rows of the free response
   Eigen::MatrixXd h_, ct_;        // H; Cᵀ (num_variables × num_rows)
+  // Stage-wise factor (sized only when H_c = H_p): F, J = F⁻ᵀ (3Hc × 3Hc), the
+  // stages, and the closed-loop ∂x_k/∂w of J's rows (5 × 3Hc, two in turn).
+  Eigen::MatrixXd factor_, inverse_factor_, closed_loop_, closed_loop_next_;
+  std::vector<RiccatiStage> stage_;
   Eigen::VectorXd g_, l_, u_;
   Eigen::VectorXi block_count_;  // per block of U: how many weighted inputs use it
   // Constraint-row bookkeeping (per state pair p = f·Hp + i − 1): the a of its

@@ -147,6 +147,7 @@ struct MpcModel {
   bool lag = false;                                     ///< options.lag_model
   Eigen::Vector3d lag_tau = Eigen::Vector3d::Zero();    ///< lag time constants, decision order [s]
   Eigen::Vector3d lag_alpha = Eigen::Vector3d::Zero();  ///< exp(−T_s/τ) per decision channel
+  bool stage_wise = false;  ///< H factorised stage-wise (options.StageWiseHessian())
 };
 
 /// What a sample changes in the input history, saved at the first iteration
@@ -234,6 +235,11 @@ class MpcController : public Controller {
                 int force_steps, const Eigen::Vector3d& q, const Eigen::Vector3d& r,
                 const Matrix53d& disturbance_b, const Eigen::Vector3d& disturbance_scale,
                 const Eigen::Vector3d& lag_tau);
+
+  /// H of the condensed model in data.horizon into data.qp: built and
+  /// factorised stage-wise (model_.stage_wise) or built and factorised
+  /// densely by the QP. False (QP unchanged) if H is not finite.
+  [[nodiscard]] bool FactorHessian(MpcData& data) const noexcept;
 
   /// The lag state after one sample of `command` (the command itself
   /// without the lag model).

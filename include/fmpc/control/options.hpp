@@ -198,6 +198,20 @@ struct LagOptions {
   }
 };
 
+/// How the MPCs factorise the condensed Hessian (docs/qp.md §3.1).
+enum class HessianFactorization {
+  kAuto,     ///< stage-wise when it applies and H_c ≥ kStageWiseMinSteps, else dense
+  kDense,    ///< the QP's dense Cholesky of H (and J = L⁻ᵀ by a triangular solve)
+  kRiccati,  ///< stage-wise (backward Riccati); needs H_c = H_p and lag_model off
+};
+inline constexpr ChoiceName<HessianFactorization> kHessianFactorizationNames[] = {
+    {"auto", HessianFactorization::kAuto},
+    {"dense", HessianFactorization::kDense},
+    {"riccati", HessianFactorization::kRiccati}};
+/// The shortest horizon (H_c = H_p) that `auto` factorises stage-wise: the
+/// measured crossover (docs/qp.md §3.1).
+inline constexpr int kStageWiseMinSteps = 10;
+
 /// Everything a controller is built from (one section `controller:` of a
 /// scenario). The feature switches of the full controllers `fmpc` and `ltv` are on by
 /// default; the paper-faithful `fmpc_paper`, `fmpc_paper_held` and
@@ -229,6 +243,9 @@ struct ControllerOptions {
   /// every input weighted; docs/theory.md §11.3). Runs IPOPT every sample;
   /// needs fmpc::nmpc.
   bool reference_gap = false;
+  /// The condensed Hessian's factorisation: the QP's dense Cholesky, or the
+  /// stage-wise (Riccati) factor, O(H_p²) instead of O(H_c³).
+  HessianFactorization hessian_factor = HessianFactorization::kAuto;
 
   template <class Self, class V>
   static void VisitFields(Self& self, V& v) {
@@ -253,6 +270,9 @@ struct ControllerOptions {
             {.doc = "log cost_gap: the plan's common cost on the nonlinear model relative to "
                     "the optimum of an nmpc with a free force per sample (H_c = H_p) from the same "
                     "state (runs IPOPT every sample)"});
+    v.Choice("hessian_factor", self.hessian_factor, std::span(kHessianFactorizationNames),
+             {.doc = "condensed Hessian factor: auto (riccati when H_c = H_p >= 10 and no "
+                     "lag_model), dense, or riccati (stage-wise; needs H_c = H_p, no lag_model)"});
     v.Section("estimator", self.estimator);
     v.Section("lag", self.lag);
     v.Section("horizon", self.horizon);
@@ -261,6 +281,10 @@ struct ControllerOptions {
     v.Section("ltv", self.ltv);
     v.Section("qp", self.qp);
   }
+  /// Cross-field: hessian_factor riccati needs H_c = H_p and lag_model off.
+  void Validate() const;
+  /// Whether the MPCs factorise H stage-wise (hessian_factor, H_c, H_p, lag_model).
+  [[nodiscard]] bool StageWiseHessian() const noexcept;
 };
 
 /// `options` with every feature of the full controllers off: the
