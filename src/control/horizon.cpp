@@ -158,8 +158,8 @@ void Horizon::Condense() {
     }
   }
   if (lag_) CondenseLag();
-  GatherTracked();
-  AcknowledgeRows(false);  // Γ changed: every state row of C is rebuilt
+  if (!StageWise()) GatherTracked();  // stage-wise: only a dense BuildHessian needs S
+  AcknowledgeRows(false);             // Γ changed: every state row of C is rebuilt
 }
 
 void Horizon::CondenseLag() {
@@ -209,6 +209,7 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
   // (one matrix product each, over the stages and columns that can be
   // non-zero), then mirrored.
   const int nu = 3 * hc_;
+  if (StageWise()) GatherTracked();  // Condense left S out
   for (int i = 0; i < hp_; ++i)
     weighted_gamma_.middleRows<3>(3 * i) = q.asDiagonal() * tracked_gamma_.middleRows<3>(3 * i);
   h_.setZero();
@@ -335,19 +336,38 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
   free_ += dstack_;
   if (!input_offset.isZero(0.0)) free_.noalias() += gd_ * input_offset;
   if (lag_) free_.noalias() += psi_ * lag_state;
-  // g_U = Sᵀ diag(q) f, f = the tracked rows of the free response.
-  for (int i = 0; i < hp_; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      tracked_free_(3 * i + k) = q(k) * free_(5 * i + tracked_[static_cast<std::size_t>(k)]);
-    }
-  }
   auto gu = g_.head(nu);
-  gu.noalias() = tracked_t_ * tracked_free_;  // column by column, in the order of the stages
+  if (StageWise()) {
+    StageWiseGradient(q);
+  } else {
+    // g_U = Sᵀ diag(q) f, f = the tracked rows of the free response.
+    for (int i = 0; i < hp_; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        tracked_free_(3 * i + k) = q(k) * free_(5 * i + tracked_[static_cast<std::size_t>(k)]);
+      }
+    }
+    gu.noalias() = tracked_t_ * tracked_free_;  // column by column, in the order of the stages
+  }
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
   }
   g_.tail(slacks()) = rho;
+}
+
+void Horizon::StageWiseGradient(const Eigen::Vector3d& q) {
+  // g_U = Γᵀ Q f by the adjoint recursion, O(H_p): λ_k = Q f_k + A_kᵀλ_{k+1}
+  // (k = H_p..1, λ_{H_p+1} = 0) and g_{U_i} = B_iᵀλ_{i+1}; f_k = rows 5(k−1)..
+  // of the free response.
+  Vector5d lambda = Vector5d::Zero();
+  for (int i = hp_ - 1; i >= 0; --i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (i + 1 < hp_) lambda = (a_[k + 1].transpose() * lambda).eval();
+    for (std::size_t t = 0; t < 3; ++t) {
+      lambda(tracked_[t]) += q(static_cast<int>(t)) * free_(5 * i + tracked_[t]);
+    }
+    g_.segment<3>(3 * i).noalias() = b_[k].transpose() * lambda;
+  }
 }
 
 int Horizon::RateRow(int k) const { return 2 * layout_.families * hp_ + layout_.families + 2 * k; }

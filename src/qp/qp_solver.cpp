@@ -262,8 +262,7 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   FMPC_DEMAND(H.rows() == n && H.cols() == n && F.cols() == k && k <= n && J.rows() == k &&
               J.cols() == k);
   if (!H.allFinite() || !F.allFinite() || !J.allFinite()) return false;
-  ws.problem.h.triangularView<Eigen::Lower>() = H;
-  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
   if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {

@@ -217,12 +217,13 @@ class Horizon {
 
  private:
   void CondenseLag();    // the lag terms of Γ and Ψ (Condense with SetLag)
-  void GatherTracked();  // S from Γ (Condense's last step)
+  void GatherTracked();  // S from Γ (Condense; BuildHessian when StageWise())
   // BuildHessianFactored's parts: the backward recursions (stage_), H, F, J.
   void RiccatiBackward(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
   void StageWiseHessian(const Eigen::Vector3d& r);
   void StageWiseFactor();
   void StageWiseInverseFactor();
+  void StageWiseGradient(const Eigen::Vector3d& q);  // g_U by the adjoint recursion
   // Per stage k of the Riccati recursion (BuildHessianFactored).
   struct RiccatiStage {
     Eigen::Matrix<double, 3, 5> bw;  // B_kᵀ W_{k+1} (open-loop cost-to-go)

@@ -166,13 +166,12 @@ class QpSolver {
   /// next Solve return kNonConvex. Throws InputError (argument "H", index).
   void SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H);
 
-  /// UpdateHessian with the factor given (docs/qp.md §3.1): H (n×n, full
-  /// symmetric, both triangles used) whose leading k×k block is F Fᵀ with F
-  /// (k×k) upper triangular and J = F⁻ᵀ (k×k, lower triangular), and which is
-  /// zero outside that block (the trailing variables, e.g. L1 slacks, get the
-  /// proximal weight σ as SetHessian gives a zero block; their part of J is
-  /// diagonal). Skips the O(n³) Cholesky and the formation of J. When a pivot
-  /// F_jj² is numerically zero or H is not zero outside the block, H is
+  /// UpdateHessian with the factor given (docs/qp.md §3.1): H (n×n,
+  /// symmetric: a precondition, both triangles are stored as given) whose leading k×k block is F Fᵀ
+  /// with F (k×k) upper triangular and J = F⁻ᵀ (k×k, lower triangular), and which is zero outside
+  /// that block (the trailing variables, e.g. L1 slacks, get the proximal weight σ as SetHessian
+  /// gives a zero block; their part of J is diagonal). Skips the O(n³) Cholesky and the formation
+  /// of J. When a pivot F_jj² is numerically zero or H is not zero outside the block, H is
   /// factorised as UpdateHessian would. noexcept, no allocation; false (solver
   /// unchanged) when H, F or J is not finite. F, J: the horizon's stage-wise
   /// factor (control::Horizon::BuildHessianFactored).
