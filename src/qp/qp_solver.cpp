@@ -261,7 +261,12 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const Eigen::Index n = ws.n, k = F.rows(), tail = n - k;
   FMPC_DEMAND(H.rows() == n && H.cols() == n && F.cols() == k && k <= n && J.rows() == k &&
               J.cols() == k);
-  if (!H.allFinite() || !F.allFinite() || !J.allFinite()) return false;
+  // x·0 is 0 for a finite x and NaN otherwise: one vectorised sum per matrix
+  // (allFinite's compare-and-branch loop was half of this call at n = 150).
+  auto finite = [](const Eigen::Ref<const Eigen::MatrixXd>& m) {
+    return (m.array() * 0.0).sum() == 0.0;
+  };
+  if (!finite(H) || !finite(F) || !finite(J)) return false;
   ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
