@@ -60,8 +60,6 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   if (hc_ == hp_) {  // the stage-wise factor's storage (BuildHessianFactored)
     factor_.setZero(3 * hc_, 3 * hc_);
     inverse_factor_.setZero(3 * hc_, 3 * hc_);
-    closed_loop_.setZero(5, 3 * hc_);
-    closed_loop_next_.setZero(5, 3 * hc_);
     stage_.resize(static_cast<std::size_t>(hp_));
   }
   CheckOptions(options);  // ranges and Validate(), as for a file
@@ -283,46 +281,52 @@ void Horizon::RiccatiBackward(const Eigen::Vector3d& q, const Eigen::Vector3d& r
 }
 
 void Horizon::StageWiseHessian(const Eigen::Vector3d& r) {
-  // Block row i, columns j ≤ i: H_ij = B_iᵀW_{i+1}Γ_{i+1,j} (+R on the
-  // diagonal), Γ_{i+1} = rows 5i.. of Γ; then mirrored.
-  const int nu = 3 * hc_;
-  auto huu = h_.topLeftCorner(nu, nu);
+  // Block (i, j ≤ i): H_ij = B_iᵀW_{i+1}Γ_{i+1,j} (+R on the diagonal),
+  // Γ_{i+1,j} = the 5×3 block (5i, 3j) of Γ; fixed-size block products, the
+  // upper triangle by block transposes (H exactly symmetric).
+  auto huu = h_.topLeftCorner(3 * hc_, 3 * hc_);
   for (int i = 0; i < hp_; ++i) {
-    const int used = 3 * (i + 1);
-    huu.block(3 * i, 0, 3, used).noalias() =
-        stage_[static_cast<std::size_t>(i)].bw * gamma_.block(5 * i, 0, 5, used);
-    huu.block<3, 3>(3 * i, 3 * i).diagonal() += r;
+    const Eigen::Matrix<double, 3, 5>& bw = stage_[static_cast<std::size_t>(i)].bw;
+    for (int j = 0; j < i; ++j) {
+      huu.block<3, 3>(3 * i, 3 * j).noalias() = bw * gamma_.block<5, 3>(5 * i, 3 * j);
+      huu.block<3, 3>(3 * j, 3 * i) = huu.block<3, 3>(3 * i, 3 * j).transpose();
+    }
+    Eigen::Matrix3d d = bw * gamma_.block<5, 3>(5 * i, 3 * i);
+    d.diagonal() += r;
+    d(0, 1) = d(1, 0);
+    d(0, 2) = d(2, 0);
+    d(1, 2) = d(2, 1);
+    huu.block<3, 3>(3 * i, 3 * i) = d;
   }
-  for (int c = 1; c < nu; ++c) huu.col(c).head(c) = huu.row(c).head(c).transpose();
 }
 
 void Horizon::StageWiseFactor() {
-  // F = Tᵀ blockdiag(U_k): block column k is [Γ_{k,0..k−1}ᵀ K_kᵀU_k; U_k]
-  // (x_k = rows 5(k−1).. of Γ); zero below the diagonal blocks.
+  // F = Tᵀ blockdiag(U_k): block (j, k) = Γ_{k,j}ᵀK_kᵀU_k for j < k (x_k =
+  // rows 5(k−1).. of Γ), U_k for j = k; zero below the diagonal blocks.
   for (int k = 0; k < hp_; ++k) {
     const RiccatiStage& st = stage_[static_cast<std::size_t>(k)];
     factor_.block<3, 3>(3 * k, 3 * k) = st.u.triangularView<Eigen::Upper>();
-    if (k == 0) continue;
-    factor_.block(0, 3 * k, 3 * k, 3).noalias() =
-        gamma_.block(5 * (k - 1), 0, 5, 3 * k).transpose() * st.ku;
+    for (int j = 0; j < k; ++j) {
+      factor_.block<3, 3>(3 * j, 3 * k).noalias() =
+          gamma_.block<5, 3>(5 * (k - 1), 3 * j).transpose() * st.ku;
+    }
   }
 }
 
 void Horizon::StageWiseInverseFactor() {
   // J = T⁻¹ blockdiag(U_k⁻ᵀ): u = J w is u_k = U_k⁻ᵀw_k − K_k x_k with
-  // x_{k+1} = (A_k − B_kK_k) x_k + B_kU_k⁻ᵀw_k, x_0 = 0. Row block k of J is
-  // [−K_k ∂x_k/∂w_{0..k−1}, U_k⁻ᵀ]; zero above the diagonal blocks.
-  for (int k = 0; k < hp_; ++k) {
-    const RiccatiStage& st = stage_[static_cast<std::size_t>(k)];
-    const int used = 3 * k;
-    if (k > 0) {
-      inverse_factor_.block(3 * k, 0, 3, used).noalias() = -st.k * closed_loop_.leftCols(used);
+  // x_{k+1} = (A_k − B_kK_k) x_k + B_kU_k⁻ᵀw_k, x_0 = 0. Block column j:
+  // U_j⁻ᵀ on the diagonal, −K_k Y_k below, Y_{j+1} = B_jU_j⁻ᵀ and
+  // Y_{k+1} = (A_k − B_kK_k) Y_k (∂x_k/∂w_j); zero above the diagonal.
+  for (int j = 0; j < hp_; ++j) {
+    const RiccatiStage& sj = stage_[static_cast<std::size_t>(j)];
+    inverse_factor_.block<3, 3>(3 * j, 3 * j) = sj.u_inv_t.triangularView<Eigen::Lower>();
+    Matrix53d y = b_[static_cast<std::size_t>(j)] * sj.u_inv_t;
+    for (int k = j + 1; k < hp_; ++k) {
+      const RiccatiStage& sk = stage_[static_cast<std::size_t>(k)];
+      inverse_factor_.block<3, 3>(3 * k, 3 * j).noalias() = -sk.k * y;
+      if (k + 1 < hp_) y = (sk.a_cl * y).eval();
     }
-    inverse_factor_.block<3, 3>(3 * k, 3 * k) = st.u_inv_t.triangularView<Eigen::Lower>();
-    if (k + 1 == hp_) break;
-    if (k > 0) closed_loop_next_.leftCols(used).noalias() = st.a_cl * closed_loop_.leftCols(used);
-    closed_loop_next_.middleCols<3>(used).noalias() = b_[static_cast<std::size_t>(k)] * st.u_inv_t;
-    closed_loop_.swap(closed_loop_next_);
   }
 }
 

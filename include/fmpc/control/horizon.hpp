@@ -265,9 +265,9 @@ class Horizon {
   Eigen::MatrixXd tracked_gamma_, weighted_gamma_;
   Eigen::VectorXd tracked_free_;  // 3Hp: q_k times the tracked rows of the free response
   Eigen::MatrixXd h_, ct_;        // H; Cᵀ (num_variables × num_rows)
-  // Stage-wise factor (sized only when H_c = H_p): F, J = F⁻ᵀ (3Hc × 3Hc), the
-  // stages, and the closed-loop ∂x_k/∂w of J's rows (5 × 3Hc, two in turn).
-  Eigen::MatrixXd factor_, inverse_factor_, closed_loop_, closed_loop_next_;
+  // Stage-wise factor (sized only when H_c = H_p): F, J = F⁻ᵀ (3Hc × 3Hc) and
+  // the stages.
+  Eigen::MatrixXd factor_, inverse_factor_;
   std::vector<RiccatiStage> stage_;
   Eigen::VectorXd g_, l_, u_;
   Eigen::VectorXi block_count_;  // per block of U: how many weighted inputs use it
