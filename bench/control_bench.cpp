@@ -156,12 +156,18 @@ void BM_NmpcRtiStepDense(benchmark::State& state) {
   StepBenchmark<control::LtvController, true, kRti, false, kDense>(state);
 }
 BENCHMARK(BM_LtvStepDense)
+    ->Args({2, 2})
+    ->Args({3, 3})
+    ->Args({5, 5})
     ->Args({10, 10})
     ->Args({20, 20})
     ->Args({30, 30})
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LtvStepRiccati)
+    ->Args({2, 2})
+    ->Args({3, 3})
+    ->Args({5, 5})
     ->Args({10, 10})
     ->Args({20, 20})
     ->Args({30, 30})
