@@ -535,7 +535,9 @@ TEST(HessianFactor, AutoPicksRiccatiForLongUnblockedHorizonsOnly) {
   o.horizon.control_steps = 1;
   EXPECT_FALSE(o.StageWiseHessian());  // the paper's 10/1
   o.horizon.control_steps = 10;
-  EXPECT_EQ(o.StageWiseHessian(), kStageWiseMinSteps <= 10);
+  EXPECT_TRUE(o.StageWiseHessian());  // 10/10: above the measured crossover
+  o.horizon.prediction_steps = o.horizon.control_steps = 1;
+  EXPECT_FALSE(o.StageWiseHessian());  // one stage: nothing to structure
   o.horizon.prediction_steps = o.horizon.control_steps = 50;
   EXPECT_TRUE(o.StageWiseHessian());
   o.lag_model = true;

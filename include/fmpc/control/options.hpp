@@ -210,7 +210,7 @@ inline constexpr ChoiceName<HessianFactorization> kHessianFactorizationNames[] =
     {"riccati", HessianFactorization::kRiccati}};
 /// The shortest horizon (H_c = H_p) that `auto` factorises stage-wise: the
 /// measured crossover (docs/qp.md §3.1).
-inline constexpr int kStageWiseMinSteps = 10;
+inline constexpr int kStageWiseMinSteps = 2;
 
 /// Everything a controller is built from (one section `controller:` of a
 /// scenario). The feature switches of the full controllers `fmpc` and `ltv` are on by
@@ -271,7 +271,7 @@ struct ControllerOptions {
                     "the optimum of an nmpc with a free force per sample (H_c = H_p) from the same "
                     "state (runs IPOPT every sample)"});
     v.Choice("hessian_factor", self.hessian_factor, std::span(kHessianFactorizationNames),
-             {.doc = "condensed Hessian factor: auto (riccati when H_c = H_p >= 10 and no "
+             {.doc = "condensed Hessian factor: auto (riccati when H_c = H_p >= 2 and no "
                      "lag_model), dense, or riccati (stage-wise; needs H_c = H_p, no lag_model)"});
     v.Section("estimator", self.estimator);
     v.Section("lag", self.lag);
