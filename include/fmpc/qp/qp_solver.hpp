@@ -22,7 +22,8 @@
 //   every step: qp.SetConstraintRow(i, a_i) for the changed rows;
 //               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
 // LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
-// SetConstraints(A) every step before Solve.
+// SetConstraints(A) every step before Solve; or UpdateHessianFactored(H, F, J)
+// with the horizon's stage-wise factor (no Cholesky, no J to form; docs/qp.md §3.1).
 // Receding horizon: the active set moves by one stage per step; calling
 // ShiftWarmStart(rows_per_stage, vars_per_stage) before Solve starts from the
 // previous solution shifted by one stage and saves most active-set changes
