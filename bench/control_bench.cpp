@@ -55,14 +55,18 @@ std::vector<control::Measurement> Measurements(const model::Reference& ref) {
 // with the C-class vehicle's capability. kLinearisation: the LTV model's
 // (kRealTimeIteration: nmpc_rti); kEstimator = false switches only the
 // offset-free estimator and target correction off (the difference is their cost).
+// kFactor: controller.hessian_factor (the *Dense / *Riccati variants force one);
 // kQp: the QP algorithm (qp.solver).
 template <class Controller, bool kPaper,
           control::LtvLinearisation kLinearisation = control::LtvLinearisation::kPrediction,
-          bool kEstimator = !kPaper, qp::QpSolverKind kQp = qp::QpSolverKind::kActiveSet>
+          bool kEstimator = !kPaper,
+          control::HessianFactorization kFactor = control::HessianFactorization::kAuto,
+          qp::QpSolverKind kQp = qp::QpSolverKind::kActiveSet>
 void StepBenchmark(benchmark::State& state) {
   control::ControllerOptions o = kPaper ? control::PaperOptions({}) : control::ControllerOptions{};
   o.qp.solver = kQp;
   o.ltv.linearisation = kLinearisation;
+  o.hessian_factor = kFactor;
   o.offset_free = kEstimator;
   o.horizon.prediction_steps = static_cast<int>(state.range(0));
   o.horizon.control_steps = static_cast<int>(state.range(1));
@@ -93,11 +97,11 @@ void BM_LtvStep(benchmark::State& state) { StepBenchmark<control::LtvController,
 // BM_FmpcStepDual, BM_LtvStepDual: the same with qp.solver = dual_active_set.
 void BM_FmpcStepDual(benchmark::State& state) {
   StepBenchmark<control::FmpcController, true, control::LtvLinearisation::kPrediction, false,
-                qp::QpSolverKind::kDualActiveSet>(state);
+                control::HessianFactorization::kAuto, qp::QpSolverKind::kDualActiveSet>(state);
 }
 void BM_LtvStepDual(benchmark::State& state) {
   StepBenchmark<control::LtvController, true, control::LtvLinearisation::kPrediction, false,
-                qp::QpSolverKind::kDualActiveSet>(state);
+                control::HessianFactorization::kAuto, qp::QpSolverKind::kDualActiveSet>(state);
 }
 // BM_NmpcStep: the IPOPT reference (fmpc::nmpc) on the paper's options, solved
 // to tolerance 1e-8 from the shifted previous solution.
@@ -155,6 +159,44 @@ BENCHMARK(BM_NmpcRtiStep)
     ->Args({10, 10})
     ->Args({50, 50})
     ->Unit(benchmark::kMicrosecond);
+// The condensed Hessian's factorisation forced (docs/qp.md §3.1): the
+// crossover of `controller.hessian_factor: auto` at H_c = H_p.
+constexpr auto kDense = control::HessianFactorization::kDense;
+constexpr auto kRiccati = control::HessianFactorization::kRiccati;
+constexpr auto kRti = control::LtvLinearisation::kRealTimeIteration;
+constexpr auto kPrediction = control::LtvLinearisation::kPrediction;
+void BM_LtvStepDense(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kPrediction, false, kDense>(state);
+}
+void BM_LtvStepRiccati(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kPrediction, false, kRiccati>(state);
+}
+void BM_FmpcStepDense(benchmark::State& state) {
+  StepBenchmark<control::FmpcController, true, kPrediction, false, kDense>(state);
+}
+void BM_NmpcRtiStepDense(benchmark::State& state) {
+  StepBenchmark<control::LtvController, true, kRti, false, kDense>(state);
+}
+BENCHMARK(BM_LtvStepDense)
+    ->Args({2, 2})
+    ->Args({3, 3})
+    ->Args({5, 5})
+    ->Args({10, 10})
+    ->Args({20, 20})
+    ->Args({30, 30})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LtvStepRiccati)
+    ->Args({2, 2})
+    ->Args({3, 3})
+    ->Args({5, 5})
+    ->Args({10, 10})
+    ->Args({20, 20})
+    ->Args({30, 30})
+    ->Args({50, 50})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FmpcStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcRtiStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcRtiFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);
 
 // The FMPC's continuous flat feedforward at the allocation rate (projection +

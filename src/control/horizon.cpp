@@ -1,5 +1,6 @@
 #include "fmpc/control/horizon.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -88,6 +89,11 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       rate_block_(static_cast<std::size_t>(layout.rate_rows), -1),
       input_block_(static_cast<std::size_t>(layout.input_rows), -1),
       row_changed_(static_cast<std::size_t>(num_rows()), 0) {
+  if (hc_ == hp_) {  // the stage-wise factor's storage (BuildHessianFactored)
+    factor_.setZero(3 * hc_, 3 * hc_);
+    inverse_factor_.setZero(3 * hc_, 3 * hc_);
+    stage_.resize(static_cast<std::size_t>(hp_));
+  }
   CheckOptions(options);  // ranges and Validate(), as for a file
   FMPC_DEMAND(layout.families >= 0 && layout.rate_rows >= 0 && layout.input_rows >= 0);
   for (int t : tracked_) FMPC_DEMAND(t >= 0 && t < 5);
@@ -183,8 +189,9 @@ void Horizon::Condense() {
     }
   }
   if (lag_) CondenseLag();
-  GatherTracked();
-  AcknowledgeRows(false);  // Γ changed: every state row of C is rebuilt
+  TransposeGamma();                   // SetConstraint's rows read Γᵀ
+  if (!StageWise()) GatherTracked();  // stage-wise: only a dense BuildHessian needs S
+  AcknowledgeRows(false);             // Γ changed: every state row of C is rebuilt
 }
 
 void Horizon::CondenseLag() {
@@ -215,13 +222,19 @@ void Horizon::CondenseLag() {
   }
 }
 
-void Horizon::GatherTracked() {
-  // Γᵀ by stage, then S: row 3i + k = the tracked row t_k of Γ_{i+1}, and
-  // Sᵀ from the columns of Γᵀ; all three over the causal part only (the
-  // rest is zero, since construction).
+void Horizon::TransposeGamma() {
+  // Γᵀ by stage over the causal part only (the rest is zero, since construction).
   for (int i = 0; i < hp_; ++i) {
     const int used = 3 * (Block(i) + 1);
     gamma_t_.block(0, 5 * i, used, 5) = gamma_.block(5 * i, 0, 5, used).transpose();
+  }
+}
+
+void Horizon::GatherTracked() {
+  // S: row 3i + k = the tracked row t_k of Γ_{i+1}, and Sᵀ, from the columns
+  // of Γᵀ (TransposeGamma), over the causal part only.
+  for (int i = 0; i < hp_; ++i) {
+    const int used = 3 * (Block(i) + 1);
     for (int k = 0; k < 3; ++k) {
       const int t = 5 * i + tracked_[static_cast<std::size_t>(k)];
       tracked_gamma_.row(3 * i + k).head(used) = gamma_t_.col(t).head(used).transpose();
@@ -237,6 +250,7 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
   // (one matrix product each, over the stages and columns that can be
   // non-zero), then mirrored.
   const int nu = 3 * hc_;
+  if (StageWise()) GatherTracked();  // Condense left S out
   for (int i = 0; i < hp_; ++i)
     weighted_gamma_.middleRows<3>(3 * i) = q.asDiagonal() * tracked_gamma_.middleRows<3>(3 * i);
   h_.setZero();
@@ -255,6 +269,110 @@ void Horizon::BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
   }
 }
 
+namespace {
+
+// U upper triangular with U Uᵀ = m (m symmetric positive definite): the
+// Cholesky factor of the reversed matrix, reversed (E m E = L Lᵀ, U = E L E).
+Eigen::Matrix3d UpperCholesky(const Eigen::Matrix3d& m) {
+  const Eigen::Matrix3d reversed = m.reverse();
+  const Eigen::Matrix3d lower = reversed.llt().matrixL();
+  return lower.reverse();
+}
+
+}  // namespace
+
+void Horizon::BuildHessianFactored(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  FMPC_DEMAND(StageWise());
+  RiccatiBackward(q, r);
+  StageWiseHessian(r);
+  StageWiseFactor();
+  StageWiseInverseFactor();
+}
+
+void Horizon::RiccatiBackward(const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+  // x_{k+1} = A_k x_k + B_k u_k (k = 0..Hp−1) with cost Σ_{k=1..Hp} x_kᵀQx_k +
+  // Σ_k u_kᵀRu_k = Σ_k (u_k + K_k x_k)ᵀRe_k(u_k + K_k x_k) for x_0 = 0.
+  Matrix5d qx = Matrix5d::Zero();
+  for (std::size_t k = 0; k < 3; ++k) qx(tracked_[k], tracked_[k]) += q(static_cast<int>(k));
+  Matrix5d p = qx;  // P_{k+1}: closed-loop cost-to-go (Joseph form, stays PSD)
+  Matrix5d w = qx;  // W_{k+1}: open-loop cost-to-go (H's blocks)
+  for (int i = hp_ - 1; i >= 0; --i) {
+    const auto k = static_cast<std::size_t>(i);
+    const Matrix5d& a = a_[k];
+    const Matrix53d& b = b_[k];
+    RiccatiStage& st = stage_[k];
+    st.bw.noalias() = b.transpose() * w;
+    const Eigen::Matrix<double, 3, 5> bp = b.transpose() * p;
+    Eigen::Matrix3d re = bp * b;
+    re.diagonal() += r;
+    st.u = UpperCholesky(re);
+    st.u_inv_t = st.u.triangularView<Eigen::Upper>().solve(Eigen::Matrix3d::Identity()).transpose();
+    // K = Re⁻¹BᵀPA = U⁻ᵀU⁻¹BᵀPA.
+    st.k.noalias() = st.u_inv_t * (st.u_inv_t.transpose() * (bp * a));
+    st.ku.noalias() = st.k.transpose() * st.u;
+    st.a_cl = a;
+    st.a_cl.noalias() -= b * st.k;
+    if (i == 0) break;  // P_0, W_0 are not needed
+    Matrix5d next = qx;
+    next.noalias() += st.a_cl.transpose() * p * st.a_cl;
+    next.noalias() += st.k.transpose() * r.asDiagonal() * st.k;
+    p = 0.5 * (next + next.transpose());
+    Matrix5d wn = qx;
+    wn.noalias() += a.transpose() * w * a;
+    w = 0.5 * (wn + wn.transpose());
+  }
+}
+
+void Horizon::StageWiseHessian(const Eigen::Vector3d& r) {
+  // Block (i, j ≤ i): H_ij = B_iᵀW_{i+1}Γ_{i+1,j} (+R on the diagonal),
+  // Γ_{i+1,j} = the 5×3 block (5i, 3j) of Γ; fixed-size block products, the
+  // upper triangle by block transposes (H exactly symmetric).
+  auto huu = h_.topLeftCorner(3 * hc_, 3 * hc_);
+  for (int i = 0; i < hp_; ++i) {
+    const Eigen::Matrix<double, 3, 5>& bw = stage_[static_cast<std::size_t>(i)].bw;
+    for (int j = 0; j < i; ++j) {
+      huu.block<3, 3>(3 * i, 3 * j).noalias() = bw * gamma_.block<5, 3>(5 * i, 3 * j);
+      huu.block<3, 3>(3 * j, 3 * i) = huu.block<3, 3>(3 * i, 3 * j).transpose();
+    }
+    Eigen::Matrix3d d = bw * gamma_.block<5, 3>(5 * i, 3 * i);
+    d.diagonal() += r;
+    d(0, 1) = d(1, 0);
+    d(0, 2) = d(2, 0);
+    d(1, 2) = d(2, 1);
+    huu.block<3, 3>(3 * i, 3 * i) = d;
+  }
+}
+
+void Horizon::StageWiseFactor() {
+  // F = Tᵀ blockdiag(U_k): block (j, k) = Γ_{k,j}ᵀK_kᵀU_k for j < k (x_k =
+  // rows 5(k−1).. of Γ), U_k for j = k; zero below the diagonal blocks.
+  for (int k = 0; k < hp_; ++k) {
+    const RiccatiStage& st = stage_[static_cast<std::size_t>(k)];
+    factor_.block<3, 3>(3 * k, 3 * k) = st.u.triangularView<Eigen::Upper>();
+    for (int j = 0; j < k; ++j) {
+      factor_.block<3, 3>(3 * j, 3 * k).noalias() =
+          gamma_.block<5, 3>(5 * (k - 1), 3 * j).transpose() * st.ku;
+    }
+  }
+}
+
+void Horizon::StageWiseInverseFactor() {
+  // J = T⁻¹ blockdiag(U_k⁻ᵀ): u = J w is u_k = U_k⁻ᵀw_k − K_k x_k with
+  // x_{k+1} = (A_k − B_kK_k) x_k + B_kU_k⁻ᵀw_k, x_0 = 0. Block column j:
+  // U_j⁻ᵀ on the diagonal, −K_k Y_k below, Y_{j+1} = B_jU_j⁻ᵀ and
+  // Y_{k+1} = (A_k − B_kK_k) Y_k (∂x_k/∂w_j); zero above the diagonal.
+  for (int j = 0; j < hp_; ++j) {
+    const RiccatiStage& sj = stage_[static_cast<std::size_t>(j)];
+    inverse_factor_.block<3, 3>(3 * j, 3 * j) = sj.u_inv_t.triangularView<Eigen::Lower>();
+    Matrix53d y = b_[static_cast<std::size_t>(j)] * sj.u_inv_t;
+    for (int k = j + 1; k < hp_; ++k) {
+      const RiccatiStage& sk = stage_[static_cast<std::size_t>(k)];
+      inverse_factor_.block<3, 3>(3 * k, 3 * j).noalias() = -sk.k * y;
+      if (k + 1 < hp_) y = (sk.a_cl * y).eval();
+    }
+  }
+}
+
 void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Matrix3Xd>& u_ref,
                             const Eigen::Vector3d& q, const Eigen::Vector3d& r,
                             const Eigen::Ref<const Eigen::VectorXd>& rho,
@@ -265,22 +383,41 @@ void Horizon::BuildGradient(const Vector5d& x0, const Eigen::Ref<const Eigen::Ma
   free_ += dstack_;
   if (!input_offset.isZero(0.0)) free_.noalias() += gd_ * input_offset;
   if (lag_) free_.noalias() += psi_ * lag_state;
-  // g_U = Sᵀ diag(q) f, f = the tracked rows of the free response.
-  for (int i = 0; i < hp_; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      tracked_free_(3 * i + k) = q(k) * free_(5 * i + tracked_[static_cast<std::size_t>(k)]);
-    }
-  }
   auto gu = g_.head(nu);
-  // Sᵀ's column 3i + k (stage i) is zero below row 3(b(i) + 1).
-  BandedProduct(tracked_t_, tracked_free_, gu, [this, nu](int, int j1) {
-    return std::pair{0, std::min(nu, 3 * (Block((j1 - 1) / 3) + 1))};
-  });
+  if (StageWise()) {
+    StageWiseGradient(q);
+  } else {
+    // g_U = Sᵀ diag(q) f, f = the tracked rows of the free response.
+    for (int i = 0; i < hp_; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        tracked_free_(3 * i + k) = q(k) * free_(5 * i + tracked_[static_cast<std::size_t>(k)]);
+      }
+    }
+    // Sᵀ's column 3i + k (stage i) is zero below row 3(b(i) + 1).
+    BandedProduct(tracked_t_, tracked_free_, gu, [this, nu](int, int j1) {
+      return std::pair{0, std::min(nu, 3 * (Block((j1 - 1) / 3) + 1))};
+    });
+  }
   const int weighted = input_cost_ == InputCostHorizon::kPrediction ? hp_ : hc_;
   for (int i = 0; i < weighted; ++i) {
     gu.segment<3>(3 * Block(i)) -= r.cwiseProduct(u_ref.col(i));
   }
   g_.tail(slacks()) = rho;
+}
+
+void Horizon::StageWiseGradient(const Eigen::Vector3d& q) {
+  // g_U = Γᵀ Q f by the adjoint recursion, O(H_p): λ_k = Q f_k + A_kᵀλ_{k+1}
+  // (k = H_p..1, λ_{H_p+1} = 0) and g_{U_i} = B_iᵀλ_{i+1}; f_k = rows 5(k−1)..
+  // of the free response.
+  Vector5d lambda = Vector5d::Zero();
+  for (int i = hp_ - 1; i >= 0; --i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (i + 1 < hp_) lambda = (a_[k + 1].transpose() * lambda).eval();
+    for (std::size_t t = 0; t < 3; ++t) {
+      lambda(tracked_[t]) += q(static_cast<int>(t)) * free_(5 * i + tracked_[t]);
+    }
+    g_.segment<3>(3 * i).noalias() = b_[k].transpose() * lambda;
+  }
 }
 
 int Horizon::RateRow(int k) const { return 2 * layout_.families * hp_ + layout_.families + 2 * k; }

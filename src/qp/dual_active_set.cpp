@@ -40,19 +40,23 @@ constexpr int kRefreshUpdates = 200;
 constexpr double kRefineFraction = 1e-3;
 constexpr int kMaxRefinements = 3;
 
-// v ← L⁻¹v.
+// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper).
 void ForwardSolve(const HessianFactor& f, Eigen::VectorXd& v) {
   if (f.diagonal) {
     v.array() /= f.lower.diagonal().array();
+  } else if (f.upper) {
+    f.lower.triangularView<Eigen::Upper>().solveInPlace(v);
   } else {
     f.lower.triangularView<Eigen::Lower>().solveInPlace(v);
   }
 }
 
-// v ← L⁻ᵀv.
+// v ← L⁻ᵀv (F⁻ᵀv for an upper factor).
 void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
   if (f.diagonal) {
     v.array() /= f.lower.diagonal().array();
+  } else if (f.upper) {
+    f.lower.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
   } else {
     f.lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
   }
@@ -60,10 +64,11 @@ void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
 
 // m ← L⁻¹n for n = side·a_row. A simple bound c·x_j (bounds as bounds):
 // m = side·c·L⁻¹e_j, zero above entry j, by forward substitution from row j,
-// O((n − j)²/2) instead of O(n²) (O(1) for a diagonal L).
+// O((n − j)²/2) instead of O(n²) (O(1) for a diagonal L; an upper factor F
+// takes the general solve: F⁻¹e_j is zero below entry j instead).
 void ColumnOf(const HessianFactor& f, const ProblemData& p, int row, int side, Eigen::VectorXd& m) {
   const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
-  if (var < 0) {
+  if (var < 0 || f.upper) {
     m = side * p.at.col(row);
     ForwardSolve(f, m);
     return;

@@ -260,6 +260,37 @@ bool QpSolver::UpdateHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   return true;
 }
 
+bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& F,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& J) noexcept {
+  Workspace& ws = *ws_;
+  const Eigen::Index n = ws.n, k = F.rows(), tail = n - k;
+  FMPC_DEMAND(H.rows() == n && H.cols() == n && F.cols() == k && k <= n && J.rows() == k &&
+              J.cols() == k);
+  // x·0 is 0 for a finite x and NaN otherwise: one vectorised sum per matrix
+  // (allFinite's compare-and-branch loop was half of this call at n = 150).
+  auto finite = [](const Eigen::Ref<const Eigen::MatrixXd>& m) {
+    return (m.array() * 0.0).sum() == 0.0;
+  };
+  if (!finite(H) || !finite(F) || !finite(J)) return false;
+  ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
+  internal::ActiveSetState& w = ws.active_set;
+  w.jr_valid = false;
+  if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {
+    ws.factor.Factorize(ws.problem.h, ws.settings);
+    w.j_current = false;
+    return true;
+  }
+  // J = blockdiag(F⁻ᵀ, I/√σ) with Q = I: what EnsureJ would form.
+  w.j.topLeftCorner(k, k) = J;
+  w.j.topRightCorner(k, tail).setZero();
+  w.j.bottomRows(tail).setZero();
+  w.j.bottomRightCorner(tail, tail).diagonal().setConstant(1.0 / std::sqrt(ws.factor.sigma));
+  w.j_current = true;
+  w.updates = 0;
+  return true;
+}
+
 namespace {
 
 void StoreConstraints(QpSolver::Workspace& ws,

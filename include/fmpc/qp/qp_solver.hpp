@@ -25,7 +25,8 @@
 //   every step: qp.SetConstraintRow(i, a_i) for the changed rows;
 //               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
 // LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
-// SetConstraints(A) every step before Solve.
+// SetConstraints(A) every step before Solve; or UpdateHessianFactored(H, F, J)
+// with the horizon's stage-wise factor (no Cholesky, no J to form; docs/qp.md §3.1).
 // Receding horizon: the active set moves by one stage per step; calling
 // ShiftWarmStart(rows_per_stage, vars_per_stage) before Solve starts from the
 // previous solution shifted by one stage and saves most active-set changes
@@ -170,6 +171,19 @@ class QpSolver {
   /// Factorises (into preallocated storage); a clearly indefinite H makes the
   /// next Solve return kNonConvex. Throws InputError (argument "H", index).
   void SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H);
+
+  /// UpdateHessian with the factor given (docs/qp.md §3.1): H (n×n,
+  /// symmetric: a precondition, both triangles are stored as given) whose leading k×k block is F Fᵀ
+  /// with F (k×k) upper triangular and J = F⁻ᵀ (k×k, lower triangular), and which is zero outside
+  /// that block (the trailing variables, e.g. L1 slacks, get the proximal weight σ as SetHessian
+  /// gives a zero block; their part of J is diagonal). Skips the O(n³) Cholesky and the formation
+  /// of J. When a pivot F_jj² is numerically zero or H is not zero outside the block, H is
+  /// factorised as UpdateHessian would. noexcept, no allocation; false (solver
+  /// unchanged) when H, F or J is not finite. F, J: the horizon's stage-wise
+  /// factor (control::Horizon::BuildHessianFactored).
+  [[nodiscard]] bool UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& F,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& J) noexcept;
 
   /// A: m×n, finite. Throws InputError (argument "A", index).
   void SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A);
