@@ -221,7 +221,7 @@ class Horizon {
   const Eigen::VectorXd& FreeResponse() const { return free_; }
 
  private:
-  void CondenseLag();    // the lag terms of Γ and Ψ (Condense with SetLag)
+  void CondenseLag();     // the lag terms of Γ and Ψ (Condense with SetLag)
   void TransposeGamma();  // Γᵀ by stage (Condense; SetConstraint reads it)
   void GatherTracked();   // S from Γᵀ (Condense; BuildHessian when StageWise())
   // BuildHessianFactored's parts: the backward recursions (stage_), H, F, J.
