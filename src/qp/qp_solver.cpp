@@ -43,8 +43,15 @@ void RequireSize(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::
   }
 }
 
+// Every entry finite: x·0 is 0 for a finite x and NaN otherwise, so one
+// vectorised sum decides (Eigen's allFinite is a compare-and-branch loop).
+template <class M>
+bool AllFinite(const M& m) noexcept {
+  return (m.array() * 0.0).sum() == 0.0;
+}
+
 void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& a) {
-  if (a.allFinite()) return;  // one vectorised pass; the index only on failure
+  if (AllFinite(a)) return;  // one vectorised pass; the index only on failure
   for (Eigen::Index j = 0; j < a.cols(); ++j) {
     for (Eigen::Index i = 0; i < a.rows(); ++i) {
       if (!std::isfinite(a(i, j))) {
@@ -55,7 +62,7 @@ void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixX
 }
 
 void RequireFiniteVector(const char* name, const Eigen::Ref<const Eigen::VectorXd>& v) {
-  if (v.allFinite()) return;
+  if (AllFinite(v)) return;
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v(i))) {
       ThrowInputError(At(Index1(name, i)), "a finite number", NumberText(v(i)));
@@ -200,7 +207,7 @@ struct MatrixDefect {
 MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
                                double symmetry_tol) noexcept {
   MatrixDefect d;
-  if (!h.allFinite()) {
+  if (!AllFinite(h)) {
     for (Eigen::Index j = 0; j < h.cols(); ++j) {
       for (Eigen::Index i = 0; i < h.rows(); ++i) {
         if (!std::isfinite(h(i, j))) {
@@ -267,12 +274,7 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const Eigen::Index n = ws.n, k = F.rows(), tail = n - k;
   FMPC_DEMAND(H.rows() == n && H.cols() == n && F.cols() == k && k <= n && J.rows() == k &&
               J.cols() == k);
-  // x·0 is 0 for a finite x and NaN otherwise: one vectorised sum per matrix
-  // (allFinite's compare-and-branch loop was half of this call at n = 150).
-  auto finite = [](const Eigen::Ref<const Eigen::MatrixXd>& m) {
-    return (m.array() * 0.0).sum() == 0.0;
-  };
-  if (!finite(H) || !finite(F) || !finite(J)) return false;
+  if (!AllFinite(H) || !AllFinite(F) || !AllFinite(J)) return false;
   ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
@@ -324,7 +326,7 @@ void QpSolver::SetConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
 bool QpSolver::UpdateConstraints(const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
   Workspace& ws = *ws_;
   FMPC_DEMAND(A.rows() == ws.m && A.cols() == ws.n);
-  if (!A.allFinite()) return false;
+  if (!AllFinite(A)) return false;
   StoreConstraints(ws, A);
   return true;
 }
@@ -337,7 +339,7 @@ void QpSolver::SetConstraintRow(
                     std::to_string(i));
   }
   RequireSize("a", a.rows(), a.cols(), ws.n, 1);
-  if (!a.allFinite()) {
+  if (!AllFinite(a)) {
     for (Eigen::Index k = 0; k < a.size(); ++k) {
       if (!std::isfinite(a(k)))
         ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
@@ -349,7 +351,7 @@ void QpSolver::SetConstraintRow(
 bool QpSolver::UpdateConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a) noexcept {
   Workspace& ws = *ws_;
   FMPC_DEMAND(i >= 0 && i < ws.m && a.size() == ws.n);
-  if (!a.allFinite()) return false;
+  if (!AllFinite(a)) return false;
   StoreConstraintRow(ws, i, a);
   return true;
 }
@@ -393,7 +395,7 @@ QpSummary QpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
   Workspace& ws = *ws_;
   FMPC_DEMAND(g.size() == ws.n && l.size() == ws.m && u.size() == ws.m);
   ws.problem.g = g;
-  ws.problem.data_finite = g.allFinite();
+  ws.problem.data_finite = AllFinite(g);
   ws.problem.bounds_crossed = false;
   for (int i = 0; i < ws.m; ++i) {
     if (std::isnan(l(i)) || std::isnan(u(i))) ws.problem.data_finite = false;
