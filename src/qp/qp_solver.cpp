@@ -305,11 +305,10 @@ void StoreConstraints(QpSolver::Workspace& ws,
   ws.active_set.jr_valid = false;
 }
 
-// Stores a checked row i of A (finite, n entries) and what depends on it.
-template <class Row>
-void StoreConstraintRow(QpSolver::Workspace& ws, int i, const Row& a) noexcept {
-  ws.problem.at.col(i) = a;
-  ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+// After row i of A was stored (finite, n entries): what depends on it;
+// sq = ‖a_i‖² (the norm is that of Eigen's norm(): the square root of it).
+void FinishConstraintRow(QpSolver::Workspace& ws, int i, double sq) noexcept {
+  ws.problem.row_norm(i) = std::sqrt(sq);
   ws.problem.ClassifyRow(i);
   if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
 }
@@ -345,14 +344,19 @@ void QpSolver::SetConstraintRow(
         ThrowInputError(At(Index1("a", k)), "a finite number", NumberText(a(k)));
     }
   }
-  StoreConstraintRow(ws, i, a);
+  ws.problem.at.col(i) = a;  // then the norm of the contiguous copy (vectorised)
+  FinishConstraintRow(ws, i, ws.problem.at.col(i).squaredNorm());
 }
 
 bool QpSolver::UpdateConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd>& a) noexcept {
   Workspace& ws = *ws_;
   FMPC_DEMAND(i >= 0 && i < ws.m && a.size() == ws.n);
-  if (!AllFinite(a)) return false;
-  StoreConstraintRow(ws, i, a);
+  // One read of a decides finiteness too: a finite ‖a‖² has finite entries
+  // (an overflowing one is checked entry by entry).
+  const double sq = a.squaredNorm();
+  if (!std::isfinite(sq) && !AllFinite(a)) return false;
+  ws.problem.at.col(i) = a;
+  FinishConstraintRow(ws, i, sq);
   return true;
 }
 
