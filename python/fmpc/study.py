@@ -231,7 +231,14 @@ class _Slot:
         if not self.tasks:
             self.started = now
         self.tasks.append(task)
-        self.conn.send(task)
+        try:
+            self.conn.send(task)
+        except (BrokenPipeError, OSError):
+            # The worker died since the last wait (a crash while its first task
+            # ran): its sentinel reports the death next, and replace() fails the
+            # running task and requeues this one. Raising here ended the whole
+            # campaign instead (seen under the full ctest -j2 load).
+            pass
 
     def signal_stop(self, kill=False):
         try:
