@@ -177,24 +177,13 @@ void BM_FmpcStepDense(benchmark::State& state) {
 void BM_NmpcRtiStepDense(benchmark::State& state) {
   StepBenchmark<control::LtvController, true, kRti, false, kDense>(state);
 }
-BENCHMARK(BM_LtvStepDense)
-    ->Args({2, 2})
-    ->Args({3, 3})
-    ->Args({5, 5})
-    ->Args({10, 10})
-    ->Args({20, 20})
-    ->Args({30, 30})
-    ->Args({50, 50})
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_LtvStepRiccati)
-    ->Args({2, 2})
-    ->Args({3, 3})
-    ->Args({5, 5})
-    ->Args({10, 10})
-    ->Args({20, 20})
-    ->Args({30, 30})
-    ->Args({50, 50})
-    ->Unit(benchmark::kMicrosecond);
+// H_c = H_p from 2 to 50: the sizes of the dense / stage-wise crossover.
+void SquareHorizons(benchmark::internal::Benchmark* b) {
+  for (const int n : {2, 3, 5, 10, 20, 30, 50}) b->Args({n, n});
+  b->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK(BM_LtvStepDense)->Apply(SquareHorizons);
+BENCHMARK(BM_LtvStepRiccati)->Apply(SquareHorizons);
 BENCHMARK(BM_FmpcStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcRtiStepDense)->Args({50, 50})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcRtiFullStep)->Args({10, 1})->Args({10, 10})->Unit(benchmark::kMicrosecond);

@@ -109,11 +109,7 @@ void Append(Wset& w, Eigen::VectorXd& jt_normal, int row, int side, double u_val
     RotateColumns(w.j, k - 1, k, rot.c, rot.s);
   }
   w.r.col(q).head(q + 1) = d.head(q + 1);
-  w.w_row[q] = row;
-  w.w_side[q] = static_cast<std::int8_t>(side);
-  w.w_u(q) = u_value;
-  w.slot_of_row[row] = q;
-  w.q = q + 1;
+  w.PushSlot(row, side, u_value);
   ++w.updates;
 }
 

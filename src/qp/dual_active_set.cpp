@@ -121,11 +121,7 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
   d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   d.ut(q, q) = pivot;
   d.m.col(q) = d.m_new;
-  w.w_row[q] = row;
-  w.w_side[q] = static_cast<std::int8_t>(side);
-  w.w_u(q) = lambda;
-  w.slot_of_row[row] = q;
-  w.q = q + 1;
+  w.PushSlot(row, side, lambda);
   ++d.updates;
 }
 

@@ -134,6 +134,15 @@ struct ActiveSetState {
   /// it is formed when the first constraint enters, EnsureJ in active_set.cpp)
   bool jr_valid = false;
   int updates = 0;  ///< Givens add/drop updates since J was formed as L⁻ᵀ
+  /// Appends (row, side) with multiplier u as slot q (the bookkeeping of an
+  /// addition; the factors are the caller's).
+  void PushSlot(int row, int side, double u) noexcept {
+    w_row[static_cast<std::size_t>(q)] = row;
+    w_side[static_cast<std::size_t>(q)] = static_cast<std::int8_t>(side);
+    w_u(q) = u;
+    slot_of_row[static_cast<std::size_t>(row)] = q;
+    ++q;
+  }
 };
 
 /// The dual active-set method's factors (dual_active_set.cpp), for the working
