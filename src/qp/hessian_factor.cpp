@@ -190,18 +190,25 @@ void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
     }
     return;
   }
-  // Column c of L⁻¹ solves L x = e_c and is zero above row c: forward
-  // substitution from row c (n³/6 flops in all, a third of a solve against
-  // the full identity), then J = (L⁻¹)ᵀ.
-  for (Eigen::Index c = 0; c < n; ++c) {
-    auto x = j.col(c);
-    for (Eigen::Index k = c; k < n; ++k) {
-      x(k) /= lower(k, k);
-      const double xk = x(k);
-      if (xk != 0.0 && k + 1 < n) x.tail(n - k - 1) -= xk * lower.col(k).tail(n - k - 1);
+  // Forward substitution L X = I for all columns of X = L⁻¹ at once, row by
+  // row: row k of X (column k of J = Xᵀ, contiguous, zero beyond entry k) is
+  // final after the division by L_kk and is then eliminated from the rows
+  // below it (skipped where L_ik = 0). Every entry sees the same operations in
+  // the same order as column-by-column substitution (identical round-off), but
+  // the divisions of one row are independent and vectorise, and no transpose
+  // is needed (n³/6 flops, a third of a solve against the full identity).
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double* const jk = j.col(k).data();
+    const double pivot = lower(k, k);
+    for (Eigen::Index c = 0; c <= k; ++c) jk[c] /= pivot;
+    const double* const lk = lower.col(k).data();
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const double lik = lk[i];
+      if (lik == 0.0) continue;
+      double* const ji = j.col(i).data();
+      for (Eigen::Index c = 0; c <= k; ++c) ji[c] -= lik * jk[c];
     }
   }
-  j.transposeInPlace();
 }
 
 }  // namespace fmpc::qp::internal

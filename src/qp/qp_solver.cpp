@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "fmpc/common/demand.hpp"
@@ -68,6 +69,21 @@ void RequireFiniteVector(const char* name, const Eigen::Ref<const Eigen::VectorX
       ThrowInputError(At(Index1(name, i)), "a finite number", NumberText(v(i)));
     }
   }
+}
+
+// The error of row i of SetBounds (l(i) = lo, u(i) = hi), whose test failed.
+[[noreturn]] void ThrowBadBounds(int i, double lo, double hi) {
+  if (std::isnan(lo)) ThrowInputError(At(Index1("l", i)), "a number", "nan");
+  if (std::isnan(hi)) ThrowInputError(At(Index1("u", i)), "a number", "nan");
+  if (lo > hi) {
+    ThrowInputError(
+        At(Index1("l", i)),
+        "l(" + std::to_string(i) + ") <= u(" + std::to_string(i) + ") = " + NumberText(hi),
+        NumberText(lo));
+  }
+  // A lower bound of +inf (or an upper bound of -inf) admits no x at all.
+  if (lo >= kInfiniteBound) ThrowInputError(At(Index1("l", i)), "l < +inf", NumberText(lo));
+  ThrowInputError(At(Index1("u", i)), "u > -inf", NumberText(hi));
 }
 
 double LowerBound(double v) { return v <= -kInfiniteBound ? -kInf : v; }
@@ -204,24 +220,23 @@ struct MatrixDefect {
   double tol = 0.0;
 };
 
-MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
-                               double symmetry_tol) noexcept {
+// Where FindHessianDefect's one pass found a defect: the first one in the
+// order of the checks (non-finite entries before asymmetry, column-major).
+MatrixDefect LocateHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h, double tol) noexcept {
   MatrixDefect d;
-  if (!AllFinite(h)) {
-    for (Eigen::Index j = 0; j < h.cols(); ++j) {
-      for (Eigen::Index i = 0; i < h.rows(); ++i) {
-        if (!std::isfinite(h(i, j))) {
-          d.row = i;
-          d.col = j;
-          return d;
-        }
+  d.tol = tol;
+  for (Eigen::Index j = 0; j < h.cols(); ++j) {
+    for (Eigen::Index i = 0; i < h.rows(); ++i) {
+      if (!std::isfinite(h(i, j))) {
+        d.row = i;
+        d.col = j;
+        return d;
       }
     }
   }
-  d.tol = symmetry_tol * h.cwiseAbs().maxCoeff();
   for (Eigen::Index j = 0; j < h.cols(); ++j) {
     for (Eigen::Index i = j + 1; i < h.rows(); ++i) {
-      if (std::abs(h(i, j) - h(j, i)) > d.tol) {
+      if (std::abs(h(i, j) - h(j, i)) > tol) {
         d.row = i;
         d.col = j;
         d.asymmetric = true;
@@ -230,6 +245,33 @@ MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
     }
   }
   return d;
+}
+
+// One pass over the pairs (h_ij, h_ji), i ≥ j: every entry finite (|v| ≤ max,
+// false for NaN), the largest |h_ij| and the largest |h_ij − h_ji|; the
+// symmetry tolerance is relative to the former. The defect is located only
+// when there is one.
+MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
+                               double symmetry_tol) noexcept {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  const Eigen::Index n = h.rows();
+  bool finite = true;
+  double largest = 0.0, asymmetry = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      const double a = std::abs(h(i, j)), b = std::abs(h(j, i));
+      finite = finite && a <= kMax && b <= kMax;
+      largest = std::max({largest, a, b});
+      asymmetry = std::max(asymmetry, std::abs(h(i, j) - h(j, i)));
+    }
+  }
+  const double tol = symmetry_tol * largest;
+  if (finite && asymmetry <= tol) {
+    MatrixDefect none;
+    none.tol = tol;
+    return none;
+  }
+  return LocateHessianDefect(h, tol);
 }
 
 // Stores H (both triangles from the lower) and factorises it (checked input).
@@ -373,18 +415,9 @@ void QpSolver::SetBounds(const Eigen::Ref<const Eigen::VectorXd>& l,
   Workspace& ws = *ws_;
   RequireSize("l", l.rows(), l.cols(), ws.m, 1);
   RequireSize("u", u.rows(), u.cols(), ws.m, 1);
-  for (int i = 0; i < ws.m; ++i) {
-    if (std::isnan(l(i))) ThrowInputError(At(Index1("l", i)), "a number", "nan");
-    if (std::isnan(u(i))) ThrowInputError(At(Index1("u", i)), "a number", "nan");
-    if (l(i) > u(i)) {
-      ThrowInputError(
-          At(Index1("l", i)),
-          "l(" + std::to_string(i) + ") <= u(" + std::to_string(i) + ") = " + NumberText(u(i)),
-          NumberText(l(i)));
-    }
-    // A lower bound of +inf (or an upper bound of -inf) admits no x at all.
-    if (l(i) >= kInfiniteBound) ThrowInputError(At(Index1("l", i)), "l < +inf", NumberText(l(i)));
-    if (u(i) <= -kInfiniteBound) ThrowInputError(At(Index1("u", i)), "u > -inf", NumberText(u(i)));
+  for (int i = 0; i < ws.m; ++i) {  // one test per row; the message only on failure
+    const double lo = l(i), hi = u(i);
+    if (!(lo <= hi) || lo >= kInfiniteBound || hi <= -kInfiniteBound) ThrowBadBounds(i, lo, hi);
   }
   for (int i = 0; i < ws.m; ++i) {
     ws.problem.l(i) = LowerBound(l(i));
