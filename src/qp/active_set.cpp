@@ -79,6 +79,25 @@ void RotateColumns(Eigen::MatrixXd& mat, Eigen::Index a, Eigen::Index b, double 
   }
 }
 
+// Two adjacent rotations of a descending chain in one sweep over the rows:
+// `first` of columns (p, p + 1), then `second` of columns (p − 1, p), each as
+// RotateColumns would apply it (the same operations on every entry), with
+// three column reads and writes instead of four.
+void RotateColumnPair(Eigen::MatrixXd& mat, Eigen::Index p, const Givens& first,
+                      const Givens& second) {
+  double* x0 = mat.col(p - 1).data();
+  double* x = mat.col(p).data();
+  double* y = mat.col(p + 1).data();
+  const double c1 = first.c, s1 = first.s, c0 = second.c, s0 = second.s;
+  for (Eigen::Index i = 0; i < mat.rows(); ++i) {
+    const double a = x[i], b = y[i], a0 = x0[i];
+    y[i] = c1 * b - s1 * a;
+    const double a1 = c1 * a + s1 * b;  // column p after `first`
+    x0[i] = c0 * a0 + s0 * a1;
+    x[i] = c0 * a1 - s0 * a0;
+  }
+}
+
 // v ← R⁻¹v on the leading q entries (R upper triangular).
 void SolveUpper(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
   for (int k = q - 1; k >= 0; --k) {
@@ -100,14 +119,26 @@ void SolveUpperTransposed(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
 void Append(Wset& w, Eigen::VectorXd& jt_normal, int row, int side, double u_value) {
   const int q = w.q;
   Eigen::VectorXd& d = jt_normal;
+  // Rotation k (of columns k − 1, k) zeroes d(k). It depends on d only, so
+  // it is held until the next one: two adjacent ones share a sweep of J.
+  int held_at = -1;  // first column of the held rotation, or −1
+  Givens held{};
   for (int k = static_cast<int>(d.size()) - 1; k > q; --k) {
     const double b = d(k);
     if (b == 0.0) continue;
     const Givens rot = MakeGivens(d(k - 1), b);
     d(k - 1) = rot.rho;
     d(k) = 0.0;
-    RotateColumns(w.j, k - 1, k, rot.c, rot.s);
+    if (held_at == k) {
+      RotateColumnPair(w.j, k, held, rot);
+      held_at = -1;
+      continue;
+    }
+    if (held_at >= 0) RotateColumns(w.j, held_at, held_at + 1, held.c, held.s);
+    held = rot;
+    held_at = k - 1;
   }
+  if (held_at >= 0) RotateColumns(w.j, held_at, held_at + 1, held.c, held.s);
   w.r.col(q).head(q + 1) = d.head(q + 1);
   w.PushSlot(row, side, u_value);
   ++w.updates;
