@@ -193,20 +193,35 @@ void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
   // Forward substitution L X = I for all columns of X = L⁻¹ at once, row by
   // row: row k of X (column k of J = Xᵀ, contiguous, zero beyond entry k) is
   // final after the division by L_kk and is then eliminated from the rows
-  // below it (skipped where L_ik = 0). Every entry sees the same operations in
-  // the same order as column-by-column substitution (identical round-off), but
-  // the divisions of one row are independent and vectorise, and no transpose
-  // is needed (n³/6 flops, a third of a solve against the full identity).
+  // below it, two rows per pass (sharing the loads of row k; a pair with
+  // L_ik = 0 is skipped, and x − 0·v = x leaves one zero of a pair exact).
+  // Every entry sees the same operations in the same order as column-by-column
+  // substitution (identical round-off), but the divisions of one row are
+  // independent and vectorise, and no transpose is needed (n³/6 flops, a
+  // third of a solve against the full identity).
   for (Eigen::Index k = 0; k < n; ++k) {
     double* const jk = j.col(k).data();
     const double pivot = lower(k, k);
     for (Eigen::Index c = 0; c <= k; ++c) jk[c] /= pivot;
     const double* const lk = lower.col(k).data();
-    for (Eigen::Index i = k + 1; i < n; ++i) {
-      const double lik = lk[i];
-      if (lik == 0.0) continue;
-      double* const ji = j.col(i).data();
-      for (Eigen::Index c = 0; c <= k; ++c) ji[c] -= lik * jk[c];
+    Eigen::Index i = k + 1;
+    for (; i + 1 < n; i += 2) {
+      const double la = lk[i], lb = lk[i + 1];
+      if (la == 0.0 && lb == 0.0) continue;
+      double* __restrict const ja = j.col(i).data();
+      double* __restrict const jb = j.col(i + 1).data();
+      for (Eigen::Index c = 0; c <= k; ++c) {
+        const double v = jk[c];
+        ja[c] -= la * v;
+        jb[c] -= lb * v;
+      }
+    }
+    if (i < n) {
+      double* __restrict const ja = j.col(i).data();
+      const double la = lk[i];
+      if (la != 0.0) {
+        for (Eigen::Index c = 0; c <= k; ++c) ja[c] -= la * jk[c];
+      }
     }
   }
 }
