@@ -98,11 +98,15 @@ void RotateColumnPair(Eigen::MatrixXd& mat, Eigen::Index p, const Givens& first,
   }
 }
 
-// v ← R⁻¹v on the leading q entries (R upper triangular).
+// v ← R⁻¹v on the leading q entries (R upper triangular), column-oriented
+// back substitution (plain loops: q is small and each step is short).
 void SolveUpper(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
+  double* const x = v.data();
   for (int k = q - 1; k >= 0; --k) {
-    v(k) /= r(k, k);
-    if (k > 0) v.head(k) -= v(k) * r.col(k).head(k);
+    const double* const col = r.col(k).data();
+    const double xk = x[k] / col[k];
+    x[k] = xk;
+    for (int i = 0; i < k; ++i) x[i] -= xk * col[i];
   }
 }
 
