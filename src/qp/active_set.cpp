@@ -44,11 +44,22 @@ void NormalProduct(const Eigen::MatrixXd& j, const ProblemData& p, int row, int 
 }
 
 // n (given by jt_normal = Jᵀn) is dependent on the q active normals.
+// The test is ‖tail‖ ≤ tol·‖all‖ on the square roots of norm(); the squares
+// decide it without them unless they are within a relative 1e-6 of the
+// threshold (far beyond the round-off of the square roots), where the exact
+// test runs: the same decision, two square roots fewer per addition.
 bool Dependent(const Eigen::VectorXd& jt_normal, int q) {
   const int n = static_cast<int>(jt_normal.size());
   if (q >= n) return true;
-  const double outside = jt_normal.tail(n - q).norm();
-  return outside <= kDependenceTol * jt_normal.norm();
+  const double tail_sq = jt_normal.tail(n - q).squaredNorm();
+  const double limit_sq = kDependenceTol * kDependenceTol * jt_normal.squaredNorm();
+  constexpr double kMargin = 1e-6;
+  constexpr double kTiny = 1e-250;  // below it the squares may have lost precision
+  if (limit_sq > kTiny && std::isfinite(limit_sq) && std::isfinite(tail_sq)) {
+    if (tail_sq > limit_sq * (1.0 + kMargin)) return false;
+    if (tail_sq < limit_sq * (1.0 - kMargin)) return true;
+  }
+  return std::sqrt(tail_sq) <= kDependenceTol * std::sqrt(jt_normal.squaredNorm());
 }
 
 // A Givens rotation (c, s) with c·a + s·b = rho, c·b − s·a = 0: one division

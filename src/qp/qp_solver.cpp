@@ -50,6 +50,13 @@ template <class M>
 bool AllFinite(const M& m) noexcept {
   return (m.array() * 0.0).sum() == 0.0;
 }
+// A matrix stored without gaps (outer stride = rows, the usual case) as one
+// vector: a single linear reduction instead of a strided 2-D one.
+bool AllFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) noexcept {
+  if (m.outerStride() != m.rows()) return (m.array() * 0.0).sum() == 0.0;
+  const Eigen::Map<const Eigen::VectorXd> all(m.data(), m.size());
+  return (all.array() * 0.0).sum() == 0.0;
+}
 
 void RequireFiniteMatrix(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& a) {
   if (AllFinite(a)) return;  // one vectorised pass; the index only on failure
