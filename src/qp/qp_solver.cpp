@@ -348,9 +348,11 @@ void StoreConstraints(QpSolver::Workspace& ws,
                       const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
   ws.problem.at = A.transpose();
   for (int i = 0; i < ws.m; ++i) {
-    ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
+    ws.problem.row_norm(i) = ws.problem.at.col(i).squaredNorm();
     ws.problem.ClassifyRow(i);
   }
+  // The square roots of norm() after the loop: independent, two per instruction.
+  ws.problem.row_norm = ws.problem.row_norm.cwiseSqrt();
   ws.active_set.jr_valid = false;
 }
 
