@@ -426,6 +426,13 @@ int Horizon::InputRow(int k) const {
   return RateRow(layout_.rate_rows) + (layout_.rate_rows > 0 ? 1 : 0) + k;
 }
 
+Eigen::Map<const Eigen::VectorXd> Horizon::RowHead(int row) const {
+  FMPC_DEMAND(row >= 0 && row < num_rows());
+  if (row >= 2 * layout_.families * hp_) return {ct_.col(row).data(), 3 * hc_};  // slack, input
+  const int i = (row / 2) % hp_;  // step i + 1 of its family; SetConstraint's `used`
+  return {ct_.col(row & ~1).data(), 3 * (Block(i) + 1)};
+}
+
 void Horizon::ClearConstraints() {
   // Bounds now; the C rows of the state pairs lazily (FinishConstraints), so
   // that a pair set again with the same row a keeps its C row unchanged.

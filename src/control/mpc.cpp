@@ -507,15 +507,21 @@ bool Mpc<X, U>::SendConstraints(MpcData& data) const noexcept {
   // reference; all of them after a new model), each a contiguous column of
   // Cᵀ. The Horizon checked every row it wrote: a non-finite one sends
   // nothing and leaves the solver unchanged. (UpdateConstraintRow checks
-  // again; were it to refuse a row, the next step sends every row.)
+  // again; were it to refuse a row, the next step sends every row.) Every
+  // row whole after a new model, else a changed row's head only (RowHead:
+  // the solver holds the rest from that whole send; a state pair's two rows
+  // read one head).
   bool ok = h.RowsFinite();
   if (ok) {
     const Eigen::MatrixXd& ct = h.CT();
-    auto send = [&](int row) { ok = data.qp.UpdateConstraintRow(row, ct.col(row)) && ok; };
     if (h.AllRowsChanged()) {
-      for (int row = 0; row < ct.cols(); ++row) send(row);
+      for (int row = 0; row < ct.cols(); ++row) {
+        ok = data.qp.UpdateConstraintRow(row, ct.col(row)) && ok;
+      }
     } else {
-      for (int row : h.ChangedRows()) send(row);
+      for (int row : h.ChangedRows()) {
+        ok = data.qp.UpdateConstraintRowHead(row, h.RowHead(row)) && ok;
+      }
     }
   }
   h.AcknowledgeRows(ok);

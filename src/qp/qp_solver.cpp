@@ -102,6 +102,8 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   problem.h.setZero(n, n);
   problem.at.setZero(n, m);
   problem.row_norm.setZero(m);
+  problem.tail_sq.setZero(m);
+  problem.tail_from.assign(m, n);
   problem.bound_var.assign(m, -1);  // A = 0: no row has a nonzero
   problem.bound_coef.setZero(m);
   problem.g.setZero(n);
@@ -302,12 +304,20 @@ void StoreConstraints(QpSolver::Workspace& ws,
     ws.problem.row_norm(i) = ws.problem.at.col(i).norm();
     ws.problem.ClassifyRow(i);
   }
+  ws.problem.tail_sq.setZero();
+  std::fill(ws.problem.tail_from.begin(), ws.problem.tail_from.end(), ws.n);
   ws.active_set.jr_valid = false;
 }
 
 // After row i of A was stored (finite, n entries): what depends on it;
 // sq = ‖a_i‖² (the norm is that of Eigen's norm(): the square root of it).
-void FinishConstraintRow(QpSolver::Workspace& ws, int i, double sq) noexcept {
+// A full-row store (kept_tail false) leaves no kept tail (k = n, sum 0).
+void FinishConstraintRow(QpSolver::Workspace& ws, int i, double sq,
+                         bool kept_tail = false) noexcept {
+  if (!kept_tail) {
+    ws.problem.tail_from[static_cast<std::size_t>(i)] = ws.n;
+    ws.problem.tail_sq(i) = 0.0;
+  }
   ws.problem.row_norm(i) = std::sqrt(sq);
   ws.problem.ClassifyRow(i);
   if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
@@ -357,6 +367,24 @@ bool QpSolver::UpdateConstraintRow(int i, const Eigen::Ref<const Eigen::VectorXd
   if (!std::isfinite(sq) && !AllFinite(a)) return false;
   ws.problem.at.col(i) = a;
   FinishConstraintRow(ws, i, sq);
+  return true;
+}
+
+bool QpSolver::UpdateConstraintRowHead(int i,
+                                       const Eigen::Ref<const Eigen::VectorXd>& head) noexcept {
+  Workspace& ws = *ws_;
+  const auto k = static_cast<int>(head.size());
+  FMPC_DEMAND(i >= 0 && i < ws.m && k <= ws.n);
+  const double head_sq = head.squaredNorm();  // finite: finite entries (as UpdateConstraintRow)
+  if (!std::isfinite(head_sq) && !AllFinite(head)) return false;
+  internal::ProblemData& p = ws.problem;
+  int& from = p.tail_from[static_cast<std::size_t>(i)];
+  if (from != k) {
+    p.tail_sq(i) = p.at.col(i).tail(ws.n - k).squaredNorm();
+    from = k;
+  }
+  p.at.col(i).head(k) = head;
+  FinishConstraintRow(ws, i, head_sq + p.tail_sq(i), true);
   return true;
 }
 

@@ -77,8 +77,12 @@ struct ProblemData {
   Eigen::MatrixXd h;         ///< n×n, H, both triangles (symmetrised from the lower)
   Eigen::MatrixXd at;        ///< n×m, Aᵀ: column i = row i of A
   Eigen::VectorXd row_norm;  ///< m, ‖a_i‖₂
-  Eigen::VectorXd g;         ///< n, gradient
-  Eigen::VectorXd l, u;      ///< m each, bounds, ±inf for no bound
+  /// m each: ‖a_i(k..n−1)‖² for k = tail_from[i] (the stored tail that
+  /// UpdateConstraintRowHead keeps; every full-row store sets k = n, sum 0).
+  Eigen::VectorXd tail_sq;
+  std::vector<int> tail_from;
+  Eigen::VectorXd g;     ///< n, gradient
+  Eigen::VectorXd l, u;  ///< m each, bounds, ±inf for no bound
   /// m: the variable j of a simple-bound row (exactly one nonzero a_ij), else −1.
   /// Such rows are handled as bounds: a_iᵀx = a_ij·x_j, Jᵀa_i = a_ij·J(j,:)ᵀ (O(n)).
   std::vector<int> bound_var;

@@ -286,6 +286,17 @@ TEST(Horizon, ChangedRowsCoverEveryChangeOfC) {
       ++changed;
       EXPECT_TRUE(listed[static_cast<std::size_t>(row)]) << "pass " << pass << " row " << row;
     }
+    // A consumer holding the previous rows needs only the RowHead of a
+    // changed row, shorter than the 9 inputs for some (the steps 1, 2 of H_c = 3).
+    bool short_head = false;
+    for (int row : h.ChangedRows()) {
+      Eigen::VectorXd sent = previous.row(row).transpose();
+      const auto head = h.RowHead(row);
+      sent.head(head.size()) = head;
+      EXPECT_EQ(sent, h.C().row(row).transpose()) << "pass " << pass << " row " << row;
+      short_head = short_head || head.size() < 9;
+    }
+    EXPECT_TRUE(short_head) << "pass " << pass;
     EXPECT_GT(changed, 0);
     EXPECT_LT(static_cast<int>(h.ChangedRows().size()), h.num_rows());  // not everything
     h.AcknowledgeRows(true);

@@ -300,6 +300,91 @@ TEST_P(QpContract, UpdateConstraintRowRefusesNonFiniteAndMatchesAColdSolve) {
   EXPECT_GT((qp.x() - before).lpNorm<Eigen::Infinity>(), 1e3 * tol);  // the row did change x
 }
 
+// UpdateConstraintRowHead: leading segments of rows (an active row, a row
+// whose tail a full update changed in between, a segment of length 0 and of
+// n, a row whose segment length changes) give the solver that a full
+// SetConstraints of the resulting matrix gives (the independent truth): the
+// same solution, warm and cold, and from cold the same active-set changes
+// (they depend on the stored rows and their norms). A non-finite head is
+// refused and leaves the solver as it was, as UpdateConstraintRow does. No heap use.
+TEST_P(QpContract, UpdateConstraintRowHeadMatchesAFullSetConstraints) {
+  const QpProblem p = Lipmwalk().steps[3];
+  const int n = p.n();
+  QpSolver qp(n, p.m(), SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  const Eigen::VectorXd before = qp.x();
+  int active = -1;
+  for (int i = 0; i < p.m() && active < 0; ++i) {
+    if (qp.active_set()[i] != 0) active = i;
+  }
+  ASSERT_GE(active, 0);
+  const int other = (active + 1) % p.m(), third = (active + 2) % p.m();
+  Eigen::MatrixXd at = p.A.transpose();  // the expected A, rows as contiguous columns
+  Eigen::VectorXd nan_head = at.col(active).head(n / 2);
+  nan_head(0) = std::nan("");
+  Eigen::VectorXd unchanged(n);
+  std::size_t heap = 1;
+  {
+    fmpc::testing::HeapCounter counter;
+    EXPECT_FALSE(qp.UpdateConstraintRowHead(active, nan_head));
+    ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+    unchanged = qp.x();
+    at.col(active).head(n / 2) *= 1.5;  // tilts the active constraint, keeps its tail
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(active, at.col(active).head(n / 2)));
+    at.col(other).head(n / 2) *= -0.5;  // row `other`: head (length n/2), full, head again
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(other, at.col(other).head(n / 2)));
+    at.col(other).tail(n - n / 2) *= 3.0;
+    EXPECT_TRUE(qp.UpdateConstraintRow(other, at.col(other)));
+    at.col(other).head(n / 2) *= 2.0;
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(other, at.col(other).head(n / 2)));
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(third, at.col(third).head(0)));  // no change
+    at.col(third) *= 0.75;
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(third, at.col(third)));  // the whole row
+    at.col(third).head(1) *= 2.0;
+    EXPECT_TRUE(qp.UpdateConstraintRowHead(third, at.col(third).head(1)));
+    ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+    heap = counter.count();
+  }
+  EXPECT_EQ(heap, 0u);
+  const bool as = GetParam() != QpSolverKind::kInteriorPoint;
+  EXPECT_LE((unchanged - before).lpNorm<Eigen::Infinity>(), as ? 1e-12 : 1e-4);
+  QpSolver full(n, p.m(), SettingsFor(GetParam()));
+  full.SetHessian(p.H);
+  full.SetConstraints(at.transpose());
+  const QpSummary truth = full.Solve(p.g, p.l, p.u);
+  ASSERT_EQ(truth.status, QpStatus::kSolved);
+  // Warm: active set, round-off; IPM, a warm restart that stops at the 1e-9
+  // KKT tolerances (x within ~1e-5 on the degenerate LIPMWALK). Cold: the same data.
+  const double tol = as ? 1e-9 : 1e-6;  // as in RowUpdateOfAnActiveRowMatchesAColdSolve
+  EXPECT_LE((qp.x() - full.x()).lpNorm<Eigen::Infinity>(), as ? tol : 1e-4);
+  EXPECT_GT((qp.x() - before).lpNorm<Eigen::Infinity>(), 1e-2);  // the rows did change x
+  qp.ResetWarmStart();
+  const QpSummary cold = qp.Solve(p.g, p.l, p.u);
+  ASSERT_EQ(cold.status, QpStatus::kSolved);
+  EXPECT_EQ(cold.iterations, truth.iterations);
+  EXPECT_LE((qp.x() - full.x()).lpNorm<Eigen::Infinity>(), tol);
+}
+
+// The norm of a head-updated row includes the stored tail, also after a full
+// update replaced the tail between two head updates of the same length: the
+// row (0, 0, 1) made so, with 1 ≤ x_3, gives x = (0, 0, 1) (min ½‖x‖²). The
+// interior point reads the norm (a zero-norm row is dropped or, 0 ∉ [l, u],
+// infeasible), so a norm of the head alone or of a stale tail fails there.
+TEST_P(QpContract, UpdateConstraintRowHeadKeepsTheNormOfTheStoredTail) {
+  QpSolver qp(3, 1, SettingsFor(GetParam()));
+  qp.SetHessian(Eigen::Matrix3d::Identity());
+  qp.SetConstraints(Eigen::RowVector3d::Zero());
+  ASSERT_TRUE(qp.UpdateConstraintRowHead(0, Eigen::Vector2d(0.5, 0.0)));  // (0.5, 0, 0)
+  ASSERT_TRUE(qp.UpdateConstraintRow(0, Eigen::Vector3d(0.0, 0.0, 1.0)));
+  ASSERT_TRUE(qp.UpdateConstraintRowHead(0, Eigen::Vector2d::Zero()));  // (0, 0, 1)
+  const QpSummary s = qp.Solve(Eigen::Vector3d::Zero(), Eigen::VectorXd::Ones(1),
+                               Eigen::VectorXd::Constant(1, kInf));
+  ASSERT_EQ(s.status, QpStatus::kSolved);
+  EXPECT_LE((qp.x() - Eigen::Vector3d(0.0, 0.0, 1.0)).lpNorm<Eigen::Infinity>(), 1e-8);
+}
+
 // ShiftWarmStart(rows) is the receding-horizon guess an MPC would build by
 // hand: the previous active set moved up by one stage (LIPMWALK: 2 rows), so
 // it gives the same solves as WarmStart(shifted active set), and without a

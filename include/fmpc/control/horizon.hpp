@@ -186,6 +186,13 @@ class Horizon {
   /// on the same Γ keeps its row; every Condense() changes all rows.
   std::span<const int> ChangedRows() const { return changed_rows_; }
   bool AllRowsChanged() const { return all_rows_changed_; }
+  /// The leading part of C row `row` that the Set* calls write (contiguous):
+  /// the entries after it are those of construction (Γ_i's zero causal tail
+  /// beyond block Block(i−1) for a state row of step i, the slack columns
+  /// for every row), so a consumer that holds the whole row once needs only
+  /// this head of a changed row (qp::QpSolver::UpdateConstraintRowHead). The
+  /// two rows of a state pair have one head: both views read the first row's.
+  Eigen::Map<const Eigen::VectorXd> RowHead(int row) const;
   /// Whether every C row set since ClearConstraints is finite. The rows not
   /// set since then are zero or the constant slack rows, or were set with
   /// the same a on the same Γ before (finite if the consumer took them), so

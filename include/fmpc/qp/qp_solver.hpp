@@ -22,7 +22,8 @@
 //   QpSolver qp(n, m, settings);      // allocates everything
 //   qp.SetHessian(H);                 // factorises once
 //   qp.SetConstraints(A);
-//   every step: qp.SetConstraintRow(i, a_i) for the changed rows;
+//   every step: qp.SetConstraintRow(i, a_i) for the changed rows (or
+//               UpdateConstraintRowHead(i, head) when only a leading part changes);
 //               QpSummary s = qp.Solve(g, l, u);  qp.x(), qp.y()
 // LTV MPC: call SetHessian(H) (refactorises into preallocated storage) and
 // SetConstraints(A) every step before Solve; or UpdateHessianFactored(H, F, J)
@@ -206,6 +207,20 @@ class QpSolver {
   /// returns false.
   [[nodiscard]] bool UpdateConstraintRow(int i,
                                          const Eigen::Ref<const Eigen::VectorXd>& a) noexcept;
+  /// Segment form of UpdateConstraintRow: replaces the leading k = head.size()
+  /// entries of row i (0 ≤ i < m, k ≤ n: a precondition) by head and keeps
+  /// the stored entries k..n−1, for rows whose changes are confined to a
+  /// known leading part (the MPCs' causal rows: the inputs up to their stage;
+  /// the zero tail and the slack columns stay). O(k): the copy, the norm and
+  /// the simple-bound test touch the head only; ‖a_iₖ..ₙ₋₁‖² is kept per row
+  /// and recomputed (O(n − k), reading the stored row) only when k differs
+  /// from row i's previous segment length or a full-row call stored row i in
+  /// between. The row stored is the one a full update with [head, stored
+  /// tail] stores (its norm may differ in the last bit: the head and the tail
+  /// are summed apart). noexcept, no allocation; a non-finite head leaves the
+  /// solver unchanged and returns false. head contiguous, as for UpdateConstraintRow.
+  [[nodiscard]] bool UpdateConstraintRowHead(
+      int i, const Eigen::Ref<const Eigen::VectorXd>& head) noexcept;
 
   /// g: n, finite. Throws InputError (argument "g", index).
   void SetGradient(const Eigen::Ref<const Eigen::VectorXd>& g);
