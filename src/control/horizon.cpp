@@ -88,7 +88,8 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       pair_set_(static_cast<std::size_t>(layout.families * hp_), 0),
       rate_block_(static_cast<std::size_t>(layout.rate_rows), -1),
       input_block_(static_cast<std::size_t>(layout.input_rows), -1),
-      row_changed_(static_cast<std::size_t>(num_rows()), 0) {
+      row_changed_(static_cast<std::size_t>(num_rows()), 0),
+      row_head_(static_cast<std::size_t>(num_rows()), 0) {
   if (hc_ == hp_) {  // the stage-wise factor's storage (BuildHessianFactored)
     factor_.setZero(3 * hc_, 3 * hc_);
     inverse_factor_.setZero(3 * hc_, 3 * hc_);
@@ -120,6 +121,11 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       ct_(slack, RateRow(k) + 1) = 1.0;
     }
     ct_(slack, RateRow(layout_.rate_rows)) = 1.0;  // ξ_r ≥ 0
+  }
+  // RowHead's lengths: a state row of step i, SetConstraint's `used`; the others, all inputs.
+  for (int row = 0; row < num_rows(); ++row) {
+    const bool state = row < 2 * families * hp_;
+    row_head_[static_cast<std::size_t>(row)] = state ? 3 * (Block((row / 2) % hp_) + 1) : 3 * hc_;
   }
   changed_rows_.reserve(static_cast<std::size_t>(num_rows()));
   ClearConstraints();
@@ -424,13 +430,6 @@ int Horizon::RateRow(int k) const { return 2 * layout_.families * hp_ + layout_.
 
 int Horizon::InputRow(int k) const {
   return RateRow(layout_.rate_rows) + (layout_.rate_rows > 0 ? 1 : 0) + k;
-}
-
-Eigen::Map<const Eigen::VectorXd> Horizon::RowHead(int row) const {
-  FMPC_DEMAND(row >= 0 && row < num_rows());
-  if (row >= 2 * layout_.families * hp_) return {ct_.col(row).data(), 3 * hc_};  // slack, input
-  const int i = (row / 2) % hp_;  // step i + 1 of its family; SetConstraint's `used`
-  return {ct_.col(row & ~1).data(), 3 * (Block(i) + 1)};
 }
 
 void Horizon::ClearConstraints() {

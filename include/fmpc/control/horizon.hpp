@@ -192,7 +192,10 @@ class Horizon {
   /// for every row), so a consumer that holds the whole row once needs only
   /// this head of a changed row (qp::QpSolver::UpdateConstraintRowHead). The
   /// two rows of a state pair have one head: both views read the first row's.
-  Eigen::Map<const Eigen::VectorXd> RowHead(int row) const;
+  Eigen::Map<const Eigen::VectorXd> RowHead(int row) const {  // 0 ≤ row < num_rows()
+    const bool state = row < 2 * layout_.families * hp_;
+    return {ct_.col(state ? row & ~1 : row).data(), row_head_[static_cast<std::size_t>(row)]};
+  }
   /// Whether every C row set since ClearConstraints is finite. The rows not
   /// set since then are zero or the constant slack rows, or were set with
   /// the same a on the same Γ before (finite if the consumer took them), so
@@ -291,6 +294,7 @@ class Horizon {
   std::vector<std::uint8_t> pair_live_, pair_set_;
   std::vector<int> rate_block_, input_block_;  // the block j each rate/input row uses (−1: none)
   std::vector<std::uint8_t> row_changed_;      // row is in changed_rows_
+  std::vector<int> row_head_;                  // RowHead's length per row
   std::vector<int> changed_rows_;
   bool all_rows_changed_ = true;
   bool rows_finite_ = true;  // RowsFinite()
