@@ -181,7 +181,7 @@ void LimitOptions::Validate() const {
 }
 
 void ControllerOptions::Validate() const {
-  const bool applies = horizon.control_steps == horizon.prediction_steps && !lag_model;
+  const bool applies = StageWiseApplies(horizon.control_steps, horizon.prediction_steps, lag_model);
   if (hessian_factor == HessianFactorization::kRiccati && !applies) {
     ThrowInputError({"", 0, "hessian_factor"},
                     "auto or dense unless horizon.control_steps = horizon.prediction_steps and "
@@ -192,7 +192,7 @@ void ControllerOptions::Validate() const {
 
 bool ControllerOptions::StageWiseHessian() const noexcept {
   const int hc = horizon.control_steps;
-  const bool applies = hc == horizon.prediction_steps && !lag_model;
+  const bool applies = StageWiseApplies(hc, horizon.prediction_steps, lag_model);
   switch (hessian_factor) {
     case HessianFactorization::kDense:
       return false;

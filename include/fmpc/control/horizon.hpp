@@ -93,6 +93,14 @@ struct HorizonLayout {
   [[nodiscard]] int slacks() const { return families + (rate_rows > 0 ? 1 : 0); }
 };
 
+/// Whether the stage-wise (Riccati) factorisation applies to a horizon:
+/// H_c = H_p (each block of U is one stage's input) and no lag model.
+/// docs/qp.md §3.2. The one rule for Horizon::StageWise() and the options.
+[[nodiscard]] constexpr bool StageWiseApplies(int control_steps, int prediction_steps,
+                                              bool lag_model) noexcept {
+  return control_steps == prediction_steps && !lag_model;
+}
+
 /// The condensing workspace of one MPC. Its structure (H_p, H_c, the
 /// layout, the tracked rows, the input-cost horizon) is fixed at
 /// construction; the step models, the condensed matrices and the QP arrays
@@ -137,9 +145,8 @@ class Horizon {
   /// Condense() when the model changed; it does not depend on x_0.
   void BuildHessian(const Eigen::Vector3d& q, const Eigen::Vector3d& r);
 
-  /// Whether the stage-wise (Riccati) factorisation applies: H_c = H_p (each
-  /// block of U is one stage's input) and no lag. docs/qp.md §3.1.
-  bool StageWise() const { return hc_ == hp_ && !lag_; }
+  /// Whether the stage-wise (Riccati) factorisation applies (StageWiseApplies).
+  bool StageWise() const { return StageWiseApplies(hc_, hp_, lag_); }
   /// BuildHessian's H (StageWise() only), built in O(H_p²) from the open-loop
   /// cost-to-go W_i = Q + A_iᵀW_{i+1}A_i (H_ij = B_iᵀW_{i+1}Γ_{i+1,j}, i ≥ j),
   /// and its stage-wise factor from the backward Riccati recursion
