@@ -62,19 +62,19 @@ void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
   }
 }
 
-// m ← L⁻¹n for n = side·a_row. A simple bound c·x_j (bounds as bounds):
-// m = side·c·L⁻¹e_j, zero above entry j, by forward substitution from row j,
-// O((n − j)²/2) instead of O(n²) (O(1) for a diagonal L; an upper factor F
-// takes the general solve: F⁻¹e_j is zero below entry j instead).
-void ColumnOf(const HessianFactor& f, const ProblemData& p, int row, int side, Eigen::VectorXd& m) {
+// m ← L⁻¹a_row. A simple bound c·x_j (bounds as bounds): m = c·L⁻¹e_j,
+// zero above entry j, by forward substitution from row j, O((n − j)²/2)
+// instead of O(n²) (O(1) for a diagonal L; an upper factor F takes the
+// general solve: F⁻¹e_j is zero below entry j instead).
+void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Eigen::VectorXd& m) {
   const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
   if (var < 0 || f.upper) {
-    m = side * p.at.col(row);
+    m = p.at.col(row);
     ForwardSolve(f, m);
     return;
   }
   m.setZero();
-  const double c = side * p.bound_coef(row);
+  const double c = p.bound_coef(row);
   if (f.diagonal) {
     m(var) = c / f.lower(var, var);
     return;
@@ -84,6 +84,24 @@ void ColumnOf(const HessianFactor& f, const ProblemData& p, int row, int side, E
     m(k) /= f.lower(k, k);
     const double mk = m(k);
     if (mk != 0.0 && k + 1 < n) m.tail(n - k - 1) -= mk * f.lower.col(k).tail(n - k - 1);
+  }
+}
+
+// m ← L⁻¹n for n = side·a_row, from DualState::columns (formed there first
+// when stale: the factor or the row changed since, or never used), O(n).
+template <typename Column>
+void ColumnOf(const HessianFactor& f, const ProblemData& p, DualState& d, int row, int side,
+              Column&& m) {
+  auto cached = d.columns.col(row);
+  if (d.column_stamp[static_cast<std::size_t>(row)] != d.stamp) {
+    FormColumn(f, p, row, d.u);  // d.u: scratch
+    cached = d.u;
+    d.column_stamp[static_cast<std::size_t>(row)] = d.stamp;
+  }
+  if (side > 0) {
+    m = cached;
+  } else {
+    m = -cached;
   }
 }
 
@@ -235,7 +253,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
   const QpSettings& s = ws.settings;
   Wset& w = ws.active_set;
   DualState& d = ws.dual;
-  ColumnOf(ws.factor, p, row, side, d.m_new);
+  ColumnOf(ws.factor, p, d, row, side, d.m_new);
   const double norm2 = d.m_new.squaredNorm();
   double lambda = 0.0;
   for (;;) {
@@ -319,8 +337,11 @@ bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorX
 
 }  // namespace
 
-void SizeDualState(DualState& d, int n) {
+void SizeDualState(DualState& d, int n, int m) {
   d.m.setZero(n, n);
+  d.columns.setZero(n, m);
+  d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
+  d.stamp = 1;
   d.ut.setZero(n, n);
   for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u}) vec->setZero(n);
   d.updates = 0;
@@ -340,7 +361,7 @@ bool PrepareDual(Ws& ws) noexcept {
       // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
       const int side = w.w_side[k];
       if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n()) continue;
-      ColumnOf(ws.factor, p, row, side, d.m_new);
+      ColumnOf(ws.factor, p, d, row, side, d.m_new);
       double outside = 0.0;
       const double pivot = NewPivot(d, w.q, outside);
       if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {

@@ -122,7 +122,7 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   x.setZero(n);
   y.setZero(m);
   active.assign(m, 0);
-  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n);
+  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n, m);
   if (settings.solver != QpSolverKind::kInteriorPoint) {
     for (Eigen::VectorXd* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
                                  &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
@@ -238,6 +238,7 @@ void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixX
   ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
   ws.factor.Factorize(ws.problem.h, ws.settings);
   ws.active_set.j_current = ws.active_set.jr_valid = false;
+  ws.dual.ForgetColumns();
 }
 
 }  // namespace
@@ -278,6 +279,7 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
+  ws.dual.ForgetColumns();
   if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {
     ws.factor.Factorize(ws.problem.h, ws.settings);
     w.j_current = false;
@@ -303,6 +305,7 @@ void StoreConstraints(QpSolver::Workspace& ws,
     ws.problem.ClassifyRow(i);
   }
   ws.active_set.jr_valid = false;
+  ws.dual.ForgetColumns();
 }
 
 // After row i of A was stored (finite, n entries): what depends on it;
@@ -311,6 +314,7 @@ void FinishConstraintRow(QpSolver::Workspace& ws, int i, double sq) noexcept {
   ws.problem.row_norm(i) = std::sqrt(sq);
   ws.problem.ClassifyRow(i);
   if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
+  ws.dual.ForgetColumn(i);
 }
 
 }  // namespace

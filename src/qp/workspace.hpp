@@ -161,10 +161,27 @@ struct DualState {
   Eigen::VectorXd z;         ///< n, new row of L_G (leading q) while adding
   Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu)
   int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
+  /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on
+  /// the first use of row i after the factor or the row changed, read while
+  /// column_stamp[i] == stamp (ColumnOf in dual_active_set.cpp).
+  Eigen::MatrixXd columns;
+  std::vector<std::uint32_t> column_stamp;  ///< m, stamp at which column i was formed (0: never)
+  std::uint32_t stamp = 1;                  ///< current generation of the factor and A
+  /// Every cached column is stale (the factor, or all of A, changed). O(1).
+  void ForgetColumns() noexcept {
+    if (++stamp == 0) {  // wrapped: no column may carry a stamp that would match again
+      std::fill(column_stamp.begin(), column_stamp.end(), 0U);
+      stamp = 1;
+    }
+  }
+  /// Cached column i is stale (row i of A changed). No-op when not sized.
+  void ForgetColumn(int i) noexcept {
+    if (static_cast<std::size_t>(i) < column_stamp.size()) column_stamp[i] = 0;
+  }
 };
 
-/// Sizes d for n variables (dual_active_set.cpp; construction only).
-void SizeDualState(DualState& d, int n);
+/// Sizes d for n variables and m rows (dual_active_set.cpp; construction only).
+void SizeDualState(DualState& d, int n, int m);
 
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
 /// holds; the helpers take the ones they read or write as arguments.
