@@ -62,6 +62,29 @@ void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
   }
 }
 
+// v ← L⁻¹g (Jᵀg when J = L⁻ᵀ is formed).
+void SolveForGradient(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& g,
+                      Eigen::VectorXd& v) {
+  if (d.j_formed) {
+    v.noalias() = d.j.transpose() * g;
+  } else {
+    v = g;
+    ForwardSolve(f, v);
+  }
+}
+
+// x ← −L⁻ᵀu (−J·u when J is formed).
+void NegativeBackSolve(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& u,
+                       Eigen::VectorXd& x) {
+  if (d.j_formed) {
+    x.setZero();
+    x.noalias() -= d.j * u;  // (−(J·u) would take a temporary)
+  } else {
+    x = -u;
+    BackSolveTransposed(f, x);
+  }
+}
+
 // m ← L⁻¹a_row. A simple bound c·x_j (bounds as bounds): m = c·L⁻¹e_j,
 // zero above entry j, by forward substitution from row j, O((n − j)²/2)
 // instead of O(n²) (O(1) for a diagonal L; an upper factor F takes the
@@ -202,8 +225,7 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
 void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
   d.u = d.v;
   d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
-  x = -d.u;
-  BackSolveTransposed(f, x);
+  NegativeBackSolve(f, d, d.u, x);
 }
 
 // The blocking inequality of λ + t·dir, t ∈ [0, t_max): min λ_k / (−dir_k)
@@ -335,6 +357,77 @@ bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorX
   return true;
 }
 
+// The slots from `first` on (columns already in d.m) re-added one by one by
+// NewPivot, dependent ones skipped: the carried rows after a batch pivot
+// that NewPivot must judge (LdlOfGram).
+void AppendEach(Wset& w, DualState& d, int first, int count) {
+  for (int k = first; k < count; ++k) w.slot_of_row[w.w_row[k]] = -1;
+  w.q = first;
+  for (int k = first; k < count; ++k) {  // slot w.q ≤ k: read before it is overwritten
+    const int row = w.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+    const int side = w.w_side[k];
+    d.m_new = d.m.col(k);
+    double outside = 0.0;
+    const double pivot = NewPivot(d, w.q, outside);
+    if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
+      Append(w, d, row, side, 0.0, pivot);
+    }
+  }
+}
+
+// LDLᵀ of G = M_WᵀM_W (leading q) in d.ut from the Gram matrix (O(nq²/2),
+// instead of q NewPivot appends of O(nq) each and their vector r), column
+// by column: l = L_G⁻¹G(0:k, k), D_k = G_kk − Σ l_j²/D_j. Returns the first
+// slot whose pivot is below kCancellation·‖m_k‖² (q if none): there the Schur
+// value has lost its digits and NewPivot's direct ‖r‖² must decide
+// dependence, so the factor is valid for the slots before it only.
+int LdlOfGram(DualState& d, int q) {
+  for (int k = 0; k < q; ++k) {
+    auto l = d.ut.col(k);
+    // G(0:k, k) by dot products: q is small where a rebuild is frequent (a
+    // shifted warm start each solve), and Eigen's GEMM packs its operands
+    for (int i = 0; i <= k; ++i) l(i) = d.m.col(i).dot(d.m.col(k));
+    for (int i = 1; i < k; ++i) l(i) -= d.ut.col(i).head(i).dot(l.head(i));
+    double pivot = l(k);
+    for (int j = 0; j < k; ++j) {
+      const double lj = l(j);
+      l(j) = lj / d.ut(j, j);
+      pivot -= lj * l(j);
+    }
+    if (!(pivot > 0.0 && pivot >= kCancellation * d.ut(k, k))) return k;
+    l(k) = pivot;
+  }
+  return q;
+}
+
+// The LDLᵀ of the carried working set built from scratch: the sides with a
+// finite bound and a nonzero row (at most n) keep their order, their columns gathered into d.m
+// (from the cache), then LdlOfGram, then AppendEach from its first doubtful
+// pivot (a nearly dependent row is skipped as by the incremental appends).
+void RebuildDual(Ws& ws) {
+  const ProblemData& p = ws.problem;
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
+  const int old_q = w.q;
+  for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+  w.q = 0;
+  for (int k = 0; k < old_q; ++k) {  // slot w.q ≤ k: w_row[k] is read before it is overwritten
+    const int row = w.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+    const int side = w.w_side[k];
+    // a zero row: m = 0 is dependent on any W (NewPivot would skip it)
+    if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n() || p.row_norm(row) == 0.0) continue;
+    ColumnOf(ws.factor, p, d, row, side, d.m.col(w.q));
+    w.PushSlot(row, side, 0.0);
+  }
+  const int count = w.q;
+  const int good = LdlOfGram(d, count);
+  if (good < count) AppendEach(w, d, good, count);
+  w.jr_valid = true;
+  d.updates = 0;
+}
+
 }  // namespace
 
 void SizeDualState(DualState& d, int n, int m) {
@@ -342,37 +435,28 @@ void SizeDualState(DualState& d, int n, int m) {
   d.columns.setZero(n, m);
   d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
   d.stamp = 1;
+  if (n <= kExplicitInverseMaxN) d.j.setZero(n, n);
+  d.j_formed = false;
+  d.factor_uses = 0;
   d.ut.setZero(n, n);
   for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u}) vec->setZero(n);
   d.updates = 0;
 }
 
 bool PrepareDual(Ws& ws) noexcept {
-  const ProblemData& p = ws.problem;
   Wset& w = ws.active_set;
   DualState& d = ws.dual;
   const bool rebuild = !w.jr_valid || d.updates > kRefreshUpdates;
+  if (d.factor_uses < 2) ++d.factor_uses;
+  if (!d.j_formed && d.factor_uses == 2 && d.j.size() > 0 && !ws.factor.diagonal) {
+    ws.factor.InverseTranspose(d.j);
+    d.j_formed = true;
+  }
   if (rebuild) {
-    const int old_q = w.q;
-    for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-    w.q = 0;
-    for (int k = 0; k < old_q; ++k) {  // slot w.q ≤ k: w_row[k] is read before it is overwritten
-      const int row = w.w_row[k];
-      // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
-      const int side = w.w_side[k];
-      if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n()) continue;
-      ColumnOf(ws.factor, p, d, row, side, d.m_new);
-      double outside = 0.0;
-      const double pivot = NewPivot(d, w.q, outside);
-      if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
-        Append(w, d, row, side, 0.0, pivot);
-      }
-    }
-    w.jr_valid = true;
-    d.updates = 0;
+    RebuildDual(ws);
   } else {
     for (int k = w.q - 1; k >= 0; --k) {  // sides whose bound was removed
-      if (!std::isfinite(BoundOf(p, w.w_row[k], w.w_side[k]))) Remove(w, d, k);
+      if (!std::isfinite(BoundOf(ws.problem, w.w_row[k], w.w_side[k]))) Remove(w, d, k);
     }
   }
   w.w_u.head(w.q).setZero();
@@ -386,8 +470,7 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
   DualState& d = ws.dual;
   ActiveSetVectors& v = ws.gi;
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
-  d.v = v.g_eff;
-  ForwardSolve(ws.factor, d.v);
+  SolveForGradient(ws.factor, d, v.g_eff, d.v);
   for (int k = 0; k < w.q; ++k) {  // any λ ≥ 0 on W is a dual-feasible start
     if (!IsEquality(p, w.w_row[k])) w.w_u(k) = std::max(w.w_u(k), 0.0);
   }
@@ -438,9 +521,9 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
            RefinementStep(w, p, ws.settings, d, v.x, v.ax) && StaysDualFeasible(w, p, d.dir)) {
       ++refinements;
       w.w_u.head(w.q) += d.dir.head(w.q);
-      d.u.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
-      BackSolveTransposed(ws.factor, d.u);
-      v.x -= d.u;
+      d.z.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
+      NegativeBackSolve(ws.factor, d, d.z, d.u);
+      v.x += d.u;
       row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
     }
     if (row < 0) return InnerResult::kOptimal;

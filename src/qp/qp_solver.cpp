@@ -238,7 +238,7 @@ void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixX
   ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
   ws.factor.Factorize(ws.problem.h, ws.settings);
   ws.active_set.j_current = ws.active_set.jr_valid = false;
-  ws.dual.ForgetColumns();
+  ws.dual.ForgetFactor();
 }
 
 }  // namespace
@@ -279,7 +279,7 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
-  ws.dual.ForgetColumns();
+  ws.dual.ForgetFactor();
   if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {
     ws.factor.Factorize(ws.problem.h, ws.settings);
     w.j_current = false;

@@ -174,11 +174,29 @@ struct DualState {
       stamp = 1;
     }
   }
+  /// n×n when n ≤ kExplicitInverseMaxN (else empty): J = L⁻ᵀ (F⁻ᵀ for an
+  /// upper factor), dense, formed on the second solve with the same factor:
+  /// then v = Jᵀg and x = −J·u are matrix–vector products instead of
+  /// triangular solves (a sequence with a fixed H; a factor used once, the
+  /// cold and LTV cases, never pays the O(n³/3) inverse).
+  Eigen::MatrixXd j;
+  bool j_formed = false;  ///< j is L⁻ᵀ of the current factor
+  int factor_uses = 0;    ///< solves since the factor changed (saturates at 2)
+  /// The factor changed: the cached columns and J are stale.
+  void ForgetFactor() noexcept {
+    ForgetColumns();
+    j_formed = false;
+    factor_uses = 0;
+  }
   /// Cached column i is stale (row i of A changed). No-op when not sized.
   void ForgetColumn(int i) noexcept {
     if (static_cast<std::size_t>(i) < column_stamp.size()) column_stamp[i] = 0;
   }
 };
+
+/// Largest n for which DualState::j (L⁻ᵀ) is kept: above it the triangular
+/// solves (n²/2 flops) are no slower than a dense product (n²).
+inline constexpr int kExplicitInverseMaxN = 64;
 
 /// Sizes d for n variables and m rows (dual_active_set.cpp; construction only).
 void SizeDualState(DualState& d, int n, int m);
