@@ -1,6 +1,7 @@
 fmpc_add_test(NAME qp_tests
   SOURCES
     closed_form_test.cpp
+    dual_cache_test.cpp
     factored_hessian_test.cpp
     maros_meszaros_test.cpp
     mpc_sequence_test.cpp

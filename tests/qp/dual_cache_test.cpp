@@ -1,0 +1,100 @@
+// The dual active-set method keeps L⁻¹a_i per row and J = L⁻ᵀ per factor
+// between solves (docs/qp.md §3.1). After a row, all of A, or H changes, a
+// warm solve whose carried working set holds the changed rows must read none
+// of the stale columns: it gives the solution of a fresh solver object on the
+// changed data, and that solution meets the KKT conditions (checked
+// independently). The GI method runs the same sequence.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <vector>
+
+#include "qp_test_util.hpp"
+
+namespace fmpc::qp::testing {
+namespace {
+
+class CachedColumns : public ::testing::TestWithParam<QpSolverKind> {};
+
+// Warm solve of `qp` from `guess` on p, against a fresh solver on p.
+void ExpectFreshSolution(QpSolver& qp, const QpProblem& p, const std::vector<std::int8_t>& guess,
+                         const char* what) {
+  SCOPED_TRACE(what);
+  qp.WarmStart(guess);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  QpSolver fresh(p.n(), p.m(), qp.settings());
+  fresh.SetHessian(p.H);
+  fresh.SetConstraints(p.A);
+  ASSERT_EQ(fresh.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_TRUE(CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), qp.settings()).Ok());
+  // the cached columns and J of the changed data, reused by a second solve
+  qp.WarmStart(guess);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+}
+
+// The active set of the last solve of qp, and its first active row.
+std::vector<std::int8_t> ActiveSet(const QpSolver& qp, int& first_active) {
+  const auto a = qp.active_set();
+  first_active = -1;
+  for (int i = 0; i < static_cast<int>(a.size()) && first_active < 0; ++i) {
+    if (a[i] != 0) first_active = i;
+  }
+  return {a.begin(), a.end()};
+}
+
+TEST_P(CachedColumns, ChangedRowsAndHessianMatchAFreshSolver) {
+  QpProblem p = LoadMpcBenchmark("LIPMWALK3");
+  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  int row = -1;
+  std::vector<std::int8_t> guess = ActiveSet(qp, row);
+  ASSERT_GE(row, 0);
+  const Eigen::VectorXd before = qp.x();
+
+  p.A.row(row) *= 1.5;  // tilts the active row: its cached column is stale
+  qp.SetConstraintRow(row, p.A.row(row));
+  ExpectFreshSolution(qp, p, guess, "SetConstraintRow");
+  EXPECT_GT((qp.x() - before).lpNorm<Eigen::Infinity>(), 1e-6);  // the change mattered
+
+  guess = ActiveSet(qp, row);
+  p.A.row(row) *= 0.8;
+  ASSERT_TRUE(qp.UpdateConstraintRow(row, p.A.row(row).transpose()));
+  ExpectFreshSolution(qp, p, guess, "UpdateConstraintRow");
+
+  guess = ActiveSet(qp, row);
+  p.A *= 0.5;  // every row changes
+  ASSERT_TRUE(qp.UpdateConstraints(p.A));
+  ExpectFreshSolution(qp, p, guess, "UpdateConstraints");
+
+  guess = ActiveSet(qp, row);
+  p.H *= 2.0;  // a new factor: every column and J are stale
+  qp.SetHessian(p.H);
+  ExpectFreshSolution(qp, p, guess, "SetHessian");
+
+  // An upper factor F (F Fᵀ = H) given from outside: F = P L P for the
+  // Cholesky factor L of P H P (P reverses the order), J = F⁻ᵀ.
+  guess = ActiveSet(qp, row);
+  p.H *= 1.5;
+  const Eigen::Index n = p.n();
+  const Eigen::MatrixXd rev = Eigen::MatrixXd::Identity(n, n).rowwise().reverse();
+  const Eigen::MatrixXd l = (rev * p.H * rev).llt().matrixL();
+  const Eigen::MatrixXd f = rev * l * rev;
+  const Eigen::MatrixXd j =
+      f.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n, n)).transpose();
+  ASSERT_LE((f * f.transpose() - p.H).norm(), 1e-12 * p.H.norm());
+  ASSERT_TRUE(qp.UpdateHessianFactored(p.H, f, j));
+  ExpectFreshSolution(qp, p, guess, "UpdateHessianFactored");
+}
+
+INSTANTIATE_TEST_SUITE_P(Qp, CachedColumns,
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
+                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
+                           return std::string(SolverName(p.param));
+                         });
+
+}  // namespace
+}  // namespace fmpc::qp::testing
