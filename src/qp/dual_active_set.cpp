@@ -39,6 +39,11 @@ constexpr int kRefreshUpdates = 200;
 // λ_k|s_k| of the complementarity tolerance).
 constexpr double kRefineFraction = 1e-3;
 constexpr int kMaxRefinements = 3;
+// LambdaStar's correction step is skipped when every pivot D_k of M_WᵀM_W is
+// at least this fraction of ‖m_k‖² (each column at ≥ ~18° from the span of
+// the ones before it): the semi-normal equations then lose little to the
+// squared condition, and RefinementStep corrects what remains of the slacks.
+constexpr double kSkipCorrection = 0.1;
 
 // v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper).
 void ForwardSolve(const HessianFactor& f, Eigen::VectorXd& v) {
@@ -162,6 +167,7 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
   d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   d.ut(q, q) = pivot;
   d.m.col(q) = d.m_new;
+  d.norm2(q) = d.m_new.squaredNorm();
   w.PushSlot(row, side, lambda);
   ++d.updates;
 }
@@ -179,6 +185,7 @@ void Remove(Wset& w, DualState& d, int k) {
     d.ut.col(c - 1).head(k) = d.ut.col(c).head(k);
     for (int i = k; i < c; ++i) d.ut(i, c - 1) = d.ut(i + 1, c);
     d.m.col(c - 1) = d.m.col(c);
+    d.norm2(c - 1) = d.norm2(c);
     w.w_row[c - 1] = w.w_row[c];
     w.w_side[c - 1] = w.w_side[c];
     w.w_u(c - 1) = w.w_u(c);
@@ -200,10 +207,21 @@ void Remove(Wset& w, DualState& d, int k) {
   ++d.updates;
 }
 
+// M_W is well conditioned: every column m_k keeps at least kSkipCorrection of
+// its squared norm outside the span of the columns before it (D_k ≥
+// kSkipCorrection·‖m_k‖²), O(q).
+bool WellConditioned(const DualState& d, int q) {
+  for (int k = 0; k < q; ++k) {
+    if (!(d.ut(k, k) >= kSkipCorrection * d.norm2(k))) return false;
+  }
+  return true;
+}
+
 // λ* (leading q) of the dual on W: (M_WᵀM_W)λ* = −(b_W + M_Wᵀv), O(nq + q²),
-// then one correction from the residual b_W + M_Wᵀ(v + M_W λ*) (Björck's
-// corrected semi-normal equations: the accuracy of a QR of M_W rather than
-// that of the squared condition of M_WᵀM_W), another O(nq + q²). d.u: scratch.
+// then, unless M_W is well conditioned, one correction from the residual
+// b_W + M_Wᵀ(v + M_W λ*) (Björck's corrected semi-normal equations: the
+// accuracy of a QR of M_W rather than that of the squared condition of
+// M_WᵀM_W), another O(nq + q²). d.u: scratch.
 void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
   const int q = w.q;
   Eigen::VectorXd& r = d.dir;  // scratch: the residual, then the correction
@@ -212,7 +230,7 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
     d.lam_star(k) = -d.lam_star(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   }
   LdlSolve(d.ut, q, d.lam_star);
-  if (q == 0) return;
+  if (q == 0 || WellConditioned(d, q)) return;
   d.u = d.v;
   d.u.noalias() += d.m.leftCols(q) * d.lam_star.head(q);
   r.head(q).noalias() = d.m.leftCols(q).transpose() * d.u;
@@ -396,6 +414,7 @@ int LdlOfGram(DualState& d, int q) {
       pivot -= lj * l(j);
     }
     if (!(pivot > 0.0 && pivot >= kCancellation * d.ut(k, k))) return k;
+    d.norm2(k) = l(k);
     l(k) = pivot;
   }
   return q;
@@ -439,7 +458,8 @@ void SizeDualState(DualState& d, int n, int m) {
   d.j_formed = false;
   d.factor_uses = 0;
   d.ut.setZero(n, n);
-  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u}) vec->setZero(n);
+  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.norm2})
+    vec->setZero(n);
   d.updates = 0;
 }
 

@@ -160,6 +160,7 @@ struct DualState {
   Eigen::VectorXd m_new;     ///< n, L⁻¹n of the row being added
   Eigen::VectorXd z;         ///< n, new row of L_G (leading q) while adding
   Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu)
+  Eigen::VectorXd norm2;     ///< n (leading q), ‖m_k‖² of the slots
   int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
   /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on
   /// the first use of row i after the factor or the row changed, read while
