@@ -451,10 +451,10 @@ void RebuildDual(Ws& ws) {
 
 void SizeDualState(DualState& d, int n, int m) {
   d.m.setZero(n, n);
-  d.columns.setZero(n, m);
+  d.columns.resize(n, m);  // a column is written before it is read (column_stamp)
   d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
   d.stamp = 1;
-  if (n <= kExplicitInverseMaxN) d.j.setZero(n, n);
+  if (n <= kExplicitInverseMaxN) d.j.resize(n, n);  // written whole by InverseTranspose
   d.j_formed = false;
   d.factor_uses = 0;
   d.ut.setZero(n, n);
