@@ -45,25 +45,58 @@ constexpr int kMaxRefinements = 3;
 // squared condition, and RefinementStep corrects what remains of the slacks.
 constexpr double kSkipCorrection = 0.1;
 
-// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper).
-void ForwardSolve(const HessianFactor& f, Eigen::VectorXd& v) {
+// Up to this n the triangular solves are plain loops over the contiguous
+// columns of the factor (Eigen's triangular solve costs its dispatch there;
+// above it, its blocked kernel is faster: 35 % against 23 % of DUAL1, n = 85).
+constexpr int kLoopSolveMaxN = 32;
+
+// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper), column
+// by column up to kLoopSolveMaxN. A lower solve starts at entry `first` when
+// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2), any n).
+template <typename Vector>
+void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
+  const Eigen::MatrixXd& l = f.lower;
+  const int n = static_cast<int>(v.size());
   if (f.diagonal) {
-    v.array() /= f.lower.diagonal().array();
+    v.array() /= l.diagonal().array();
+  } else if (n > kLoopSolveMaxN && first == 0) {
+    if (f.upper) {
+      l.triangularView<Eigen::Upper>().solveInPlace(v);
+    } else {
+      l.triangularView<Eigen::Lower>().solveInPlace(v);
+    }
   } else if (f.upper) {
-    f.lower.triangularView<Eigen::Upper>().solveInPlace(v);
+    for (int k = n - 1; k >= 0; --k) {
+      const double vk = v(k) /= l(k, k);
+      if (vk != 0.0 && k > 0) v.head(k) -= vk * l.col(k).head(k);
+    }
   } else {
-    f.lower.triangularView<Eigen::Lower>().solveInPlace(v);
+    for (int k = first; k < n; ++k) {
+      const double vk = v(k) /= l(k, k);
+      if (vk != 0.0 && k + 1 < n) v.tail(n - k - 1) -= vk * l.col(k).tail(n - k - 1);
+    }
   }
 }
 
-// v ← L⁻ᵀv (F⁻ᵀv for an upper factor).
+// v ← L⁻ᵀv (F⁻ᵀv for an upper factor): up to kLoopSolveMaxN one dot product
+// with a contiguous column of the factor per entry.
 void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
+  const Eigen::MatrixXd& l = f.lower;
+  const int n = static_cast<int>(v.size());
   if (f.diagonal) {
-    v.array() /= f.lower.diagonal().array();
+    v.array() /= l.diagonal().array();
+  } else if (n > kLoopSolveMaxN) {
+    if (f.upper) {
+      l.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
+    } else {
+      l.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+    }
   } else if (f.upper) {
-    f.lower.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
+    for (int i = 0; i < n; ++i) v(i) = (v(i) - l.col(i).head(i).dot(v.head(i))) / l(i, i);
   } else {
-    f.lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+    for (int i = n - 1; i >= 0; --i) {
+      v(i) = (v(i) - l.col(i).tail(n - i - 1).dot(v.tail(n - i - 1))) / l(i, i);
+    }
   }
 }
 
@@ -91,12 +124,13 @@ void NegativeBackSolve(const HessianFactor& f, const DualState& d, const Eigen::
 }
 
 // m ← L⁻¹a_row. A simple bound c·x_j (bounds as bounds): m = c·L⁻¹e_j,
-// zero above entry j, by forward substitution from row j, O((n − j)²/2)
-// instead of O(n²) (O(1) for a diagonal L; an upper factor F takes the
-// general solve: F⁻¹e_j is zero below entry j instead).
-void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Eigen::VectorXd& m) {
-  const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
-  if (var < 0 || f.upper) {
+// zero above entry j (below it for an upper factor F), by forward
+// substitution from entry j, O((n − j)²/2) instead of O(n²) (O(1) for a
+// diagonal L).
+template <typename Column>
+void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Column&& m) {
+  const int var = p.bound_var[static_cast<std::size_t>(row)];
+  if (var < 0) {
     m = p.at.col(row);
     ForwardSolve(f, m);
     return;
@@ -108,11 +142,7 @@ void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Eigen::Ve
     return;
   }
   m(var) = c;
-  for (int k = var; k < n; ++k) {
-    m(k) /= f.lower(k, k);
-    const double mk = m(k);
-    if (mk != 0.0 && k + 1 < n) m.tail(n - k - 1) -= mk * f.lower.col(k).tail(n - k - 1);
-  }
+  ForwardSolve(f, m, var);
 }
 
 // m ← L⁻¹n for n = side·a_row, from DualState::columns (formed there first
@@ -122,8 +152,7 @@ void ColumnOf(const HessianFactor& f, const ProblemData& p, DualState& d, int ro
               Column&& m) {
   auto cached = d.columns.col(row);
   if (d.column_stamp[static_cast<std::size_t>(row)] != d.stamp) {
-    FormColumn(f, p, row, d.u);  // d.u: scratch
-    cached = d.u;
+    FormColumn(f, p, row, cached);
     d.column_stamp[static_cast<std::size_t>(row)] = d.stamp;
   }
   if (side > 0) {
@@ -145,6 +174,7 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 // Returns the new pivot as ‖r‖² for the part r = m + M_W·dir of m outside
 // range(M_W), computed as a vector (O(nq)): ‖m‖² − Σ z_k²/D_k would cancel to
 // round-off of ‖m‖², too coarse to tell a dependent row (as GI's test).
+// d.norm2(q) ← ‖m‖².
 double NewPivot(DualState& d, int q, double& outside) {
   Eigen::VectorXd& z = d.z;
   Eigen::VectorXd& dir = d.dir;
@@ -156,6 +186,7 @@ double NewPivot(DualState& d, int q, double& outside) {
   d.u.noalias() += d.m.leftCols(q) * dir.head(q);
   outside = d.u.squaredNorm();
   const double norm2 = d.m_new.squaredNorm();
+  if (q < d.norm2.size()) d.norm2(q) = norm2;  // slot q's, should m_new be appended (q < n)
   double pivot = norm2;
   for (int k = 0; k < q; ++k) pivot -= z(k) * z(k) / d.ut(k, k);
   return outside < kCancellation * norm2 ? outside : pivot;
@@ -166,8 +197,7 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
   const int q = w.q;
   d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   d.ut(q, q) = pivot;
-  d.m.col(q) = d.m_new;
-  d.norm2(q) = d.m_new.squaredNorm();
+  d.m.col(q) = d.m_new;  // d.norm2(q): set by NewPivot
   w.PushSlot(row, side, lambda);
   ++d.updates;
 }
