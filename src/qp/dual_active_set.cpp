@@ -39,51 +39,126 @@ constexpr int kRefreshUpdates = 200;
 // λ_k|s_k| of the complementarity tolerance).
 constexpr double kRefineFraction = 1e-3;
 constexpr int kMaxRefinements = 3;
+// LambdaStar's correction step is skipped when every pivot D_k of M_WᵀM_W is
+// at least this fraction of ‖m_k‖² (each column at ≥ ~18° from the span of
+// the ones before it): the semi-normal equations then lose little to the
+// squared condition, and RefinementStep corrects what remains of the slacks.
+constexpr double kSkipCorrection = 0.1;
 
-// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper).
-void ForwardSolve(const HessianFactor& f, Eigen::VectorXd& v) {
+// Up to this n the triangular solves are plain loops over the contiguous
+// columns of the factor (Eigen's triangular solve costs its dispatch there;
+// above it, its blocked kernel is faster: 35 % against 23 % of DUAL1, n = 85).
+constexpr int kLoopSolveMaxN = 32;
+
+// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper), column
+// by column up to kLoopSolveMaxN. A lower solve starts at entry `first` when
+// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2), any n).
+template <typename Vector>
+void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
+  const Eigen::MatrixXd& l = f.lower;
+  const int n = static_cast<int>(v.size());
   if (f.diagonal) {
-    v.array() /= f.lower.diagonal().array();
+    v.array() /= l.diagonal().array();
+  } else if (n > kLoopSolveMaxN && first == 0) {
+    if (f.upper) {
+      l.triangularView<Eigen::Upper>().solveInPlace(v);
+    } else {
+      l.triangularView<Eigen::Lower>().solveInPlace(v);
+    }
   } else if (f.upper) {
-    f.lower.triangularView<Eigen::Upper>().solveInPlace(v);
+    for (int k = n - 1; k >= 0; --k) {
+      const double vk = v(k) /= l(k, k);
+      if (vk != 0.0 && k > 0) v.head(k) -= vk * l.col(k).head(k);
+    }
   } else {
-    f.lower.triangularView<Eigen::Lower>().solveInPlace(v);
+    for (int k = first; k < n; ++k) {
+      const double vk = v(k) /= l(k, k);
+      if (vk != 0.0 && k + 1 < n) v.tail(n - k - 1) -= vk * l.col(k).tail(n - k - 1);
+    }
   }
 }
 
-// v ← L⁻ᵀv (F⁻ᵀv for an upper factor).
+// v ← L⁻ᵀv (F⁻ᵀv for an upper factor): up to kLoopSolveMaxN one dot product
+// with a contiguous column of the factor per entry.
 void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
+  const Eigen::MatrixXd& l = f.lower;
+  const int n = static_cast<int>(v.size());
   if (f.diagonal) {
-    v.array() /= f.lower.diagonal().array();
+    v.array() /= l.diagonal().array();
+  } else if (n > kLoopSolveMaxN) {
+    if (f.upper) {
+      l.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
+    } else {
+      l.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+    }
   } else if (f.upper) {
-    f.lower.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
+    for (int i = 0; i < n; ++i) v(i) = (v(i) - l.col(i).head(i).dot(v.head(i))) / l(i, i);
   } else {
-    f.lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+    for (int i = n - 1; i >= 0; --i) {
+      v(i) = (v(i) - l.col(i).tail(n - i - 1).dot(v.tail(n - i - 1))) / l(i, i);
+    }
   }
 }
 
-// m ← L⁻¹n for n = side·a_row. A simple bound c·x_j (bounds as bounds):
-// m = side·c·L⁻¹e_j, zero above entry j, by forward substitution from row j,
-// O((n − j)²/2) instead of O(n²) (O(1) for a diagonal L; an upper factor F
-// takes the general solve: F⁻¹e_j is zero below entry j instead).
-void ColumnOf(const HessianFactor& f, const ProblemData& p, int row, int side, Eigen::VectorXd& m) {
-  const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
-  if (var < 0 || f.upper) {
-    m = side * p.at.col(row);
+// v ← L⁻¹g (Jᵀg when J = L⁻ᵀ is formed).
+void SolveForGradient(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& g,
+                      Eigen::VectorXd& v) {
+  if (d.j_formed) {
+    v.noalias() = d.j.transpose() * g;
+  } else {
+    v = g;
+    ForwardSolve(f, v);
+  }
+}
+
+// x ← −L⁻ᵀu (−J·u when J is formed).
+void NegativeBackSolve(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& u,
+                       Eigen::VectorXd& x) {
+  if (d.j_formed) {
+    x.setZero();
+    x.noalias() -= d.j * u;  // (−(J·u) would take a temporary)
+  } else {
+    x = -u;
+    BackSolveTransposed(f, x);
+  }
+}
+
+// m ← L⁻¹a_row. A simple bound c·x_j (bounds as bounds): m = c·L⁻¹e_j,
+// zero above entry j (below it for an upper factor F), by forward
+// substitution from entry j, O((n − j)²/2) instead of O(n²) (O(1) for a
+// diagonal L).
+template <typename Column>
+void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Column&& m) {
+  const int var = p.bound_var[static_cast<std::size_t>(row)];
+  if (var < 0) {
+    m = p.at.col(row);
     ForwardSolve(f, m);
     return;
   }
   m.setZero();
-  const double c = side * p.bound_coef(row);
+  const double c = p.bound_coef(row);
   if (f.diagonal) {
     m(var) = c / f.lower(var, var);
     return;
   }
   m(var) = c;
-  for (int k = var; k < n; ++k) {
-    m(k) /= f.lower(k, k);
-    const double mk = m(k);
-    if (mk != 0.0 && k + 1 < n) m.tail(n - k - 1) -= mk * f.lower.col(k).tail(n - k - 1);
+  ForwardSolve(f, m, var);
+}
+
+// m ← L⁻¹n for n = side·a_row, from DualState::columns (formed there first
+// when stale: the factor or the row changed since, or never used), O(n).
+template <typename Column>
+void ColumnOf(const HessianFactor& f, const ProblemData& p, DualState& d, int row, int side,
+              Column&& m) {
+  auto cached = d.columns.col(row);
+  if (d.column_stamp[static_cast<std::size_t>(row)] != d.stamp) {
+    FormColumn(f, p, row, cached);
+    d.column_stamp[static_cast<std::size_t>(row)] = d.stamp;
+  }
+  if (side > 0) {
+    m = cached;
+  } else {
+    m = -cached;
   }
 }
 
@@ -99,6 +174,7 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 // Returns the new pivot as ‖r‖² for the part r = m + M_W·dir of m outside
 // range(M_W), computed as a vector (O(nq)): ‖m‖² − Σ z_k²/D_k would cancel to
 // round-off of ‖m‖², too coarse to tell a dependent row (as GI's test).
+// d.norm2(q) ← ‖m‖².
 double NewPivot(DualState& d, int q, double& outside) {
   Eigen::VectorXd& z = d.z;
   Eigen::VectorXd& dir = d.dir;
@@ -110,6 +186,7 @@ double NewPivot(DualState& d, int q, double& outside) {
   d.u.noalias() += d.m.leftCols(q) * dir.head(q);
   outside = d.u.squaredNorm();
   const double norm2 = d.m_new.squaredNorm();
+  if (q < d.norm2.size()) d.norm2(q) = norm2;  // slot q's, should m_new be appended (q < n)
   double pivot = norm2;
   for (int k = 0; k < q; ++k) pivot -= z(k) * z(k) / d.ut(k, k);
   return outside < kCancellation * norm2 ? outside : pivot;
@@ -120,7 +197,7 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
   const int q = w.q;
   d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   d.ut(q, q) = pivot;
-  d.m.col(q) = d.m_new;
+  d.m.col(q) = d.m_new;  // d.norm2(q): set by NewPivot
   w.PushSlot(row, side, lambda);
   ++d.updates;
 }
@@ -138,6 +215,7 @@ void Remove(Wset& w, DualState& d, int k) {
     d.ut.col(c - 1).head(k) = d.ut.col(c).head(k);
     for (int i = k; i < c; ++i) d.ut(i, c - 1) = d.ut(i + 1, c);
     d.m.col(c - 1) = d.m.col(c);
+    d.norm2(c - 1) = d.norm2(c);
     w.w_row[c - 1] = w.w_row[c];
     w.w_side[c - 1] = w.w_side[c];
     w.w_u(c - 1) = w.w_u(c);
@@ -159,10 +237,21 @@ void Remove(Wset& w, DualState& d, int k) {
   ++d.updates;
 }
 
+// M_W is well conditioned: every column m_k keeps at least kSkipCorrection of
+// its squared norm outside the span of the columns before it (D_k ≥
+// kSkipCorrection·‖m_k‖²), O(q).
+bool WellConditioned(const DualState& d, int q) {
+  for (int k = 0; k < q; ++k) {
+    if (!(d.ut(k, k) >= kSkipCorrection * d.norm2(k))) return false;
+  }
+  return true;
+}
+
 // λ* (leading q) of the dual on W: (M_WᵀM_W)λ* = −(b_W + M_Wᵀv), O(nq + q²),
-// then one correction from the residual b_W + M_Wᵀ(v + M_W λ*) (Björck's
-// corrected semi-normal equations: the accuracy of a QR of M_W rather than
-// that of the squared condition of M_WᵀM_W), another O(nq + q²). d.u: scratch.
+// then, unless M_W is well conditioned, one correction from the residual
+// b_W + M_Wᵀ(v + M_W λ*) (Björck's corrected semi-normal equations: the
+// accuracy of a QR of M_W rather than that of the squared condition of
+// M_WᵀM_W), another O(nq + q²). d.u: scratch.
 void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
   const int q = w.q;
   Eigen::VectorXd& r = d.dir;  // scratch: the residual, then the correction
@@ -171,7 +260,7 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
     d.lam_star(k) = -d.lam_star(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   }
   LdlSolve(d.ut, q, d.lam_star);
-  if (q == 0) return;
+  if (q == 0 || WellConditioned(d, q)) return;
   d.u = d.v;
   d.u.noalias() += d.m.leftCols(q) * d.lam_star.head(q);
   r.head(q).noalias() = d.m.leftCols(q).transpose() * d.u;
@@ -184,8 +273,7 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
 void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
   d.u = d.v;
   d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
-  x = -d.u;
-  BackSolveTransposed(f, x);
+  NegativeBackSolve(f, d, d.u, x);
 }
 
 // The blocking inequality of λ + t·dir, t ∈ [0, t_max): min λ_k / (−dir_k)
@@ -235,7 +323,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
   const QpSettings& s = ws.settings;
   Wset& w = ws.active_set;
   DualState& d = ws.dual;
-  ColumnOf(ws.factor, p, row, side, d.m_new);
+  ColumnOf(ws.factor, p, d, row, side, d.m_new);
   const double norm2 = d.m_new.squaredNorm();
   double lambda = 0.0;
   for (;;) {
@@ -317,41 +405,108 @@ bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorX
   return true;
 }
 
+// The slots from `first` on (columns already in d.m) re-added one by one by
+// NewPivot, dependent ones skipped: the carried rows after a batch pivot
+// that NewPivot must judge (LdlOfGram).
+void AppendEach(Wset& w, DualState& d, int first, int count) {
+  for (int k = first; k < count; ++k) w.slot_of_row[w.w_row[k]] = -1;
+  w.q = first;
+  for (int k = first; k < count; ++k) {  // slot w.q ≤ k: read before it is overwritten
+    const int row = w.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+    const int side = w.w_side[k];
+    d.m_new = d.m.col(k);
+    double outside = 0.0;
+    const double pivot = NewPivot(d, w.q, outside);
+    if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
+      Append(w, d, row, side, 0.0, pivot);
+    }
+  }
+}
+
+// LDLᵀ of G = M_WᵀM_W (leading q) in d.ut from the Gram matrix (O(nq²/2),
+// instead of q NewPivot appends of O(nq) each and their vector r), column
+// by column: l = L_G⁻¹G(0:k, k), D_k = G_kk − Σ l_j²/D_j. Returns the first
+// slot whose pivot is below kCancellation·‖m_k‖² (q if none): there the Schur
+// value has lost its digits and NewPivot's direct ‖r‖² must decide
+// dependence, so the factor is valid for the slots before it only.
+int LdlOfGram(DualState& d, int q) {
+  for (int k = 0; k < q; ++k) {
+    auto l = d.ut.col(k);
+    // G(0:k, k) by dot products: q is small where a rebuild is frequent (a
+    // shifted warm start each solve), and Eigen's GEMM packs its operands
+    for (int i = 0; i <= k; ++i) l(i) = d.m.col(i).dot(d.m.col(k));
+    for (int i = 1; i < k; ++i) l(i) -= d.ut.col(i).head(i).dot(l.head(i));
+    double pivot = l(k);
+    for (int j = 0; j < k; ++j) {
+      const double lj = l(j);
+      l(j) = lj / d.ut(j, j);
+      pivot -= lj * l(j);
+    }
+    if (!(pivot > 0.0 && pivot >= kCancellation * d.ut(k, k))) return k;
+    d.norm2(k) = l(k);
+    l(k) = pivot;
+  }
+  return q;
+}
+
+// The LDLᵀ of the carried working set built from scratch: the sides with a
+// finite bound and a nonzero row (at most n) keep their order, their columns gathered into d.m
+// (from the cache), then LdlOfGram, then AppendEach from its first doubtful
+// pivot (a nearly dependent row is skipped as by the incremental appends).
+void RebuildDual(Ws& ws) {
+  const ProblemData& p = ws.problem;
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
+  const int old_q = w.q;
+  for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
+  w.q = 0;
+  for (int k = 0; k < old_q; ++k) {  // slot w.q ≤ k: w_row[k] is read before it is overwritten
+    const int row = w.w_row[k];
+    // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
+    const int side = w.w_side[k];
+    // a zero row: m = 0 is dependent on any W (NewPivot would skip it)
+    if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n() || p.row_norm(row) == 0.0) continue;
+    ColumnOf(ws.factor, p, d, row, side, d.m.col(w.q));
+    w.PushSlot(row, side, 0.0);
+  }
+  const int count = w.q;
+  const int good = LdlOfGram(d, count);
+  if (good < count) AppendEach(w, d, good, count);
+  w.jr_valid = true;
+  d.updates = 0;
+}
+
 }  // namespace
 
-void SizeDualState(DualState& d, int n) {
+void SizeDualState(DualState& d, int n, int m) {
   d.m.setZero(n, n);
+  d.columns.resize(n, m);  // a column is written before it is read (column_stamp)
+  d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
+  d.stamp = 1;
+  if (n <= kExplicitInverseMaxN) d.j.resize(n, n);  // written whole by InverseTranspose
+  d.j_formed = false;
+  d.factor_uses = 0;
   d.ut.setZero(n, n);
-  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u}) vec->setZero(n);
+  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.norm2})
+    vec->setZero(n);
   d.updates = 0;
 }
 
 bool PrepareDual(Ws& ws) noexcept {
-  const ProblemData& p = ws.problem;
   Wset& w = ws.active_set;
   DualState& d = ws.dual;
   const bool rebuild = !w.jr_valid || d.updates > kRefreshUpdates;
+  if (d.factor_uses < 2) ++d.factor_uses;
+  if (!d.j_formed && d.factor_uses == 2 && d.j.size() > 0 && !ws.factor.diagonal) {
+    ws.factor.InverseTranspose(d.j);
+    d.j_formed = true;
+  }
   if (rebuild) {
-    const int old_q = w.q;
-    for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
-    w.q = 0;
-    for (int k = 0; k < old_q; ++k) {  // slot w.q ≤ k: w_row[k] is read before it is overwritten
-      const int row = w.w_row[k];
-      // NOLINTNEXTLINE(bugprone-signed-char-misuse): std::int8_t holds -1/0/+1, not a character
-      const int side = w.w_side[k];
-      if (!std::isfinite(BoundOf(p, row, side)) || w.q >= p.n()) continue;
-      ColumnOf(ws.factor, p, row, side, d.m_new);
-      double outside = 0.0;
-      const double pivot = NewPivot(d, w.q, outside);
-      if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
-        Append(w, d, row, side, 0.0, pivot);
-      }
-    }
-    w.jr_valid = true;
-    d.updates = 0;
+    RebuildDual(ws);
   } else {
     for (int k = w.q - 1; k >= 0; --k) {  // sides whose bound was removed
-      if (!std::isfinite(BoundOf(p, w.w_row[k], w.w_side[k]))) Remove(w, d, k);
+      if (!std::isfinite(BoundOf(ws.problem, w.w_row[k], w.w_side[k]))) Remove(w, d, k);
     }
   }
   w.w_u.head(w.q).setZero();
@@ -365,8 +520,7 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
   DualState& d = ws.dual;
   ActiveSetVectors& v = ws.gi;
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
-  d.v = v.g_eff;
-  ForwardSolve(ws.factor, d.v);
+  SolveForGradient(ws.factor, d, v.g_eff, d.v);
   for (int k = 0; k < w.q; ++k) {  // any λ ≥ 0 on W is a dual-feasible start
     if (!IsEquality(p, w.w_row[k])) w.w_u(k) = std::max(w.w_u(k), 0.0);
   }
@@ -417,9 +571,9 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
            RefinementStep(w, p, ws.settings, d, v.x, v.ax) && StaysDualFeasible(w, p, d.dir)) {
       ++refinements;
       w.w_u.head(w.q) += d.dir.head(w.q);
-      d.u.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
-      BackSolveTransposed(ws.factor, d.u);
-      v.x -= d.u;
+      d.z.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
+      NegativeBackSolve(ws.factor, d, d.z, d.u);
+      v.x += d.u;
       row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
     }
     if (row < 0) return InnerResult::kOptimal;

@@ -147,7 +147,7 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   x.setZero(n);
   y.setZero(m);
   active.assign(m, 0);
-  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n);
+  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n, m);
   if (settings.solver != QpSolverKind::kInteriorPoint) {
     for (Eigen::VectorXd* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
                                  &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
@@ -289,6 +289,7 @@ void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixX
   ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
   ws.factor.Factorize(ws.problem.h, ws.settings);
   ws.active_set.j_current = ws.active_set.jr_valid = false;
+  ws.dual.ForgetFactor();
 }
 
 }  // namespace
@@ -329,6 +330,7 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
   ws.problem.h = H;  // symmetric as given (a precondition): no O(n²) strided mirror
   internal::ActiveSetState& w = ws.active_set;
   w.jr_valid = false;
+  ws.dual.ForgetFactor();
   if (!ws.factor.SetUpperFactor(ws.problem.h, F, ws.settings)) {
     ws.factor.Factorize(ws.problem.h, ws.settings);
     w.j_current = false;
@@ -358,6 +360,7 @@ void StoreConstraints(QpSolver::Workspace& ws,
   ws.problem.tail_sq.setZero();
   std::fill(ws.problem.tail_from.begin(), ws.problem.tail_from.end(), ws.n);
   ws.active_set.jr_valid = false;
+  ws.dual.ForgetColumns();
 }
 
 // After row i of A was stored (finite, n entries): what depends on it;
@@ -372,6 +375,7 @@ void FinishConstraintRow(QpSolver::Workspace& ws, int i, double sq,
   ws.problem.row_norm(i) = std::sqrt(sq);
   ws.problem.ClassifyRow(i);
   if (ws.active_set.slot_of_row[i] >= 0) ws.active_set.jr_valid = false;
+  ws.dual.ForgetColumn(i);
 }
 
 }  // namespace
