@@ -12,6 +12,7 @@
 // gradient in λ_j is the slack b_j − n_jᵀx.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "workspace.hpp"
 
@@ -39,11 +40,18 @@ constexpr int kRefreshUpdates = 200;
 // λ_k|s_k| of the complementarity tolerance).
 constexpr double kRefineFraction = 1e-3;
 constexpr int kMaxRefinements = 3;
-// LambdaStar's correction step is skipped when every pivot D_k of M_WᵀM_W is
-// at least this fraction of ‖m_k‖² (each column at ≥ ~18° from the span of
-// the ones before it): the semi-normal equations then lose little to the
-// squared condition, and RefinementStep corrects what remains of the slacks.
-constexpr double kSkipCorrection = 0.1;
+// LambdaStar's correction step is skipped when the determinant of the
+// column-normalised Gram matrix Ĝ = D_n M_WᵀM_W D_n (D_n = diag(1/‖m_k‖)),
+// Π_k D_k/‖m_k‖², is at least this. As trace Ĝ = q, its smallest eigenvalue
+// is then ≥ det/e and κ(Ĝ) ≤ e·q/det (≤ 1.7e6 at q = 64): the semi-normal
+// equations lose at most ~1e-10 relative, and RefinementStep corrects what
+// remains of the slacks. A bound on each ratio D_k/‖m_k‖² alone would not
+// bound κ (a chain of columns each at the same angle to the span of the ones
+// before grows κ exponentially in q).
+constexpr double kSkipCorrection = 1e-4;
+// The column cache (DualState::columns) holds n·m doubles; above this many
+// (8 MB) it is not kept and every column is formed when it is used.
+constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
 
 // Up to this n the triangular solves are plain loops over the contiguous
 // columns of the factor (Eigen's triangular solve costs its dispatch there;
@@ -150,6 +158,11 @@ void FormColumn(const HessianFactor& f, const ProblemData& p, int row, Column&& 
 template <typename Column>
 void ColumnOf(const HessianFactor& f, const ProblemData& p, DualState& d, int row, int side,
               Column&& m) {
+  if (d.column_stamp.empty()) {  // no cache (kColumnCacheMaxEntries)
+    FormColumn(f, p, row, m);
+    if (side < 0) m = -m;
+    return;
+  }
   auto cached = d.columns.col(row);
   if (d.column_stamp[static_cast<std::size_t>(row)] != d.stamp) {
     FormColumn(f, p, row, cached);
@@ -237,12 +250,14 @@ void Remove(Wset& w, DualState& d, int k) {
   ++d.updates;
 }
 
-// M_W is well conditioned: every column m_k keeps at least kSkipCorrection of
-// its squared norm outside the span of the columns before it (D_k ≥
-// kSkipCorrection·‖m_k‖²), O(q).
+// M_W is well conditioned: det Ĝ = Π_k D_k/‖m_k‖² ≥ kSkipCorrection
+// (each factor ≤ 1, so the product only falls: it stops at the first k
+// below), O(q).
 bool WellConditioned(const DualState& d, int q) {
+  double det = 1.0;
   for (int k = 0; k < q; ++k) {
-    if (!(d.ut(k, k) >= kSkipCorrection * d.norm2(k))) return false;
+    det *= d.ut(k, k) / d.norm2(k);
+    if (!(det >= kSkipCorrection)) return false;
   }
   return true;
 }
@@ -481,8 +496,10 @@ void RebuildDual(Ws& ws) {
 
 void SizeDualState(DualState& d, int n, int m) {
   d.m.setZero(n, n);
-  d.columns.resize(n, m);  // a column is written before it is read (column_stamp)
-  d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
+  if (std::int64_t{n} * m <= kColumnCacheMaxEntries) {
+    d.columns.resize(n, m);  // a column is written before it is read (column_stamp)
+    d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
+  }
   d.stamp = 1;
   if (n <= kExplicitInverseMaxN) d.j.resize(n, n);  // written whole by InverseTranspose
   d.j_formed = false;

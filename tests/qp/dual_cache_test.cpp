@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "qp_test_util.hpp"
@@ -88,6 +91,73 @@ TEST_P(CachedColumns, ChangedRowsAndHessianMatchAFreshSolver) {
   ASSERT_LE((f * f.transpose() - p.H).norm(), 1e-12 * p.H.norm());
   ASSERT_TRUE(qp.UpdateHessianFactored(p.H, f, j));
   ExpectFreshSolution(qp, p, guess, "UpdateHessianFactored");
+}
+
+// A row whose column was cached while it was active, changed while it is
+// inactive, and then added again by the solve (not carried): the addition must
+// read the changed row's column, not the cached one.
+TEST_P(CachedColumns, ARowChangedWhileInactiveEntersWithItsNewColumn) {
+  QpProblem p = LoadMpcBenchmark("LIPMWALK3");
+  QpSolver qp(p.n(), p.m(), SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);  // row's column cached
+  int row = -1;
+  ActiveSet(qp, row);
+  ASSERT_GE(row, 0);
+  const int side = qp.active_set()[static_cast<std::size_t>(row)];
+  Eigen::VectorXd l = p.l, u = p.u;
+  const double inf = std::numeric_limits<double>::infinity();
+  (side > 0 ? u : l)(row) = side > 0 ? inf : -inf;  // the row leaves W
+  ASSERT_EQ(qp.Solve(p.g, l, u).status, QpStatus::kSolved);
+  ASSERT_EQ(qp.active_set()[static_cast<std::size_t>(row)], 0);
+
+  p.A.row(row) *= 1.25;  // changed while inactive
+  qp.SetConstraintRow(row, p.A.row(row));
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);  // warm: the row is added
+  ASSERT_NE(qp.active_set()[static_cast<std::size_t>(row)], 0);
+  QpSolver fresh(p.n(), p.m(), qp.settings());
+  fresh.SetHessian(p.H);
+  fresh.SetConstraints(p.A);
+  ASSERT_EQ(fresh.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_TRUE(CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), qp.settings()).Ok());
+}
+
+// Above 2^20 cached entries (n·m) the dual method keeps no column cache and
+// forms each column when it is used: n = 20, m = 60000 (a warm and a shifted
+// row set) must give GI's solution and meet the KKT conditions.
+TEST(DualActiveSet, WithoutTheColumnCacheMatchesGi) {
+  const int n = 20, m = 60000;
+  Eigen::MatrixXd h = Eigen::MatrixXd::Identity(n, n);
+  h.diagonal().setLinSpaced(n, 1.0, 4.0);
+  Eigen::MatrixXd a(m, n);
+  Eigen::VectorXd l(m), u(m);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m; ++i) {  // deterministic rows; x = 0 is feasible
+    for (int j = 0; j < n; ++j) a(i, j) = std::sin(0.37 * i + 1.3 * j + 0.1 * i * j);
+    l(i) = i >= 40 && i < 80 ? 0.0 : -inf;         // rows 40..79 bind from below
+    u(i) = i < 40 ? 0.0 : 10.0 * a.row(i).norm();  // rows 0..39 from above
+  }
+  Eigen::VectorXd g = Eigen::VectorXd::LinSpaced(n, -3.0, 1.0);
+  QpSolver gi(n, m, SettingsFor(QpSolverKind::kActiveSet));
+  QpSolver dual(n, m, SettingsFor(QpSolverKind::kDualActiveSet));
+  for (QpSolver* qp : {&gi, &dual}) {
+    qp->SetHessian(h);
+    qp->SetConstraints(a);
+  }
+  for (int k = 0; k < 2; ++k) {  // cold, then warm after a change of g
+    ASSERT_EQ(gi.Solve(g, l, u).status, QpStatus::kSolved);
+    const QpSummary s = dual.Solve(g, l, u);
+    ASSERT_EQ(s.status, QpStatus::kSolved);
+    EXPECT_GT(s.iterations, 0);
+    const auto active = dual.active_set();
+    EXPECT_NE(std::count(active.begin(), active.end(), std::int8_t{-1}), 0);  // both sides
+    EXPECT_NE(std::count(active.begin(), active.end(), std::int8_t{1}), 0);
+    EXPECT_LE((dual.x() - gi.x()).lpNorm<Eigen::Infinity>(), 1e-8);
+    EXPECT_TRUE(CheckKkt(h, g, a, l, u, dual.x(), dual.y(), dual.settings()).Ok());
+    g = g.reverse().eval();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, CachedColumns,

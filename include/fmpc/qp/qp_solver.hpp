@@ -212,7 +212,8 @@ class QpSolver {
   /// the stored entries k..n−1, for rows whose changes are confined to a
   /// known leading part (the MPCs' causal rows: the inputs up to their stage;
   /// the zero tail and the slack columns stay). O(k): the copy, the norm and
-  /// the simple-bound test touch the head only; ‖a_iₖ..ₙ₋₁‖² is kept per row
+  /// the finiteness test touch the head only (the simple-bound test stops at
+  /// the second nonzero, O(n) for a zero head); ‖a_iₖ..ₙ₋₁‖² is kept per row
   /// and recomputed (O(n − k), reading the stored row) only when k differs
   /// from row i's previous segment length or a full-row call stored row i in
   /// between. The row stored is the one a full update with [head, stored
