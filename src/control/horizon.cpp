@@ -112,7 +112,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
       ct_(slack, row) = -1.0;     // a x_i + b − ξ ≤ hi
       ct_(slack, row + 1) = 1.0;  // a x_i + b + ξ ≥ lo
     }
-    ct_(slack, 2 * families * hp_ + f) = 1.0;  // ξ_f ≥ 0
+    ct_(slack, StateRows() + f) = 1.0;  // ξ_f ≥ 0
   }
   if (layout_.rate_rows > 0) {
     const int slack = 3 * hc_ + families;
@@ -124,7 +124,7 @@ Horizon::Horizon(const HorizonOptions& options, TrackedRows tracked, HorizonLayo
   }
   // RowHead's lengths: a state row of step i, SetConstraint's `used`; the others, all inputs.
   for (int row = 0; row < num_rows(); ++row) {
-    const bool state = row < 2 * families * hp_;
+    const bool state = row < StateRows();
     row_head_[static_cast<std::size_t>(row)] = state ? 3 * (Block((row / 2) % hp_) + 1) : 3 * hc_;
   }
   changed_rows_.reserve(static_cast<std::size_t>(num_rows()));
@@ -426,7 +426,7 @@ void Horizon::StageWiseGradient(const Eigen::Vector3d& q) {
   }
 }
 
-int Horizon::RateRow(int k) const { return 2 * layout_.families * hp_ + layout_.families + 2 * k; }
+int Horizon::RateRow(int k) const { return StateRows() + layout_.families + 2 * k; }
 
 int Horizon::InputRow(int k) const {
   return RateRow(layout_.rate_rows) + (layout_.rate_rows > 0 ? 1 : 0) + k;
@@ -439,7 +439,7 @@ void Horizon::ClearConstraints() {
   u_.setConstant(kInf);
   rows_finite_ = true;
   const int families = layout_.families;
-  l_.segment(2 * families * hp_, families).setZero();
+  l_.segment(StateRows(), families).setZero();
   std::fill(pair_set_.begin(), pair_set_.end(), std::uint8_t{0});
   if (layout_.rate_rows > 0) {
     l_(RateRow(layout_.rate_rows)) = 0.0;

@@ -317,10 +317,6 @@ TEST_P(ClosedForm, IterationCapIsNeverReportedAsSolved) {
   EXPECT_TRUE(sol.x.allFinite());
 }
 
-std::string SolverParamName(const ::testing::TestParamInfo<QpSolverKind>& p) {
-  return SolverName(p.param);
-}
-
 INSTANTIATE_TEST_SUITE_P(Qp, ClosedForm,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
                                            QpSolverKind::kDualActiveSet),

@@ -19,22 +19,30 @@ namespace {
 
 class CachedColumns : public ::testing::TestWithParam<QpSolverKind> {};
 
+// qp's last solution equals a fresh solver object's on p (within 1e-9) and
+// meets p's KKT conditions; fresh_x: the fresh solution.
+void ExpectFreshSolverAgrees(const QpSolver& qp, const QpProblem& p, Eigen::VectorXd& fresh_x) {
+  QpSolver fresh(p.n(), p.m(), qp.settings());
+  fresh.SetHessian(p.H);
+  fresh.SetConstraints(p.A);
+  ASSERT_EQ(fresh.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  fresh_x = fresh.x();
+  EXPECT_LE((qp.x() - fresh_x).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_TRUE(CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), qp.settings()).Ok());
+}
+
 // Warm solve of `qp` from `guess` on p, against a fresh solver on p.
 void ExpectFreshSolution(QpSolver& qp, const QpProblem& p, const std::vector<std::int8_t>& guess,
                          const char* what) {
   SCOPED_TRACE(what);
   qp.WarmStart(guess);
   ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
-  QpSolver fresh(p.n(), p.m(), qp.settings());
-  fresh.SetHessian(p.H);
-  fresh.SetConstraints(p.A);
-  ASSERT_EQ(fresh.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
-  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
-  EXPECT_TRUE(CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), qp.settings()).Ok());
+  Eigen::VectorXd fresh_x;
+  ExpectFreshSolverAgrees(qp, p, fresh_x);
   // the cached columns and J of the changed data, reused by a second solve
   qp.WarmStart(guess);
   ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
-  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LE((qp.x() - fresh_x).lpNorm<Eigen::Infinity>(), 1e-9);
 }
 
 // The active set of the last solve of qp, and its first active row.
@@ -116,12 +124,8 @@ TEST_P(CachedColumns, ARowChangedWhileInactiveEntersWithItsNewColumn) {
   qp.SetConstraintRow(row, p.A.row(row));
   ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);  // warm: the row is added
   ASSERT_NE(qp.active_set()[static_cast<std::size_t>(row)], 0);
-  QpSolver fresh(p.n(), p.m(), qp.settings());
-  fresh.SetHessian(p.H);
-  fresh.SetConstraints(p.A);
-  ASSERT_EQ(fresh.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
-  EXPECT_LE((qp.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 1e-9);
-  EXPECT_TRUE(CheckKkt(p.H, p.g, p.A, p.l, p.u, qp.x(), qp.y(), qp.settings()).Ok());
+  Eigen::VectorXd fresh_x;
+  ExpectFreshSolverAgrees(qp, p, fresh_x);
 }
 
 // Above 2^20 cached entries (n·m) the dual method keeps no column cache and
@@ -162,9 +166,7 @@ TEST(DualActiveSet, WithoutTheColumnCacheMatchesGi) {
 
 INSTANTIATE_TEST_SUITE_P(Qp, CachedColumns,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
-                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
-                           return std::string(SolverName(p.param));
-                         });
+                         SolverParamName);
 
 }  // namespace
 }  // namespace fmpc::qp::testing

@@ -137,9 +137,7 @@ TEST_P(MpcSequenceLongRun, ThousandsOfWarmSolvesStaySolved) {
 
 INSTANTIATE_TEST_SUITE_P(Qp, MpcSequenceLongRun,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
-                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
-                           return std::string(SolverName(p.param));
-                         });
+                         SolverParamName);
 
 }  // namespace
 }  // namespace fmpc::qp::testing

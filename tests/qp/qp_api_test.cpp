@@ -488,9 +488,7 @@ TEST_P(QpContract, RowsChangingKindBetweenSolvesMatchFreshSolvers) {
 INSTANTIATE_TEST_SUITE_P(Qp, QpContract,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kInteriorPoint,
                                            QpSolverKind::kDualActiveSet),
-                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
-                           return std::string(SolverName(p.param));
-                         });
+                         SolverParamName);
 
 // Both active-set methods (the parameter).
 class QpWarmStart : public ::testing::TestWithParam<QpSolverKind> {};
@@ -547,9 +545,7 @@ TEST_P(QpWarmStart, ConsecutiveLtvSolvesMatchColdSolves) {
 
 INSTANTIATE_TEST_SUITE_P(Qp, QpWarmStart,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
-                         [](const ::testing::TestParamInfo<QpSolverKind>& p) {
-                           return std::string(SolverName(p.param));
-                         });
+                         SolverParamName);
 
 }  // namespace
 }  // namespace fmpc::qp::testing

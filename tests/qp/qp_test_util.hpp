@@ -2,6 +2,8 @@
 // not shared with the solver), reference tables, problem loading.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -106,6 +108,11 @@ inline const char* SolverName(QpSolverKind kind) {
   return kind == QpSolverKind::kActiveSet       ? "active_set"
          : kind == QpSolverKind::kDualActiveSet ? "dual_active_set"
                                                 : "interior_point";
+}
+
+/// The gtest name of a test parameterised over the solver kind.
+inline std::string SolverParamName(const ::testing::TestParamInfo<QpSolverKind>& p) {
+  return SolverName(p.param);
 }
 
 }  // namespace fmpc::qp::testing

@@ -120,7 +120,7 @@ class Horizon {
   int slacks() const { return layout_.slacks(); }
   int num_variables() const { return 3 * hc_ + slacks(); }
   int num_rows() const {
-    return 2 * layout_.families * hp_ + layout_.families + 2 * layout_.rate_rows +
+    return StateRows() + layout_.families + 2 * layout_.rate_rows +
            (layout_.rate_rows > 0 ? 1 : 0) + layout_.input_rows;
   }
   /// Which block of U input i uses.
@@ -200,7 +200,7 @@ class Horizon {
   /// this head of a changed row (qp::QpSolver::UpdateConstraintRowHead). The
   /// two rows of a state pair have one head: both views read the first row's.
   Eigen::Map<const Eigen::VectorXd> RowHead(int row) const {  // 0 ≤ row < num_rows()
-    const bool state = row < 2 * layout_.families * hp_;
+    const bool state = row < StateRows();
     return {ct_.col(state ? row & ~1 : row).data(), row_head_[static_cast<std::size_t>(row)]};
   }
   /// Whether every C row set since ClearConstraints is finite. The rows not
@@ -261,6 +261,7 @@ class Horizon {
   // Zeroes the input blocks that rows row..row+pairs−1 used (blocks[k]: the
   // block j of input row k, j − 1 too for j > 0; −1: none).
   void ClearInputBlocks(int row, std::vector<int>& blocks, int k, int pairs);
+  int StateRows() const { return 2 * layout_.families * hp_; }  // the state pairs come first
   int RateRow(int k) const;   // first row of soft input pair k (k = rate_rows: its ξ_r ≥ 0 row)
   int InputRow(int k) const;  // hard input row k
   const int hp_, hc_;
