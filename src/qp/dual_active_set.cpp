@@ -58,15 +58,50 @@ constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
 // above it, its blocked kernel is faster: 35 % against 23 % of DUAL1, n = 85).
 constexpr int kLoopSolveMaxN = 32;
 
-// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper), column
-// by column up to kLoopSolveMaxN. A lower solve starts at entry `first` when
-// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2), any n).
+// Up to this n the lower solves are LowerSolve and LowerTransposedSolve;
+// above it Eigen's blocked solves.
+constexpr int kBlockedSolveMaxN = 128;
+
+// v (n entries at x) ← L⁻¹v for a lower L (column-major), from entry `first`
+// (v zero above it), four columns per pass: the 4×4 triangle, then one sweep
+// of the entries below subtracting all four columns (one read and write of v
+// instead of four; no reduction, so it vectorises). 1.3–1.5× faster than a
+// column at a time and than Eigen's solve for n = 15–85 on this machine type.
+void LowerSolve(const Eigen::MatrixXd& l, double* const x, int n, int first) {
+  int k = first;
+  for (; k + 3 < n; k += 4) {
+    const double* const c0 = l.col(k).data();
+    const double* const c1 = l.col(k + 1).data();
+    const double* const c2 = l.col(k + 2).data();
+    const double* const c3 = l.col(k + 3).data();
+    const double x0 = x[k] / c0[k];
+    const double x1 = (x[k + 1] - c0[k + 1] * x0) / c1[k + 1];
+    const double x2 = (x[k + 2] - c0[k + 2] * x0 - c1[k + 2] * x1) / c2[k + 2];
+    const double x3 = (x[k + 3] - c0[k + 3] * x0 - c1[k + 3] * x1 - c2[k + 3] * x2) / c3[k + 3];
+    x[k] = x0;
+    x[k + 1] = x1;
+    x[k + 2] = x2;
+    x[k + 3] = x3;
+    for (int i = k + 4; i < n; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+  }
+  for (; k < n; ++k) {
+    const double* const c = l.col(k).data();
+    const double xk = x[k] /= c[k];
+    for (int i = k + 1; i < n; ++i) x[i] -= xk * c[i];
+  }
+}
+
+// v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper: column
+// by column up to kLoopSolveMaxN). A lower solve starts at entry `first` when
+// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2)).
 template <typename Vector>
 void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
   const Eigen::MatrixXd& l = f.lower;
   const int n = static_cast<int>(v.size());
   if (f.diagonal) {
     v.array() /= l.diagonal().array();
+  } else if (!f.upper && n <= kBlockedSolveMaxN) {
+    LowerSolve(l, v.data(), n, first);
   } else if (n > kLoopSolveMaxN && first == 0) {
     if (f.upper) {
       l.triangularView<Eigen::Upper>().solveInPlace(v);
@@ -86,25 +121,73 @@ void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
   }
 }
 
-// v ← L⁻ᵀv (F⁻ᵀv for an upper factor): up to kLoopSolveMaxN one dot product
-// with a contiguous column of the factor per entry.
+// v ← L⁻ᵀv for a lower L (column-major), four entries per pass from the
+// bottom: their four dot products with the solved tail share one read of it
+// (Lᵀ's rows are L's contiguous columns), then the 4×4 triangle. 1.6–2.0×
+// faster than Eigen's triangular solve and than one dot product per entry
+// for n = 15–85 on this machine type (1.4× at n = 150).
+void LowerTransposedSolve(const Eigen::MatrixXd& l, Eigen::VectorXd& v) {
+  const int n = static_cast<int>(v.size());
+  double* const x = v.data();
+  int i = n - 1;
+  for (; i >= 3; i -= 4) {
+    const double* const c0 = l.col(i - 3).data();
+    const double* const c1 = l.col(i - 2).data();
+    const double* const c2 = l.col(i - 1).data();
+    const double* const c3 = l.col(i).data();
+    // Pairs of entries as Eigen packets (SSE2, NEON): two partial sums per row.
+    using Pair = Eigen::Array2d;
+    using PairMap = Eigen::Map<const Pair>;
+    Pair p0 = Pair::Zero(), p1 = Pair::Zero(), p2 = Pair::Zero(), p3 = Pair::Zero();
+    int j = i + 1;
+    for (; j + 1 < n; j += 2) {
+      const Pair xj = PairMap(x + j);
+      p0 += PairMap(c0 + j) * xj;
+      p1 += PairMap(c1 + j) * xj;
+      p2 += PairMap(c2 + j) * xj;
+      p3 += PairMap(c3 + j) * xj;
+    }
+    double s0 = p0(0) + p0(1), s1 = p1(0) + p1(1), s2 = p2(0) + p2(1), s3 = p3(0) + p3(1);
+    if (j < n) {
+      const double xj = x[j];
+      s0 += c0[j] * xj;
+      s1 += c1[j] * xj;
+      s2 += c2[j] * xj;
+      s3 += c3[j] * xj;
+    }
+    const double x3 = (x[i] - s3) / c3[i];
+    const double x2 = (x[i - 1] - s2 - c2[i] * x3) / c2[i - 1];
+    const double x1 = (x[i - 2] - s1 - c1[i] * x3 - c1[i - 1] * x2) / c1[i - 2];
+    x[i - 3] = (x[i - 3] - s0 - c0[i] * x3 - c0[i - 1] * x2 - c0[i - 2] * x1) / c0[i - 3];
+    x[i - 2] = x1;
+    x[i - 1] = x2;
+    x[i] = x3;
+  }
+  for (; i >= 0; --i) {
+    const double* const c = l.col(i).data();
+    double s = 0.0;
+    for (int j = i + 1; j < n; ++j) s += c[j] * x[j];
+    x[i] = (x[i] - s) / c[i];
+  }
+}
+
+// v ← L⁻ᵀv (F⁻ᵀv for an upper factor: up to kLoopSolveMaxN one dot product
+// with a contiguous column of the factor per entry).
 void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
   const Eigen::MatrixXd& l = f.lower;
   const int n = static_cast<int>(v.size());
   if (f.diagonal) {
     v.array() /= l.diagonal().array();
+  } else if (!f.upper && n <= kBlockedSolveMaxN) {
+    LowerTransposedSolve(l, v);
   } else if (n > kLoopSolveMaxN) {
     if (f.upper) {
       l.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
     } else {
       l.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
     }
-  } else if (f.upper) {
-    for (int i = 0; i < n; ++i) v(i) = (v(i) - l.col(i).head(i).dot(v.head(i))) / l(i, i);
   } else {
-    for (int i = n - 1; i >= 0; --i) {
-      v(i) = (v(i) - l.col(i).tail(n - i - 1).dot(v.tail(n - i - 1))) / l(i, i);
-    }
+    for (int i = 0; i < n; ++i) v(i) = (v(i) - l.col(i).head(i).dot(v.head(i))) / l(i, i);
   }
 }
 
@@ -185,9 +268,9 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 // The new row of L_G for m_new appended at slot q: d.z (leading q) ← D·l
 // (l: the row of L_G), and d.dir (leading q) ← −(M_WᵀM_W)⁻¹M_Wᵀm, O(nq + q²).
 // Returns the new pivot as ‖r‖² for the part r = m + M_W·dir of m outside
-// range(M_W), computed as a vector (O(nq)): ‖m‖² − Σ z_k²/D_k would cancel to
-// round-off of ‖m‖², too coarse to tell a dependent row (as GI's test).
-// d.norm2(q) ← ‖m‖².
+// range(M_W), computed as a vector (d.r, O(nq)): ‖m‖² − Σ z_k²/D_k would
+// cancel to round-off of ‖m‖², too coarse to tell a dependent row (as GI's
+// test). d.norm2(q) ← ‖m‖².
 double NewPivot(DualState& d, int q, double& outside) {
   Eigen::VectorXd& z = d.z;
   Eigen::VectorXd& dir = d.dir;
@@ -195,9 +278,9 @@ double NewPivot(DualState& d, int q, double& outside) {
   for (int i = 1; i < q; ++i) z(i) -= d.ut.col(i).head(i).dot(z.head(i));
   dir.head(q) = -z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   for (int k = q - 1; k > 0; --k) dir.head(k) -= dir(k) * d.ut.col(k).head(k);
-  d.u = d.m_new;
-  d.u.noalias() += d.m.leftCols(q) * dir.head(q);
-  outside = d.u.squaredNorm();
+  d.r = d.m_new;
+  d.r.noalias() += d.m.leftCols(q) * dir.head(q);
+  outside = d.r.squaredNorm();
   const double norm2 = d.m_new.squaredNorm();
   if (q < d.norm2.size()) d.norm2(q) = norm2;  // slot q's, should m_new be appended (q < n)
   double pivot = norm2;
@@ -220,7 +303,8 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
 // (Gill, Golub, Murray, Saunders 1974, method C1). M_W's columns shift.
 void Remove(Wset& w, DualState& d, int k) {
   const int q = w.q;
-  Eigen::VectorXd& l = d.u;  // scratch
+  Eigen::VectorXd& l = d.r;  // scratch
+  d.u_is_star = false;
   for (int c = k + 1; c < q; ++c) l(c - k - 1) = d.ut(k, c);
   double alpha = d.ut(k, k);
   w.slot_of_row[w.w_row[k]] = -1;
@@ -266,28 +350,33 @@ bool WellConditioned(const DualState& d, int q) {
 // then, unless M_W is well conditioned, one correction from the residual
 // b_W + M_Wᵀ(v + M_W λ*) (Björck's corrected semi-normal equations: the
 // accuracy of a QR of M_W rather than that of the squared condition of
-// M_WᵀM_W), another O(nq + q²). d.u: scratch.
+// M_WᵀM_W), another O(nq + q²). d.r: scratch; d.u no longer that of λ*.
 void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
   const int q = w.q;
   Eigen::VectorXd& r = d.dir;  // scratch: the residual, then the correction
+  d.u_is_star = false;
   d.lam_star.head(q).noalias() = d.m.leftCols(q).transpose() * d.v;
   for (int k = 0; k < q; ++k) {
     d.lam_star(k) = -d.lam_star(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   }
   LdlSolve(d.ut, q, d.lam_star);
   if (q == 0 || WellConditioned(d, q)) return;
-  d.u = d.v;
-  d.u.noalias() += d.m.leftCols(q) * d.lam_star.head(q);
-  r.head(q).noalias() = d.m.leftCols(q).transpose() * d.u;
+  d.r = d.v;
+  d.r.noalias() += d.m.leftCols(q) * d.lam_star.head(q);
+  r.head(q).noalias() = d.m.leftCols(q).transpose() * d.r;
   for (int k = 0; k < q; ++k) r(k) = -r(k) - w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
   LdlSolve(d.ut, q, r);
   d.lam_star.head(q) += r.head(q);
 }
 
-// x = −L⁻ᵀ(v + M_W λ), λ = w.w_u, O(nq + n²/2).
+// x = −L⁻ᵀ(v + M_W λ) at λ = w.w_u = λ*, O(n²/2), plus O(nq) for u = v + M_W λ
+// unless d.u is already that of λ* (d.u_is_star: after an addition).
 void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
-  d.u = d.v;
-  d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
+  if (!d.u_is_star) {
+    d.u = d.v;
+    d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
+    d.u_is_star = true;
+  }
   NegativeBackSolve(f, d, d.u, x);
 }
 
@@ -314,12 +403,15 @@ int Blocking(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir, do
 // on the new one, so δλ_new = −s/pivot > 0 and δλ_W = δλ_new·dir (dir of
 // NewPivot), O(q). A fresh solve would lose the sign of δλ_new to round-off
 // when the pivot is small (a nearly dependent row: seen as add/drop cycling).
+// u = v + M_W λ* follows as u + δλ_new·r (r = m + M_W·dir of NewPivot, O(n))
+// when d.u was that of λ = λ* of the old W (no removal since: lambda = 0).
 void AppendWithStar(Wset& w, DualState& d, int row, int side, double lambda, double pivot,
                     double slack) {
   const int q = w.q;
   const double step = -slack / pivot;
   d.lam_star.head(q) = w.w_u.head(q) + step * d.dir.head(q);
   d.lam_star(q) = lambda + step;
+  if (d.u_is_star) d.u += step * d.r;
   Append(w, d, row, side, lambda, pivot);
 }
 
@@ -505,7 +597,7 @@ void SizeDualState(DualState& d, int n, int m) {
   d.j_formed = false;
   d.factor_uses = 0;
   d.ut.setZero(n, n);
-  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.norm2})
+  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.r, &d.norm2})
     vec->setZero(n);
   d.updates = 0;
 }
@@ -527,6 +619,7 @@ bool PrepareDual(Ws& ws) noexcept {
     }
   }
   w.w_u.head(w.q).setZero();
+  d.u_is_star = false;
   return rebuild;
 }
 
@@ -538,6 +631,7 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
   ActiveSetVectors& v = ws.gi;
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
   SolveForGradient(ws.factor, d, v.g_eff, d.v);
+  d.u_is_star = false;
   for (int k = 0; k < w.q; ++k) {  // any λ ≥ 0 on W is a dual-feasible start
     if (!IsEquality(p, w.w_row[k])) w.w_u(k) = std::max(w.w_u(k), 0.0);
   }
@@ -588,9 +682,11 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
            RefinementStep(w, p, ws.settings, d, v.x, v.ax) && StaysDualFeasible(w, p, d.dir)) {
       ++refinements;
       w.w_u.head(w.q) += d.dir.head(w.q);
+      d.lam_star.head(w.q) = w.w_u.head(w.q);  // λ* of W is the refined λ (d.u follows)
       d.z.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
-      NegativeBackSolve(ws.factor, d, d.z, d.u);
-      v.x += d.u;
+      if (d.u_is_star) d.u += d.z;
+      NegativeBackSolve(ws.factor, d, d.z, d.r);
+      v.x += d.r;
       row = SelectRow(w, p, ws.settings, v.x, v.ax, side);
     }
     if (row < 0) return InnerResult::kOptimal;

@@ -163,9 +163,14 @@ struct DualState {
   Eigen::VectorXd dir;       ///< n (leading q), step direction of λ on W
   Eigen::VectorXd m_new;     ///< n, L⁻¹n of the row being added
   Eigen::VectorXd z;         ///< n, new row of L_G (leading q) while adding
-  Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu)
-  Eigen::VectorXd norm2;     ///< n (leading q), ‖m_k‖² of the slots
-  int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
+  Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu); see u_is_star
+  Eigen::VectorXd r;         ///< n, m_new + M_W·dir, the part of m_new outside range(M_W); scratch
+  /// u = v + M_W λ* for the current W and lam_star: kept up to date through an
+  /// addition (u += δλ_new·r) and a refinement step, cleared by any other change
+  /// of W or λ*, so that Primal can skip its product M_W λ (dual_active_set.cpp).
+  bool u_is_star = false;
+  Eigen::VectorXd norm2;  ///< n (leading q), ‖m_k‖² of the slots
+  int updates = 0;        ///< LDLᵀ updates since the factor was built from scratch
   /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on
   /// the first use of row i after the factor or the row changed, read while
   /// column_stamp[i] == stamp (ColumnOf in dual_active_set.cpp).
