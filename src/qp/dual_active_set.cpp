@@ -258,6 +258,26 @@ void ColumnOf(const HessianFactor& f, const ProblemData& p, DualState& d, int ro
   }
 }
 
+// The entries [begin, end) outside which the column L⁻¹a_row is zero: all
+// of them for a general row; for a simple bound on x_j, from j down for a
+// lower L (FormColumn), up to j for an upper factor F, j alone for a diagonal.
+struct Support {
+  int begin, end;
+};
+Support SupportOf(const HessianFactor& f, const ProblemData& p, int row) {
+  const int n = p.n(), var = p.bound_var[static_cast<std::size_t>(row)];
+  if (var < 0) return {0, n};
+  if (f.diagonal) return {var, var + 1};
+  return f.upper ? Support{0, var + 1} : Support{var, n};
+}
+
+// aᵀb for a zero outside sa and b zero outside sb: over their intersection.
+template <typename A, typename B>
+double SupportDot(const A& a, Support sa, const B& b, Support sb) {
+  const int begin = std::max(sa.begin, sb.begin), end = std::min(sa.end, sb.end);
+  return end > begin ? a.segment(begin, end - begin).dot(b.segment(begin, end - begin)) : 0.0;
+}
+
 // r (leading q) ← (L_G D L_Gᵀ)⁻¹r.
 void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
   for (int i = 1; i < q; ++i) r(i) -= ut.col(i).head(i).dot(r.head(i));
@@ -270,16 +290,24 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 // Returns the new pivot as ‖r‖² for the part r = m + M_W·dir of m outside
 // range(M_W), computed as a vector (d.r, O(nq)): ‖m‖² − Σ z_k²/D_k would
 // cancel to round-off of ‖m‖², too coarse to tell a dependent row (as GI's
-// test). d.norm2(q) ← ‖m‖².
-double NewPivot(DualState& d, int q, double& outside) {
+// test). d.norm2(q) ← ‖m‖². The products with M_W run over each column's
+// support (SupportOf; s_new: m_new's): a simple bound's column is zero
+// above its variable, which halves them on average for a bound-heavy W.
+double NewPivot(const Wset& w, const HessianFactor& f, const ProblemData& p, DualState& d, int q,
+                Support s_new, double& outside) {
   Eigen::VectorXd& z = d.z;
   Eigen::VectorXd& dir = d.dir;
-  z.head(q).noalias() = d.m.leftCols(q).transpose() * d.m_new;
+  for (int k = 0; k < q; ++k) {
+    z(k) = SupportDot(d.m.col(k), SupportOf(f, p, w.w_row[k]), d.m_new, s_new);
+  }
   for (int i = 1; i < q; ++i) z(i) -= d.ut.col(i).head(i).dot(z.head(i));
   dir.head(q) = -z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
   for (int k = q - 1; k > 0; --k) dir.head(k) -= dir(k) * d.ut.col(k).head(k);
   d.r = d.m_new;
-  d.r.noalias() += d.m.leftCols(q) * dir.head(q);
+  for (int k = 0; k < q; ++k) {
+    const Support s = SupportOf(f, p, w.w_row[k]);
+    d.r.segment(s.begin, s.end - s.begin) += dir(k) * d.m.col(k).segment(s.begin, s.end - s.begin);
+  }
   outside = d.r.squaredNorm();
   const double norm2 = d.m_new.squaredNorm();
   if (q < d.norm2.size()) d.norm2(q) = norm2;  // slot q's, should m_new be appended (q < n)
@@ -288,7 +316,7 @@ double NewPivot(DualState& d, int q, double& outside) {
   return outside < kCancellation * norm2 ? outside : pivot;
 }
 
-// Appends (row, side) with multiplier lambda after NewPivot(d, w.q) = pivot.
+// Appends (row, side) with multiplier lambda after NewPivot(…, w.q, …) = pivot.
 void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivot) {
   const int q = w.q;
   d.ut.col(q).head(q) = d.z.head(q).cwiseQuotient(d.ut.diagonal().head(q));
@@ -436,7 +464,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
   for (;;) {
     const int q = w.q;
     double outside = 0.0;
-    const double pivot = NewPivot(d, q, outside);
+    const double pivot = NewPivot(w, ws.factor, p, d, q, SupportOf(ws.factor, p, row), outside);
     const double bound = BoundOf(p, row, side);
     const double a_x = ws.gi.ax(row), slack = Slack(bound, a_x, side);
     if (q < p.n() && outside > kSingularTol * norm2 && pivot > 0.0) {
@@ -515,7 +543,9 @@ bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorX
 // The slots from `first` on (columns already in d.m) re-added one by one by
 // NewPivot, dependent ones skipped: the carried rows after a batch pivot
 // that NewPivot must judge (LdlOfGram).
-void AppendEach(Wset& w, DualState& d, int first, int count) {
+void AppendEach(Ws& ws, int first, int count) {
+  Wset& w = ws.active_set;
+  DualState& d = ws.dual;
   for (int k = first; k < count; ++k) w.slot_of_row[w.w_row[k]] = -1;
   w.q = first;
   for (int k = first; k < count; ++k) {  // slot w.q ≤ k: read before it is overwritten
@@ -524,7 +554,8 @@ void AppendEach(Wset& w, DualState& d, int first, int count) {
     const int side = w.w_side[k];
     d.m_new = d.m.col(k);
     double outside = 0.0;
-    const double pivot = NewPivot(d, w.q, outside);
+    const double pivot =
+        NewPivot(w, ws.factor, ws.problem, d, w.q, SupportOf(ws.factor, ws.problem, row), outside);
     if (outside > kSingularTol * d.m_new.squaredNorm() && pivot > 0.0) {
       Append(w, d, row, side, 0.0, pivot);
     }
@@ -537,12 +568,18 @@ void AppendEach(Wset& w, DualState& d, int first, int count) {
 // slot whose pivot is below kCancellation·‖m_k‖² (q if none): there the Schur
 // value has lost its digits and NewPivot's direct ‖r‖² must decide
 // dependence, so the factor is valid for the slots before it only.
-int LdlOfGram(DualState& d, int q) {
+int LdlOfGram(Ws& ws, int q) {
+  DualState& d = ws.dual;
+  const Wset& w = ws.active_set;
   for (int k = 0; k < q; ++k) {
     auto l = d.ut.col(k);
-    // G(0:k, k) by dot products: q is small where a rebuild is frequent (a
-    // shifted warm start each solve), and Eigen's GEMM packs its operands
-    for (int i = 0; i <= k; ++i) l(i) = d.m.col(i).dot(d.m.col(k));
+    // G(0:k, k) by dot products on the columns' supports: q is small where a
+    // rebuild is frequent (a shifted warm start each solve), and Eigen's GEMM
+    // packs its operands
+    const Support sk = SupportOf(ws.factor, ws.problem, w.w_row[k]);
+    for (int i = 0; i <= k; ++i) {
+      l(i) = SupportDot(d.m.col(i), SupportOf(ws.factor, ws.problem, w.w_row[i]), d.m.col(k), sk);
+    }
     for (int i = 1; i < k; ++i) l(i) -= d.ut.col(i).head(i).dot(l.head(i));
     double pivot = l(k);
     for (int j = 0; j < k; ++j) {
@@ -578,8 +615,8 @@ void RebuildDual(Ws& ws) {
     w.PushSlot(row, side, 0.0);
   }
   const int count = w.q;
-  const int good = LdlOfGram(d, count);
-  if (good < count) AppendEach(w, d, good, count);
+  const int good = LdlOfGram(ws, count);
+  if (good < count) AppendEach(ws, good, count);
   w.jr_valid = true;
   d.updates = 0;
 }
