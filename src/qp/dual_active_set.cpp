@@ -53,14 +53,13 @@ constexpr double kSkipCorrection = 1e-4;
 // (8 MB) it is not kept and every column is formed when it is used.
 constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
 
-// Up to this n the triangular solves are plain loops over the contiguous
-// columns of the factor (Eigen's triangular solve costs its dispatch there;
-// above it, its blocked kernel is faster: 35 % against 23 % of DUAL1, n = 85).
-constexpr int kLoopSolveMaxN = 32;
-
-// Up to this n the lower solves are LowerSolve and LowerTransposedSolve;
-// above it Eigen's blocked solves.
+// Up to this n the solves with a lower L are LowerSolve and
+// LowerTransposedSolve; above it Eigen's blocked solves (equal at n = 150).
 constexpr int kBlockedSolveMaxN = 128;
+// Up to this n the solves with an upper factor F are plain loops over its
+// contiguous columns (Eigen's triangular solve costs its dispatch there);
+// above it Eigen's.
+constexpr int kLoopSolveMaxN = 32;
 
 // v (n entries at x) ← L⁻¹v for a lower L (column-major), from entry `first`
 // (v zero above it), four columns per pass: the 4×4 triangle, then one sweep
@@ -93,7 +92,8 @@ void LowerSolve(const Eigen::MatrixXd& l, double* const x, int n, int first) {
 
 // v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper: column
 // by column up to kLoopSolveMaxN). A lower solve starts at entry `first` when
-// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2)).
+// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2); the last
+// branch for n > kBlockedSolveMaxN).
 template <typename Vector>
 void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
   const Eigen::MatrixXd& l = f.lower;
@@ -172,7 +172,7 @@ void LowerTransposedSolve(const Eigen::MatrixXd& l, Eigen::VectorXd& v) {
 }
 
 // v ← L⁻ᵀv (F⁻ᵀv for an upper factor: up to kLoopSolveMaxN one dot product
-// with a contiguous column of the factor per entry).
+// with a contiguous column of F per entry, the last branch).
 void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
   const Eigen::MatrixXd& l = f.lower;
   const int n = static_cast<int>(v.size());
