@@ -164,6 +164,54 @@ TEST(DualActiveSet, WithoutTheColumnCacheMatchesGi) {
   }
 }
 
+// The dual method's own triangular kernels (four columns / rows per pass,
+// packets of two) and the column supports of simple bounds (zero above the
+// variable for a lower L, all but it for a diagonal one): every size n = 1…13
+// (each remainder of 4 and of 2), dense and diagonal H, with box rows and
+// general rows both active, against GI (another algorithm) and the KKT check.
+TEST(DualActiveSet, SmallDenseAndDiagonalBoxedQpsMatchGi) {
+  int with_rows = 0, with_bounds = 0;  // cases with a general row / a bound row in W
+  for (int n = 1; n <= 13; ++n) {
+    for (const bool diagonal : {false, true}) {
+      SCOPED_TRACE(::testing::Message() << "n = " << n << (diagonal ? " diagonal H" : " dense H"));
+      const int rows = (n + 1) / 2, m = rows + n;
+      Eigen::MatrixXd b(n, n), a = Eigen::MatrixXd::Zero(m, n);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) b(i, j) = std::sin(1.7 * i + 0.9 * j + 0.3 * i * j);
+      }
+      Eigen::MatrixXd h = b * b.transpose() + Eigen::MatrixXd::Identity(n, n);
+      if (diagonal) h = Eigen::MatrixXd(h.diagonal().asDiagonal());
+      Eigen::VectorXd l(m), u(m), g(n);
+      for (int i = 0; i < rows; ++i) {  // general rows, x = 0 feasible
+        for (int j = 0; j < n; ++j) a(i, j) = std::cos(0.8 * i - 1.1 * j);
+        l(i) = -0.1;
+        u(i) = 0.1;
+      }
+      for (int j = 0; j < n; ++j) {  // the box −0.5 ≤ x_j ≤ 0.4 as bound rows
+        a(rows + j, j) = 1.0;
+        l(rows + j) = -0.5;
+        u(rows + j) = 0.4;
+        g(j) = 10.0 * n * std::sin(2.3 * j + 0.5);  // pushes x out of the box both ways
+      }
+      QpSolver gi(n, m, SettingsFor(QpSolverKind::kActiveSet));
+      QpSolver dual(n, m, SettingsFor(QpSolverKind::kDualActiveSet));
+      for (QpSolver* qp : {&gi, &dual}) {
+        qp->SetHessian(h);
+        qp->SetConstraints(a);
+        ASSERT_EQ(qp->Solve(g, l, u).status, QpStatus::kSolved);
+      }
+      const auto active = dual.active_set();
+      const auto is_active = [](std::int8_t side) { return side != 0; };
+      with_rows += std::any_of(active.begin(), active.begin() + rows, is_active);
+      with_bounds += std::any_of(active.begin() + rows, active.end(), is_active);
+      EXPECT_LE((dual.x() - gi.x()).lpNorm<Eigen::Infinity>(), 1e-9);
+      EXPECT_TRUE(CheckKkt(h, g, a, l, u, dual.x(), dual.y(), dual.settings()).Ok());
+    }
+  }
+  EXPECT_GE(with_rows, 20);    // of the 26 cases (26 now)
+  EXPECT_GE(with_bounds, 20);  // (24 now)
+}
+
 INSTANTIATE_TEST_SUITE_P(Qp, CachedColumns,
                          ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kDualActiveSet),
                          SolverParamName);
