@@ -374,6 +374,30 @@ int BlockingSlot(const Wset& w, const ProblemData& p, const Eigen::VectorXd& r, 
   return block;
 }
 
+// Columns of Eigen's column-major matrix–vector kernel taken in one block
+// (GeneralMatrixVector.h: fewer than 128 columns are one block).
+constexpr int kGemvOneBlockCols = 128;
+
+// z (n) ← J2·d2 (J2 = the last n − q columns of J, d2 = d's last n − q
+// entries). Below kGemvOneBlockCols columns Eigen's kernel sums each entry
+// from 0 over the columns in order and adds it to the zeroed z: this loop
+// does the same operations (identical round-off) without the call; more
+// columns go to Eigen (it then sums in blocks).
+void PrimalDirection(const Eigen::MatrixXd& j, int q, const Eigen::VectorXd& d,
+                     Eigen::VectorXd& z) {
+  const Eigen::Index n = j.rows();
+  if (n - q >= kGemvOneBlockCols) {
+    z.noalias() = j.rightCols(n - q) * d.tail(n - q);
+    return;
+  }
+  z.setZero();
+  for (Eigen::Index c = q; c < n; ++c) {
+    const double dc = d(c);
+    const double* const col = j.col(c).data();
+    for (Eigen::Index i = 0; i < n; ++i) z(i) += col[i] * dc;
+  }
+}
+
 // Adds (row, side) by primal, partial and dual steps (GI 1983, steps 2a–2c):
 // moves the iterate x and w.w_u; on kInfeasible dy (m) holds the certificate.
 // Scratch (n each): jt_normal, dual_dir, primal_dir.
@@ -437,7 +461,7 @@ GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpS
       // Not certified: treat the (nearly dependent) row as independent.
     }
     // Primal step along z = J2 J2ᵀn.
-    z.noalias() = w.j.rightCols(n - q) * d.tail(n - q);
+    PrimalDirection(w.j, q, d, z);
     const double curvature = d.tail(n - q).squaredNorm();
     const double t2 = std::max(0.0, -slack / curvature);
     if (t2 <= t1) {
@@ -485,10 +509,10 @@ GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSe
     const GiResult res =
         AddRow(w, p, f, settings, row, side, v.x, scratch, dy, products, iterations);
     if (res != GiResult::kOptimal) return res;
-    if (!v.x.allFinite()) return GiResult::kNumerical;
+    if (!Finite(v.x)) return GiResult::kNumerical;
     clean = ++changes < kCleanAfterChanges;
   }
-  return v.x.allFinite() && w.w_u.head(w.q).allFinite() ? GiResult::kOptimal : GiResult::kNumerical;
+  return Finite(v.x) && FiniteHead(w.w_u, w.q) ? GiResult::kOptimal : GiResult::kNumerical;
 }
 
 // y (m) of the working set's multipliers: y_i = side·u on active rows, else 0.
@@ -513,7 +537,7 @@ void SetEffectiveGradient(const ProblemData& p, const HessianFactor& f, ActiveSe
 KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor& f,
                        const QpSettings& s, ActiveSetVectors& v, const Eigen::VectorXd& y) {
   KktCheck k;
-  k.finite = v.x.allFinite() && w.w_u.head(w.q).allFinite();
+  k.finite = Finite(v.x) && FiniteHead(w.w_u, w.q);
   if (!k.finite) return k;
   double ax_norm = 0.0, proj_norm = 0.0;
   for (int i = 0; i < p.m(); ++i) {
@@ -684,12 +708,12 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   }
   if (diverged) {
     ws.x = v.outer_step / v.outer_step.lpNorm<Eigen::Infinity>();
-  } else if (v.x.allFinite()) {
+  } else if (Finite(v.x)) {
     ws.x = v.x;
   } else {
     ws.x.setZero();
   }
-  if (!ws.y.allFinite()) ws.y.setZero();
+  if (!Finite(ws.y)) ws.y.setZero();
   if (status != QpStatus::kSolved) kkt = EvaluateKkt(p, ws.settings, ws.x, ws.y, ws.products);
   std::fill(ws.active.begin(), ws.active.end(), std::int8_t{0});
   for (int k = 0; k < w.q; ++k) ws.active[w.w_row[k]] = w.w_side[k];

@@ -36,11 +36,17 @@ std::string SizeText(Eigen::Index rows, Eigen::Index cols) {
   return std::to_string(rows) + "x" + std::to_string(cols);
 }
 
-void RequireSize(const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows,
-                 Eigen::Index want_cols) {
-  if (rows != want_rows || cols != want_cols) {
-    ThrowInputError(At(name), "a " + SizeText(want_rows, want_cols) + " matrix",
-                    SizeText(rows, cols));
+[[noreturn]] void ThrowBadSize(const char* name, Eigen::Index rows, Eigen::Index cols,
+                               Eigen::Index want_rows, Eigen::Index want_cols) {
+  ThrowInputError(At(name), "a " + SizeText(want_rows, want_cols) + " matrix",
+                  SizeText(rows, cols));
+}
+
+// The check inline, the message built out of line (only on failure).
+inline void RequireSize(const char* name, Eigen::Index rows, Eigen::Index cols,
+                        Eigen::Index want_rows, Eigen::Index want_cols) {
+  if (rows != want_rows || cols != want_cols) [[unlikely]] {
+    ThrowBadSize(name, rows, cols, want_rows, want_cols);
   }
 }
 
@@ -174,10 +180,6 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
 }
 
 void internal::ProblemData::ClassifyRow(int i) noexcept {
-  const auto slot = static_cast<std::size_t>(i);
-  if (bound_var[slot] >= 0) --num_bound_rows;
-  bound_var[slot] = -1;
-  bound_coef(i) = 0.0;
   int nonzeros = 0, var = -1;
   for (int j = 0; j < at.rows() && nonzeros < 2; ++j) {
     if (at(j, i) != 0.0) {
@@ -185,10 +187,7 @@ void internal::ProblemData::ClassifyRow(int i) noexcept {
       var = j;
     }
   }
-  if (nonzeros != 1) return;
-  bound_var[slot] = var;
-  bound_coef(i) = at(var, i);
-  ++num_bound_rows;
+  SetRowClass(i, nonzeros, var);
 }
 
 void internal::IpmVectors::Resize(int n_in, int m_in) {
@@ -285,8 +284,10 @@ MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
 
 // Stores H (both triangles from the lower) and factorises it (checked input).
 void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
-  ws.problem.h.triangularView<Eigen::Lower>() = H;
-  ws.problem.h.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  Eigen::MatrixXd& h = ws.problem.h;
+  for (Eigen::Index j = 0; j < ws.n; ++j) {  // column j of the lower triangle, and its mirror
+    for (Eigen::Index i = j; i < ws.n; ++i) h(i, j) = h(j, i) = H(i, j);
+  }
   ws.factor.Factorize(ws.problem.h, ws.settings);
   ws.active_set.j_current = ws.active_set.jr_valid = false;
   ws.dual.ForgetFactor();
@@ -348,17 +349,29 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 namespace {
 
+// One pass over the rows: row i of A copied into column i of Aᵀ, counting
+// its nonzeros on the way (ClassifyRow's rule), and ‖a_i‖² of the contiguous
+// copy; the square roots of norm() after the loop (independent, two per
+// instruction).
 void StoreConstraints(QpSolver::Workspace& ws,
                       const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
-  ws.problem.at = A.transpose();
+  internal::ProblemData& p = ws.problem;
   for (int i = 0; i < ws.m; ++i) {
-    ws.problem.row_norm(i) = ws.problem.at.col(i).squaredNorm();
-    ws.problem.ClassifyRow(i);
+    double* const col = p.at.col(i).data();
+    int nonzeros = 0, var = -1;
+    for (int j = 0; j < ws.n; ++j) {
+      col[j] = A(i, j);
+      if (col[j] != 0.0) {
+        ++nonzeros;
+        var = j;
+      }
+    }
+    p.row_norm(i) = p.at.col(i).squaredNorm();
+    p.SetRowClass(i, nonzeros, var);
   }
-  // The square roots of norm() after the loop: independent, two per instruction.
-  ws.problem.row_norm = ws.problem.row_norm.cwiseSqrt();
-  ws.problem.tail_sq.setZero();
-  std::fill(ws.problem.tail_from.begin(), ws.problem.tail_from.end(), ws.n);
+  p.row_norm = p.row_norm.cwiseSqrt();
+  p.tail_sq.setZero();
+  std::fill(p.tail_from.begin(), p.tail_from.end(), ws.n);
   ws.active_set.jr_valid = false;
   ws.dual.ForgetColumns();
 }

@@ -108,6 +108,16 @@ struct ProblemData {
   }
   /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
   void ClassifyRow(int i) noexcept;
+  /// ClassifyRow's rule from a count of row i's nonzeros (exact up to 2) and
+  /// the index of its last nonzero: a simple bound when there is exactly one.
+  void SetRowClass(int i, int nonzeros, int var) noexcept {
+    const auto slot = static_cast<std::size_t>(i);
+    if (bound_var[slot] >= 0) --num_bound_rows;
+    const bool bound = nonzeros == 1;
+    bound_var[slot] = bound ? var : -1;
+    bound_coef(i) = bound ? at(var, i) : 0.0;
+    num_bound_rows += bound ? 1 : 0;
+  }
 };
 
 /// The products a residual or certificate check computes (kkt.cpp). Each
@@ -316,6 +326,18 @@ bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Ei
 
 /// Outcome of one inner (fixed proximal centre) active-set solve.
 enum class InnerResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
+
+/// Every one of the first `size` entries of v is finite (what allFinite()
+/// decides, by a plain loop that stops at the first one that is not: cheaper
+/// than Eigen's generic one on the short vectors of a small QP).
+inline bool FiniteHead(const Eigen::VectorXd& v, Eigen::Index size) noexcept {
+  const double* const d = v.data();
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!std::isfinite(d[i])) return false;
+  }
+  return true;
+}
+inline bool Finite(const Eigen::VectorXd& v) noexcept { return FiniteHead(v, v.size()); }
 
 /// A row enters the active set when violated by more than this fraction of its
 /// share of the primal tolerance (so the final point meets the tolerance).
