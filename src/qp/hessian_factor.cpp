@@ -36,6 +36,27 @@ bool Pivot(double d, double shift, double sigma, double zero_pivot, double& pivo
   return true;
 }
 
+// Up to this n the small-size paths below replace Eigen's calls (the call
+// and set-up cost of its kernels dominates there); they do the operations of
+// those kernels in the same order (identical round-off). It is Eigen's
+// triangular panel width (EIGEN_TUNE_TRIANGULAR_PANEL_WIDTH): up to it a
+// triangular solve is one panel, with no matrix–vector product.
+constexpr Eigen::Index kSmallN = 8;
+
+// col (rows j..n−1 of column j of L) −= L(j:n, 0:j)·L(j, 0:j)ᵀ: what Eigen's
+// column-major matrix–vector kernel computes for j < 128 columns (one block):
+// each entry's sum from 0 over the columns in order, then col − sum.
+void SubtractUpdate(const Eigen::MatrixXd& lo, Eigen::Index j, double* col) noexcept {
+  const Eigen::Index n = lo.rows();
+  double sum[kSmallN] = {};
+  for (Eigen::Index k = 0; k < j; ++k) {
+    const double ljk = lo(j, k);
+    const double* const lk = lo.col(k).data();
+    for (Eigen::Index i = j; i < n; ++i) sum[i - j] += lk[i] * ljk;
+  }
+  for (Eigen::Index i = j; i < n; ++i) col[i - j] -= sum[i - j];
+}
+
 // L Lᵀ = H + shift·I + diag(extra), extra_j = sigma on deficient pivots
 // (left-looking column Cholesky, the pivot rule needs each pivot in turn).
 // Returns false when a pivot is clearly negative.
@@ -46,7 +67,11 @@ bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double z
   for (Eigen::Index j = 0; j < n; ++j) {
     auto col = lo.col(j).tail(n - j);
     col = h.col(j).tail(n - j);
-    if (j > 0) col.noalias() -= lo.block(j, 0, n - j, j) * lo.row(j).head(j).transpose();
+    if (j > 0 && n <= kSmallN) {
+      SubtractUpdate(lo, j, col.data());
+    } else if (j > 0) {
+      col.noalias() -= lo.block(j, 0, n - j, j) * lo.row(j).head(j).transpose();
+    }
     double pivot = 0.0;
     if (!Pivot(col(0), shift, sigma, zero_pivot, pivot, f.e(j))) return false;
     const double root = std::sqrt(pivot);
@@ -166,8 +191,34 @@ void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
     lower.triangularView<Eigen::Upper>().transpose().solveInPlace(v);
     return;
   }
+  if (lower.rows() <= kSmallN) {
+    SolveSmall(v);
+    return;
+  }
   lower.triangularView<Eigen::Lower>().solveInPlace(v);
   lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+}
+
+// Eigen's two triangular solves of Solve for n ≤ kSmallN (one panel each,
+// TriangularSolverVector.h), operation for operation: L x = v column by
+// column (an entry that is exactly zero is neither divided nor eliminated),
+// then Lᵀx = v from the last row up, each row's sum being Eigen's
+// cwiseProduct(...).sum() of the same contiguous segments.
+void HessianFactor::SolveSmall(Eigen::VectorXd& v) const noexcept {
+  const Eigen::Index n = lower.rows();
+  double* const x = v.data();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (x[i] == 0.0) continue;
+    x[i] /= lower(i, i);
+    const double xi = x[i];
+    const double* const li = lower.col(i).data();
+    for (Eigen::Index s = i + 1; s < n; ++s) x[s] -= xi * li[s];
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    const Eigen::Index k = n - 1 - i;
+    if (k > 0) x[i] -= lower.col(i).tail(k).cwiseProduct(v.tail(k)).sum();
+    if (x[i] != 0.0) x[i] /= lower(i, i);
+  }
 }
 
 void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {

@@ -53,6 +53,8 @@ struct HessianFactor {
                                     const QpSettings& settings) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
   void Solve(Eigen::VectorXd& v) const noexcept;
+  /// Solve's lower-factor case for small n (hessian_factor.cpp).
+  void SolveSmall(Eigen::VectorXd& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
   /// triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
