@@ -374,19 +374,15 @@ int BlockingSlot(const Wset& w, const ProblemData& p, const Eigen::VectorXd& r, 
   return block;
 }
 
-// Columns of Eigen's column-major matrix–vector kernel taken in one block
-// (GeneralMatrixVector.h: fewer than 128 columns are one block).
-constexpr int kGemvOneBlockCols = 128;
-
 // z (n) ← J2·d2 (J2 = the last n − q columns of J, d2 = d's last n − q
-// entries). Below kGemvOneBlockCols columns Eigen's kernel sums each entry
-// from 0 over the columns in order and adds it to the zeroed z: this loop
-// does the same operations (identical round-off) without the call; more
-// columns go to Eigen (it then sums in blocks).
+// entries). For n ≤ kSmallKernelN (fewer than the 128 columns Eigen's column-major
+// kernel takes in one block) the kernel sums each entry from 0 over the
+// columns in order and adds it to the zeroed z: the loop does the same
+// operations (identical round-off) without the call.
 void PrimalDirection(const Eigen::MatrixXd& j, int q, const Eigen::VectorXd& d,
                      Eigen::VectorXd& z) {
   const Eigen::Index n = j.rows();
-  if (n - q >= kGemvOneBlockCols) {
+  if (n > kSmallKernelN) {  // Eigen's kernel keeps blocks of z in registers
     z.noalias() = j.rightCols(n - q) * d.tail(n - q);
     return;
   }

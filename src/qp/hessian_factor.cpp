@@ -36,12 +36,7 @@ bool Pivot(double d, double shift, double sigma, double zero_pivot, double& pivo
   return true;
 }
 
-// Up to this n the small-size paths below replace Eigen's calls (the call
-// and set-up cost of its kernels dominates there); they do the operations of
-// those kernels in the same order (identical round-off). It is Eigen's
-// triangular panel width (EIGEN_TUNE_TRIANGULAR_PANEL_WIDTH): up to it a
-// triangular solve is one panel, with no matrix–vector product.
-constexpr Eigen::Index kSmallN = 8;
+constexpr Eigen::Index kSmallN = kSmallKernelN;
 
 // col (rows j..n−1 of column j of L) −= L(j:n, 0:j)·L(j, 0:j)ᵀ: what Eigen's
 // column-major matrix–vector kernel computes for j < 128 columns (one block):

@@ -180,6 +180,10 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
 }
 
 void internal::ProblemData::ClassifyRow(int i) noexcept {
+  const auto slot = static_cast<std::size_t>(i);
+  if (bound_var[slot] >= 0) --num_bound_rows;
+  bound_var[slot] = -1;
+  bound_coef(i) = 0.0;
   int nonzeros = 0, var = -1;
   for (int j = 0; j < at.rows() && nonzeros < 2; ++j) {
     if (at(j, i) != 0.0) {
@@ -187,7 +191,10 @@ void internal::ProblemData::ClassifyRow(int i) noexcept {
       var = j;
     }
   }
-  SetRowClass(i, nonzeros, var);
+  if (nonzeros != 1) return;
+  bound_var[slot] = var;
+  bound_coef(i) = at(var, i);
+  ++num_bound_rows;
 }
 
 void internal::IpmVectors::Resize(int n_in, int m_in) {
@@ -349,25 +356,17 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 namespace {
 
-// One pass over the rows: row i of A copied into column i of Aᵀ, counting
-// its nonzeros on the way (ClassifyRow's rule), and ‖a_i‖² of the contiguous
-// copy; the square roots of norm() after the loop (independent, two per
-// instruction).
+// Row i of A copied into column i of Aᵀ (a plain loop), then its class and
+// ‖a_i‖² of the contiguous copy; the square roots of norm() after the loop
+// (independent, two per instruction).
 void StoreConstraints(QpSolver::Workspace& ws,
                       const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
   internal::ProblemData& p = ws.problem;
   for (int i = 0; i < ws.m; ++i) {
     double* const col = p.at.col(i).data();
-    int nonzeros = 0, var = -1;
-    for (int j = 0; j < ws.n; ++j) {
-      col[j] = A(i, j);
-      if (col[j] != 0.0) {
-        ++nonzeros;
-        var = j;
-      }
-    }
+    for (int j = 0; j < ws.n; ++j) col[j] = A(i, j);
+    p.ClassifyRow(i);
     p.row_norm(i) = p.at.col(i).squaredNorm();
-    p.SetRowClass(i, nonzeros, var);
   }
   p.row_norm = p.row_norm.cwiseSqrt();
   p.tail_sq.setZero();

@@ -110,16 +110,6 @@ struct ProblemData {
   }
   /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
   void ClassifyRow(int i) noexcept;
-  /// ClassifyRow's rule from a count of row i's nonzeros (exact up to 2) and
-  /// the index of its last nonzero: a simple bound when there is exactly one.
-  void SetRowClass(int i, int nonzeros, int var) noexcept {
-    const auto slot = static_cast<std::size_t>(i);
-    if (bound_var[slot] >= 0) --num_bound_rows;
-    const bool bound = nonzeros == 1;
-    bound_var[slot] = bound ? var : -1;
-    bound_coef(i) = bound ? at(var, i) : 0.0;
-    num_bound_rows += bound ? 1 : 0;
-  }
 };
 
 /// The products a residual or certificate check computes (kkt.cpp). Each
@@ -210,6 +200,14 @@ struct DualState {
     if (static_cast<std::size_t>(i) < column_stamp.size()) column_stamp[i] = 0;
   }
 };
+
+/// Up to this n the GI method's small kernels (HessianFactor's column update
+/// and Solve, the primal direction J2·d2) are plain loops doing the
+/// operations of Eigen's kernels in the same order (identical round-off):
+/// there Eigen's call and set-up cost dominates. It is Eigen's triangular
+/// panel width (EIGEN_TUNE_TRIANGULAR_PANEL_WIDTH): up to it a triangular
+/// solve is one panel, with no matrix–vector product inside.
+inline constexpr int kSmallKernelN = 8;
 
 /// Largest n for which DualState::j (L⁻ᵀ) is kept: above it the triangular
 /// solves (n²/2 flops) are no slower than a dense product (n²).
