@@ -53,6 +53,8 @@ struct HessianFactor {
                                     const QpSettings& settings) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
   void Solve(Eigen::VectorXd& v) const noexcept;
+  /// Solve's lower-factor case for small n (hessian_factor.cpp).
+  void SolveSmall(Eigen::VectorXd& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
   /// triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
@@ -204,6 +206,14 @@ struct DualState {
   }
 };
 
+/// Up to this n the GI method's small kernels (HessianFactor's column update
+/// and Solve, the primal direction J2·d2) are plain loops doing the
+/// operations of Eigen's kernels in the same order (identical round-off):
+/// there Eigen's call and set-up cost dominates. It is Eigen's triangular
+/// panel width (EIGEN_TUNE_TRIANGULAR_PANEL_WIDTH): up to it a triangular
+/// solve is one panel, with no matrix–vector product inside.
+inline constexpr int kSmallKernelN = 8;
+
 /// Largest n for which DualState::j (L⁻ᵀ) is kept: above it the triangular
 /// solves (n²/2 flops) are no slower than a dense product (n²).
 inline constexpr int kExplicitInverseMaxN = 64;
@@ -321,6 +331,18 @@ bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Ei
 
 /// Outcome of one inner (fixed proximal centre) active-set solve.
 enum class InnerResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
+
+/// Every one of the first `size` entries of v is finite (what allFinite()
+/// decides, by a plain loop that stops at the first one that is not: cheaper
+/// than Eigen's generic one on the short vectors of a small QP).
+inline bool FiniteHead(const Eigen::VectorXd& v, Eigen::Index size) noexcept {
+  const double* const d = v.data();
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!std::isfinite(d[i])) return false;
+  }
+  return true;
+}
+inline bool Finite(const Eigen::VectorXd& v) noexcept { return FiniteHead(v, v.size()); }
 
 /// A row enters the active set when violated by more than this fraction of its
 /// share of the primal tolerance (so the final point meets the tolerance).
