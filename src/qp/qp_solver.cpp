@@ -184,16 +184,14 @@ void internal::ProblemData::ClassifyRow(int i) noexcept {
   if (bound_var[slot] >= 0) --num_bound_rows;
   bound_var[slot] = -1;
   bound_coef(i) = 0.0;
-  // A bound row has exactly one nonzero: the first one, then (after the
-  // early exit of a dense row at the next entry) a zero tail, tested as
-  // Σ|a_j| = 0 (vectorised; A is finite, and a nonzero |a_j| keeps the sum
-  // above 0) instead of a branch per entry.
-  const int n = static_cast<int>(at.rows());
-  const double* const a = at.col(i).data();
-  int var = 0;
-  while (var < n && a[var] == 0.0) ++var;
-  if (var == n || (var + 1 < n && a[var + 1] != 0.0)) return;
-  if (var + 2 < n && at.col(i).tail(n - var - 2).cwiseAbs().sum() != 0.0) return;
+  int nonzeros = 0, var = -1;
+  for (int j = 0; j < at.rows() && nonzeros < 2; ++j) {
+    if (at(j, i) != 0.0) {
+      ++nonzeros;
+      var = j;
+    }
+  }
+  if (nonzeros != 1) return;
   bound_var[slot] = var;
   bound_coef(i) = at(var, i);
   ++num_bound_rows;
