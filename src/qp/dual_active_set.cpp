@@ -54,8 +54,14 @@ constexpr double kSkipCorrection = 1e-4;
 constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
 
 // Up to this n the solves with a lower L are LowerSolve and
-// LowerTransposedSolve; above it Eigen's blocked solves (equal at n = 150).
+// LowerTransposedSolve (measured faster than Eigen's for n = 15–150); above
+// it Eigen's blocked solves, except a forward solve from an entry first > 0
+// (a bound's column), which is LowerSolve at any n.
 constexpr int kBlockedSolveMaxN = 128;
+// u = v + M_W λ* is formed afresh after this many incremental updates
+// (DualState::u_carried), so that its round-off cannot build up over a long
+// run of additions.
+constexpr int kMaxCarriedU = 16;
 // Up to this n the solves with an upper factor F are plain loops over its
 // contiguous columns (Eigen's triangular solve costs its dispatch there);
 // above it Eigen's.
@@ -92,15 +98,14 @@ void LowerSolve(const Eigen::MatrixXd& l, double* const x, int n, int first) {
 
 // v ← L⁻¹v (F⁻¹v for an upper factor H = F Fᵀ, HessianFactor::upper: column
 // by column up to kLoopSolveMaxN). A lower solve starts at entry `first` when
-// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2); the last
-// branch for n > kBlockedSolveMaxN).
+// v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2)).
 template <typename Vector>
 void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
   const Eigen::MatrixXd& l = f.lower;
   const int n = static_cast<int>(v.size());
   if (f.diagonal) {
     v.array() /= l.diagonal().array();
-  } else if (!f.upper && n <= kBlockedSolveMaxN) {
+  } else if (!f.upper && (n <= kBlockedSolveMaxN || first > 0)) {
     LowerSolve(l, v.data(), n, first);
   } else if (n > kLoopSolveMaxN && first == 0) {
     if (f.upper) {
@@ -108,15 +113,10 @@ void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
     } else {
       l.triangularView<Eigen::Lower>().solveInPlace(v);
     }
-  } else if (f.upper) {
+  } else {  // upper: n ≤ kLoopSolveMaxN, or a bound's column (zero below `first`: skipped)
     for (int k = n - 1; k >= 0; --k) {
       const double vk = v(k) /= l(k, k);
       if (vk != 0.0 && k > 0) v.head(k) -= vk * l.col(k).head(k);
-    }
-  } else {
-    for (int k = first; k < n; ++k) {
-      const double vk = v(k) /= l(k, k);
-      if (vk != 0.0 && k + 1 < n) v.tail(n - k - 1) -= vk * l.col(k).tail(n - k - 1);
     }
   }
 }
@@ -398,12 +398,14 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
 }
 
 // x = −L⁻ᵀ(v + M_W λ) at λ = w.w_u = λ*, O(n²/2), plus O(nq) for u = v + M_W λ
-// unless d.u is already that of λ* (d.u_is_star: after an addition).
+// unless d.u is already that of λ* (d.u_is_star: after an addition), and
+// not carried more than kMaxCarriedU times.
 void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
-  if (!d.u_is_star) {
+  if (!d.u_is_star || d.u_carried >= kMaxCarriedU) {
     d.u = d.v;
     d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
     d.u_is_star = true;
+    d.u_carried = 0;
   }
   NegativeBackSolve(f, d, d.u, x);
 }
@@ -439,7 +441,10 @@ void AppendWithStar(Wset& w, DualState& d, int row, int side, double lambda, dou
   const double step = -slack / pivot;
   d.lam_star.head(q) = w.w_u.head(q) + step * d.dir.head(q);
   d.lam_star(q) = lambda + step;
-  if (d.u_is_star) d.u += step * d.r;
+  if (d.u_is_star) {
+    d.u += step * d.r;
+    ++d.u_carried;
+  }
   Append(w, d, row, side, lambda, pivot);
 }
 
@@ -719,9 +724,14 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
            RefinementStep(w, p, ws.settings, d, v.x, v.ax) && StaysDualFeasible(w, p, d.dir)) {
       ++refinements;
       w.w_u.head(w.q) += d.dir.head(w.q);
-      d.lam_star.head(w.q) = w.w_u.head(w.q);  // λ* of W is the refined λ (d.u follows)
+      // the invariant of d.u_is_star, u = v + M_W·lam_star, at the refined λ
+      // (lam_star is not read again before LambdaStar or an addition sets it)
+      d.lam_star.head(w.q) = w.w_u.head(w.q);
       d.z.noalias() = d.m.leftCols(w.q) * d.dir.head(w.q);
-      if (d.u_is_star) d.u += d.z;
+      if (d.u_is_star) {
+        d.u += d.z;
+        ++d.u_carried;
+      }
       NegativeBackSolve(ws.factor, d, d.z, d.r);
       v.x += d.r;
       row = SelectRow(w, p, ws.settings, v.x, v.ax, side);

@@ -36,11 +36,16 @@ bool Pivot(double d, double shift, double sigma, double zero_pivot, double& pivo
   return true;
 }
 
+// The loops below reproduce Eigen 3.4's kernels for n ≤ kSmallKernelN, which
+// are single panels of this width (argued for x86-64 without FMA).
+static_assert(kSmallKernelN <= EIGEN_TUNE_TRIANGULAR_PANEL_WIDTH);
 constexpr Eigen::Index kSmallN = kSmallKernelN;
 
 // col (rows j..n−1 of column j of L) −= L(j:n, 0:j)·L(j, 0:j)ᵀ: what Eigen's
 // column-major matrix–vector kernel computes for j < 128 columns (one block):
-// each entry's sum from 0 over the columns in order, then col − sum.
+// each entry's sum from 0 over the columns in order, then col − sum. (For a
+// single row, j = n − 1, Eigen takes its dot-product path instead, col −= sum:
+// the same value but for the sign of a zero result.)
 void SubtractUpdate(const Eigen::MatrixXd& lo, Eigen::Index j, double* col) noexcept {
   const Eigen::Index n = lo.rows();
   double sum[kSmallN] = {};
@@ -107,6 +112,29 @@ bool IsDiagonal(const Eigen::MatrixXd& h) noexcept {
     }
   }
   return true;
+}
+
+// Eigen's two triangular solves of Solve for a lower (not diagonal, not
+// upper) factor with n ≤ kSmallN (one panel each,
+// TriangularSolverVector.h), operation for operation: L x = v column by
+// column (an entry that is exactly zero is neither divided nor eliminated),
+// then Lᵀx = v from the last row up, each row's sum being Eigen's
+// cwiseProduct(...).sum() of the same contiguous segments.
+void SolveSmall(const Eigen::MatrixXd& lower, Eigen::VectorXd& v) noexcept {
+  const Eigen::Index n = lower.rows();
+  double* const x = v.data();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (x[i] == 0.0) continue;
+    x[i] /= lower(i, i);
+    const double xi = x[i];
+    const double* const li = lower.col(i).data();
+    for (Eigen::Index s = i + 1; s < n; ++s) x[s] -= xi * li[s];
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    const Eigen::Index k = n - 1 - i;
+    if (k > 0) x[i] -= lower.col(i).tail(k).cwiseProduct(v.tail(k)).sum();
+    if (x[i] != 0.0) x[i] /= lower(i, i);
+  }
 }
 
 }  // namespace
@@ -187,33 +215,11 @@ void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
     return;
   }
   if (lower.rows() <= kSmallN) {
-    SolveSmall(v);
+    SolveSmall(lower, v);
     return;
   }
   lower.triangularView<Eigen::Lower>().solveInPlace(v);
   lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
-}
-
-// Eigen's two triangular solves of Solve for n ≤ kSmallN (one panel each,
-// TriangularSolverVector.h), operation for operation: L x = v column by
-// column (an entry that is exactly zero is neither divided nor eliminated),
-// then Lᵀx = v from the last row up, each row's sum being Eigen's
-// cwiseProduct(...).sum() of the same contiguous segments.
-void HessianFactor::SolveSmall(Eigen::VectorXd& v) const noexcept {
-  const Eigen::Index n = lower.rows();
-  double* const x = v.data();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (x[i] == 0.0) continue;
-    x[i] /= lower(i, i);
-    const double xi = x[i];
-    const double* const li = lower.col(i).data();
-    for (Eigen::Index s = i + 1; s < n; ++s) x[s] -= xi * li[s];
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    const Eigen::Index k = n - 1 - i;
-    if (k > 0) x[i] -= lower.col(i).tail(k).cwiseProduct(v.tail(k)).sum();
-    if (x[i] != 0.0) x[i] /= lower(i, i);
-  }
 }
 
 void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {

@@ -53,8 +53,6 @@ struct HessianFactor {
                                     const QpSettings& settings) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
   void Solve(Eigen::VectorXd& v) const noexcept;
-  /// Solve's lower-factor case for small n (hessian_factor.cpp).
-  void SolveSmall(Eigen::VectorXd& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
   /// triangular solve against I.
   void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
@@ -171,6 +169,7 @@ struct DualState {
   /// addition (u += δλ_new·r) and a refinement step, cleared by any other change
   /// of W or λ*, so that Primal can skip its product M_W λ (dual_active_set.cpp).
   bool u_is_star = false;
+  int u_carried = 0;      ///< incremental updates of u since it was formed (kMaxCarriedU)
   Eigen::VectorXd norm2;  ///< n (leading q), ‖m_k‖² of the slots
   int updates = 0;        ///< LDLᵀ updates since the factor was built from scratch
   /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on

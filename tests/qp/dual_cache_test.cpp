@@ -166,14 +166,18 @@ TEST(DualActiveSet, WithoutTheColumnCacheMatchesGi) {
 
 // The dual method's own triangular kernels (four columns / rows per pass,
 // packets of two) and the column supports of simple bounds (zero above the
-// variable for a lower L, all but it for a diagonal one): every size n = 1…13
-// (each remainder of 4 and of 2), dense and diagonal H, with box rows and
-// general rows both active, against GI (another algorithm) and the KKT check.
-TEST(DualActiveSet, SmallDenseAndDiagonalBoxedQpsMatchGi) {
+// variable for a lower L, below it for an upper factor F handed over by
+// UpdateHessianFactored, all but it for a diagonal L): every size n = 1…13
+// (each remainder of 4 and of 2), each factor kind, with box rows and general
+// rows both active, against GI on the dense H (another algorithm) and the KKT
+// check.
+enum class Factor { kLower, kUpper, kDiagonal };
+TEST(DualActiveSet, SmallBoxedQpsOfEachFactorKindMatchGi) {
   int with_rows = 0, with_bounds = 0;  // cases with a general row / a bound row in W
   for (int n = 1; n <= 13; ++n) {
-    for (const bool diagonal : {false, true}) {
-      SCOPED_TRACE(::testing::Message() << "n = " << n << (diagonal ? " diagonal H" : " dense H"));
+    for (const Factor factor : {Factor::kLower, Factor::kUpper, Factor::kDiagonal}) {
+      SCOPED_TRACE(::testing::Message() << "n = " << n << ", factor " << static_cast<int>(factor));
+      const bool diagonal = factor == Factor::kDiagonal;
       const int rows = (n + 1) / 2, m = rows + n;
       Eigen::MatrixXd b(n, n), a = Eigen::MatrixXd::Zero(m, n);
       for (int i = 0; i < n; ++i) {
@@ -195,8 +199,16 @@ TEST(DualActiveSet, SmallDenseAndDiagonalBoxedQpsMatchGi) {
       }
       QpSolver gi(n, m, SettingsFor(QpSolverKind::kActiveSet));
       QpSolver dual(n, m, SettingsFor(QpSolverKind::kDualActiveSet));
+      gi.SetHessian(h);
+      if (factor == Factor::kUpper) {  // F Fᵀ = H: the reversed Cholesky factor, reversed
+        const Eigen::MatrixXd f = Eigen::MatrixXd(h.reverse().llt().matrixL()).reverse();
+        const Eigen::MatrixXd j =
+            f.transpose().triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
+        ASSERT_TRUE(dual.UpdateHessianFactored(h, f, j));
+      } else {
+        dual.SetHessian(h);
+      }
       for (QpSolver* qp : {&gi, &dual}) {
-        qp->SetHessian(h);
         qp->SetConstraints(a);
         ASSERT_EQ(qp->Solve(g, l, u).status, QpStatus::kSolved);
       }
@@ -208,8 +220,8 @@ TEST(DualActiveSet, SmallDenseAndDiagonalBoxedQpsMatchGi) {
       EXPECT_TRUE(CheckKkt(h, g, a, l, u, dual.x(), dual.y(), dual.settings()).Ok());
     }
   }
-  EXPECT_GE(with_rows, 20);    // of the 26 cases (26 now)
-  EXPECT_GE(with_bounds, 20);  // (24 now)
+  EXPECT_GE(with_rows, 30);  // of the 39 cases
+  EXPECT_GE(with_bounds, 30);
 }
 
 INSTANTIATE_TEST_SUITE_P(Qp, CachedColumns,

@@ -104,8 +104,9 @@ TEST_P(MarosMeszaros, SolvesToReferenceObjective) {
   EXPECT_LE(k.comp, k.comp_tol) << name;
   // The summary reports the same residuals and objective as the check, round-off
   // apart: both form Ax, in different orders, so they differ by the round-off of
-  // Ax (1e-16·‖Ax‖, e.g. 3.6e-12 on QISRAEL, ‖Ax‖ ~ 1e5), far below the tolerance.
-  EXPECT_NEAR(sol.summary.primal_residual, k.primal, 1e-12 + 1e-6 * k.primal_tol);
+  // Ax (a few 1e-16·‖Ax‖: 3.6e-12 on QISRAEL, ‖Ax‖∞ ~ 1e5).
+  const double ax_norm = (p.A * sol.x).lpNorm<Eigen::Infinity>();
+  EXPECT_NEAR(sol.summary.primal_residual, k.primal, 1e-12 + 1e-15 * ax_norm);
   if (!Fast(variant)) {
     EXPECT_NEAR(sol.summary.dual_residual, k.dual, 0.01 * k.dual_tol);  // round-off apart
   }
