@@ -180,10 +180,6 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
 }
 
 void internal::ProblemData::ClassifyRow(int i) noexcept {
-  const auto slot = static_cast<std::size_t>(i);
-  if (bound_var[slot] >= 0) --num_bound_rows;
-  bound_var[slot] = -1;
-  bound_coef(i) = 0.0;
   int nonzeros = 0, var = -1;
   for (int j = 0; j < at.rows() && nonzeros < 2; ++j) {
     if (at(j, i) != 0.0) {
@@ -191,10 +187,14 @@ void internal::ProblemData::ClassifyRow(int i) noexcept {
       var = j;
     }
   }
-  if (nonzeros != 1) return;
+  SetRowClass(i, nonzeros == 1 ? var : -1);
+}
+
+void internal::ProblemData::SetRowClass(int i, int var) noexcept {
+  const auto slot = static_cast<std::size_t>(i);
+  num_bound_rows += (var >= 0) - (bound_var[slot] >= 0);
   bound_var[slot] = var;
-  bound_coef(i) = at(var, i);
-  ++num_bound_rows;
+  bound_coef(i) = var >= 0 ? at(var, i) : 0.0;
 }
 
 void internal::IpmVectors::Resize(int n_in, int m_in) {
@@ -356,18 +356,39 @@ bool QpSolver::UpdateHessianFactored(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 namespace {
 
-// Row i of A copied into column i of Aᵀ (a plain loop), then its class and
-// ‖a_i‖² of the contiguous copy; the square roots of norm() after the loop
-// (independent, two per instruction).
+// Rows [i, i + K) of A copied into columns of Aᵀ, with each row's class
+// (SetRowClass) counted in the same pass: the K entries of a column of A are
+// adjacent, so one cache line serves K rows (A is column-major), and a
+// simple-bound row is not scanned a second time. Then ‖a_i‖² of each copy.
+template <int K>
+void StoreRows(internal::ProblemData& p, const Eigen::Ref<const Eigen::MatrixXd>& A, int i) {
+  const auto n = static_cast<int>(A.cols());
+  double* col[K];
+  int nonzeros[K] = {}, var[K] = {};
+  for (int r = 0; r < K; ++r) col[r] = p.at.col(i + r).data();
+  for (int j = 0; j < n; ++j) {
+    const double* const a = A.data() + i + j * A.outerStride();
+    for (int r = 0; r < K; ++r) {  // branch-free: a row's pattern is not predictable
+      col[r][j] = a[r];
+      const bool nonzero = a[r] != 0.0;
+      nonzeros[r] += nonzero;
+      var[r] = nonzero ? j : var[r];
+    }
+  }
+  for (int r = 0; r < K; ++r) {
+    p.SetRowClass(i + r, nonzeros[r] == 1 ? var[r] : -1);
+    p.row_norm(i + r) = p.at.col(i + r).squaredNorm();  // of the contiguous copy (vectorised)
+  }
+}
+
+// A into Aᵀ, four rows at a time (StoreRows); the square roots of norm()
+// after the loop (independent, two per instruction).
 void StoreConstraints(QpSolver::Workspace& ws,
                       const Eigen::Ref<const Eigen::MatrixXd>& A) noexcept {
   internal::ProblemData& p = ws.problem;
-  for (int i = 0; i < ws.m; ++i) {
-    double* const col = p.at.col(i).data();
-    for (int j = 0; j < ws.n; ++j) col[j] = A(i, j);
-    p.ClassifyRow(i);
-    p.row_norm(i) = p.at.col(i).squaredNorm();
-  }
+  int i = 0;
+  for (; i + 4 <= ws.m; i += 4) StoreRows<4>(p, A, i);
+  for (; i < ws.m; ++i) StoreRows<1>(p, A, i);
   p.row_norm = p.row_norm.cwiseSqrt();
   p.tail_sq.setZero();
   std::fill(p.tail_from.begin(), p.tail_from.end(), ws.n);

@@ -108,6 +108,8 @@ struct ProblemData {
   }
   /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
   void ClassifyRow(int i) noexcept;
+  /// Row i is a simple bound on x_var (var ≥ 0: its one nonzero), or general (−1).
+  void SetRowClass(int i, int var) noexcept;
 };
 
 /// The products a residual or certificate check computes (kkt.cpp). Each
