@@ -134,6 +134,7 @@ QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
   problem.tail_sq.setZero(m);
   problem.tail_from.assign(m, n);
   problem.bound_var.assign(m, -1);  // A = 0: no row has a nonzero
+  problem.general_end = m;
   problem.bound_coef.setZero(m);
   problem.g.setZero(n);
   problem.l.setConstant(m, -kInf);
@@ -195,6 +196,13 @@ void internal::ProblemData::SetRowClass(int i, int var) noexcept {
   num_bound_rows += (var >= 0) - (bound_var[slot] >= 0);
   bound_var[slot] = var;
   bound_coef(i) = var >= 0 ? at(var, i) : 0.0;
+  if (var < 0) {
+    general_end = std::max(general_end, i + 1);
+  } else if (i + 1 == general_end) {  // the last general row became a bound
+    while (general_end > 0 && bound_var[static_cast<std::size_t>(general_end - 1)] >= 0) {
+      --general_end;
+    }
+  }
 }
 
 void internal::IpmVectors::Resize(int n_in, int m_in) {

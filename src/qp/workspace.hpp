@@ -86,8 +86,11 @@ struct ProblemData {
   /// m: the variable j of a simple-bound row (exactly one nonzero a_ij), else −1.
   /// Such rows are handled as bounds: a_iᵀx = a_ij·x_j, Jᵀa_i = a_ij·J(j,:)ᵀ (O(n)).
   std::vector<int> bound_var;
-  Eigen::VectorXd bound_coef;   ///< m, a_ij of a simple-bound row (0 otherwise)
-  int num_bound_rows = 0;       ///< rows with bound_var ≥ 0
+  Eigen::VectorXd bound_coef;  ///< m, a_ij of a simple-bound row (0 otherwise)
+  int num_bound_rows = 0;      ///< rows with bound_var ≥ 0
+  /// One past the last general row: rows [general_end, m) are all simple
+  /// bounds (the trailing bound rows of a problem in the usual [A; I] form).
+  int general_end = 0;
   bool data_finite = true;      ///< g, l, u passed to Solve(g,l,u) are usable
   bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
   [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
@@ -97,14 +100,18 @@ struct ProblemData {
     const int j = bound_var[static_cast<std::size_t>(i)];
     return j >= 0 ? bound_coef(i) * x(j) : at.col(i).dot(x);
   }
-  /// ax (m) ← A·x: one matrix–vector product while most rows are general
-  /// (cheaper than row by row), else the simple bounds by their one entry.
+  /// ax (m) ← A·x: the trailing simple bounds [general_end, m) by their one
+  /// entry; the rows before them by one matrix–vector product while most of
+  /// them are general and there are more than four (cheaper than row by
+  /// row), else row by row.
   void Multiply(const Eigen::VectorXd& x, Eigen::VectorXd& ax) const noexcept {
-    if (2 * num_bound_rows <= m()) {
-      ax.noalias() = at.transpose() * x;
+    const int k = general_end, leading_bounds = num_bound_rows - (m() - k);
+    if (k > 4 && 2 * leading_bounds <= k) {
+      ax.head(k).noalias() = at.leftCols(k).transpose() * x;
     } else {
-      for (int i = 0; i < m(); ++i) ax(i) = RowDot(i, x);
+      for (int i = 0; i < k; ++i) ax(i) = RowDot(i, x);
     }
+    for (int i = k; i < m(); ++i) ax(i) = bound_coef(i) * x(bound_var[static_cast<std::size_t>(i)]);
   }
   /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
   void ClassifyRow(int i) noexcept;

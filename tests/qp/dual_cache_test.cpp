@@ -101,6 +101,74 @@ TEST_P(CachedColumns, ChangedRowsAndHessianMatchAFreshSolver) {
   ExpectFreshSolution(qp, p, guess, "UpdateHessianFactored");
 }
 
+// Rows that change between a simple bound and a general row at the end of
+// the general block: A·x computes the trailing bounds [general_end, m) by
+// their one entry (ProblemData::Multiply), so general_end must follow every
+// change (shrink when the last general row becomes a bound, over the bound
+// rows before it; grow when a trailing bound becomes general). After each
+// change the warm solve, from the previous active set, must equal a fresh
+// solver's and pass the KKT check; a general_end short of the last general
+// row reads x(−1) (ASan) or gives that row a wrong a_iᵀx.
+TEST_P(CachedColumns, RowsChangingBetweenBoundAndGeneralMatchAFreshSolver) {
+  const int n = 6, rows = 3, m = rows + n;
+  QpProblem p;
+  Eigen::MatrixXd b(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) b(i, j) = std::sin(1.3 * i + 0.7 * j + 0.2 * i * j);
+  }
+  p.H = b * b.transpose() + Eigen::MatrixXd::Identity(n, n);
+  p.A = Eigen::MatrixXd::Zero(m, n);
+  p.l.resize(m);
+  p.u.resize(m);
+  p.g.resize(n);
+  for (int i = 0; i < rows; ++i) {  // general rows, x = 0 feasible
+    for (int j = 0; j < n; ++j) p.A(i, j) = std::cos(0.9 * i - 1.2 * j);
+    p.l(i) = -0.2;
+    p.u(i) = 0.2;
+  }
+  for (int j = 0; j < n; ++j) {  // the box −0.5 ≤ x_j ≤ 0.4 as trailing bound rows
+    p.A(rows + j, j) = 1.0;
+    p.l(rows + j) = -0.5;
+    p.u(rows + j) = 0.4;
+    p.g(j) = 8.0 * std::sin(2.1 * j + 0.4);
+  }
+  QpSolver qp(n, m, SettingsFor(GetParam()));
+  qp.SetHessian(p.H);
+  qp.SetConstraints(p.A);
+  ASSERT_EQ(qp.Solve(p.g, p.l, p.u).status, QpStatus::kSolved);
+  Eigen::VectorXd fresh_x;
+  ExpectFreshSolverAgrees(qp, p, fresh_x);
+  int first = -1;
+  const auto set_row = [&](int i, const Eigen::VectorXd& a, double lo, double hi,
+                           const char* what) {
+    const std::vector<std::int8_t> guess = ActiveSet(qp, first);
+    p.A.row(i) = a.transpose();
+    p.l(i) = lo;
+    p.u(i) = hi;
+    qp.SetConstraintRow(i, p.A.row(i));
+    ExpectFreshSolution(qp, p, guess, what);
+  };
+  const Eigen::VectorXd e1 = 2.0 * Eigen::VectorXd::Unit(n, 1);
+  set_row(rows - 1, e1, -0.2, 0.1, "the last general row becomes the bound 2 x_1 <= 0.1");
+  Eigen::VectorXd general(n);
+  for (int j = 0; j < n; ++j) general(j) = std::cos(0.4 + 0.5 * j);
+  set_row(m - 1, general, -0.3, 0.3, "the last bound row becomes general");
+  set_row(m - 1, -Eigen::VectorXd::Unit(n, n - 1), -0.4, 0.5,
+          "and a bound again (-x_5): all rows from the old last general row on are bounds");
+  set_row(0, Eigen::VectorXd::Unit(n, 4), -0.45, 0.35, "the first row a bound");
+  for (int i = 0; i < m; ++i) {  // all of A back to general rows then bounds
+    p.A.row(i).setZero();
+    if (i < rows) {
+      for (int j = 0; j < n; ++j) p.A(i, j) = std::cos(0.9 * i - 1.2 * j);
+    } else {
+      p.A(i, i - rows) = 1.0;
+    }
+  }
+  const std::vector<std::int8_t> guess = ActiveSet(qp, first);
+  qp.SetConstraints(p.A);
+  ExpectFreshSolution(qp, p, guess, "SetConstraints");
+}
+
 // A row whose column was cached while it was active, changed while it is
 // inactive, and then added again by the solve (not carried): the addition must
 // read the changed row's column, not the cached one.
