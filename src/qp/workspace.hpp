@@ -95,23 +95,29 @@ struct ProblemData {
   bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
   [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
   [[nodiscard]] int m() const noexcept { return static_cast<int>(l.size()); }
+  /// a_iᵀx of a simple-bound row i (bound_var[i] ≥ 0): a_ij·x_j.
+  [[nodiscard]] double BoundRowDot(int i, const Eigen::VectorXd& x) const noexcept {
+    return bound_coef(i) * x(bound_var[static_cast<std::size_t>(i)]);
+  }
   /// a_iᵀx.
   [[nodiscard]] double RowDot(int i, const Eigen::VectorXd& x) const noexcept {
-    const int j = bound_var[static_cast<std::size_t>(i)];
-    return j >= 0 ? bound_coef(i) * x(j) : at.col(i).dot(x);
+    return bound_var[static_cast<std::size_t>(i)] >= 0 ? BoundRowDot(i, x) : at.col(i).dot(x);
   }
+  /// Up to this many rows before the trailing bounds, Multiply goes row by
+  /// row (a matrix–vector product's set-up costs more; HS21: one general row).
+  static constexpr int kRowByRowMaxRows = 4;
   /// ax (m) ← A·x: the trailing simple bounds [general_end, m) by their one
   /// entry; the rows before them by one matrix–vector product while most of
-  /// them are general and there are more than four (cheaper than row by
-  /// row), else row by row.
+  /// them are general and there are more than kRowByRowMaxRows (cheaper
+  /// than row by row), else row by row.
   void Multiply(const Eigen::VectorXd& x, Eigen::VectorXd& ax) const noexcept {
     const int k = general_end, leading_bounds = num_bound_rows - (m() - k);
-    if (k > 4 && 2 * leading_bounds <= k) {
+    if (k > kRowByRowMaxRows && 2 * leading_bounds <= k) {
       ax.head(k).noalias() = at.leftCols(k).transpose() * x;
     } else {
       for (int i = 0; i < k; ++i) ax(i) = RowDot(i, x);
     }
-    for (int i = k; i < m(); ++i) ax(i) = bound_coef(i) * x(bound_var[static_cast<std::size_t>(i)]);
+    for (int i = k; i < m(); ++i) ax(i) = BoundRowDot(i, x);
   }
   /// Classifies row i as a simple bound or a general row (after at.col(i) changed).
   void ClassifyRow(int i) noexcept;

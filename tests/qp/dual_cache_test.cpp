@@ -132,6 +132,7 @@ TEST_P(CachedColumns, RowsChangingBetweenBoundAndGeneralMatchAFreshSolver) {
     p.u(rows + j) = 0.4;
     p.g(j) = 8.0 * std::sin(2.1 * j + 0.4);
   }
+  const Eigen::MatrixXd original = p.A;
   QpSolver qp(n, m, SettingsFor(GetParam()));
   qp.SetHessian(p.H);
   qp.SetConstraints(p.A);
@@ -156,14 +157,7 @@ TEST_P(CachedColumns, RowsChangingBetweenBoundAndGeneralMatchAFreshSolver) {
   set_row(m - 1, -Eigen::VectorXd::Unit(n, n - 1), -0.4, 0.5,
           "and a bound again (-x_5): all rows from the old last general row on are bounds");
   set_row(0, Eigen::VectorXd::Unit(n, 4), -0.45, 0.35, "the first row a bound");
-  for (int i = 0; i < m; ++i) {  // all of A back to general rows then bounds
-    p.A.row(i).setZero();
-    if (i < rows) {
-      for (int j = 0; j < n; ++j) p.A(i, j) = std::cos(0.9 * i - 1.2 * j);
-    } else {
-      p.A(i, i - rows) = 1.0;
-    }
-  }
+  p.A = original;  // all of A back to general rows then bounds
   const std::vector<std::int8_t> guess = ActiveSet(qp, first);
   qp.SetConstraints(p.A);
   ExpectFreshSolution(qp, p, guess, "SetConstraints");
