@@ -150,11 +150,13 @@ void ValidateIfPresent(const T& t) {
 class OptionsChecker {
  public:
   explicit OptionsChecker(std::string prefix = "") : prefix_(std::move(prefix)) {}
+  // The dotted key is built only for the message: a check that passes uses no
+  // heap (a solver set up in the caller's memory, qp::QpSolver, relies on it).
   void Field(const char* key, const double& v, const FieldSpec& s) const {
-    CheckNumber(Join(key), v, s);
+    if (!InRange(v, s)) CheckNumber(Join(key), v, s);
   }
   void Field(const char* key, const int& v, const FieldSpec& s) const {
-    CheckNumber(Join(key), static_cast<double>(v), s);
+    if (!InRange(static_cast<double>(v), s)) CheckNumber(Join(key), static_cast<double>(v), s);
   }
   void Field(const char* key, const std::vector<double>& v, const FieldSpec& s) const {
     for (std::size_t i = 0; i < v.size(); ++i)
