@@ -8,7 +8,8 @@
 //       loop, p50/p90 cover Solve only). Counters p50_us / p90_us are the
 //       distribution of QpSummary::solve_time_us.
 //   BM_Qp/<Maros–Mészáros name>/<solver>   cold solve incl. SetHessian (factorisation).
-//   BM_QpSetup/<HS21|HS35|HS118|DUAL1>/new_object   the same with a new QpSolver each time.
+//   BM_QpSetup/<HS21|HS35|HS118|DUAL1>/new_object   the same with a new QpSolver each time
+//       (one heap block); /callers_memory: each new QpSolver in one reused buffer (no heap).
 //   BM_QpSetup/identity/5000   n = 5000, H = I, one row: constructor to solution, once.
 //   BM_AlglibQp/<problem>/<denseaul|bleic|denseipm>   the same problems through
 //       ALGLIB's minqp (state created per solve for the Maros–Mészáros set,
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <map>
 #include <span>
@@ -209,11 +211,16 @@ void QpMarosMeszaros(benchmark::State& state, const std::string& name, QpSolverK
 }
 
 // Setup cost: a new solver object per problem (constructor + Set* + Solve).
-void QpNewObject(benchmark::State& state, const std::string& name) {
+// A new solver per solve: on the heap (one block), or in_memory: in one
+// buffer of QpSolver::MemoryBytes bytes reused by every new solver (no heap).
+void QpNewObject(benchmark::State& state, const std::string& name, bool in_memory) {
   const QpProblem& p = Load("maros_meszaros", name);
+  const QpSettings settings;
+  std::vector<std::byte> memory(QpSolver::MemoryBytes(p.n(), p.m(), settings));
   QpSummary s;
   for (auto _ : state) {
-    QpSolver qp(p.n(), p.m());
+    QpSolver qp =
+        in_memory ? QpSolver(p.n(), p.m(), settings, memory) : QpSolver(p.n(), p.m(), settings);
     qp.SetHessian(p.H);
     qp.SetConstraints(p.A);
     qp.SetGradient(p.g);
@@ -408,10 +415,13 @@ constexpr QpSolverKind kKinds[] = {QpSolverKind::kActiveSet, QpSolverKind::kInte
 #endif
   }
   for (const char* name : {"HS21", "HS35", "HS118", "DUAL1"}) {
-    benchmark::RegisterBenchmark(("BM_QpSetup/" + std::string(name) + "/new_object").c_str(),
-                                 QpNewObject, std::string(name))
-        ->Unit(benchmark::kMicrosecond)
-        ->MinTime(0.1);
+    for (const bool in_memory : {false, true}) {
+      const std::string variant = in_memory ? "/callers_memory" : "/new_object";
+      benchmark::RegisterBenchmark(("BM_QpSetup/" + std::string(name) + variant).c_str(),
+                                   QpNewObject, std::string(name), in_memory)
+          ->Unit(benchmark::kMicrosecond)
+          ->MinTime(0.1);
+    }
   }
   benchmark::RegisterBenchmark("BM_QpSetup/identity", QpLargeIdentity)
       ->Arg(5000)

@@ -32,8 +32,7 @@ constexpr int kRefreshUpdates = 200;
 using GiResult = InnerResult;
 
 // jt_normal = Jᵀn for n = −side·a_row (a simple bound a_ij·x_j: a row of J, O(n)).
-void NormalProduct(const Eigen::MatrixXd& j, const ProblemData& p, int row, int side,
-                   Eigen::VectorXd& jt_normal) {
+void NormalProduct(const Matrix& j, const ProblemData& p, int row, int side, Vector& jt_normal) {
   const int var = p.bound_var[row];
   if (var >= 0) {
     jt_normal = (-side * p.bound_coef(row)) * j.row(var).transpose();
@@ -48,7 +47,7 @@ void NormalProduct(const Eigen::MatrixXd& j, const ProblemData& p, int row, int 
 // decide it without them unless they are within a relative 1e-6 of the
 // threshold (far beyond the round-off of the square roots), where the exact
 // test runs: the same decision, two square roots fewer per addition.
-bool Dependent(const Eigen::VectorXd& jt_normal, int q) {
+bool Dependent(const Vector& jt_normal, int q) {
   const int n = static_cast<int>(jt_normal.size());
   if (q >= n) return true;
   const double tail_sq = jt_normal.tail(n - q).squaredNorm();
@@ -80,7 +79,7 @@ Givens MakeGivens(double a, double b) {
 }
 
 // Columns a, b of m ← (c·a + s·b, c·b − s·a).
-void RotateColumns(Eigen::MatrixXd& mat, Eigen::Index a, Eigen::Index b, double c, double s) {
+void RotateColumns(Matrix& mat, Eigen::Index a, Eigen::Index b, double c, double s) {
   double* x = mat.col(a).data();
   double* y = mat.col(b).data();
   for (Eigen::Index i = 0; i < mat.rows(); ++i) {
@@ -94,8 +93,7 @@ void RotateColumns(Eigen::MatrixXd& mat, Eigen::Index a, Eigen::Index b, double 
 // `first` of columns (p, p + 1), then `second` of columns (p − 1, p), each as
 // RotateColumns would apply it (the same operations on every entry), with
 // three column reads and writes instead of four.
-void RotateColumnPair(Eigen::MatrixXd& mat, Eigen::Index p, const Givens& first,
-                      const Givens& second) {
+void RotateColumnPair(Matrix& mat, Eigen::Index p, const Givens& first, const Givens& second) {
   double* x0 = mat.col(p - 1).data();
   double* x = mat.col(p).data();
   double* y = mat.col(p + 1).data();
@@ -111,7 +109,7 @@ void RotateColumnPair(Eigen::MatrixXd& mat, Eigen::Index p, const Givens& first,
 
 // v ← R⁻¹v on the leading q entries (R upper triangular), column-oriented
 // back substitution (plain loops: q is small and each step is short).
-void SolveUpper(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
+void SolveUpper(const Matrix& r, int q, Vector& v) {
   double* const x = v.data();
   for (int k = q - 1; k >= 0; --k) {
     const double* const col = r.col(k).data();
@@ -122,7 +120,7 @@ void SolveUpper(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
 }
 
 // v ← R⁻ᵀv on the leading q entries.
-void SolveUpperTransposed(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
+void SolveUpperTransposed(const Matrix& r, int q, Vector& v) {
   for (int k = 0; k < q; ++k) {
     if (k > 0) v(k) -= r.col(k).head(k).dot(v.head(k));
     v(k) /= r(k, k);
@@ -131,9 +129,9 @@ void SolveUpperTransposed(const Eigen::MatrixXd& r, int q, Eigen::VectorXd& v) {
 
 // Appends (row, side) with multiplier u_value; jt_normal must hold Jᵀn of
 // the side (it is rotated to [R's new column; 0] on the way).
-void Append(Wset& w, Eigen::VectorXd& jt_normal, int row, int side, double u_value) {
+void Append(Wset& w, Vector& jt_normal, int row, int side, double u_value) {
   const int q = w.q;
-  Eigen::VectorXd& d = jt_normal;
+  Vector& d = jt_normal;
   // Rotation k (of columns k − 1, k) zeroes d(k). It depends on d only, so
   // it is held until the next one: two adjacent ones share a sweep of J.
   int held_at = -1;  // first column of the held rotation, or −1
@@ -201,8 +199,7 @@ void EnsureJ(Wset& w, const HessianFactor& f) {
 // The active set re-added in order (dependent or unbounded sides skipped) from
 // q = 0 on J (formed as L⁻ᵀ by EnsureJ unless still current; not at all when
 // the set is empty). jt_normal: scratch (n).
-void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
-                   Eigen::VectorXd& jt_normal) {
+void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f, Vector& jt_normal) {
   const int old_q = w.q;
   for (int k = 0; k < old_q; ++k) w.slot_of_row[w.w_row[k]] = -1;
   w.q = 0;
@@ -222,8 +219,8 @@ void RebuildFactor(Wset& w, const ProblemData& p, const HessianFactor& f,
 // Multipliers w.w_u (leading q > 0) of min ½xᵀ(H+E)x + g_effᵀx s.t. the
 // active sides hold with equality: u = R⁻¹(R⁻ᵀb + J1ᵀg_eff), O(nq + q²);
 // leaves rt_b = R⁻ᵀb and jt_g.head(q) = J1ᵀg_eff. jt_g, rt_b: scratch (n).
-void ComputeMultipliers(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_eff,
-                        Eigen::VectorXd& jt_g, Eigen::VectorXd& rt_b) {
+void ComputeMultipliers(Wset& w, const ProblemData& p, const Vector& g_eff, Vector& jt_g,
+                        Vector& rt_b) {
   const int q = w.q;
   jt_g.head(q).noalias() = w.j.leftCols(q).transpose() * g_eff;
   for (int k = 0; k < q; ++k) rt_b(k) = -w.w_side[k] * BoundOf(p, w.w_row[k], w.w_side[k]);
@@ -234,8 +231,8 @@ void ComputeMultipliers(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_
 
 // The solution x (n) of that problem after ComputeMultipliers:
 // x = J1 R⁻ᵀb − J2 J2ᵀg_eff, O(n²).
-void ComputePrimal(Wset& w, const ProblemData& p, const Eigen::VectorXd& g_eff, Eigen::VectorXd& x,
-                   Eigen::VectorXd& jt_g, const Eigen::VectorXd& rt_b) {
+void ComputePrimal(Wset& w, const ProblemData& p, const Vector& g_eff, Vector& x, Vector& jt_g,
+                   const Vector& rt_b) {
   const int q = w.q, n = p.n();
   jt_g.tail(n - q).noalias() = w.j.rightCols(n - q).transpose() * g_eff;
   x.noalias() = w.j.leftCols(q) * rt_b.head(q);
@@ -259,8 +256,8 @@ void ComputePrimalDual(Wset& w, const ProblemData& p, const HessianFactor& f, Ac
 // Picks the next row to add at the iterate x: an equality row not yet active,
 // else the most violated inequality (violation / ‖a_i‖). Returns −1 when none
 // is violated. ax: scratch (m).
-int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
-              const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) noexcept {
+int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings, const Vector& x,
+              Vector& ax, int& side) noexcept {
   p.Multiply(x, ax);
   int best = -1;
   double best_score = 0.0;
@@ -297,7 +294,7 @@ int SelectRow(const Wset& w, const ProblemData& p, const QpSettings& settings,
 // multipliers (w.w_u, just computed) at the new gradient and bounds (e.g. a
 // receding horizon moved the constraints). Dropping them one by one would cost
 // more than starting from the empty set, which is free: any J = L⁻ᵀQ serves q = 0.
-bool CarriedSetIsPoor(const Wset& w, const ProblemData& p, const Eigen::VectorXd& lambda) noexcept {
+bool CarriedSetIsPoor(const Wset& w, const ProblemData& p, const Vector& lambda) noexcept {
   int inequalities = 0, negative = 0;
   for (int k = 0; k < w.q; ++k) {
     if (IsEquality(p, w.w_row[k])) continue;
@@ -349,8 +346,7 @@ bool RestoreDualFeasibility(Wset& w, const ProblemData& p, const HessianFactor& 
 // Farkas certificate of the GI breakdown n_row = N r (r = dual_dir, r_k ≤ 0 on
 // inequalities) into dy (m): δy_row = side, δy_k = −side_k·r_k.
 bool CertifyInfeasible(const Wset& w, const ProblemData& p, double tol, int row, int side,
-                       const Eigen::VectorXd& dual_dir, Eigen::VectorXd& dy,
-                       KktProducts& products) {
+                       const Vector& dual_dir, Vector& dy, KktProducts& products) {
   dy.setZero();
   dy(row) = side;
   for (int k = 0; k < w.q; ++k) dy(w.w_row[k]) -= w.w_side[k] * dual_dir(k);
@@ -359,7 +355,7 @@ bool CertifyInfeasible(const Wset& w, const ProblemData& p, double tol, int row,
 
 // Slot of the blocking active inequality of a step along r (min u_k / r_k
 // over r_k > threshold), −1 if none; t1 ← the ratio.
-int BlockingSlot(const Wset& w, const ProblemData& p, const Eigen::VectorXd& r, double threshold,
+int BlockingSlot(const Wset& w, const ProblemData& p, const Vector& r, double threshold,
                  double& t1) {
   int block = -1;
   t1 = kInf;
@@ -379,8 +375,7 @@ int BlockingSlot(const Wset& w, const ProblemData& p, const Eigen::VectorXd& r, 
 // kernel takes in one block) the kernel sums each entry from 0 over the
 // columns in order and adds it to the zeroed z: the loop does the same
 // operations (identical round-off) without the call.
-void PrimalDirection(const Eigen::MatrixXd& j, int q, const Eigen::VectorXd& d,
-                     Eigen::VectorXd& z) {
+void PrimalDirection(const Matrix& j, int q, const Vector& d, Vector& z) {
   const Eigen::Index n = j.rows();
   if (n > kSmallKernelN) {  // Eigen's kernel keeps blocks of z in registers
     z.noalias() = j.rightCols(n - q) * d.tail(n - q);
@@ -398,20 +393,20 @@ void PrimalDirection(const Eigen::MatrixXd& j, int q, const Eigen::VectorXd& d,
 // moves the iterate x and w.w_u; on kInfeasible dy (m) holds the certificate.
 // Scratch (n each): jt_normal, dual_dir, primal_dir.
 struct AddRowScratch {
-  const Eigen::VectorXd& ax;  // A·x at the start of the addition (SelectRow), read only
-  Eigen::VectorXd& jt_normal;
-  Eigen::VectorXd& dual_dir;
-  Eigen::VectorXd& primal_dir;
+  const Vector& ax;  // A·x at the start of the addition (SelectRow), read only
+  Vector& jt_normal;
+  Vector& dual_dir;
+  Vector& primal_dir;
 };
 GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
-                int row, int side, Eigen::VectorXd& x, const AddRowScratch& scratch,
-                Eigen::VectorXd& dy, KktProducts& products, int& iterations) {
+                int row, int side, Vector& x, const AddRowScratch& scratch, Vector& dy,
+                KktProducts& products, int& iterations) {
   const int n = p.n();
   const double bound = BoundOf(p, row, side);
   const bool equality = IsEquality(p, row);
-  Eigen::VectorXd& d = scratch.jt_normal;
-  Eigen::VectorXd& r = scratch.dual_dir;
-  Eigen::VectorXd& z = scratch.primal_dir;
+  Vector& d = scratch.jt_normal;
+  Vector& r = scratch.dual_dir;
+  Vector& z = scratch.primal_dir;
   double u_p = 0.0;
   for (;;) {
     if (iterations >= settings.max_iterations) return GiResult::kMaxIterations;
@@ -484,8 +479,8 @@ GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpS
 // drift of the incremental steps; O(n² + nm), the order of one change) and
 // checked again; after fewer, the incremental (x, u) is kept.
 GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
-               bool discard_if_poor, ActiveSetVectors& v, Eigen::VectorXd& dy,
-               KktProducts& products, int& iterations) {
+               bool discard_if_poor, ActiveSetVectors& v, Vector& dy, KktProducts& products,
+               int& iterations) {
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
   if (!RestoreDualFeasibility(w, p, f, settings.max_iterations, discard_if_poor, v, iterations)) {
     return GiResult::kMaxIterations;
@@ -512,7 +507,7 @@ GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSe
 }
 
 // y (m) of the working set's multipliers: y_i = side·u on active rows, else 0.
-void ActiveSetToY(const Wset& w, Eigen::VectorXd& y) {
+void ActiveSetToY(const Wset& w, Vector& y) {
   y.setZero();
   for (int k = 0; k < w.q; ++k) y(w.w_row[k]) = w.w_side[k] * w.w_u(k);
 }
@@ -531,7 +526,7 @@ void SetEffectiveGradient(const ProblemData& p, const HessianFactor& f, ActiveSe
 // zero when E = 0). ‖Aᵀy‖ is summed over the active rows only when E ≠ 0.
 // xᵀHx = −gᵀx − Σ y_i a_iᵀx − xᵀE(x − centre) gives the objective.
 KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor& f,
-                       const QpSettings& s, ActiveSetVectors& v, const Eigen::VectorXd& y) {
+                       const QpSettings& s, ActiveSetVectors& v, const Vector& y) {
   KktCheck k;
   k.finite = Finite(v.x) && FiniteHead(w.w_u, w.q);
   if (!k.finite) return k;
@@ -558,7 +553,7 @@ KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor&
   const double g_norm = p.g.lpNorm<Eigen::Infinity>();
   double scale = g_norm;
   if (f.has_prox) {
-    Eigen::VectorXd& aty = v.primal_dir;  // scratch: Aᵀy over the active rows
+    Vector& aty = v.primal_dir;  // scratch: Aᵀy over the active rows
     aty.setZero();
     for (int slot = 0; slot < w.q; ++slot) {
       const int i = w.w_row[slot], j = p.bound_var[i];
@@ -592,7 +587,7 @@ KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor&
 // discard_if_poor: the first GI solve may discard a poor carried-over set.
 QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iterations,
                   KktCheck& kkt, bool& diverged) {
-  Eigen::VectorXd& y = ws.y;
+  Vector& y = ws.y;
   const ProblemData& p = ws.problem;
   const HessianFactor& f = ws.factor;
   const QpSettings& settings = ws.settings;

@@ -72,7 +72,7 @@ constexpr int kLoopSolveMaxN = 32;
 // of the entries below subtracting all four columns (one read and write of v
 // instead of four; no reduction, so it vectorises). 1.3–1.5× faster than a
 // column at a time and than Eigen's solve for n = 15–85 on this machine type.
-void LowerSolve(const Eigen::MatrixXd& l, double* const x, int n, int first) {
+void LowerSolve(const Matrix& l, double* const x, int n, int first) {
   int k = first;
   for (; k + 3 < n; k += 4) {
     const double* const c0 = l.col(k).data();
@@ -101,7 +101,7 @@ void LowerSolve(const Eigen::MatrixXd& l, double* const x, int n, int first) {
 // v is zero above it (L⁻¹e_j of a simple bound: O((n − j)²/2)).
 template <typename Vector>
 void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
-  const Eigen::MatrixXd& l = f.lower;
+  const Matrix& l = f.lower;
   const int n = static_cast<int>(v.size());
   if (f.diagonal) {
     v.array() /= l.diagonal().array();
@@ -126,7 +126,7 @@ void ForwardSolve(const HessianFactor& f, Vector&& v, int first = 0) {
 // (Lᵀ's rows are L's contiguous columns), then the 4×4 triangle. 1.6–2.0×
 // faster than Eigen's triangular solve and than one dot product per entry
 // for n = 15–85 on this machine type (1.4× at n = 150).
-void LowerTransposedSolve(const Eigen::MatrixXd& l, Eigen::VectorXd& v) {
+void LowerTransposedSolve(const Matrix& l, Vector& v) {
   const int n = static_cast<int>(v.size());
   double* const x = v.data();
   int i = n - 1;
@@ -173,8 +173,8 @@ void LowerTransposedSolve(const Eigen::MatrixXd& l, Eigen::VectorXd& v) {
 
 // v ← L⁻ᵀv (F⁻ᵀv for an upper factor: up to kLoopSolveMaxN one dot product
 // with a contiguous column of F per entry, the last branch).
-void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
-  const Eigen::MatrixXd& l = f.lower;
+void BackSolveTransposed(const HessianFactor& f, Vector& v) {
+  const Matrix& l = f.lower;
   const int n = static_cast<int>(v.size());
   if (f.diagonal) {
     v.array() /= l.diagonal().array();
@@ -192,8 +192,7 @@ void BackSolveTransposed(const HessianFactor& f, Eigen::VectorXd& v) {
 }
 
 // v ← L⁻¹g (Jᵀg when J = L⁻ᵀ is formed).
-void SolveForGradient(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& g,
-                      Eigen::VectorXd& v) {
+void SolveForGradient(const HessianFactor& f, const DualState& d, const Vector& g, Vector& v) {
   if (d.j_formed) {
     v.noalias() = d.j.transpose() * g;
   } else {
@@ -203,8 +202,7 @@ void SolveForGradient(const HessianFactor& f, const DualState& d, const Eigen::V
 }
 
 // x ← −L⁻ᵀu (−J·u when J is formed).
-void NegativeBackSolve(const HessianFactor& f, const DualState& d, const Eigen::VectorXd& u,
-                       Eigen::VectorXd& x) {
+void NegativeBackSolve(const HessianFactor& f, const DualState& d, const Vector& u, Vector& x) {
   if (d.j_formed) {
     x.setZero();
     x.noalias() -= d.j * u;  // (−(J·u) would take a temporary)
@@ -279,7 +277,7 @@ double SupportDot(const A& a, Support sa, const B& b, Support sb) {
 }
 
 // r (leading q) ← (L_G D L_Gᵀ)⁻¹r.
-void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
+void LdlSolve(const Matrix& ut, int q, Vector& r) {
   for (int i = 1; i < q; ++i) r(i) -= ut.col(i).head(i).dot(r.head(i));
   for (int i = 0; i < q; ++i) r(i) /= ut(i, i);
   for (int k = q - 1; k > 0; --k) r.head(k) -= r(k) * ut.col(k).head(k);
@@ -295,8 +293,8 @@ void LdlSolve(const Eigen::MatrixXd& ut, int q, Eigen::VectorXd& r) {
 // above its variable, which halves them on average for a bound-heavy W.
 double NewPivot(const Wset& w, const HessianFactor& f, const ProblemData& p, DualState& d, int q,
                 Support s_new, double& outside) {
-  Eigen::VectorXd& z = d.z;
-  Eigen::VectorXd& dir = d.dir;
+  Vector& z = d.z;
+  Vector& dir = d.dir;
   for (int k = 0; k < q; ++k) {
     z(k) = SupportDot(d.m.col(k), SupportOf(f, p, w.w_row[k]), d.m_new, s_new);
   }
@@ -331,7 +329,7 @@ void Append(Wset& w, DualState& d, int row, int side, double lambda, double pivo
 // (Gill, Golub, Murray, Saunders 1974, method C1). M_W's columns shift.
 void Remove(Wset& w, DualState& d, int k) {
   const int q = w.q;
-  Eigen::VectorXd& l = d.r;  // scratch
+  Vector& l = d.r;  // scratch
   d.u_is_star = false;
   for (int c = k + 1; c < q; ++c) l(c - k - 1) = d.ut(k, c);
   double alpha = d.ut(k, k);
@@ -381,7 +379,7 @@ bool WellConditioned(const DualState& d, int q) {
 // M_WᵀM_W), another O(nq + q²). d.r: scratch; d.u no longer that of λ*.
 void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
   const int q = w.q;
-  Eigen::VectorXd& r = d.dir;  // scratch: the residual, then the correction
+  Vector& r = d.dir;  // scratch: the residual, then the correction
   d.u_is_star = false;
   d.lam_star.head(q).noalias() = d.m.leftCols(q).transpose() * d.v;
   for (int k = 0; k < q; ++k) {
@@ -400,7 +398,7 @@ void LambdaStar(const Wset& w, const ProblemData& p, DualState& d) {
 // x = −L⁻ᵀ(v + M_W λ) at λ = w.w_u = λ*, O(n²/2), plus O(nq) for u = v + M_W λ
 // unless d.u is already that of λ* (d.u_is_star: after an addition), and
 // not carried more than kMaxCarriedU times.
-void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd& x) {
+void Primal(const Wset& w, const HessianFactor& f, DualState& d, Vector& x) {
   if (!d.u_is_star || d.u_carried >= kMaxCarriedU) {
     d.u = d.v;
     d.u.noalias() += d.m.leftCols(w.q) * w.w_u.head(w.q);
@@ -412,8 +410,8 @@ void Primal(const Wset& w, const HessianFactor& f, DualState& d, Eigen::VectorXd
 
 // The blocking inequality of λ + t·dir, t ∈ [0, t_max): min λ_k / (−dir_k)
 // over dir_k < −threshold; −1 if none. t ← the ratio (t_max if none).
-int Blocking(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir, double threshold,
-             double t_max, double& t) {
+int Blocking(const Wset& w, const ProblemData& p, const Vector& dir, double threshold, double t_max,
+             double& t) {
   int block = -1;
   t = t_max;
   for (int k = 0; k < w.q; ++k) {
@@ -456,8 +454,7 @@ void AppendWithStar(Wset& w, DualState& d, int row, int side, double lambda, dou
 // dependent and within round-off of their bound are skipped (marked
 // redundant), as in the GI method. dy (m): the certificate. appended: the row
 // entered W (then d.lam_star holds λ* of the new W, AppendWithStar).
-InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iterations,
-                   bool& appended) {
+InnerResult AddRow(Ws& ws, int row, int side, Vector& dy, int& iterations, bool& appended) {
   appended = false;
   const ProblemData& p = ws.problem;
   const QpSettings& s = ws.settings;
@@ -483,7 +480,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
       w.redundant[row] = 1;
       return InnerResult::kOptimal;
     }
-    const Eigen::VectorXd& dir = d.dir;  // NewPivot's −(M_WᵀM_W)⁻¹M_Wᵀm
+    const Vector& dir = d.dir;  // NewPivot's −(M_WᵀM_W)⁻¹M_Wᵀm
     const double dir_max = q > 0 ? dir.head(q).cwiseAbs().maxCoeff() : 0.0;
     double t = kInf;
     const int block = Blocking(w, p, dir, kBlockingTol * dir_max, kInf, t);
@@ -518,7 +515,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Eigen::VectorXd& dy, int& iteratio
 // tolerance and every λ_k|s_k| within kRefineFraction of the complementarity
 // tolerance of §2 (its scale estimated as max(|gᵀx|, Σ_k |λ_k a_kᵀx|)).
 bool RefinementStep(const Wset& w, const ProblemData& p, const QpSettings& s, DualState& d,
-                    const Eigen::VectorXd& x, const Eigen::VectorXd& ax) {
+                    const Vector& x, const Vector& ax) {
   double scale = std::abs(p.g.dot(x));
   for (int k = 0; k < w.q; ++k) scale += std::abs(w.w_u(k) * ax(w.w_row[k]));
   const double comp_tol = kRefineFraction * (s.eps_abs + s.eps_rel * scale);
@@ -538,7 +535,7 @@ bool RefinementStep(const Wset& w, const ProblemData& p, const QpSettings& s, Du
 }
 
 // λ + dir keeps λ_k ≥ 0 on the inequalities of W.
-bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Eigen::VectorXd& dir) {
+bool StaysDualFeasible(const Wset& w, const ProblemData& p, const Vector& dir) {
   for (int k = 0; k < w.q; ++k) {
     if (!IsEquality(p, w.w_row[k]) && w.w_u(k) + dir(k) < 0.0) return false;
   }
@@ -628,19 +625,19 @@ void RebuildDual(Ws& ws) {
 
 }  // namespace
 
-void SizeDualState(DualState& d, int n, int m) {
-  d.m.setZero(n, n);
+void PlaceDualState(Arena& arena, DualState& d, int n, int m) noexcept {
+  arena.Fill(d.m, n, n, 0.0);
   if (std::int64_t{n} * m <= kColumnCacheMaxEntries) {
-    d.columns.resize(n, m);  // a column is written before it is read (column_stamp)
-    d.column_stamp.assign(static_cast<std::size_t>(m), 0U);
+    arena.Place(d.columns, n, m);  // a column is written before it is read (column_stamp)
+    arena.Fill(d.column_stamp, m, 0U);
   }
   d.stamp = 1;
-  if (n <= kExplicitInverseMaxN) d.j.resize(n, n);  // written whole by InverseTranspose
+  if (n <= kExplicitInverseMaxN) arena.Place(d.j, n, n);  // written whole by InverseTranspose
   d.j_formed = false;
   d.factor_uses = 0;
-  d.ut.setZero(n, n);
-  for (Eigen::VectorXd* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.r, &d.norm2})
-    vec->setZero(n);
+  arena.Fill(d.ut, n, n, 0.0);
+  for (Vector* vec : {&d.v, &d.lam_star, &d.dir, &d.m_new, &d.z, &d.u, &d.r, &d.norm2})
+    arena.Fill(*vec, n, 0.0);
   d.updates = 0;
 }
 
@@ -665,8 +662,7 @@ bool PrepareDual(Ws& ws) noexcept {
   return rebuild;
 }
 
-InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Eigen::VectorXd& dy,
-                         int& iterations) noexcept {
+InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Vector& dy, int& iterations) noexcept {
   const ProblemData& p = ws.problem;
   Wset& w = ws.active_set;
   DualState& d = ws.dual;

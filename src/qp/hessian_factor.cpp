@@ -46,7 +46,7 @@ constexpr Eigen::Index kSmallN = kSmallKernelN;
 // each entry's sum from 0 over the columns in order, then col − sum. (For a
 // single row, j = n − 1, Eigen takes its dot-product path instead, col −= sum:
 // the same value but for the sign of a zero result.)
-void SubtractUpdate(const Eigen::MatrixXd& lo, Eigen::Index j, double* col) noexcept {
+void SubtractUpdate(const Matrix& lo, Eigen::Index j, double* col) noexcept {
   const Eigen::Index n = lo.rows();
   double sum[kSmallN] = {};
   for (Eigen::Index k = 0; k < j; ++k) {
@@ -60,10 +60,10 @@ void SubtractUpdate(const Eigen::MatrixXd& lo, Eigen::Index j, double* col) noex
 // L Lᵀ = H + shift·I + diag(extra), extra_j = sigma on deficient pivots
 // (left-looking column Cholesky, the pivot rule needs each pivot in turn).
 // Returns false when a pivot is clearly negative.
-bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double zero_pivot,
+bool TryFactorize(const Matrix& h, double shift, double sigma, double zero_pivot,
                   HessianFactor& f) noexcept {
   const Eigen::Index n = h.rows();
-  Eigen::MatrixXd& lo = f.lower;
+  Matrix& lo = f.lower;
   for (Eigen::Index j = 0; j < n; ++j) {
     auto col = lo.col(j).tail(n - j);
     col = h.col(j).tail(n - j);
@@ -82,7 +82,7 @@ bool TryFactorize(const Eigen::MatrixXd& h, double shift, double sigma, double z
 }
 
 // Diagonal H: L = diag(√pivot), O(n).
-bool TryFactorizeDiagonal(const Eigen::MatrixXd& h, double shift, double sigma, double zero_pivot,
+bool TryFactorizeDiagonal(const Matrix& h, double shift, double sigma, double zero_pivot,
                           HessianFactor& f) noexcept {
   for (Eigen::Index j = 0; j < h.rows(); ++j) {
     double pivot = 0.0;
@@ -95,7 +95,7 @@ bool TryFactorizeDiagonal(const Eigen::MatrixXd& h, double shift, double sigma, 
 // Blocked (cache-friendly) Cholesky in place when H is safely positive
 // definite: every pivot above the zero threshold. False otherwise (the
 // column code with the pivot rule then runs).
-bool TryBlockedCholesky(const Eigen::MatrixXd& h, double zero_pivot, HessianFactor& f) noexcept {
+bool TryBlockedCholesky(const Matrix& h, double zero_pivot, HessianFactor& f) noexcept {
   f.lower.triangularView<Eigen::Lower>() = h;
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(f.lower);
   if (llt.info() != Eigen::Success) return false;
@@ -104,7 +104,7 @@ bool TryBlockedCholesky(const Eigen::MatrixXd& h, double zero_pivot, HessianFact
   return true;
 }
 
-bool IsDiagonal(const Eigen::MatrixXd& h) noexcept {
+bool IsDiagonal(const Matrix& h) noexcept {
   const Eigen::Index n = h.rows();
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
@@ -120,7 +120,7 @@ bool IsDiagonal(const Eigen::MatrixXd& h) noexcept {
 // column (an entry that is exactly zero is neither divided nor eliminated),
 // then Lᵀx = v from the last row up, each row's sum being Eigen's
 // cwiseProduct(...).sum() of the same contiguous segments.
-void SolveSmall(const Eigen::MatrixXd& lower, Eigen::VectorXd& v) noexcept {
+void SolveSmall(const Matrix& lower, Vector& v) noexcept {
   const Eigen::Index n = lower.rows();
   double* const x = v.data();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -139,13 +139,13 @@ void SolveSmall(const Eigen::MatrixXd& lower, Eigen::VectorXd& v) noexcept {
 
 }  // namespace
 
-void HessianFactor::Resize(int n) {
-  lower.setZero(n, n);
-  e.setZero(n);
+void HessianFactor::Place(Arena& arena, int n) noexcept {
+  arena.Fill(lower, n, n, 0.0);
+  arena.Fill(e, n, 0.0);
   valid = false;
 }
 
-void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept {
+void HessianFactor::Factorize(const Matrix& h, const QpSettings& settings) noexcept {
   const Eigen::Index n = h.rows();
   const double max_diag = n > 0 ? h.diagonal().cwiseAbs().maxCoeff() : 0.0;
   const double scale = max_diag > 0.0 ? max_diag : 1.0;
@@ -179,8 +179,7 @@ void HessianFactor::Factorize(const Eigen::MatrixXd& h, const QpSettings& settin
   has_prox = e.maxCoeff() > 0.0;
 }
 
-bool HessianFactor::SetUpperFactor(const Eigen::MatrixXd& h,
-                                   const Eigen::Ref<const Eigen::MatrixXd>& f,
+bool HessianFactor::SetUpperFactor(const Matrix& h, const Eigen::Ref<const Eigen::MatrixXd>& f,
                                    const QpSettings& settings) noexcept {
   const Eigen::Index n = h.rows(), k = f.rows(), tail = n - k;
   const double max_diag = n > 0 ? h.diagonal().cwiseAbs().maxCoeff() : 0.0;
@@ -204,7 +203,7 @@ bool HessianFactor::SetUpperFactor(const Eigen::MatrixXd& h,
   return true;
 }
 
-void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
+void HessianFactor::Solve(Vector& v) const noexcept {
   if (diagonal) {
     v.array() /= lower.diagonal().array().square();
     return;
@@ -222,7 +221,7 @@ void HessianFactor::Solve(Eigen::VectorXd& v) const noexcept {
   lower.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
 }
 
-void HessianFactor::InverseTranspose(Eigen::MatrixXd& j) const noexcept {
+void HessianFactor::InverseTranspose(Matrix& j) const noexcept {
   j.setIdentity();
   if (diagonal) {
     j.diagonal() = lower.diagonal().cwiseInverse();

@@ -36,7 +36,7 @@ constexpr double kInitialProx = 1.0;    // proximal weight (× max(1, max H_ii))
 // Lower triangle of the reduced matrix [H + AᵀDA + (prox + δ)I, A_Eᵀ; A_E, −δ_E I]
 // at the iterate pt into k (factorised in place next). nonzero: scratch (n).
 void Assemble(const ProblemData& pd, const IpmRows& rows, const Vectors& pt, double prox,
-              double reg_p, double reg_d, Eigen::MatrixXd& k, std::vector<int>& nonzero) {
+              double reg_p, double reg_d, Matrix& k, std::span<int> nonzero) {
   const int n = pd.n();
   for (int j = 0; j < n; ++j) {
     k.col(j).segment(j, n - j) = pd.h.col(j).tail(n - j);
@@ -69,7 +69,7 @@ void Assemble(const ProblemData& pd, const IpmRows& rows, const Vectors& pt, dou
 
 // In-place LDLᵀ of the lower triangle (right-looking, column operations). A
 // pivot of the wrong sign is replaced by ±reg (n positive pivots, then negative).
-void FactorLdl(Eigen::MatrixXd& k, int dim, int n, double reg_p, double reg_d) {
+void FactorLdl(Matrix& k, int dim, int n, double reg_p, double reg_d) {
   for (int j = 0; j < dim; ++j) {
     double dj = k(j, j);
     if (j < n && !(dj >= reg_p)) dj = reg_p;
@@ -87,7 +87,7 @@ void FactorLdl(Eigen::MatrixXd& k, int dim, int n, double reg_p, double reg_d) {
 }
 
 // v ← (L D Lᵀ)⁻¹ v on the leading dim entries.
-void SolveLdl(const Eigen::MatrixXd& k, int dim, Eigen::VectorXd& v) {
+void SolveLdl(const Matrix& k, int dim, Vector& v) {
   for (int j = 0; j + 1 < dim; ++j)
     v.segment(j + 1, dim - j - 1) -= v(j) * k.col(j).segment(j + 1, dim - j - 1);
   for (int j = 0; j < dim; ++j) v(j) /= k(j, j);
@@ -100,8 +100,8 @@ void SolveLdl(const Eigen::MatrixXd& k, int dim, Eigen::VectorXd& v) {
 struct NewtonSystem {
   const ProblemData& pd;
   const IpmRows& rows;
-  const Vectors& pt;           // the iterate (s, z enter rows 5, 6)
-  const Eigen::MatrixXd& kkt;  // LDLᵀ of the reduced matrix at pt
+  const Vectors& pt;  // the iterate (s, z enter rows 5, 6)
+  const Matrix& kkt;  // LDLᵀ of the reduced matrix at pt
 };
 
 // Solves rows 1–6 for the right-hand side `p` (fields x, ye, sl, su, zl, zu
@@ -139,8 +139,8 @@ void SolveNewton(const NewtonSystem& sys, const Vectors& p, Vectors& d, NewtonSc
 // ytot(i) = ye_i on equality rows, zu_i − zl_i elsewhere (of an iterate or direction);
 // a side without a bound contributes nothing (its entries are never written,
 // so they may hold values of an earlier solve).
-void Composite(const IpmRows& rows, const Eigen::VectorXd& ye, const Eigen::VectorXd& zl,
-               const Eigen::VectorXd& zu, Eigen::VectorXd& ytot) {
+void Composite(const IpmRows& rows, const Vector& ye, const Vector& zl, const Vector& zu,
+               Vector& ytot) {
   for (int i = 0; i < ytot.size(); ++i) {
     ytot(i) = rows.eq_index[i] >= 0 ? ye(i)
                                     : (rows.has_u[i] ? zu(i) : 0.0) - (rows.has_l[i] ? zl(i) : 0.0);
@@ -227,7 +227,7 @@ double Complementarity(const IpmRows& rows, const Vectors& pt, const Vectors& d,
 // and its composite multiplier y (m); p5, p6 = ξ are set by the caller.
 // ad: scratch (m).
 void ResidualRhs(const ProblemData& pd, const IpmRows& rows, const Vectors& pt, Vectors& p,
-                 Eigen::VectorXd& y, Eigen::VectorXd& ad) {
+                 Vector& y, Vector& ad) {
   Composite(rows, pt.ye, pt.zl, pt.zu, y);
   p.x = -pd.g;  // (a negated product would evaluate into a temporary)
   p.x.noalias() -= pd.h * pt.x;
@@ -254,7 +254,7 @@ void WriteSummary(Ws& ws, QpStatus status, int iterations, QpSummary& summary) {
     summary.status = QpStatus::kNumericalFailure;
   }
   const KktCheck kkt = EvaluateKkt(pd, ws.settings, ws.x, ws.y, ws.products);
-  const Eigen::VectorXd& ax = ws.products.ax;
+  const Vector& ax = ws.products.ax;
   int active = 0;
   for (int i = 0; i < ws.m; ++i) {  // rows at a bound with a multiplier pushing on it
     std::int8_t side = 0;

@@ -6,12 +6,12 @@
 
 namespace fmpc::qp::internal {
 
-KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& s, const Eigen::VectorXd& x,
-                     const Eigen::VectorXd& y, KktProducts& products) noexcept {
+KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& s, const Vector& x,
+                     const Vector& y, KktProducts& products) noexcept {
   const ProblemData& p = problem;
-  Eigen::VectorXd& hx = products.hx;
-  Eigen::VectorXd& ax = products.ax;
-  Eigen::VectorXd& aty = products.aty;
+  Vector& hx = products.hx;
+  Vector& ax = products.ax;
+  Vector& aty = products.aty;
   KktCheck k;
   k.finite = x.allFinite() && y.allFinite();
   if (!k.finite) return k;
@@ -50,10 +50,10 @@ KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& s, const Eige
   return k;
 }
 
-bool IsUnboundedDirection(const ProblemData& p, double tol, const Eigen::VectorXd& d,
+bool IsUnboundedDirection(const ProblemData& p, double tol, const Vector& d,
                           KktProducts& products) noexcept {
-  Eigen::VectorXd& hd = products.hx;
-  Eigen::VectorXd& ad = products.ax;
+  Vector& hd = products.hx;
+  Vector& ad = products.ax;
   const double nd = d.lpNorm<Eigen::Infinity>();
   if (!(nd > 0.0) || !std::isfinite(nd)) return false;
   const double g_norm = p.g.lpNorm<Eigen::Infinity>();
@@ -70,9 +70,9 @@ bool IsUnboundedDirection(const ProblemData& p, double tol, const Eigen::VectorX
   return true;
 }
 
-bool IsInfeasibilityCertificate(const ProblemData& p, double tol, const Eigen::VectorXd& dy,
+bool IsInfeasibilityCertificate(const ProblemData& p, double tol, const Vector& dy,
                                 KktProducts& products) noexcept {
-  Eigen::VectorXd& aty = products.aty;
+  Vector& aty = products.aty;
   double support = 0.0, a_scale = 0.0, b_scale = 0.0;
   for (int i = 0; i < p.m(); ++i) {
     const double yi = dy(i);

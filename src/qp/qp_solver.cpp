@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <new>
 #include <string>
 
 #include "fmpc/common/demand.hpp"
@@ -126,58 +128,86 @@ void QpSettings::Validate() const {
   }
 }
 
-QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s)
-    : n(n_in), m(m_in), settings(s) {
-  problem.h.setZero(n, n);
-  problem.at.setZero(n, m);
-  problem.row_norm.setZero(m);
-  problem.tail_sq.setZero(m);
-  problem.tail_from.assign(m, n);
-  problem.bound_var.assign(m, -1);  // A = 0: no row has a nonzero
+QpSolver::Workspace::Workspace(int n_in, int m_in, const QpSettings& s) noexcept
+    : n(n_in), m(m_in), settings(s) {}
+
+void QpSolver::Workspace::Place(internal::Arena& arena) noexcept {
+  arena.Fill(problem.h, n, n, 0.0);
+  arena.Fill(problem.at, n, m, 0.0);
+  arena.Fill(problem.row_norm, m, 0.0);
+  arena.Fill(problem.tail_sq, m, 0.0);
+  arena.Fill(problem.tail_from, m, n);
+  arena.Fill(problem.bound_var, m, -1);  // A = 0: no row has a nonzero
   problem.general_end = m;
-  problem.bound_coef.setZero(m);
-  problem.g.setZero(n);
-  problem.l.setConstant(m, -kInf);
-  problem.u.setConstant(m, kInf);
-  factor.Resize(n);
-  products.hx.setZero(n);
-  products.ax.setZero(m);
-  products.aty.setZero(n);
+  arena.Fill(problem.bound_coef, m, 0.0);
+  arena.Fill(problem.g, n, 0.0);
+  arena.Fill(problem.l, m, -kInf);
+  arena.Fill(problem.u, m, kInf);
+  factor.Place(arena, n);
+  for (internal::Vector* vec : {&products.hx, &products.aty}) arena.Fill(*vec, n, 0.0);
+  arena.Fill(products.ax, m, 0.0);
   internal::ActiveSetState& w = active_set;
-  w.j.setZero(n, n);
-  w.r.setZero(n, n);
-  w.w_row.assign(n, 0);
-  w.w_side.assign(n, 0);
-  w.w_u.setZero(n);
-  w.slot_of_row.assign(m, -1);
-  w.redundant.assign(m, 0);
-  x.setZero(n);
-  y.setZero(m);
-  active.assign(m, 0);
-  if (settings.solver == QpSolverKind::kDualActiveSet) internal::SizeDualState(dual, n, m);
+  arena.Fill(w.j, n, n, 0.0);
+  arena.Fill(w.r, n, n, 0.0);
+  arena.Fill(w.w_row, n, 0);
+  arena.Fill(w.w_side, n, std::int8_t{0});
+  arena.Fill(w.w_u, n, 0.0);
+  arena.Fill(w.slot_of_row, m, -1);
+  arena.Fill(w.redundant, m, std::int8_t{0});
+  arena.Fill(x, n, 0.0);
+  arena.Fill(y, m, 0.0);
+  arena.Fill(active, m, std::int8_t{0});
+  if (settings.solver == QpSolverKind::kDualActiveSet) internal::PlaceDualState(arena, dual, n, m);
   if (settings.solver != QpSolverKind::kInteriorPoint) {
-    for (Eigen::VectorXd* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
-                                 &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
-      vec->setZero(n);
+    for (internal::Vector* vec : {&gi.x, &gi.jt_normal, &gi.primal_dir, &gi.dual_dir, &gi.jt_g,
+                                  &gi.rt_b, &gi.g_eff, &gi.centre, &gi.outer_step}) {
+      arena.Fill(*vec, n, 0.0);
     }
-    gi.ax.setZero(m);
+    arena.Fill(gi.ax, m, 0.0);
   } else {
-    ipm.kkt.setZero(n + m, n + m);
+    arena.Fill(ipm.kkt, n + m, n + m, 0.0);
     for (internal::IpmVectors* vec : {&ipm.point, &ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) {
-      vec->Resize(n, m);
+      vec->Place(arena, n, m);
     }
-    ipm.y.setZero(m);
-    ipm.dy.setZero(m);
-    ipm.rows.eq_rows.assign(m, 0);
-    ipm.rows.eq_index.assign(m, -1);
-    ipm.rows.has_l.assign(m, 0);
-    ipm.rows.has_u.assign(m, 0);
-    ipm.scratch.w.setZero(m);
-    ipm.scratch.ad.setZero(m);
-    ipm.scratch.reduced.setZero(n + m);
-    ipm.scratch.nonzero.assign(n, 0);
+    arena.Fill(ipm.y, m, 0.0);
+    arena.Fill(ipm.dy, m, 0.0);
+    arena.Fill(ipm.rows.eq_rows, m, 0);
+    arena.Fill(ipm.rows.eq_index, m, -1);
+    arena.Fill(ipm.rows.has_l, m, std::int8_t{0});
+    arena.Fill(ipm.rows.has_u, m, std::int8_t{0});
+    arena.Fill(ipm.scratch.w, m, 0.0);
+    arena.Fill(ipm.scratch.ad, m, 0.0);
+    arena.Fill(ipm.scratch.reduced, n + m, 0.0);
+    arena.Fill(ipm.scratch.nonzero, n, 0);
   }
-  factor.Factorize(problem.h, settings);  // H = 0: the O(n) diagonal path
+}
+
+std::size_t QpSolver::Workspace::ArenaOffset() noexcept {
+  return (sizeof(Workspace) + internal::kArenaAlign - 1) / internal::kArenaAlign *
+         internal::kArenaAlign;
+}
+
+std::size_t QpSolver::Workspace::BlockBytes(int n, int m, const QpSettings& s) noexcept {
+  Workspace probe(n, m, s);  // empty views: nothing is placed or written
+  internal::Arena count(nullptr);
+  probe.Place(count);
+  return ArenaOffset() + count.Bytes();
+}
+
+QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, bool owned, int n, int m,
+                                                 const QpSettings& s) noexcept {
+  auto* ws = new (block) Workspace(n, m, s);
+  ws->owned = owned;
+  internal::Arena arena(block + ArenaOffset());
+  ws->Place(arena);
+  ws->factor.Factorize(ws->problem.h, s);  // H = 0: the O(n) diagonal path
+  return ws;
+}
+
+void QpSolver::Workspace::operator delete(Workspace* ws, std::destroying_delete_t) noexcept {
+  const bool owned = ws->owned;
+  ws->~Workspace();
+  if (owned) ::operator delete (static_cast<void*>(ws), std::align_val_t{internal::kArenaAlign});
 }
 
 void internal::ProblemData::ClassifyRow(int i) noexcept {
@@ -205,12 +235,15 @@ void internal::ProblemData::SetRowClass(int i, int var) noexcept {
   }
 }
 
-void internal::IpmVectors::Resize(int n_in, int m_in) {
-  x.setZero(n_in);
-  for (Eigen::VectorXd* vec : {&ye, &sl, &su, &zl, &zu}) vec->setZero(m_in);
+void internal::IpmVectors::Place(Arena& arena, int n_in, int m_in) noexcept {
+  arena.Fill(x, n_in, 0.0);
+  for (Vector* vec : {&ye, &sl, &su, &zl, &zu}) arena.Fill(*vec, m_in, 0.0);
 }
 
-QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
+namespace {
+
+// The constructors' checks of n, m and the settings.
+void CheckSetup(int n, int m, const QpSettings& settings) {
   if (n < 1 || n > kMaxDimension) {
     ThrowInputError(At("n"), "a number of variables in [1, 100000]", std::to_string(n));
   }
@@ -226,7 +259,33 @@ QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
                         "800 MB at the bound; use solver active_set)",
                     "n + m = " + std::to_string(n) + " + " + std::to_string(m));
   }
-  ws_ = std::make_unique<Workspace>(n, m, settings);
+}
+
+}  // namespace
+
+std::size_t QpSolver::MemoryBytes(int n, int m, const QpSettings& settings) {
+  CheckSetup(n, m, settings);
+  return Workspace::BlockBytes(n, m, settings) + internal::kArenaAlign - 1;  // + alignment slack
+}
+
+QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
+  CheckSetup(n, m, settings);
+  const std::size_t bytes = Workspace::BlockBytes(n, m, settings);
+  void* const block = ::operator new (bytes, std::align_val_t{internal::kArenaAlign});
+  ws_.reset(Workspace::Create(static_cast<std::byte*>(block), true, n, m, settings));
+}
+
+QpSolver::QpSolver(int n, int m, const QpSettings& settings, std::span<std::byte> memory) {
+  const std::size_t need = MemoryBytes(n, m, settings);
+  if (memory.size() < need) {
+    ThrowInputError(At("memory"),
+                    "at least " + std::to_string(need) + " bytes (QpSolver::MemoryBytes)",
+                    std::to_string(memory.size()) + " bytes");
+  }
+  void* block = memory.data();
+  std::size_t space = memory.size();
+  std::align(internal::kArenaAlign, need - (internal::kArenaAlign - 1), block, space);
+  ws_.reset(Workspace::Create(static_cast<std::byte*>(block), false, n, m, settings));
 }
 
 QpSolver::~QpSolver() = default;
@@ -299,7 +358,7 @@ MatrixDefect FindHessianDefect(const Eigen::Ref<const Eigen::MatrixXd>& h,
 
 // Stores H (both triangles from the lower) and factorises it (checked input).
 void StoreHessian(QpSolver::Workspace& ws, const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
-  Eigen::MatrixXd& h = ws.problem.h;
+  internal::Matrix& h = ws.problem.h;
   for (Eigen::Index j = 0; j < ws.n; ++j) {  // column j of the lower triangle, and its mirror
     for (Eigen::Index i = j; i < ws.n; ++i) h(i, j) = h(j, i) = H(i, j);
   }
@@ -636,8 +695,8 @@ void QpSolver::ResetWarmStart() noexcept {
   ws_->warm_pending = false;
 }
 
-const Eigen::VectorXd& QpSolver::x() const noexcept { return ws_->x; }
-const Eigen::VectorXd& QpSolver::y() const noexcept { return ws_->y; }
+QpSolver::VectorView QpSolver::x() const noexcept { return {ws_->x.data(), ws_->x.size()}; }
+QpSolver::VectorView QpSolver::y() const noexcept { return {ws_->y.data(), ws_->y.size()}; }
 std::span<const std::int8_t> QpSolver::active_set() const noexcept { return ws_->active; }
 int QpSolver::num_variables() const noexcept { return ws_->n; }
 int QpSolver::num_constraints() const noexcept { return ws_->m; }

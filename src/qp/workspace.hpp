@@ -5,9 +5,11 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <vector>
+#include <new>
+#include <span>
 
 #include "fmpc/qp/qp_solver.hpp"
 
@@ -17,6 +19,65 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 namespace internal {
 
+/// The workspace's vectors and matrices are views of one block of storage
+/// (Arena), placed at construction and never re-pointed; an empty view until
+/// then. AlignedMax: every piece starts on a kArenaAlign boundary, so Eigen's
+/// vectorised kernels see the alignment a heap Eigen::VectorXd has and take
+/// the same code paths, in the same order (identical round-off).
+using Vector = Eigen::Map<Eigen::VectorXd, Eigen::AlignedMax>;
+using Matrix = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;
+
+/// Alignment of every piece of the arena (a cache line; ≥ Eigen's AlignedMax).
+inline constexpr std::size_t kArenaAlign = 64;
+static_assert(kArenaAlign % EIGEN_MAX_ALIGN_BYTES == 0);
+
+/// Places views in one block of storage, in two passes of the same code: with
+/// no block (base null) it only counts the bytes the views need (Bytes());
+/// with a block of at least that many bytes, kArenaAlign-aligned, it points
+/// each view at its piece and writes the piece's initial value. Construction
+/// only.
+class Arena {
+ public:
+  explicit Arena(std::byte* base) noexcept : base_(base) {}
+  [[nodiscard]] std::size_t Bytes() const noexcept { return used_; }
+  /// v ← size entries of the block, uninitialised (written before read).
+  void Place(Vector& v, Eigen::Index size) noexcept {
+    double* const data = Take<double>(size);
+    if (base_ != nullptr) new (&v) Vector(data, size);
+  }
+  void Place(Matrix& a, Eigen::Index rows, Eigen::Index cols) noexcept {
+    double* const data = Take<double>(rows * cols);
+    if (base_ != nullptr) new (&a) Matrix(data, rows, cols);
+  }
+  template <class T>
+  void Place(std::span<T>& s, Eigen::Index size) noexcept {
+    T* const data = Take<T>(size);
+    if (base_ != nullptr) s = std::span<T>(data, static_cast<std::size_t>(size));
+  }
+  /// Place, then every entry ← value.
+  template <class View, class T>
+  void Fill(View& v, Eigen::Index size, T value) noexcept {
+    Place(v, size);
+    if (base_ != nullptr) std::fill(v.data(), v.data() + size, value);
+  }
+  void Fill(Matrix& a, Eigen::Index rows, Eigen::Index cols, double value) noexcept {
+    Place(a, rows, cols);
+    if (base_ != nullptr) a.setConstant(value);
+  }
+
+ private:
+  template <class T>
+  T* Take(Eigen::Index count) noexcept {
+    static_assert(alignof(T) <= kArenaAlign);
+    const std::size_t start = used_;
+    const std::size_t bytes = static_cast<std::size_t>(count) * sizeof(T);
+    used_ += (bytes + kArenaAlign - 1) / kArenaAlign * kArenaAlign;
+    return base_ == nullptr || count == 0 ? nullptr : reinterpret_cast<T*>(base_ + start);
+  }
+  std::byte* base_;
+  std::size_t used_ = 0;
+};
+
 /// L Lᵀ = H + diag(e). e is the proximal diagonal: zero when H is safely
 /// positive definite, σ on the pivots that were numerically zero, or a uniform
 /// shift τ when H had (slightly) negative curvature. See docs/qp.md. No inverse
@@ -24,8 +85,9 @@ namespace internal {
 /// the first constraint enters (InverseTranspose); with no active constraint
 /// it solves with L directly (Solve).
 struct HessianFactor {
-  Eigen::MatrixXd lower;   ///< n×n, L in the lower triangle (only the diagonal when `diagonal`)
-  Eigen::VectorXd e;       ///< n, proximal diagonal
+  /// n×n, L in the lower triangle (only the diagonal when `diagonal`)
+  Matrix lower{nullptr, 0, 0};
+  Vector e{nullptr, 0};    ///< n, proximal diagonal
   bool has_prox = false;   ///< e ≠ 0: proximal outer iterations are needed
   bool nonconvex = false;  ///< H has a clearly negative eigenvalue
   bool valid = false;      ///< a factor of the current H exists
@@ -38,24 +100,24 @@ struct HessianFactor {
   /// then lower triangular). False after Factorize.
   bool upper = false;
 
-  void Resize(int n);
+  /// Places lower (n×n, 0) and e (n, 0) in the arena; no valid factor.
+  void Place(Arena& arena, int n) noexcept;
   /// Factorises h (full symmetric, n×n). Never throws; may allocate only for
   /// n ≳ 1000 (Eigen's blocked kernels, see docs/qp.md §9).
-  void Factorize(const Eigen::MatrixXd& h, const QpSettings& settings) noexcept;
+  void Factorize(const Matrix& h, const QpSettings& settings) noexcept;
   /// Takes F (k×k upper triangular, F Fᵀ = H's leading k×k block) as the
   /// factor of h (n×n, full symmetric) when h is zero outside that block and
   /// every pivot F_jj² is above Factorize's zero-pivot threshold: the trailing
   /// n − k pivots get the proximal weight σ exactly as Factorize gives a zero
   /// block, E = diag(0, σI). False (factor unchanged) otherwise: then call
   /// Factorize. No heap use.
-  [[nodiscard]] bool SetUpperFactor(const Eigen::MatrixXd& h,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& f,
+  [[nodiscard]] bool SetUpperFactor(const Matrix& h, const Eigen::Ref<const Eigen::MatrixXd>& f,
                                     const QpSettings& settings) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
-  void Solve(Eigen::VectorXd& v) const noexcept;
+  void Solve(Vector& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
   /// triangular solve against I.
-  void InverseTranspose(Eigen::MatrixXd& j) const noexcept;
+  void InverseTranspose(Matrix& j) const noexcept;
 };
 
 /// KKT residuals of the original problem at (x, y) and the tolerances they
@@ -74,20 +136,20 @@ struct KktCheck {
 /// The problem as stored. Written by QpSolver's Set*/Update*
 /// calls and Solve(g, l, u); read (never written) by both algorithms.
 struct ProblemData {
-  Eigen::MatrixXd h;         ///< n×n, H, both triangles (symmetrised from the lower)
-  Eigen::MatrixXd at;        ///< n×m, Aᵀ: column i = row i of A
-  Eigen::VectorXd row_norm;  ///< m, ‖a_i‖₂
+  Matrix h{nullptr, 0, 0};      ///< n×n, H, both triangles (symmetrised from the lower)
+  Matrix at{nullptr, 0, 0};     ///< n×m, Aᵀ: column i = row i of A
+  Vector row_norm{nullptr, 0};  ///< m, ‖a_i‖₂
   /// m each: ‖a_i(k..n−1)‖² for k = tail_from[i] (the stored tail that
   /// UpdateConstraintRowHead keeps; every full-row store sets k = n, sum 0).
-  Eigen::VectorXd tail_sq;
-  std::vector<int> tail_from;
-  Eigen::VectorXd g;     ///< n, gradient
-  Eigen::VectorXd l, u;  ///< m each, bounds, ±inf for no bound
+  Vector tail_sq{nullptr, 0};
+  std::span<int> tail_from;
+  Vector g{nullptr, 0};                 ///< n, gradient
+  Vector l{nullptr, 0}, u{nullptr, 0};  ///< m each, bounds, ±inf for no bound
   /// m: the variable j of a simple-bound row (exactly one nonzero a_ij), else −1.
   /// Such rows are handled as bounds: a_iᵀx = a_ij·x_j, Jᵀa_i = a_ij·J(j,:)ᵀ (O(n)).
-  std::vector<int> bound_var;
-  Eigen::VectorXd bound_coef;  ///< m, a_ij of a simple-bound row (0 otherwise)
-  int num_bound_rows = 0;      ///< rows with bound_var ≥ 0
+  std::span<int> bound_var;
+  Vector bound_coef{nullptr, 0};  ///< m, a_ij of a simple-bound row (0 otherwise)
+  int num_bound_rows = 0;         ///< rows with bound_var ≥ 0
   /// One past the last general row: rows [general_end, m) are all simple
   /// bounds (the trailing bound rows of a problem in the usual [A; I] form).
   int general_end = 0;
@@ -96,11 +158,11 @@ struct ProblemData {
   [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
   [[nodiscard]] int m() const noexcept { return static_cast<int>(l.size()); }
   /// a_iᵀx of a simple-bound row i (bound_var[i] ≥ 0): a_ij·x_j.
-  [[nodiscard]] double BoundRowDot(int i, const Eigen::VectorXd& x) const noexcept {
+  [[nodiscard]] double BoundRowDot(int i, const Vector& x) const noexcept {
     return bound_coef(i) * x(bound_var[static_cast<std::size_t>(i)]);
   }
   /// a_iᵀx.
-  [[nodiscard]] double RowDot(int i, const Eigen::VectorXd& x) const noexcept {
+  [[nodiscard]] double RowDot(int i, const Vector& x) const noexcept {
     return bound_var[static_cast<std::size_t>(i)] >= 0 ? BoundRowDot(i, x) : at.col(i).dot(x);
   }
   /// Up to this many rows before the trailing bounds, Multiply goes row by
@@ -110,7 +172,7 @@ struct ProblemData {
   /// entry; the rows before them by one matrix–vector product while most of
   /// them are general and there are more than kRowByRowMaxRows (cheaper
   /// than row by row), else row by row.
-  void Multiply(const Eigen::VectorXd& x, Eigen::VectorXd& ax) const noexcept {
+  void Multiply(const Vector& x, Vector& ax) const noexcept {
     const int k = general_end, leading_bounds = num_bound_rows - (m() - k);
     if (k > kRowByRowMaxRows && 2 * leading_bounds <= k) {
       ax.head(k).noalias() = at.leftCols(k).transpose() * x;
@@ -129,9 +191,9 @@ struct ProblemData {
 /// check overwrites the ones it names; after EvaluateKkt(x, y) they are the
 /// products at (x, y), which SolveInteriorPoint's summary reads (ax).
 struct KktProducts {
-  Eigen::VectorXd hx;   ///< n, H·x (H·d in IsUnboundedDirection)
-  Eigen::VectorXd ax;   ///< m, A·x (A·d in IsUnboundedDirection)
-  Eigen::VectorXd aty;  ///< n, Aᵀ·y (Aᵀ·dy in IsInfeasibilityCertificate)
+  Vector hx{nullptr, 0};   ///< n, H·x (H·d in IsUnboundedDirection)
+  Vector ax{nullptr, 0};   ///< m, A·x (A·d in IsUnboundedDirection)
+  Vector aty{nullptr, 0};  ///< n, Aᵀ·y (Aᵀ·dy in IsInfeasibilityCertificate)
 };
 
 /// The Goldfarb–Idnani working set W and its factors (active_set.cpp):
@@ -140,14 +202,14 @@ struct KktProducts {
 /// by QpSolver's WarmStart/ResetWarmStart, SetConstraintRow (jr_valid) and
 /// SetHessian (j_current).
 struct ActiveSetState {
-  Eigen::MatrixXd j;                   ///< n×n, J = L⁻ᵀQ
-  Eigen::MatrixXd r;                   ///< n×n, upper-triangular R (top-left q×q used)
-  std::vector<int> w_row;              ///< n, active row of slot k < q
-  std::vector<std::int8_t> w_side;     ///< n, +1 upper (u_i), −1 lower (l_i)
-  Eigen::VectorXd w_u;                 ///< n, GI multiplier u_k ≥ 0 of slot k (inequalities)
-  std::vector<int> slot_of_row;        ///< m, slot of row i, or −1
-  std::vector<std::int8_t> redundant;  ///< m, dependent equality skipped this run
-  int q = 0;                           ///< active-set size
+  Matrix j{nullptr, 0, 0};           ///< n×n, J = L⁻ᵀQ
+  Matrix r{nullptr, 0, 0};           ///< n×n, upper-triangular R (top-left q×q used)
+  std::span<int> w_row;              ///< n, active row of slot k < q
+  std::span<std::int8_t> w_side;     ///< n, +1 upper (u_i), −1 lower (l_i)
+  Vector w_u{nullptr, 0};            ///< n, GI multiplier u_k ≥ 0 of slot k (inequalities)
+  std::span<int> slot_of_row;        ///< m, slot of row i, or −1
+  std::span<std::int8_t> redundant;  ///< m, dependent equality skipped this run
+  int q = 0;                         ///< active-set size
   bool j_current = false;  ///< J = L⁻ᵀQ (Q orthogonal) for the current factor: q = 0 may reuse it
   /// R matches W and A, and J matches the factor when q > 0 (q = 0 needs no J:
   /// it is formed when the first constraint enters, EnsureJ in active_set.cpp)
@@ -171,28 +233,28 @@ struct ActiveSetState {
 /// while ActiveSetState::jr_valid) and `ut` holds L_G D Lᵀ_G = M_WᵀM_W:
 /// ut(k, i) = L_G(i, k) for k < i, ut(k, k) = D_k. Sized only for that solver.
 struct DualState {
-  Eigen::MatrixXd m;         ///< n×n, columns m_k of the q slots
-  Eigen::MatrixXd ut;        ///< n×n, LDLᵀ of M_WᵀM_W (upper triangle, D on the diagonal)
-  Eigen::VectorXd v;         ///< n, L⁻¹g_eff
-  Eigen::VectorXd lam_star;  ///< n (leading q), λ* = argmin of the dual on W
-  Eigen::VectorXd dir;       ///< n (leading q), step direction of λ on W
-  Eigen::VectorXd m_new;     ///< n, L⁻¹n of the row being added
-  Eigen::VectorXd z;         ///< n, new row of L_G (leading q) while adding
-  Eigen::VectorXd u;         ///< n, v + M_W λ (then x = −L⁻ᵀu); see u_is_star
-  Eigen::VectorXd r;         ///< n, m_new + M_W·dir, the part of m_new outside range(M_W); scratch
+  Matrix m{nullptr, 0, 0};      ///< n×n, columns m_k of the q slots
+  Matrix ut{nullptr, 0, 0};     ///< n×n, LDLᵀ of M_WᵀM_W (upper triangle, D on the diagonal)
+  Vector v{nullptr, 0};         ///< n, L⁻¹g_eff
+  Vector lam_star{nullptr, 0};  ///< n (leading q), λ* = argmin of the dual on W
+  Vector dir{nullptr, 0};       ///< n (leading q), step direction of λ on W
+  Vector m_new{nullptr, 0};     ///< n, L⁻¹n of the row being added
+  Vector z{nullptr, 0};         ///< n, new row of L_G (leading q) while adding
+  Vector u{nullptr, 0};         ///< n, v + M_W λ (then x = −L⁻ᵀu); see u_is_star
+  Vector r{nullptr, 0};  ///< n, m_new + M_W·dir, the part of m_new outside range(M_W); scratch
   /// u = v + M_W λ* for the current W and lam_star: kept up to date through an
   /// addition (u += δλ_new·r) and a refinement step, cleared by any other change
   /// of W or λ*, so that Primal can skip its product M_W λ (dual_active_set.cpp).
   bool u_is_star = false;
-  int u_carried = 0;      ///< incremental updates of u since it was formed (kMaxCarriedU)
-  Eigen::VectorXd norm2;  ///< n (leading q), ‖m_k‖² of the slots
-  int updates = 0;        ///< LDLᵀ updates since the factor was built from scratch
+  int u_carried = 0;         ///< incremental updates of u since it was formed (kMaxCarriedU)
+  Vector norm2{nullptr, 0};  ///< n (leading q), ‖m_k‖² of the slots
+  int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
   /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on
   /// the first use of row i after the factor or the row changed, read while
   /// column_stamp[i] == stamp (ColumnOf in dual_active_set.cpp).
-  Eigen::MatrixXd columns;
-  std::vector<std::uint32_t> column_stamp;  ///< m, stamp at which column i was formed (0: never)
-  std::uint32_t stamp = 1;                  ///< current generation of the factor and A
+  Matrix columns{nullptr, 0, 0};
+  std::span<std::uint32_t> column_stamp;  ///< m, stamp at which column i was formed (0: never)
+  std::uint32_t stamp = 1;                ///< current generation of the factor and A
   /// Every cached column is stale (the factor, or all of A, changed). O(1).
   void ForgetColumns() noexcept {
     if (++stamp == 0) {  // wrapped: no column may carry a stamp that would match again
@@ -205,7 +267,7 @@ struct DualState {
   /// then v = Jᵀg and x = −J·u are matrix–vector products instead of
   /// triangular solves (a sequence with a fixed H; a factor used once, the
   /// cold and LTV cases, never pays the O(n³/3) inverse).
-  Eigen::MatrixXd j;
+  Matrix j{nullptr, 0, 0};
   bool j_formed = false;  ///< j is L⁻ᵀ of the current factor
   int factor_uses = 0;    ///< solves since the factor changed (saturates at 2)
   /// The factor changed: the cached columns and J are stale.
@@ -232,31 +294,33 @@ inline constexpr int kSmallKernelN = 8;
 /// solves (n²/2 flops) are no slower than a dense product (n²).
 inline constexpr int kExplicitInverseMaxN = 64;
 
-/// Sizes d for n variables and m rows (dual_active_set.cpp; construction only).
-void SizeDualState(DualState& d, int n, int m);
+/// Places d in the arena for n variables and m rows (dual_active_set.cpp;
+/// construction only).
+void PlaceDualState(Arena& arena, DualState& d, int n, int m) noexcept;
 
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
 /// holds; the helpers take the ones they read or write as arguments.
 struct ActiveSetVectors {
-  Eigen::VectorXd x;           ///< n, GI primal iterate
-  Eigen::VectorXd jt_normal;   ///< n, Jᵀn of the side being added (rotated by Append)
-  Eigen::VectorXd primal_dir;  ///< n, primal step direction z = J2 J2ᵀn
-  Eigen::VectorXd dual_dir;    ///< n (leading q), r = R⁻¹J1ᵀn: multiplier change per unit step
-  Eigen::VectorXd jt_g;        ///< n, Jᵀ·g_eff (ComputePrimalDual only)
-  Eigen::VectorXd rt_b;        ///< n (leading q), R⁻ᵀb of the active bounds (ComputePrimalDual)
-  Eigen::VectorXd g_eff;       ///< n, g − e∘centre: gradient of the proximal subproblem
-  Eigen::VectorXd centre;      ///< n, proximal centre x_c of the outer iteration
-  Eigen::VectorXd outer_step;  ///< n, x − x_c of the last outer iteration (recession test)
-  Eigen::VectorXd ax;          ///< m, A·x at the GI iterate (SelectRow only)
+  Vector x{nullptr, 0};           ///< n, GI primal iterate
+  Vector jt_normal{nullptr, 0};   ///< n, Jᵀn of the side being added (rotated by Append)
+  Vector primal_dir{nullptr, 0};  ///< n, primal step direction z = J2 J2ᵀn
+  Vector dual_dir{nullptr, 0};  ///< n (leading q), r = R⁻¹J1ᵀn: multiplier change per unit step
+  Vector jt_g{nullptr, 0};      ///< n, Jᵀ·g_eff (ComputePrimalDual only)
+  Vector rt_b{nullptr, 0};    ///< n (leading q), R⁻ᵀb of the active bounds (ComputePrimalDual)
+  Vector g_eff{nullptr, 0};   ///< n, g − e∘centre: gradient of the proximal subproblem
+  Vector centre{nullptr, 0};  ///< n, proximal centre x_c of the outer iteration
+  Vector outer_step{nullptr, 0};  ///< n, x − x_c of the last outer iteration (recession test)
+  Vector ax{nullptr, 0};          ///< m, A·x at the GI iterate (SelectRow only)
 };
 
 /// One primal-dual point of the interior-point method, or a Newton direction,
 /// or a right-hand side / residual of the Newton system (interior_point.cpp).
 struct IpmVectors {
-  Eigen::VectorXd x;               ///< n (x, Δx, or p1 of the stationarity row)
-  Eigen::VectorXd ye;              ///< m (ye, Δye, or p2 of the equality rows)
-  Eigen::VectorXd sl, su, zl, zu;  ///< m each (s, z, Δs, Δz, or p3..p6)
-  void Resize(int n_in, int m_in);
+  Vector x{nullptr, 0};   ///< n (x, Δx, or p1 of the stationarity row)
+  Vector ye{nullptr, 0};  ///< m (ye, Δye, or p2 of the equality rows)
+  Vector sl{nullptr, 0}, su{nullptr, 0}, zl{nullptr, 0},
+      zu{nullptr, 0};  ///< m each (s, z, Δs, Δz, or p3..p6)
+  void Place(Arena& arena, int n_in, int m_in) noexcept;
   void SetZero() noexcept {
     x.setZero();
     ye.setZero();
@@ -269,41 +333,52 @@ struct IpmVectors {
 
 /// Kind of each row for the interior point, set at the start of each solve.
 struct IpmRows {
-  std::vector<int> eq_rows;               ///< m (leading me), the equality rows in order
-  std::vector<int> eq_index;              ///< m, position of row i in eq_rows, or −1
-  std::vector<std::int8_t> has_l, has_u;  ///< m, the side has a slack (finite, not equality)
-  int me = 0;                             ///< number of equality rows
-  int nc = 0;                             ///< number of sides with a slack
+  std::span<int> eq_rows;               ///< m (leading me), the equality rows in order
+  std::span<int> eq_index;              ///< m, position of row i in eq_rows, or −1
+  std::span<std::int8_t> has_l, has_u;  ///< m, the side has a slack (finite, not equality)
+  int me = 0;                           ///< number of equality rows
+  int nc = 0;                           ///< number of sides with a slack
 };
 
 /// Scratch of the Newton solves (SolveNewton, NewtonResidual): no value is
 /// read by a later call.
 struct NewtonScratch {
-  Eigen::VectorXd w;         ///< m, slack-eliminated multiplier term / composite Δy
-  Eigen::VectorXd ad;        ///< m, A·Δx
-  Eigen::VectorXd reduced;   ///< n+m (leading n+me), right-hand side, then solution, of the LDLᵀ
-  std::vector<int> nonzero;  ///< n, indices of a row's nonzeros (Assemble)
+  Vector w{nullptr, 0};        ///< m, slack-eliminated multiplier term / composite Δy
+  Vector ad{nullptr, 0};       ///< m, A·Δx
+  Vector reduced{nullptr, 0};  ///< n+m (leading n+me), right-hand side, then solution, of the LDLᵀ
+  std::span<int> nonzero;      ///< n, indices of a row's nonzeros (Assemble)
 };
 
 /// Storage of the interior-point method (sized only when it is selected).
 struct IpmState {
-  Eigen::MatrixXd kkt;  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
-  IpmVectors point;     ///< the iterate (x, ye, s, z)
-  IpmVectors dir;       ///< the Newton direction of the iteration
-  IpmVectors corr;      ///< a refinement correction of dir
-  IpmVectors rhs;       ///< the Newton right-hand side
-  IpmVectors res;       ///< the residual of dir in the Newton system
-  Eigen::VectorXd y;    ///< m, composite multiplier y of the iterate (ye, or z_u − z_l)
-  Eigen::VectorXd dy;   ///< m, composite Δy of the last step (Farkas candidate)
+  Matrix kkt{nullptr, 0, 0};  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
+  IpmVectors point;           ///< the iterate (x, ye, s, z)
+  IpmVectors dir;             ///< the Newton direction of the iteration
+  IpmVectors corr;            ///< a refinement correction of dir
+  IpmVectors rhs;             ///< the Newton right-hand side
+  IpmVectors res;             ///< the residual of dir in the Newton system
+  Vector y{nullptr, 0};       ///< m, composite multiplier y of the iterate (ye, or z_u − z_l)
+  Vector dy{nullptr, 0};      ///< m, composite Δy of the last step (Farkas candidate)
   IpmRows rows;
   NewtonScratch scratch;
 };
 
 }  // namespace internal
 
-/// All storage of one QpSolver, sized once at construction.
+/// All storage of one QpSolver, sized once at construction: this object and,
+/// after it, the arena its views point into, one block of BlockBytes bytes
+/// (the solver's one allocation, or the caller's memory).
 struct QpSolver::Workspace {
-  Workspace(int n_in, int m_in, const QpSettings& s);
+  /// Bytes of the block for n, m and s (sizes already validated): this
+  /// object, rounded up to kArenaAlign, then the arena.
+  [[nodiscard]] static std::size_t BlockBytes(int n, int m, const QpSettings& s) noexcept;
+  /// Constructs the workspace of a new solver (H = 0, A = 0, no bounds) at
+  /// the start of block (BlockBytes, kArenaAlign-aligned). owned: `delete`
+  /// frees the block (it came from ::operator new with kArenaAlign).
+  [[nodiscard]] static Workspace* Create(std::byte* block, bool owned, int n, int m,
+                                         const QpSettings& s) noexcept;
+  /// Destroys the workspace, and frees its block when it is owned.
+  static void operator delete(Workspace* ws, std::destroying_delete_t) noexcept;
 
   int n;
   int m;
@@ -317,28 +392,34 @@ struct QpSolver::Workspace {
   internal::IpmState ipm;         ///< (sized for the interior point only)
 
   // ---- solution and warm start: written by the algorithms, read by QpSolver
-  Eigen::VectorXd x, y;             ///< n, m
-  std::vector<std::int8_t> active;  ///< m, −1 / 0 / +1 per row
-  bool have_solution = false;       ///< x, y, W come from a previous solve
-  bool warm_pending = false;        ///< WarmStart() was called since
+  internal::Vector x{nullptr, 0}, y{nullptr, 0};  ///< n, m
+  std::span<std::int8_t> active;                  ///< m, −1 / 0 / +1 per row
+  bool have_solution = false;                     ///< x, y, W come from a previous solve
+  bool warm_pending = false;                      ///< WarmStart() was called since
+
+ private:
+  Workspace(int n_in, int m_in, const QpSettings& s) noexcept;  ///< every view empty
+  /// Places every view in the arena with its initial value (both passes).
+  void Place(internal::Arena& arena) noexcept;
+  [[nodiscard]] static std::size_t ArenaOffset() noexcept;
+  bool owned = false;  ///< the block was allocated by the solver
 };
 
 namespace internal {
 
 /// Residuals of the original problem at (x, y) (x: n, y: m) against the
 /// tolerances of settings; leaves H·x, A·x, Aᵀ·y in products.
-KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& settings,
-                     const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-                     KktProducts& products) noexcept;
+KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& settings, const Vector& x,
+                     const Vector& y, KktProducts& products) noexcept;
 
 /// Tests d (n) as a dual-infeasibility certificate: Hd ≈ 0, gᵀd < 0, Ad in the
 /// recession cone of [l, u], relative tolerance tol. Overwrites products.hx, .ax.
-bool IsUnboundedDirection(const ProblemData& problem, double tol, const Eigen::VectorXd& d,
+bool IsUnboundedDirection(const ProblemData& problem, double tol, const Vector& d,
                           KktProducts& products) noexcept;
 
 /// Tests dy (m) as a Farkas certificate of primal infeasibility: Aᵀdy ≈ 0 and
 /// uᵀdy⁺ − lᵀdy⁻ < 0, relative tolerance tol. Overwrites products.aty.
-bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Eigen::VectorXd& dy,
+bool IsInfeasibilityCertificate(const ProblemData& problem, double tol, const Vector& dy,
                                 KktProducts& products) noexcept;
 
 // ---- shared by the two active-set methods (active_set.cpp, dual_active_set.cpp)
@@ -350,7 +431,7 @@ enum class InnerResult { kOptimal, kInfeasible, kMaxIterations, kNumerical };
 /// decides): up to kSmallKernelN entries by a plain loop that stops at the
 /// first one that is not (no call and set-up on the short vectors of a small
 /// QP), above it by Eigen's vectorised allFinite (1.5× faster at n = 150).
-inline bool FiniteHead(const Eigen::VectorXd& v, Eigen::Index size) noexcept {
+inline bool FiniteHead(const Vector& v, Eigen::Index size) noexcept {
   if (size > kSmallKernelN) return v.head(size).allFinite();
   const double* const d = v.data();
   for (Eigen::Index i = 0; i < size; ++i) {
@@ -358,7 +439,7 @@ inline bool FiniteHead(const Eigen::VectorXd& v, Eigen::Index size) noexcept {
   }
   return true;
 }
-inline bool Finite(const Eigen::VectorXd& v) noexcept { return FiniteHead(v, v.size()); }
+inline bool Finite(const Vector& v) noexcept { return FiniteHead(v, v.size()); }
 
 /// A row enters the active set when violated by more than this fraction of its
 /// share of the primal tolerance (so the final point meets the tolerance).
@@ -380,19 +461,18 @@ inline double ViolationTol(const QpSettings& s, double a_x, double bound) {
 /// inequality (violation / ‖a_i‖, beyond ViolationTol), skipping rows marked
 /// redundant; −1 when none. side ← ±1; ax (m) ← A·x.
 int SelectRow(const ActiveSetState& w, const ProblemData& p, const QpSettings& settings,
-              const Eigen::VectorXd& x, Eigen::VectorXd& ax, int& side) noexcept;
+              const Vector& x, Vector& ax, int& side) noexcept;
 
 /// True when more than half of the working set's inequalities have a negative
 /// multiplier in lambda (leading q).
-bool CarriedSetIsPoor(const ActiveSetState& w, const ProblemData& p,
-                      const Eigen::VectorXd& lambda) noexcept;
+bool CarriedSetIsPoor(const ActiveSetState& w, const ProblemData& p, const Vector& lambda) noexcept;
 
 /// Dual active-set inner solve (dual_active_set.cpp) of min ½xᵀ(H+E)x + g_effᵀx
 /// s.t. l ≤ Ax ≤ u from ws.active_set with λ = ws.active_set.w_u: reads
 /// ws.gi.g_eff; writes ws.gi.x, ws.gi.ax (= A·x on kOptimal), w_u; dy (m): the
 /// Farkas certificate on kInfeasible. discard_if_poor: a carried-over set
 /// whose λ* is mostly negative is discarded first.
-InnerResult RunDualInner(QpSolver::Workspace& ws, bool discard_if_poor, Eigen::VectorXd& dy,
+InnerResult RunDualInner(QpSolver::Workspace& ws, bool discard_if_poor, Vector& dy,
                          int& iterations) noexcept;
 
 /// Before a dual solve: the LDLᵀ of the working set built from scratch when

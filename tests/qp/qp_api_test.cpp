@@ -5,8 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -443,6 +447,67 @@ TEST(QpLimits, InteriorPointRefusesAHugeDenseKkt) {
     EXPECT_NE(what.find("n + m = 10 + 100000"), std::string::npos) << what;
   }
   EXPECT_NO_THROW(QpSolver(10, 100000));  // the active set stores n² + nm
+}
+
+// Setup takes one heap block (all storage, sized at construction), or none in
+// the caller's memory; a solver in the caller's memory, at any alignment of
+// that memory, gives the same bits as one on the heap over the LIPMWALK
+// sequence, and its storage lies inside that memory.
+TEST_P(QpContract, SetupTakesOneHeapBlockOrNoneInTheCallersMemory) {
+  const auto& seq = Lipmwalk().steps;
+  const int n = seq[0].n(), m = seq[0].m();
+  const QpSettings settings = SettingsFor(GetParam());
+  const std::size_t bytes = QpSolver::MemoryBytes(n, m, settings);
+  std::vector<std::byte> memory(bytes + 8);
+  auto run = [&](QpSolver& qp, std::vector<double>& out) {
+    qp.SetHessian(seq[0].H);
+    qp.SetConstraints(seq[0].A);
+    for (const QpProblem& p : seq) {
+      out.push_back(qp.Solve(p.g, p.l, p.u).objective);
+      out.insert(out.end(), qp.x().data(), qp.x().data() + qp.x().size());
+      out.insert(out.end(), qp.y().data(), qp.y().data() + qp.y().size());
+    }
+  };
+  std::vector<double> on_heap;
+  {
+    fmpc::testing::HeapCounter counter;
+    QpSolver qp(n, m, settings);
+    EXPECT_EQ(counter.count(), 1u);
+    run(qp, on_heap);
+  }
+  for (const std::size_t offset : {0, 1, 8}) {  // any alignment of the caller's memory
+    const std::span<std::byte> given(memory.data() + offset, bytes);
+    std::vector<double> in_memory;
+    {
+      fmpc::testing::HeapCounter counter;
+      QpSolver qp(n, m, settings, given);
+      EXPECT_EQ(counter.count(), 0u) << offset;
+      const auto* x = reinterpret_cast<const std::byte*>(qp.x().data());
+      EXPECT_TRUE(x >= given.data() && x + n * sizeof(double) <= given.data() + given.size());
+      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(x) % EIGEN_MAX_ALIGN_BYTES, 0u);
+      QpSolver moved = std::move(qp);  // the view moves with the solver, the memory stays
+      run(moved, in_memory);
+    }
+    ASSERT_EQ(in_memory.size(), on_heap.size());
+    EXPECT_EQ(std::memcmp(in_memory.data(), on_heap.data(), on_heap.size() * sizeof(double)), 0)
+        << offset;
+  }
+}
+
+// Memory short of MemoryBytes by one byte is refused before anything is
+// written to it, naming the argument and the size needed; MemoryBytes checks
+// the sizes and settings as the constructor does.
+TEST(QpInput, CallersMemoryTooSmallIsRefusedUntouched) {
+  const QpSettings settings;
+  const std::size_t bytes = QpSolver::MemoryBytes(4, 3, settings);
+  EXPECT_GT(bytes, (4 * 4 + 4 * 3) * sizeof(double));  // at least H and Aᵀ
+  std::vector<std::byte> memory(bytes, std::byte{0x5a});
+  ExpectInputError([&] { QpSolver qp(4, 3, settings, std::span(memory).first(bytes - 1)); },
+                   {"memory", std::to_string(bytes).c_str()});
+  EXPECT_TRUE(
+      std::all_of(memory.begin(), memory.end(), [](std::byte b) { return b == std::byte{0x5a}; }));
+  ExpectInputError([] { (void)QpSolver::MemoryBytes(0, 3); }, {"n"});
+  ExpectInputError([] { (void)QpSolver::MemoryBytes(4, -1); }, {"m"});
 }
 
 // One solver object over a sequence whose rows change kind from solve to solve

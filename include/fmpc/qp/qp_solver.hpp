@@ -19,7 +19,9 @@
 //    factor, warm start and proximal outer iterations as active_set.
 //
 // Usage (FMPC: constant H, a few rows of A change per step):
-//   QpSolver qp(n, m, settings);      // allocates everything
+//   QpSolver qp(n, m, settings);      // allocates everything, in one block
+//   (or QpSolver qp(n, m, settings, memory) in the caller's memory of
+//    QpSolver::MemoryBytes(n, m, settings) bytes: no heap use at all)
 //   qp.SetHessian(H);                 // factorises once
 //   qp.SetConstraints(A);
 //   every step: qp.SetConstraintRow(i, a_i) for the changed rows (or
@@ -40,6 +42,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -158,10 +161,21 @@ struct QpSummary {
 
 class QpSolver {
  public:
-  /// Setup: n ≥ 1 variables, m ≥ 0 constraint rows. Allocates all workspace.
-  /// H starts as 0 and A as 0 (set them before solving). Throws InputError on
-  /// bad sizes or settings (CheckOptions(settings, "qp"): keys "qp.<field>").
+  /// Setup: n ≥ 1 variables, m ≥ 0 constraint rows. Allocates all storage
+  /// in one block (one heap allocation; nothing later). H starts as 0 and A
+  /// as 0 (set them before solving). Throws InputError on bad sizes or
+  /// settings (CheckOptions(settings, "qp"): keys "qp.<field>").
   QpSolver(int n, int m, const QpSettings& settings = {});
+  /// Setup in the caller's memory, with no heap use at all: memory (any
+  /// alignment) holds at least MemoryBytes(n, m, settings) bytes, outlives
+  /// the solver and is not freed by it (a static buffer, or one from the
+  /// caller's pool). Throws InputError as the constructor above, and
+  /// (argument "memory") when memory is too small.
+  QpSolver(int n, int m, const QpSettings& settings, std::span<std::byte> memory);
+  /// Bytes of memory QpSolver(n, m, settings, memory) needs: all its storage
+  /// (O(n² + nm), (n + m)² for the interior point) plus alignment slack.
+  /// Throws InputError as the constructor does.
+  [[nodiscard]] static std::size_t MemoryBytes(int n, int m, const QpSettings& settings = {});
   ~QpSolver();
   QpSolver(QpSolver&&) noexcept;
   QpSolver& operator=(QpSolver&&) noexcept;
@@ -263,8 +277,12 @@ class QpSolver {
   /// Next Solve starts cold (the previous active set and solution are forgotten).
   void ResetWarmStart() noexcept;
 
-  [[nodiscard]] const Eigen::VectorXd& x() const noexcept;  ///< primal solution, n
-  [[nodiscard]] const Eigen::VectorXd& y() const noexcept;  ///< multipliers, m
+  /// A view of solver-owned storage (valid while the solver lives; the next
+  /// Solve overwrites it). Bind it by value (`auto x = qp.x();`) or copy it
+  /// into a vector: a `const Eigen::VectorXd&` bound to it is a heap copy.
+  using VectorView = Eigen::Map<const Eigen::VectorXd, Eigen::AlignedMax>;
+  [[nodiscard]] VectorView x() const noexcept;  ///< primal solution, n
+  [[nodiscard]] VectorView y() const noexcept;  ///< multipliers, m
   /// Active set of the last solution (m entries, −1 lower / +1 upper / 0).
   [[nodiscard]] std::span<const std::int8_t> active_set() const noexcept;
   [[nodiscard]] int num_variables() const noexcept;
