@@ -23,9 +23,14 @@ namespace internal {
 /// (Arena), placed at construction and never re-pointed; an empty view until
 /// then. AlignedMax: every piece starts on a kArenaAlign boundary, so Eigen's
 /// vectorised kernels see the alignment a heap Eigen::VectorXd has and take
-/// the same code paths, in the same order (identical round-off).
-using Vector = Eigen::Map<Eigen::VectorXd, Eigen::AlignedMax>;
-using Matrix = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;
+/// the same code paths, in the same order (identical round-off). Ref, not
+/// Map: a Ref nests by reference in Eigen's expressions as a plain matrix
+/// does, a Map by value; with Map views GCC inlined less (A·x and Jᵀn became
+/// calls) and HS118 with GI took ~8 % longer.
+using Vector = Eigen::Ref<Eigen::VectorXd, Eigen::AlignedMax>;
+using Matrix = Eigen::Ref<Eigen::MatrixXd, Eigen::AlignedMax>;
+using VectorMap = Eigen::Map<Eigen::VectorXd, Eigen::AlignedMax>;  ///< what a Vector is bound to
+using MatrixMap = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;  ///< what a Matrix is bound to
 
 /// Alignment of every piece of the arena (a cache line; ≥ Eigen's AlignedMax).
 inline constexpr std::size_t kArenaAlign = 64;
@@ -43,11 +48,11 @@ class Arena {
   /// v ← size entries of the block, uninitialised (written before read).
   void Place(Vector& v, Eigen::Index size) noexcept {
     double* const data = Take<double>(size);
-    if (base_ != nullptr) new (&v) Vector(data, size);
+    if (base_ != nullptr) new (&v) Vector(VectorMap(data, size));
   }
   void Place(Matrix& a, Eigen::Index rows, Eigen::Index cols) noexcept {
     double* const data = Take<double>(rows * cols);
-    if (base_ != nullptr) new (&a) Matrix(data, rows, cols);
+    if (base_ != nullptr) new (&a) Matrix(MatrixMap(data, rows, cols));
   }
   template <class T>
   void Place(std::span<T>& s, Eigen::Index size) noexcept {
@@ -86,14 +91,14 @@ class Arena {
 /// it solves with L directly (Solve).
 struct HessianFactor {
   /// n×n, L in the lower triangle (only the diagonal when `diagonal`)
-  Matrix lower{nullptr, 0, 0};
-  Vector e{nullptr, 0};    ///< n, proximal diagonal
-  bool has_prox = false;   ///< e ≠ 0: proximal outer iterations are needed
-  bool nonconvex = false;  ///< H has a clearly negative eigenvalue
-  bool valid = false;      ///< a factor of the current H exists
-  bool diagonal = false;   ///< H is diagonal: L = diag(lower), O(n) factor and solves
-  double sigma = 0.0;      ///< proximal weight used on deficient pivots
-  double shift = 0.0;      ///< uniform shift τ (0 unless H was indefinite)
+  Matrix lower{MatrixMap(nullptr, 0, 0)};
+  Vector e{VectorMap(nullptr, 0)};  ///< n, proximal diagonal
+  bool has_prox = false;            ///< e ≠ 0: proximal outer iterations are needed
+  bool nonconvex = false;           ///< H has a clearly negative eigenvalue
+  bool valid = false;               ///< a factor of the current H exists
+  bool diagonal = false;            ///< H is diagonal: L = diag(lower), O(n) factor and solves
+  double sigma = 0.0;               ///< proximal weight used on deficient pivots
+  double shift = 0.0;               ///< uniform shift τ (0 unless H was indefinite)
   /// `lower` holds an UPPER triangular F with F Fᵀ = H + E in its upper
   /// triangle (SetUpperFactor: a factor given from outside, the MPCs'
   /// stage-wise one), not L; Solve and InverseTranspose honour it (J = F⁻ᵀ is
@@ -136,20 +141,20 @@ struct KktCheck {
 /// The problem as stored. Written by QpSolver's Set*/Update*
 /// calls and Solve(g, l, u); read (never written) by both algorithms.
 struct ProblemData {
-  Matrix h{nullptr, 0, 0};      ///< n×n, H, both triangles (symmetrised from the lower)
-  Matrix at{nullptr, 0, 0};     ///< n×m, Aᵀ: column i = row i of A
-  Vector row_norm{nullptr, 0};  ///< m, ‖a_i‖₂
+  Matrix h{MatrixMap(nullptr, 0, 0)};      ///< n×n, H, both triangles (symmetrised from the lower)
+  Matrix at{MatrixMap(nullptr, 0, 0)};     ///< n×m, Aᵀ: column i = row i of A
+  Vector row_norm{VectorMap(nullptr, 0)};  ///< m, ‖a_i‖₂
   /// m each: ‖a_i(k..n−1)‖² for k = tail_from[i] (the stored tail that
   /// UpdateConstraintRowHead keeps; every full-row store sets k = n, sum 0).
-  Vector tail_sq{nullptr, 0};
+  Vector tail_sq{VectorMap(nullptr, 0)};
   std::span<int> tail_from;
-  Vector g{nullptr, 0};                 ///< n, gradient
-  Vector l{nullptr, 0}, u{nullptr, 0};  ///< m each, bounds, ±inf for no bound
+  Vector g{VectorMap(nullptr, 0)};                            ///< n, gradient
+  Vector l{VectorMap(nullptr, 0)}, u{VectorMap(nullptr, 0)};  ///< m each, bounds, ±inf for no bound
   /// m: the variable j of a simple-bound row (exactly one nonzero a_ij), else −1.
   /// Such rows are handled as bounds: a_iᵀx = a_ij·x_j, Jᵀa_i = a_ij·J(j,:)ᵀ (O(n)).
   std::span<int> bound_var;
-  Vector bound_coef{nullptr, 0};  ///< m, a_ij of a simple-bound row (0 otherwise)
-  int num_bound_rows = 0;         ///< rows with bound_var ≥ 0
+  Vector bound_coef{VectorMap(nullptr, 0)};  ///< m, a_ij of a simple-bound row (0 otherwise)
+  int num_bound_rows = 0;                    ///< rows with bound_var ≥ 0
   /// One past the last general row: rows [general_end, m) are all simple
   /// bounds (the trailing bound rows of a problem in the usual [A; I] form).
   int general_end = 0;
@@ -191,9 +196,9 @@ struct ProblemData {
 /// check overwrites the ones it names; after EvaluateKkt(x, y) they are the
 /// products at (x, y), which SolveInteriorPoint's summary reads (ax).
 struct KktProducts {
-  Vector hx{nullptr, 0};   ///< n, H·x (H·d in IsUnboundedDirection)
-  Vector ax{nullptr, 0};   ///< m, A·x (A·d in IsUnboundedDirection)
-  Vector aty{nullptr, 0};  ///< n, Aᵀ·y (Aᵀ·dy in IsInfeasibilityCertificate)
+  Vector hx{VectorMap(nullptr, 0)};   ///< n, H·x (H·d in IsUnboundedDirection)
+  Vector ax{VectorMap(nullptr, 0)};   ///< m, A·x (A·d in IsUnboundedDirection)
+  Vector aty{VectorMap(nullptr, 0)};  ///< n, Aᵀ·y (Aᵀ·dy in IsInfeasibilityCertificate)
 };
 
 /// The Goldfarb–Idnani working set W and its factors (active_set.cpp):
@@ -202,14 +207,14 @@ struct KktProducts {
 /// by QpSolver's WarmStart/ResetWarmStart, SetConstraintRow (jr_valid) and
 /// SetHessian (j_current).
 struct ActiveSetState {
-  Matrix j{nullptr, 0, 0};           ///< n×n, J = L⁻ᵀQ
-  Matrix r{nullptr, 0, 0};           ///< n×n, upper-triangular R (top-left q×q used)
-  std::span<int> w_row;              ///< n, active row of slot k < q
-  std::span<std::int8_t> w_side;     ///< n, +1 upper (u_i), −1 lower (l_i)
-  Vector w_u{nullptr, 0};            ///< n, GI multiplier u_k ≥ 0 of slot k (inequalities)
-  std::span<int> slot_of_row;        ///< m, slot of row i, or −1
-  std::span<std::int8_t> redundant;  ///< m, dependent equality skipped this run
-  int q = 0;                         ///< active-set size
+  Matrix j{MatrixMap(nullptr, 0, 0)};  ///< n×n, J = L⁻ᵀQ
+  Matrix r{MatrixMap(nullptr, 0, 0)};  ///< n×n, upper-triangular R (top-left q×q used)
+  std::span<int> w_row;                ///< n, active row of slot k < q
+  std::span<std::int8_t> w_side;       ///< n, +1 upper (u_i), −1 lower (l_i)
+  Vector w_u{VectorMap(nullptr, 0)};   ///< n, GI multiplier u_k ≥ 0 of slot k (inequalities)
+  std::span<int> slot_of_row;          ///< m, slot of row i, or −1
+  std::span<std::int8_t> redundant;    ///< m, dependent equality skipped this run
+  int q = 0;                           ///< active-set size
   bool j_current = false;  ///< J = L⁻ᵀQ (Q orthogonal) for the current factor: q = 0 may reuse it
   /// R matches W and A, and J matches the factor when q > 0 (q = 0 needs no J:
   /// it is formed when the first constraint enters, EnsureJ in active_set.cpp)
@@ -233,26 +238,28 @@ struct ActiveSetState {
 /// while ActiveSetState::jr_valid) and `ut` holds L_G D Lᵀ_G = M_WᵀM_W:
 /// ut(k, i) = L_G(i, k) for k < i, ut(k, k) = D_k. Sized only for that solver.
 struct DualState {
-  Matrix m{nullptr, 0, 0};      ///< n×n, columns m_k of the q slots
-  Matrix ut{nullptr, 0, 0};     ///< n×n, LDLᵀ of M_WᵀM_W (upper triangle, D on the diagonal)
-  Vector v{nullptr, 0};         ///< n, L⁻¹g_eff
-  Vector lam_star{nullptr, 0};  ///< n (leading q), λ* = argmin of the dual on W
-  Vector dir{nullptr, 0};       ///< n (leading q), step direction of λ on W
-  Vector m_new{nullptr, 0};     ///< n, L⁻¹n of the row being added
-  Vector z{nullptr, 0};         ///< n, new row of L_G (leading q) while adding
-  Vector u{nullptr, 0};         ///< n, v + M_W λ (then x = −L⁻ᵀu); see u_is_star
-  Vector r{nullptr, 0};  ///< n, m_new + M_W·dir, the part of m_new outside range(M_W); scratch
+  Matrix m{MatrixMap(nullptr, 0, 0)};  ///< n×n, columns m_k of the q slots
+  Matrix ut{
+      MatrixMap(nullptr, 0, 0)};  ///< n×n, LDLᵀ of M_WᵀM_W (upper triangle, D on the diagonal)
+  Vector v{VectorMap(nullptr, 0)};         ///< n, L⁻¹g_eff
+  Vector lam_star{VectorMap(nullptr, 0)};  ///< n (leading q), λ* = argmin of the dual on W
+  Vector dir{VectorMap(nullptr, 0)};       ///< n (leading q), step direction of λ on W
+  Vector m_new{VectorMap(nullptr, 0)};     ///< n, L⁻¹n of the row being added
+  Vector z{VectorMap(nullptr, 0)};         ///< n, new row of L_G (leading q) while adding
+  Vector u{VectorMap(nullptr, 0)};         ///< n, v + M_W λ (then x = −L⁻ᵀu); see u_is_star
+  Vector r{VectorMap(nullptr,
+                     0)};  ///< n, m_new + M_W·dir, the part of m_new outside range(M_W); scratch
   /// u = v + M_W λ* for the current W and lam_star: kept up to date through an
   /// addition (u += δλ_new·r) and a refinement step, cleared by any other change
   /// of W or λ*, so that Primal can skip its product M_W λ (dual_active_set.cpp).
   bool u_is_star = false;
-  int u_carried = 0;         ///< incremental updates of u since it was formed (kMaxCarriedU)
-  Vector norm2{nullptr, 0};  ///< n (leading q), ‖m_k‖² of the slots
-  int updates = 0;           ///< LDLᵀ updates since the factor was built from scratch
+  int u_carried = 0;  ///< incremental updates of u since it was formed (kMaxCarriedU)
+  Vector norm2{VectorMap(nullptr, 0)};  ///< n (leading q), ‖m_k‖² of the slots
+  int updates = 0;                      ///< LDLᵀ updates since the factor was built from scratch
   /// n×m, column i = L⁻¹a_i (the side applied at use) once formed: formed on
   /// the first use of row i after the factor or the row changed, read while
   /// column_stamp[i] == stamp (ColumnOf in dual_active_set.cpp).
-  Matrix columns{nullptr, 0, 0};
+  Matrix columns{MatrixMap(nullptr, 0, 0)};
   std::span<std::uint32_t> column_stamp;  ///< m, stamp at which column i was formed (0: never)
   std::uint32_t stamp = 1;                ///< current generation of the factor and A
   /// Every cached column is stale (the factor, or all of A, changed). O(1).
@@ -267,7 +274,7 @@ struct DualState {
   /// then v = Jᵀg and x = −J·u are matrix–vector products instead of
   /// triangular solves (a sequence with a fixed H; a factor used once, the
   /// cold and LTV cases, never pays the O(n³/3) inverse).
-  Matrix j{nullptr, 0, 0};
+  Matrix j{MatrixMap(nullptr, 0, 0)};
   bool j_formed = false;  ///< j is L⁻ᵀ of the current factor
   int factor_uses = 0;    ///< solves since the factor changed (saturates at 2)
   /// The factor changed: the cached columns and J are stale.
@@ -301,25 +308,28 @@ void PlaceDualState(Arena& arena, DualState& d, int n, int m) noexcept;
 /// Vectors of one active-set solve (active_set.cpp), each named for what it
 /// holds; the helpers take the ones they read or write as arguments.
 struct ActiveSetVectors {
-  Vector x{nullptr, 0};           ///< n, GI primal iterate
-  Vector jt_normal{nullptr, 0};   ///< n, Jᵀn of the side being added (rotated by Append)
-  Vector primal_dir{nullptr, 0};  ///< n, primal step direction z = J2 J2ᵀn
-  Vector dual_dir{nullptr, 0};  ///< n (leading q), r = R⁻¹J1ᵀn: multiplier change per unit step
-  Vector jt_g{nullptr, 0};      ///< n, Jᵀ·g_eff (ComputePrimalDual only)
-  Vector rt_b{nullptr, 0};    ///< n (leading q), R⁻ᵀb of the active bounds (ComputePrimalDual)
-  Vector g_eff{nullptr, 0};   ///< n, g − e∘centre: gradient of the proximal subproblem
-  Vector centre{nullptr, 0};  ///< n, proximal centre x_c of the outer iteration
-  Vector outer_step{nullptr, 0};  ///< n, x − x_c of the last outer iteration (recession test)
-  Vector ax{nullptr, 0};          ///< m, A·x at the GI iterate (SelectRow only)
+  Vector x{VectorMap(nullptr, 0)};          ///< n, GI primal iterate
+  Vector jt_normal{VectorMap(nullptr, 0)};  ///< n, Jᵀn of the side being added (rotated by Append)
+  Vector primal_dir{VectorMap(nullptr, 0)};  ///< n, primal step direction z = J2 J2ᵀn
+  Vector dual_dir{
+      VectorMap(nullptr, 0)};  ///< n (leading q), r = R⁻¹J1ᵀn: multiplier change per unit step
+  Vector jt_g{VectorMap(nullptr, 0)};  ///< n, Jᵀ·g_eff (ComputePrimalDual only)
+  Vector rt_b{
+      VectorMap(nullptr, 0)};  ///< n (leading q), R⁻ᵀb of the active bounds (ComputePrimalDual)
+  Vector g_eff{VectorMap(nullptr, 0)};  ///< n, g − e∘centre: gradient of the proximal subproblem
+  Vector centre{VectorMap(nullptr, 0)};  ///< n, proximal centre x_c of the outer iteration
+  Vector outer_step{
+      VectorMap(nullptr, 0)};        ///< n, x − x_c of the last outer iteration (recession test)
+  Vector ax{VectorMap(nullptr, 0)};  ///< m, A·x at the GI iterate (SelectRow only)
 };
 
 /// One primal-dual point of the interior-point method, or a Newton direction,
 /// or a right-hand side / residual of the Newton system (interior_point.cpp).
 struct IpmVectors {
-  Vector x{nullptr, 0};   ///< n (x, Δx, or p1 of the stationarity row)
-  Vector ye{nullptr, 0};  ///< m (ye, Δye, or p2 of the equality rows)
-  Vector sl{nullptr, 0}, su{nullptr, 0}, zl{nullptr, 0},
-      zu{nullptr, 0};  ///< m each (s, z, Δs, Δz, or p3..p6)
+  Vector x{VectorMap(nullptr, 0)};   ///< n (x, Δx, or p1 of the stationarity row)
+  Vector ye{VectorMap(nullptr, 0)};  ///< m (ye, Δye, or p2 of the equality rows)
+  Vector sl{VectorMap(nullptr, 0)}, su{VectorMap(nullptr, 0)}, zl{VectorMap(nullptr, 0)},
+      zu{VectorMap(nullptr, 0)};  ///< m each (s, z, Δs, Δz, or p3..p6)
   void Place(Arena& arena, int n_in, int m_in) noexcept;
   void SetZero() noexcept {
     x.setZero();
@@ -343,22 +353,24 @@ struct IpmRows {
 /// Scratch of the Newton solves (SolveNewton, NewtonResidual): no value is
 /// read by a later call.
 struct NewtonScratch {
-  Vector w{nullptr, 0};        ///< m, slack-eliminated multiplier term / composite Δy
-  Vector ad{nullptr, 0};       ///< m, A·Δx
-  Vector reduced{nullptr, 0};  ///< n+m (leading n+me), right-hand side, then solution, of the LDLᵀ
+  Vector w{VectorMap(nullptr, 0)};   ///< m, slack-eliminated multiplier term / composite Δy
+  Vector ad{VectorMap(nullptr, 0)};  ///< m, A·Δx
+  Vector reduced{
+      VectorMap(nullptr, 0)};  ///< n+m (leading n+me), right-hand side, then solution, of the LDLᵀ
   std::span<int> nonzero;      ///< n, indices of a row's nonzeros (Assemble)
 };
 
 /// Storage of the interior-point method (sized only when it is selected).
 struct IpmState {
-  Matrix kkt{nullptr, 0, 0};  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
-  IpmVectors point;           ///< the iterate (x, ye, s, z)
-  IpmVectors dir;             ///< the Newton direction of the iteration
-  IpmVectors corr;            ///< a refinement correction of dir
-  IpmVectors rhs;             ///< the Newton right-hand side
-  IpmVectors res;             ///< the residual of dir in the Newton system
-  Vector y{nullptr, 0};       ///< m, composite multiplier y of the iterate (ye, or z_u − z_l)
-  Vector dy{nullptr, 0};      ///< m, composite Δy of the last step (Farkas candidate)
+  Matrix kkt{
+      MatrixMap(nullptr, 0, 0)};  ///< (n+m)×(n+m): reduced Newton matrix, LDLᵀ in place (lower)
+  IpmVectors point;               ///< the iterate (x, ye, s, z)
+  IpmVectors dir;                 ///< the Newton direction of the iteration
+  IpmVectors corr;                ///< a refinement correction of dir
+  IpmVectors rhs;                 ///< the Newton right-hand side
+  IpmVectors res;                 ///< the residual of dir in the Newton system
+  Vector y{VectorMap(nullptr, 0)};  ///< m, composite multiplier y of the iterate (ye, or z_u − z_l)
+  Vector dy{VectorMap(nullptr, 0)};  ///< m, composite Δy of the last step (Farkas candidate)
   IpmRows rows;
   NewtonScratch scratch;
 };
@@ -392,10 +404,11 @@ struct QpSolver::Workspace {
   internal::IpmState ipm;         ///< (sized for the interior point only)
 
   // ---- solution and warm start: written by the algorithms, read by QpSolver
-  internal::Vector x{nullptr, 0}, y{nullptr, 0};  ///< n, m
-  std::span<std::int8_t> active;                  ///< m, −1 / 0 / +1 per row
-  bool have_solution = false;                     ///< x, y, W come from a previous solve
-  bool warm_pending = false;                      ///< WarmStart() was called since
+  internal::Vector x{internal::VectorMap(nullptr, 0)},
+      y{internal::VectorMap(nullptr, 0)};  ///< n, m
+  std::span<std::int8_t> active;           ///< m, −1 / 0 / +1 per row
+  bool have_solution = false;              ///< x, y, W come from a previous solve
+  bool warm_pending = false;               ///< WarmStart() was called since
 
  private:
   Workspace(int n_in, int m_in, const QpSettings& s) noexcept;  ///< every view empty
