@@ -32,9 +32,13 @@ using Matrix = Eigen::Ref<Eigen::MatrixXd, Eigen::AlignedMax>;
 using VectorMap = Eigen::Map<Eigen::VectorXd, Eigen::AlignedMax>;  ///< what a Vector is bound to
 using MatrixMap = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;  ///< what a Matrix is bound to
 
-/// Alignment of every piece of the arena (a cache line; ≥ Eigen's AlignedMax).
-inline constexpr std::size_t kArenaAlign = 64;
-static_assert(kArenaAlign % EIGEN_MAX_ALIGN_BYTES == 0);
+/// Alignment of every piece of the arena: Eigen's AlignedMax, which a heap
+/// Eigen::VectorXd has (16 bytes with SSE2 or NEON), at least max_align_t's.
+/// A cache line (64) cost the paper's 10/1 controllers 5 kB (+25 %) of
+/// padding over their many short vectors, and no time.
+inline constexpr std::size_t kArenaAlign =
+    std::max<std::size_t>(EIGEN_MAX_ALIGN_BYTES, alignof(std::max_align_t));
+static_assert(kArenaAlign % 16 == 0);
 
 /// Places views in one block of storage, in two passes of the same code: with
 /// no block (base null) it only counts the bytes the views need (Bytes());
