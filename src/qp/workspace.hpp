@@ -34,8 +34,8 @@ using MatrixMap = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;  ///< what a M
 
 /// Alignment of every piece of the arena: Eigen's AlignedMax, which a heap
 /// Eigen::VectorXd has (16 bytes with SSE2 or NEON), at least max_align_t's.
-/// A cache line (64) cost the paper's 10/1 controllers 5 kB (+25 %) of
-/// padding over their many short vectors, and no time.
+/// A cache line (64) padded the many short vectors of the paper's 10/1
+/// controllers by ~1.2 kB and bought no time.
 inline constexpr std::size_t kArenaAlign =
     std::max<std::size_t>(EIGEN_MAX_ALIGN_BYTES, alignof(std::max_align_t));
 static_assert(kArenaAlign % 16 == 0);
