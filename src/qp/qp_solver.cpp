@@ -183,8 +183,7 @@ void QpSolver::Workspace::Place(internal::Arena& arena) noexcept {
 }
 
 std::size_t QpSolver::Workspace::ArenaOffset() noexcept {
-  return (sizeof(Workspace) + internal::kArenaAlign - 1) / internal::kArenaAlign *
-         internal::kArenaAlign;
+  return internal::ArenaRound(sizeof(Workspace));
 }
 
 std::size_t QpSolver::Workspace::BlockBytes(int n, int m, const QpSettings& s) noexcept {
@@ -194,10 +193,10 @@ std::size_t QpSolver::Workspace::BlockBytes(int n, int m, const QpSettings& s) n
   return ArenaOffset() + count.Bytes();
 }
 
-QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, bool owned, int n, int m,
-                                                 const QpSettings& s) noexcept {
+QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, std::size_t owned_units, int n,
+                                                 int m, const QpSettings& s) noexcept {
   auto* ws = new (block) Workspace(n, m, s);
-  ws->owned = owned;
+  ws->owned_units = owned_units;
   internal::Arena arena(block + ArenaOffset());
   ws->Place(arena);
   ws->factor.Factorize(ws->problem.h, s);  // H = 0: the O(n) diagonal path
@@ -205,9 +204,12 @@ QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, bool owned, i
 }
 
 void QpSolver::Workspace::operator delete(Workspace* ws, std::destroying_delete_t) noexcept {
-  const bool owned = ws->owned;
+  const std::size_t units = ws->owned_units;
   ws->~Workspace();
-  if (owned) ::operator delete (static_cast<void*>(ws), std::align_val_t{internal::kArenaAlign});
+  if (units > 0) {
+    std::allocator<internal::ArenaUnit>().deallocate(reinterpret_cast<internal::ArenaUnit*>(ws),
+                                                     units);
+  }
 }
 
 void internal::ProblemData::ClassifyRow(int i) noexcept {
@@ -270,9 +272,10 @@ std::size_t QpSolver::MemoryBytes(int n, int m, const QpSettings& settings) {
 
 QpSolver::QpSolver(int n, int m, const QpSettings& settings) {
   CheckSetup(n, m, settings);
-  const std::size_t bytes = Workspace::BlockBytes(n, m, settings);
-  void* const block = ::operator new (bytes, std::align_val_t{internal::kArenaAlign});
-  ws_.reset(Workspace::Create(static_cast<std::byte*>(block), true, n, m, settings));
+  // BlockBytes is a whole number of ArenaUnits (every piece is rounded up).
+  const std::size_t units = Workspace::BlockBytes(n, m, settings) / internal::kArenaAlign;
+  internal::ArenaUnit* const block = std::allocator<internal::ArenaUnit>().allocate(units);
+  ws_.reset(Workspace::Create(reinterpret_cast<std::byte*>(block), units, n, m, settings));
 }
 
 QpSolver::QpSolver(int n, int m, const QpSettings& settings, std::span<std::byte> memory) {
@@ -285,7 +288,7 @@ QpSolver::QpSolver(int n, int m, const QpSettings& settings, std::span<std::byte
   void* block = memory.data();
   std::size_t space = memory.size();
   std::align(internal::kArenaAlign, need - (internal::kArenaAlign - 1), block, space);
-  ws_.reset(Workspace::Create(static_cast<std::byte*>(block), false, n, m, settings));
+  ws_.reset(Workspace::Create(static_cast<std::byte*>(block), 0, n, m, settings));
 }
 
 QpSolver::~QpSolver() = default;

@@ -39,6 +39,15 @@ using MatrixMap = Eigen::Map<Eigen::MatrixXd, Eigen::AlignedMax>;  ///< what a M
 inline constexpr std::size_t kArenaAlign =
     std::max<std::size_t>(EIGEN_MAX_ALIGN_BYTES, alignof(std::max_align_t));
 static_assert(kArenaAlign % 16 == 0);
+/// bytes rounded up to a multiple of kArenaAlign.
+constexpr std::size_t ArenaRound(std::size_t bytes) noexcept {
+  return (bytes + kArenaAlign - 1) / kArenaAlign * kArenaAlign;
+}
+/// The unit of a block the solver allocates itself (std::allocator<ArenaUnit>
+/// gives kArenaAlign-aligned storage).
+struct alignas(kArenaAlign) ArenaUnit {
+  std::byte bytes[kArenaAlign];
+};
 
 /// Places views in one block of storage, in two passes of the same code: with
 /// no block (base null) it only counts the bytes the views need (Bytes());
@@ -80,7 +89,7 @@ class Arena {
     static_assert(alignof(T) <= kArenaAlign);
     const std::size_t start = used_;
     const std::size_t bytes = static_cast<std::size_t>(count) * sizeof(T);
-    used_ += (bytes + kArenaAlign - 1) / kArenaAlign * kArenaAlign;
+    used_ += ArenaRound(bytes);
     return base_ == nullptr || count == 0 ? nullptr : reinterpret_cast<T*>(base_ + start);
   }
   std::byte* base_;
@@ -389,9 +398,10 @@ struct QpSolver::Workspace {
   /// object, rounded up to kArenaAlign, then the arena.
   [[nodiscard]] static std::size_t BlockBytes(int n, int m, const QpSettings& s) noexcept;
   /// Constructs the workspace of a new solver (H = 0, A = 0, no bounds) at
-  /// the start of block (BlockBytes, kArenaAlign-aligned). owned: `delete`
-  /// frees the block (it came from ::operator new with kArenaAlign).
-  [[nodiscard]] static Workspace* Create(std::byte* block, bool owned, int n, int m,
+  /// the start of block (BlockBytes, kArenaAlign-aligned). owned_units > 0:
+  /// the block is that many ArenaUnits from std::allocator, which `delete`
+  /// frees; 0: the caller's memory, never freed.
+  [[nodiscard]] static Workspace* Create(std::byte* block, std::size_t owned_units, int n, int m,
                                          const QpSettings& s) noexcept;
   /// Destroys the workspace, and frees its block when it is owned.
   static void operator delete(Workspace* ws, std::destroying_delete_t) noexcept;
@@ -419,7 +429,7 @@ struct QpSolver::Workspace {
   /// Places every view in the arena with its initial value (both passes).
   void Place(internal::Arena& arena) noexcept;
   [[nodiscard]] static std::size_t ArenaOffset() noexcept;
-  bool owned = false;  ///< the block was allocated by the solver
+  std::size_t owned_units = 0;  ///< ArenaUnits the solver allocated (0: the caller's memory)
 };
 
 namespace internal {
