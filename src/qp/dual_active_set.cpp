@@ -52,6 +52,9 @@ constexpr double kSkipCorrection = 1e-4;
 // The column cache (DualState::columns) holds n·m doubles; above this many
 // (8 MB) it is not kept and every column is formed when it is used.
 constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
+// The proximal weight e_j of a variable without curvature is at least this
+// times |g_j| (RaiseProxWeights).
+constexpr double kProxPerGradient = 1e-11;
 
 // Up to this n the solves with a lower L are LowerSolve and
 // LowerTransposedSolve (measured faster than Eigen's for n = 15–150); above
@@ -641,9 +644,35 @@ void PlaceDualState(Arena& arena, DualState& d, int n, int m) noexcept {
   d.updates = 0;
 }
 
+// A variable j without curvature (column j of H zero: L's row and column j
+// are √e_j alone, e_j the proximal weight) has x_j = c_j − (g_j + (Nλ)_j)/e_j,
+// and the multipliers that balance a large g_j (an L1 slack's penalty ρ)
+// leave ε·|g_j|/e_j of round-off in x_j: at the default σ the MPCs' slacks
+// (ρ = 1e6, e_j = 1e-6·max H_ii ≈ 3e-8) lost x_j to 4e-3, and the LTV QP at
+// H_p = H_c = 50 ran out of outer iterations (docs/qp.md §3.1). So e_j ≥
+// kProxPerGradient·|g_j|: the round-off is then ~1e-5 of x_j's unit, and the
+// proximal iterations stay exact (e only scales their step, e_j·|Δx_j| against
+// |g_j|). Raised only (a new factor starts from σ again); true when a weight
+// changed: the cached columns, J and the working set's LDLᵀ are then stale.
+bool RaiseProxWeights(HessianFactor& f, const ProblemData& p) noexcept {
+  bool raised = false;
+  for (int j = 0; j < p.n(); ++j) {
+    const double need = kProxPerGradient * std::abs(p.g(j));
+    if (f.e(j) == 0.0 || !(need > f.e(j)) || !p.h.col(j).isZero(0.0)) continue;
+    f.e(j) = need;
+    f.lower(j, j) = std::sqrt(need);  // L_jj² = H_jj + e_j, H_jj = 0
+    raised = true;
+  }
+  return raised;
+}
+
 bool PrepareDual(Ws& ws) noexcept {
   Wset& w = ws.active_set;
   DualState& d = ws.dual;
+  if (RaiseProxWeights(ws.factor, ws.problem)) {
+    d.ForgetFactor();
+    w.jr_valid = false;
+  }
   const bool rebuild = !w.jr_valid || d.updates > kRefreshUpdates;
   if (d.factor_uses < 2) ++d.factor_uses;
   if (!d.j_formed && d.factor_uses == 2 && d.j.size() > 0 && !ws.factor.diagonal) {

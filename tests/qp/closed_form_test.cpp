@@ -292,6 +292,80 @@ TEST_P(ClosedForm, L1SoftConstraintWithZeroHessianBlock) {
   EXPECT_NEAR(qp.y()(1), 1.25, 1e3 * XTol());
 }
 
+// One slack s shared by many rows, as the MPCs' soft-constraint families, with
+// a large penalty ρ against a small curvature h of the other variables (the
+// LTV MPC: h ≈ 0.03, ρ = 1e6 by default, up to 1e12). The multipliers of the
+// family then sum to ρ, and the dual method, which recovers s from them,
+// failed here before the proximal weight of s was tied to |ρ| (at ρ = 1e10
+// the first random family and the second pinned one ended in
+// kMaxIterations; docs/qp.md §3.1, "Variables without curvature").
+TEST_P(ClosedForm, SharedSlackWithLargePenalty) {
+  const double h = 0.03;
+  for (const double rho : {1e6, 1e10}) {
+    for (unsigned seed = 0; seed < 5; ++seed) {
+      std::mt19937 rng(seed);
+      std::normal_distribution<double> normal(0.0, 1.0);
+      // (a) Pinned: x_i − s ≤ b_i and x_i + s ≥ b_i + 2w force s ≥ w, reached
+      // at x_i = b_i + w whatever the coupled H: the solution in closed form.
+      const int k = 10, w_rows = 2 * k + 1;
+      const double w = 0.25;
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(k + 1, k + 1);
+      H.topLeftCorner(k, k) = h * RandomSpd(k, seed) / k;
+      Eigen::VectorXd g(k + 1), b(k);
+      for (int i = 0; i < k; ++i) g(i) = 10 * h * normal(rng);
+      g(k) = rho;
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(w_rows, k + 1);
+      Eigen::VectorXd lo(w_rows), hi(w_rows);
+      for (int i = 0; i < k; ++i) {
+        b(i) = normal(rng);
+        A(2 * i, i) = A(2 * i + 1, i) = 1.0;
+        A(2 * i, k) = -1.0;
+        A(2 * i + 1, k) = 1.0;
+        lo(2 * i) = -kInf;
+        hi(2 * i) = b(i);
+        lo(2 * i + 1) = b(i) + 2 * w;
+        hi(2 * i + 1) = kInf;
+      }
+      A(w_rows - 1, k) = 1.0;
+      lo(w_rows - 1) = 0.0;
+      hi(w_rows - 1) = kInf;
+      QpSolver pinned(k + 1, w_rows, settings());
+      ASSERT_EQ(Solve(pinned, H, g, A, lo, hi).status, QpStatus::kSolved) << rho << " " << seed;
+      EXPECT_NEAR(pinned.x()(k), w, 1e3 * XTol()) << rho << " " << seed;
+      for (int i = 0; i < k; ++i) EXPECT_NEAR(pinned.x()(i), b(i) + w, 1e3 * XTol()) << i;
+
+      // (b) A random family: 30 inputs, 60 two-sided soft rows of random
+      // normals a_i with a_iᵀx − s ≤ c_i + ½ and a_iᵀx + s ≥ c_i − ½; no
+      // closed form, so KKT at the stated tolerances (Solve) is the check.
+      const int n = 31, rows = 60, m = 2 * rows + 1;
+      Eigen::MatrixXd Hr = Eigen::MatrixXd::Zero(n, n);
+      Hr.topLeftCorner(n - 1, n - 1) = h * RandomSpd(n - 1, 100 + seed) / (n - 1);
+      Eigen::VectorXd gr(n);
+      for (int i = 0; i < n - 1; ++i) gr(i) = 10 * h * normal(rng);
+      gr(n - 1) = rho;
+      Eigen::MatrixXd Ar = Eigen::MatrixXd::Zero(m, n);
+      Eigen::VectorXd lr(m), ur(m);
+      for (int r = 0; r < rows; ++r) {
+        for (int j = 0; j < n - 1; ++j) Ar(2 * r, j) = Ar(2 * r + 1, j) = normal(rng);
+        Ar(2 * r, n - 1) = -1.0;
+        Ar(2 * r + 1, n - 1) = 1.0;
+        const double c = normal(rng);
+        lr(2 * r) = -kInf;
+        ur(2 * r) = c + 0.5;
+        lr(2 * r + 1) = c - 0.5;
+        ur(2 * r + 1) = kInf;
+      }
+      Ar(m - 1, n - 1) = 1.0;
+      lr(m - 1) = 0.0;
+      ur(m - 1) = kInf;
+      QpSolver random(n, m, settings());
+      const QpSummary s = Solve(random, Hr, gr, Ar, lr, ur);
+      ASSERT_EQ(s.status, QpStatus::kSolved) << rho << " " << seed;
+      EXPECT_GT(random.x()(n - 1), 0.0) << "the family is violated: the slack is active";
+    }
+  }
+}
+
 TEST_P(ClosedForm, IndefiniteHessianIsNonConvex) {
   const Eigen::MatrixXd H = Vec({1.0, -1.0}).asDiagonal();
   Eigen::MatrixXd A(2, 2);

@@ -190,6 +190,30 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   EXPECT_TRUE(measured.Run("fmpc_paper_held").metrics.completed);
 }
 
+// The dual active-set method is a drop-in for the default on the long
+// horizons too: on the double lane change at H_p = H_c = 30 its LTV QPs,
+// whose soft-constraint slacks carry ρ = 1e6 against curvatures ~0.03, all
+// solve (before the proximal weight of a slack followed ρ, 44 of ltv's and
+// 18 of ltv_paper's ended in kMaxIterations), and both QP methods solve the
+// same QPs to the same tolerances, so the closed loops agree.
+TEST(ClosedLoop, DualActiveSetSolvesTheLongHorizonLtvQps) {
+  const std::vector<std::string> horizon = {"controller.horizon.prediction_steps=30",
+                                            "controller.horizon.control_steps=30"};
+  std::vector<std::string> dual = horizon;
+  dual.push_back("controller.qp.solver=dual_active_set");
+  const ScenarioRunner gi(io::LoadScenario("double_lane_change", horizon));
+  const ScenarioRunner da(io::LoadScenario("double_lane_change", dual));
+  for (const char* kind : {"ltv", "ltv_paper"}) {
+    const Metrics a = gi.Run(kind).metrics, b = da.Run(kind).metrics;
+    ASSERT_TRUE(b.completed) << kind << " " << TerminationName(b);
+    EXPECT_EQ(a.qp_failures, 0) << kind;
+    EXPECT_EQ(b.qp_failures, 0) << kind;
+    EXPECT_EQ(b.fallbacks, 0) << kind;
+    EXPECT_NEAR(b.closed_loop_cost, a.closed_loop_cost, 1e-6 * a.closed_loop_cost) << kind;
+    EXPECT_NEAR(b.max_lateral_error_m, a.max_lateral_error_m, 1e-6) << kind;
+  }
+}
+
 // On the model-exact plant the FMPC with continuous flat feedforward tracks
 // the speed exactly (ṽ is an integrator driven by ν_v, and ν_v = 0 at ṽ = 0):
 // the runner's kinodynamic path, stage-wise force law and logging.
