@@ -125,7 +125,8 @@ def draw(seed, index, max_duration):
         sets["controller.horizon.prediction_steps"] = prediction
         sets["controller.horizon.control_steps"] = rng.randint(1, min(prediction, 5))
         sets["controller.horizon.sample_time"] = rng.choice([0.01, 0.02, 0.025, 0.05, 0.1])
-        sets["controller.qp.solver"] = rng.choice(["active_set", "active_set", "interior_point"])
+        sets["controller.qp.solver"] = rng.choice(
+            ["active_set", "active_set", "interior_point", "dual_active_set"])
     return scenario, controller, sets
 
 

@@ -54,7 +54,7 @@ constexpr double kSkipCorrection = 1e-4;
 constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
 // The proximal weight e_j of a variable without curvature is at least this
 // times |g_j| (RaiseProxWeights).
-constexpr double kProxPerGradient = 1e-11;
+constexpr double kProxPerGradient = 1e-7;
 
 // Up to this n the solves with a lower L are LowerSolve and
 // LowerTransposedSolve (measured faster than Eigen's for n = 15–150); above
@@ -647,14 +647,20 @@ void PlaceDualState(Arena& arena, DualState& d, int n, int m) noexcept {
 // A variable j without curvature (column j of H zero: L's row and column j
 // are √e_j alone, e_j the proximal weight) has x_j = c_j − (g_j + (Nλ)_j)/e_j,
 // and the multipliers that balance a large g_j (an L1 slack's penalty ρ)
-// leave ε·|g_j|/e_j of round-off in x_j: at the default σ the MPCs' slacks
-// (ρ = 1e6, e_j = 1e-6·max H_ii ≈ 3e-8) lost x_j to 4e-3, and the LTV QP at
-// H_p = H_c = 50 ran out of outer iterations (docs/qp.md §3.1). So e_j ≥
-// kProxPerGradient·|g_j|: the round-off is then ~1e-5 of x_j's unit, and the
-// proximal iterations stay exact (e only scales their step, e_j·|Δx_j| against
-// |g_j|). Raised only (a new factor starts from σ again); true when a weight
-// changed: the cached columns, J and the working set's LDLᵀ are then stale.
+// leave ε·|g_j|/e_j of round-off in x_j; its column of M_W, 1/√e_j against
+// a/√h for the other variables, also skews the Gram matrix the additions and
+// the dependence tests work on. At the default σ the MPCs' slacks (ρ = 1e6,
+// e_j = 1e-6·max H_ii ≈ 3e-8) lost x_j to 4e-3, and QPs of the LTV MPC ran
+// out of outer or inner iterations (docs/qp.md §3.1, "Variables without
+// curvature"). So e_j ≥ kProxPerGradient·|g_j| (1e-7: measured between
+// 1e-11, too small for some of the campaign's QPs, and 1e-6, where LP-like
+// problems start to need more outer iterations): the round-off is then
+// ~1e-9 of x_j's unit, and the proximal iterations stay exact (e only scales
+// their step: e_j·|Δx_j| against |g_j|). Raised only (a new factor starts
+// from σ again); true when a weight changed: the cached columns, J and the
+// working set's LDLᵀ are then stale.
 bool RaiseProxWeights(HessianFactor& f, const ProblemData& p) noexcept {
+  if (!f.has_prox) return false;  // e = 0: H positive definite
   bool raised = false;
   for (int j = 0; j < p.n(); ++j) {
     const double need = kProxPerGradient * std::abs(p.g(j));

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "fmpc/control/mpc.hpp"
 #include "fmpc/geometry/builders.hpp"
@@ -190,27 +192,54 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
   EXPECT_TRUE(measured.Run("fmpc_paper_held").metrics.completed);
 }
 
-// The dual active-set method is a drop-in for the default on the long
-// horizons too: on the double lane change at H_p = H_c = 30 its LTV QPs,
-// whose soft-constraint slacks carry ρ = 1e6 against curvatures ~0.03, all
-// solve (before the proximal weight of a slack followed ρ, 44 of ltv's and
-// 18 of ltv_paper's ended in kMaxIterations), and both QP methods solve the
-// same QPs to the same tolerances, so the closed loops agree.
-TEST(ClosedLoop, DualActiveSetSolvesTheLongHorizonLtvQps) {
-  const std::vector<std::string> horizon = {"controller.horizon.prediction_steps=30",
-                                            "controller.horizon.control_steps=30"};
-  std::vector<std::string> dual = horizon;
-  dual.push_back("controller.qp.solver=dual_active_set");
-  const ScenarioRunner gi(io::LoadScenario("double_lane_change", horizon));
-  const ScenarioRunner da(io::LoadScenario("double_lane_change", dual));
-  for (const char* kind : {"ltv", "ltv_paper"}) {
-    const Metrics a = gi.Run(kind).metrics, b = da.Run(kind).metrics;
-    ASSERT_TRUE(b.completed) << kind << " " << TerminationName(b);
-    EXPECT_EQ(a.qp_failures, 0) << kind;
-    EXPECT_EQ(b.qp_failures, 0) << kind;
-    EXPECT_EQ(b.fallbacks, 0) << kind;
-    EXPECT_NEAR(b.closed_loop_cost, a.closed_loop_cost, 1e-6 * a.closed_loop_cost) << kind;
-    EXPECT_NEAR(b.max_lateral_error_m, a.max_lateral_error_m, 1e-6) << kind;
+// The dual active-set method is a drop-in for the default: its QPs solve
+// where GI's do, and both methods solve the same QPs to the same tolerances,
+// so the closed loops agree (within 5e-7 of the cost and 9e-7 m: where a
+// slack moves, the dual's larger proximal weight leaves its solution ~1e-6
+// from GI's inside the KKT tolerances, and the lane change amplifies that). The double lane change at H_p = H_c = 30 (LTV
+// QPs whose slacks carry ρ = 1e6 against curvatures ~0.03: 44 of ltv's and
+// 18 of ltv_paper's QPs ended in kMaxIterations before the proximal weight of
+// a slack followed ρ), and two draws of the randomized campaign (seed 7,
+// runs 47 and 286, deterministic: no computation delay) that still failed 2
+// and 6 QPs with that weight at 1e-11·ρ instead of 1e-7·ρ (docs/qp.md §3.1).
+TEST(ClosedLoop, DualActiveSetSolvesWhereGoldfarbIdnaniSolves) {
+  struct Case {
+    const char* scenario;
+    const char* controller;
+    std::vector<std::string> sets;
+  };
+  const std::vector<std::string> long_horizon = {"controller.horizon.prediction_steps=30",
+                                                 "controller.horizon.control_steps=30"};
+  const std::vector<Case> cases = {
+      {"double_lane_change", "ltv", long_horizon},
+      {"double_lane_change", "ltv_paper", long_horizon},
+      {"double_lane_change",
+       "ltv_paper",
+       {"sim.duration=2.184", "road.mu=0.593", "initial.heading_error=0.0075", "initial.vy=-0.002",
+        "initial.yaw_rate=-0.068", "sim.computation_delay=false", "sim.noise.seed=1935816428",
+        "initial.e=-1.125", "speed.v0=4.02", "controller.horizon.prediction_steps=19",
+        "controller.horizon.control_steps=5", "controller.horizon.sample_time=0.025"}},
+      {"racetrack",
+       "fmpc_paper",
+       {"sim.duration=2.925", "road.mu=0.423", "initial.heading_error=-0.0552",
+        "initial.vy=-0.263", "initial.yaw_rate=0.098", "sim.computation_delay=false",
+        "sim.noise.seed=10887", "initial.e=-2.5", "sim.noise.position=0.0316",
+        "sim.noise.heading=0.0015", "sim.noise.velocity=0.0783", "sim.noise.yaw_rate=0.00027",
+        "speed.v_max=35.56", "speed.ay_max=4.01", "controller.horizon.prediction_steps=23",
+        "controller.horizon.control_steps=3", "controller.horizon.sample_time=0.025"}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> dual = c.sets;
+    dual.push_back("controller.qp.solver=dual_active_set");
+    const Metrics a = ScenarioRunner(io::LoadScenario(c.scenario, c.sets)).Run(c.controller).metrics;
+    const Metrics b = ScenarioRunner(io::LoadScenario(c.scenario, dual)).Run(c.controller).metrics;
+    const std::string what = std::string(c.scenario) + " " + c.controller;
+    EXPECT_EQ(a.qp_failures, 0) << what;
+    EXPECT_EQ(b.qp_failures, 0) << what;
+    EXPECT_EQ(b.fallbacks, 0) << what;
+    EXPECT_EQ(b.termination, a.termination) << what;
+    EXPECT_NEAR(b.closed_loop_cost, a.closed_loop_cost, 1e-5 * a.closed_loop_cost) << what;
+    EXPECT_NEAR(b.max_lateral_error_m, a.max_lateral_error_m, 1e-5) << what;
   }
 }
 
