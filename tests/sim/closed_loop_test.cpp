@@ -196,8 +196,8 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
 // where GI's do, and both methods solve the same QPs to the same tolerances,
 // so the closed loops agree (within 5e-7 of the cost and 9e-7 m: where a
 // slack moves, the dual's larger proximal weight leaves its solution ~1e-6
-// from GI's inside the KKT tolerances, and the lane change amplifies that). The double lane change at H_p = H_c = 30 (LTV
-// QPs whose slacks carry ρ = 1e6 against curvatures ~0.03: 44 of ltv's and
+// from GI's inside the KKT tolerances, and the lane change amplifies that). The double lane change
+// at H_p = H_c = 30 (LTV QPs whose slacks carry ρ = 1e6 against curvatures ~0.03: 44 of ltv's and
 // 18 of ltv_paper's QPs ended in kMaxIterations before the proximal weight of
 // a slack followed ρ), and two draws of the randomized campaign (seed 7,
 // runs 47 and 286, deterministic: no computation delay) that still failed 2
@@ -221,17 +221,18 @@ TEST(ClosedLoop, DualActiveSetSolvesWhereGoldfarbIdnaniSolves) {
         "controller.horizon.control_steps=5", "controller.horizon.sample_time=0.025"}},
       {"racetrack",
        "fmpc_paper",
-       {"sim.duration=2.925", "road.mu=0.423", "initial.heading_error=-0.0552",
-        "initial.vy=-0.263", "initial.yaw_rate=0.098", "sim.computation_delay=false",
-        "sim.noise.seed=10887", "initial.e=-2.5", "sim.noise.position=0.0316",
-        "sim.noise.heading=0.0015", "sim.noise.velocity=0.0783", "sim.noise.yaw_rate=0.00027",
-        "speed.v_max=35.56", "speed.ay_max=4.01", "controller.horizon.prediction_steps=23",
+       {"sim.duration=2.925", "road.mu=0.423", "initial.heading_error=-0.0552", "initial.vy=-0.263",
+        "initial.yaw_rate=0.098", "sim.computation_delay=false", "sim.noise.seed=10887",
+        "initial.e=-2.5", "sim.noise.position=0.0316", "sim.noise.heading=0.0015",
+        "sim.noise.velocity=0.0783", "sim.noise.yaw_rate=0.00027", "speed.v_max=35.56",
+        "speed.ay_max=4.01", "controller.horizon.prediction_steps=23",
         "controller.horizon.control_steps=3", "controller.horizon.sample_time=0.025"}},
   };
   for (const Case& c : cases) {
     std::vector<std::string> dual = c.sets;
     dual.push_back("controller.qp.solver=dual_active_set");
-    const Metrics a = ScenarioRunner(io::LoadScenario(c.scenario, c.sets)).Run(c.controller).metrics;
+    const Metrics a =
+        ScenarioRunner(io::LoadScenario(c.scenario, c.sets)).Run(c.controller).metrics;
     const Metrics b = ScenarioRunner(io::LoadScenario(c.scenario, dual)).Run(c.controller).metrics;
     const std::string what = std::string(c.scenario) + " " + c.controller;
     EXPECT_EQ(a.qp_failures, 0) << what;
