@@ -664,7 +664,11 @@ bool RaiseProxWeights(HessianFactor& f, const ProblemData& p) noexcept {
   bool raised = false;
   for (int j = 0; j < p.n(); ++j) {
     const double need = kProxPerGradient * std::abs(p.g(j));
-    if (f.e(j) == 0.0 || !(need > f.e(j)) || !p.h.col(j).isZero(0.0)) continue;
+    // the row too: L's row j comes from H's lower triangle (UpdateHessianFactored
+    // stores H as given, symmetric by precondition only)
+    if (f.e(j) == 0.0 || !(need > f.e(j)) || !p.h.col(j).isZero(0.0) || !p.h.row(j).isZero(0.0)) {
+      continue;
+    }
     f.e(j) = need;
     f.lower(j, j) = std::sqrt(need);  // L_jj² = H_jj + e_j, H_jj = 0
     raised = true;

@@ -190,6 +190,43 @@ TEST_P(CachedColumns, ARowChangedWhileInactiveEntersWithItsNewColumn) {
   ExpectFreshSolverAgrees(qp, p, fresh_x);
 }
 
+// A gradient that raises the proximal weight of a variable without curvature
+// (the dual method's RaiseProxWeights, docs/qp.md §3.1) changes that pivot of
+// the factor under a working set whose columns and J were formed with the old
+// one: they must all be formed again. min ½‖z − c‖² + ρs with
+// z_i − s ≤ b_i, s ≥ 0 (H = diag(1, 1, 1, 1, 0)): rows 0 and 1 are active with
+// multipliers c_i − b_i (0.5, 0.2), and s = 0 for every ρ ≥ 0.7, so
+// z = (0.5, 1.8, 3, 4), s = 0 in closed form. ρ = 1 leaves s's weight at σ;
+// ρ = 1e6 raises it (to 0.1), with the rows' columns cached and J formed by
+// the solves before; back at ρ = 1 it stays raised (only upwards).
+TEST_P(CachedColumns, AGradientThatRaisesAProximalWeightMatchesTheClosedForm) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(5, 5);
+  H.diagonal() << 1, 1, 1, 1, 0;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(5, 5);
+  for (int i = 0; i < 4; ++i) {
+    A(i, i) = 1.0;
+    A(i, 4) = -1.0;
+  }
+  A(4, 4) = 1.0;
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd l(5), u(5), g(5), z(5);
+  l << -inf, -inf, -inf, -inf, 0.0;
+  u << 0.5, 1.8, 5.0, 5.0, inf;
+  z << 0.5, 1.8, 3.0, 4.0, 0.0;
+  QpSolver qp(5, 5, SettingsFor(GetParam()));
+  qp.SetHessian(H);
+  qp.SetConstraints(A);
+  for (const double rho : {1.0, 1.0, 1.0, 1e6, 1e6, 1.0}) {
+    SCOPED_TRACE(rho);
+    g << -1.0, -2.0, -3.0, -4.0, rho;
+    ASSERT_EQ(qp.Solve(g, l, u).status, QpStatus::kSolved);
+    EXPECT_LE((qp.x() - z).lpNorm<Eigen::Infinity>(), 1e-12);
+    EXPECT_NEAR(qp.y()(0), 0.5, 1e-12);
+    EXPECT_NEAR(qp.y()(1), 0.2, 1e-12);
+    EXPECT_TRUE(CheckKkt(H, g, A, l, u, qp.x(), qp.y(), qp.settings()).Ok());
+  }
+}
+
 // Above 2^20 cached entries (n·m) the dual method keeps no column cache and
 // forms each column when it is used: n = 20, m = 60000 (a warm and a shifted
 // row set) must give GI's solution and meet the KKT conditions.

@@ -194,9 +194,10 @@ TEST(ClosedLoop, HeldForcesLeaveTheCorridorInTheDoubleLaneChange) {
 
 // The dual active-set method is a drop-in for the default: its QPs solve
 // where GI's do, and both methods solve the same QPs to the same tolerances,
-// so the closed loops agree (within 5e-7 of the cost and 9e-7 m: where a
-// slack moves, the dual's larger proximal weight leaves its solution ~1e-6
-// from GI's inside the KKT tolerances, and the lane change amplifies that). The double lane change
+// so the closed loops agree (measured: within 5e-7 of the cost and 9e-7 m;
+// asserted: 1e-5. Where a slack moves, the dual's larger proximal weight
+// leaves its solution ~1e-6 from GI's inside the KKT tolerances, and the lane
+// change amplifies that). The double lane change
 // at H_p = H_c = 30 (LTV QPs whose slacks carry ρ = 1e6 against curvatures ~0.03: 44 of ltv's and
 // 18 of ltv_paper's QPs ended in kMaxIterations before the proximal weight of
 // a slack followed ρ), and two draws of the randomized campaign (seed 7,
