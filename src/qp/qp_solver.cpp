@@ -203,7 +203,7 @@ QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, std::size_t o
   return ws;
 }
 
-void QpSolver::Workspace::operator delete(Workspace* ws, std::destroying_delete_t) noexcept {
+void QpSolver::WorkspaceDeleter::operator()(Workspace* ws) const noexcept {
   const std::size_t units = ws->owned_units;
   ws->~Workspace();
   if (units > 0) {

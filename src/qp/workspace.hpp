@@ -399,12 +399,10 @@ struct QpSolver::Workspace {
   [[nodiscard]] static std::size_t BlockBytes(int n, int m, const QpSettings& s) noexcept;
   /// Constructs the workspace of a new solver (H = 0, A = 0, no bounds) at
   /// the start of block (BlockBytes, kArenaAlign-aligned). owned_units > 0:
-  /// the block is that many ArenaUnits from std::allocator, which `delete`
-  /// frees; 0: the caller's memory, never freed.
+  /// the block is that many ArenaUnits from std::allocator, which
+  /// QpSolver::WorkspaceDeleter frees; 0: the caller's memory, never freed.
   [[nodiscard]] static Workspace* Create(std::byte* block, std::size_t owned_units, int n, int m,
                                          const QpSettings& s) noexcept;
-  /// Destroys the workspace, and frees its block when it is owned.
-  static void operator delete(Workspace* ws, std::destroying_delete_t) noexcept;
 
   int n;
   int m;
@@ -425,6 +423,7 @@ struct QpSolver::Workspace {
   bool warm_pending = false;               ///< WarmStart() was called since
 
  private:
+  friend struct QpSolver::WorkspaceDeleter;                     // reads owned_units
   Workspace(int n_in, int m_in, const QpSettings& s) noexcept;  ///< every view empty
   /// Places every view in the arena with its initial value (both passes).
   void Place(internal::Arena& arena) noexcept;

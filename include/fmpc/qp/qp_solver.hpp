@@ -292,7 +292,11 @@ class QpSolver {
   struct Workspace;  // defined in src/qp (all storage, sized once)
 
  private:
-  std::unique_ptr<Workspace> ws_;
+  /// Destroys the workspace and frees its block when the solver owns it.
+  struct WorkspaceDeleter {
+    void operator()(Workspace* ws) const noexcept;
+  };
+  std::unique_ptr<Workspace, WorkspaceDeleter> ws_;
 };
 
 }  // namespace fmpc::qp
