@@ -296,8 +296,10 @@ void MpcController::Reset(const Measurement& m) noexcept {
 template <class X, class U>
 void Mpc<X, U>::Reset(const Measurement& m) noexcept {
   MpcController::Reset(m);
-  // The delivered input at the start: the one that keeps the reference.
-  data_.history.lag_state = NominalDecisionInput(model_.reference.At(data_.s_prev));
+  // The input applied and delivered before the start: the one that keeps the
+  // reference (what delay compensation and the estimator read before the
+  // first samples' own inputs fill the history).
+  data_.history = InputHistory::Held(NominalDecisionInput(model_.reference.At(data_.s_prev)));
 }
 
 template <class X, class U>
@@ -414,13 +416,15 @@ bool Mpc<X, U>::RealTimeIteration() const noexcept {
 
 template <class X, class U>
 bool Mpc<X, U>::StartSample(const Measurement& m, MpcData& data) const noexcept {
-  const bool repeat = RealTimeIteration() && data.have_sample && m.t == data.t_sample;
+  const bool repeat = RealTimeIteration() && data.have_sample && m.t == data.t_sample &&
+                      m.age == data.age_sample;
   if (repeat) {
     data.history = data.sample_start;
   } else {
     data.sample_start = data.history;
   }
   data.t_sample = m.t;
+  data.age_sample = m.age;
   data.have_sample = true;
   return repeat;
 }

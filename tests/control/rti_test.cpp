@@ -206,6 +206,45 @@ TEST(NmpcRti, IteratingAtAFixedStateConvergesToAStationaryPoint) {
   EXPECT_GT(cost.Gradient(u_ref, 1.0).norm(), 1e3 * grad.norm());
 }
 
+// Under a computation delay the second sample reads the first one's
+// measurement again, one sample older: a new sample, not a second iteration
+// at the first (the same time stamp and the same age). Its delay compensation
+// predicts that measurement over one sample with the first sample's input,
+// and before the first sample the history holds the input that keeps the
+// reference. (It was taken for a repeat: the history went back to its
+// uninitialised start, and the present state came out non-finite.)
+TEST(NmpcRti, AComputationDelaysSecondSampleIsANewSample) {
+  ControllerOptions o = RtiOptions(10);
+  o.delay_compensation = true;
+  const model::Reference ref = CurveReference();
+  LtvController c(o, ref, 1.0, {}, "nmpc_rti");
+  model::State x;
+  x << 0.5, 0.05, 0.8, 0.3, kSpeed * 0.02 + 0.05;
+  const Measurement m0{0.0, model::MeasurementFromState(x, ref.At(70.0))};
+  c.Reset(m0);
+  const Eigen::Vector3d held = model::ReferenceInput(ref.At(c.data().s_prev), ref.params());
+  ASSERT_GT(held.norm(), 1.0);  // on the arc: the reference's lateral force
+  for (std::size_t j = 0; j < c.data().history.applied.size(); ++j) {
+    EXPECT_EQ(c.data().history.applied[j], held) << j;
+    EXPECT_EQ(c.data().history.lag_applied[j], held) << j;
+  }
+  ASSERT_EQ(c.Step(m0).qp.status, qp::QpStatus::kSolved);
+  const Eigen::Vector3d u0 = c.data().z.head<3>();
+
+  Measurement m1 = m0;
+  m1.age = o.horizon.sample_time;
+  for (int k = 0; k < 2; ++k) {  // the new sample, then a second iteration at it
+    const StepResult& r = c.Step(m1);
+    ASSERT_EQ(r.qp.status, qp::QpStatus::kSolved) << k;
+    ASSERT_FALSE(r.fallback) << k;
+    EXPECT_EQ(c.data().history.applied[1], u0) << k;  // the first sample's input stays
+    const model::State present =
+        c.Rollout(r.location.states.x, AppliedInput{.command = u0}, r.location.ref, m1.body.vx);
+    const double error = (c.data().xbar.col(0) - present).cwiseAbs().maxCoeff();
+    EXPECT_LT(error, 1e-12 * (1.0 + present.cwiseAbs().maxCoeff())) << k;
+  }
+}
+
 // The full nmpc_rti (offset-free, force limits and rates, the factory's
 // options) steps without heap use, both on new samples and when iterated.
 TEST(NmpcRti, StepUsesNoHeap) {

@@ -150,14 +150,32 @@ struct MpcModel {
   bool stage_wise = false;  ///< H factorised stage-wise (options.StageWiseHessian())
 };
 
+/// An array of kMaxDelaySteps + 1 copies of v.
+[[nodiscard]] inline std::array<Eigen::Vector3d, kMaxDelaySteps + 1> Filled(
+    const Eigen::Vector3d& v) noexcept {
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> a;
+  a.fill(v);
+  return a;
+}
+
 /// What a sample changes in the input history, saved at the first iteration
 /// of a sample so that a further iteration at the same time stamp (the
 /// real-time iteration iterated at a fixed state) starts from the same history.
 struct InputHistory {
+  /// A history in which `held` was applied (and delivered) at every sample
+  /// before the first: Mpc::Reset's start, with the input that keeps the
+  /// reference. (Eigen's vectors are not zeroed by `{}`: every entry is set.)
+  static InputHistory Held(const Eigen::Vector3d& held) noexcept {
+    InputHistory h;
+    h.applied.fill(held);
+    h.lag_applied.fill(held);
+    h.lag_state = held;
+    return h;
+  }
   /// Decision inputs applied: [0] the last sample's, [j] j samples earlier,
-  /// and the lag state when each began.
-  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied{};
-  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> lag_applied{};
+  /// and the lag state when each began (zero until Mpc::Reset).
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> applied = Filled(Eigen::Vector3d::Zero());
+  std::array<Eigen::Vector3d, kMaxDelaySteps + 1> lag_applied = Filled(Eigen::Vector3d::Zero());
   Eigen::Vector3d lag_state = Eigen::Vector3d::Zero();  ///< delivered input now (lag model)
   model::Input force_prev = model::Input::Zero();       ///< net force of the last sample
   bool have_force_prev = false;
@@ -191,8 +209,9 @@ struct MpcData {
   Eigen::Vector3d d_hat = Eigen::Vector3d::Zero();  ///< estimated input disturbance
   InputHistory history;  ///< the inputs applied, the lag state, the last force
   // The real-time iteration's repeated iterations at one sample.
-  double t_sample = 0.0;               ///< time stamp of the last sample [s]
-  bool have_sample = false;            ///< t_sample is set
+  double t_sample = 0.0;               ///< measurement time stamp of the last sample [s]
+  double age_sample = 0.0;             ///< its measurement's age [s]
+  bool have_sample = false;            ///< t_sample and age_sample are set
   InputHistory sample_start;           ///< the history before the last sample's first iteration
   Vector5d y_prev = Vector5d::Zero();  ///< previous sample's measured prediction state
   model::ReferencePoint ref_prev;      ///< its reference point
@@ -318,8 +337,9 @@ class Mpc : public MpcController {
   /// Linearises along the nonlinear roll-out (LtvLinearisation::kRealTimeIteration).
   [[nodiscard]] bool RealTimeIteration() const noexcept;
   /// Whether this Step repeats the last sample (the real-time iteration only:
-  /// the same time stamp); if so, restores the input history of its start,
-  /// else saves it.
+  /// the same measurement, time stamp and age: a computation delay's second
+  /// sample reads the first one's measurement one sample older, a new
+  /// sample); if so, restores the input history of its start, else saves it.
   bool StartSample(const Measurement& m, MpcData& data) const noexcept;
   /// Records u0 and its force as applied (after StartSample, so that a
   /// repeated sample replaces its own entry).
