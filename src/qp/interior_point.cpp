@@ -304,8 +304,10 @@ struct Factoring {
 
 // Starting point (after Mehrotra 1992): x̂ minimises ½xᵀHx + gᵀx +
 // ½·prox·‖x‖² + ½ Σ (distance of each finite side to its bound)², subject to
-// the equalities; s, z are then shifted positive. A warm start replaces x̂.
-void StartingPoint(Ws& ws, const NewtonSystem& sys, const Factoring& fa, bool warm) {
+// the equalities; s, z are then shifted positive. Every solve starts here: a
+// previous solution as x̂ (with s, z reset) stalled in the MPCs' closed loops
+// (docs/qp.md §5).
+void StartingPoint(Ws& ws, const NewtonSystem& sys, const Factoring& fa) {
   const ProblemData& pd = ws.problem;
   IpmState& ipm = ws.ipm;
   const IpmRows& rows = ipm.rows;
@@ -318,20 +320,16 @@ void StartingPoint(Ws& ws, const NewtonSystem& sys, const Factoring& fa, bool wa
     pt.zu(i) = rows.has_u[i] ? 1.0 : 0.0;
   }
   pt.ye.setZero();
-  if (warm) {
-    pt.x = ws.x;
-  } else {
-    pt.x.setZero();
-    Assemble(pd, rows, pt, kInitialProx * fa.h_scale, fa.reg_p, fa.reg_d, ipm.kkt, scratch.nonzero);
-    FactorLdl(ipm.kkt, fa.dim, ws.n, fa.reg_p, fa.reg_d);
-    ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
-    for (int i = 0; i < m; ++i) {
-      ipm.rhs.zl(i) = rows.has_l[i] ? -1.0 : 0.0;  // ξ = −s∘z (target s∘z = 0)
-      ipm.rhs.zu(i) = rows.has_u[i] ? -1.0 : 0.0;
-    }
-    SolveNewton(sys, ipm.rhs, ipm.dir, scratch);
-    pt.x = ipm.dir.x;
+  pt.x.setZero();
+  Assemble(pd, rows, pt, kInitialProx * fa.h_scale, fa.reg_p, fa.reg_d, ipm.kkt, scratch.nonzero);
+  FactorLdl(ipm.kkt, fa.dim, ws.n, fa.reg_p, fa.reg_d);
+  ResidualRhs(pd, rows, pt, ipm.rhs, ipm.y, scratch.ad);
+  for (int i = 0; i < m; ++i) {
+    ipm.rhs.zl(i) = rows.has_l[i] ? -1.0 : 0.0;  // ξ = −s∘z (target s∘z = 0)
+    ipm.rhs.zu(i) = rows.has_u[i] ? -1.0 : 0.0;
   }
+  SolveNewton(sys, ipm.rhs, ipm.dir, scratch);
+  pt.x = ipm.dir.x;
   scratch.ad.noalias() = pd.at.transpose() * pt.x;
   double min_s = kInf;
   for (int i = 0; i < m; ++i) {
@@ -436,8 +434,7 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   const ProblemData& pd = ws.problem;
   IpmState& ipm = ws.ipm;
   const int violated_zero_row = ClassifyRows(ws);
-  const bool warm = ws.have_solution && (ws.settings.warm_start || ws.warm_pending);
-  ws.warm_pending = false;
+  ws.warm_pending = false;  // a warm start is not used (StartingPoint)
   // Direction buffers start clean: rows may have changed kind since the last
   // solve (bound added or removed, equality or not).
   for (Vectors* v : {&ipm.dir, &ipm.corr, &ipm.rhs, &ipm.res}) v->SetZero();
@@ -451,7 +448,7 @@ QpSummary SolveInteriorPoint(Ws& ws) noexcept {
   const double h_scale = std::max(1.0, pd.h.diagonal().cwiseAbs().maxCoeff());
   const Factoring fa{h_scale, kRegPrimal * h_scale, kRegDual, ws.n + ipm.rows.me};
   const NewtonSystem sys{pd, ipm.rows, ipm.point, ipm.kkt};
-  StartingPoint(ws, sys, fa, warm);
+  StartingPoint(ws, sys, fa);
   int iter = 0;
   const QpStatus status = Iterate(ws, sys, fa, iter);
   if (status == QpStatus::kPrimalInfeasible) {

@@ -245,6 +245,28 @@ TEST(ClosedLoop, DualActiveSetSolvesWhereGoldfarbIdnaniSolves) {
   }
 }
 
+// The interior point solves the MPCs' QPs from its cold starting point every
+// sample (docs/qp.md §5), to the same tolerances as GI, so the closed loops
+// agree (measured: within 1.3e-7 of the cost and 1e-9 m; asserted: 1e-6).
+// Started from the previous solution with reset slacks, as it was, it stalled
+// at its 200-step cap in 71 to 145 of these runs' QPs and fell back.
+TEST(ClosedLoop, InteriorPointSolvesThePaperRunAsGoldfarbIdnani) {
+  const ScenarioRunner gi(io::LoadScenario("paper"));
+  const ScenarioRunner ipm(io::LoadScenario("paper", {"controller.qp.solver=interior_point"}));
+  for (const char* controller : {"fmpc_paper", "ltv_paper", "fmpc", "ltv"}) {
+    const Metrics a = gi.Run(controller).metrics;
+    const Metrics b = ipm.Run(controller).metrics;
+    EXPECT_EQ(b.qp_failures, 0) << controller;
+    EXPECT_EQ(b.fallbacks, 0) << controller;
+    EXPECT_TRUE(b.completed) << controller;
+    EXPECT_NEAR(b.closed_loop_cost, a.closed_loop_cost, 1e-6 * a.closed_loop_cost) << controller;
+    EXPECT_NEAR(b.max_lateral_error_m, a.max_lateral_error_m, 1e-6) << controller;
+    std::printf("paper %s: interior point - GI: cost %.3g (relative), max |e| %.3g m\n",
+                controller, (b.closed_loop_cost - a.closed_loop_cost) / a.closed_loop_cost,
+                b.max_lateral_error_m - a.max_lateral_error_m);
+  }
+}
+
 // On the model-exact plant the FMPC with continuous flat feedforward tracks
 // the speed exactly (ṽ is an integrator driven by ν_v, and ν_v = 0 at ṽ = 0):
 // the runner's kinodynamic path, stage-wise force law and logging.

@@ -94,7 +94,9 @@ struct QpSettings {
   double nonconvex_tol = 1e-4;  ///< eigenvalue below −nonconvex_tol·max_i H_ii => non-convex [-]
   double symmetry_tol = 1e-10;  ///< accepted |H_ij − H_ji| relative to max |H| [-]
   double infeasibility_tol = 1e-9;  ///< relative tolerance of the infeasibility certificates [-]
-  bool warm_start = true;           ///< start each Solve from the previous active set / solution
+  /// Start each Solve from the previous active set and solution (the
+  /// active-set methods; the interior point always starts cold, docs/qp.md §5).
+  bool warm_start = true;
   /// Active set: also evaluate the full KKT residuals (H·x, A·x, Aᵀ·y: O(n² + nm))
   /// before reporting kSolved. Off: the termination test costs what the
   /// active-set changes cost (primal from the A·x the method computes anyway,
@@ -137,7 +139,8 @@ struct QpSettings {
              .doc = "relative tolerance of infeasibility certificates",
              .min = 1e-15,
              .max = 1});
-    v.Field("warm_start", self.warm_start, {.doc = "warm-start from the previous solve"});
+    v.Field("warm_start", self.warm_start,
+            {.doc = "active set: warm-start from the previous solve (interior point: cold)"});
     v.Field("full_kkt_check", self.full_kkt_check,
             {.doc = "active set: recompute all KKT residuals before reporting solved"});
   }
@@ -255,8 +258,9 @@ class QpSolver {
                   const Eigen::Ref<const Eigen::VectorXd>& l,
                   const Eigen::Ref<const Eigen::VectorXd>& u) noexcept;
 
-  /// Next Solve starts from this primal-dual guess: x (n) is the proximal centre /
-  /// IPM start, the active set is {i : y_i ≠ 0} (y_i > 0 upper, y_i < 0 lower).
+  /// Next Solve starts from this primal-dual guess: x (n) is the proximal centre,
+  /// the active set is {i : y_i ≠ 0} (y_i > 0 upper, y_i < 0 lower). The
+  /// interior point ignores it and every other warm start (docs/qp.md §5).
   /// Throws InputError on wrong sizes or non-finite values.
   void WarmStart(const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& y);
