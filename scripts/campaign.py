@@ -34,8 +34,10 @@ ASan+UBSan binary). Each run is checked:
   - no logged value is non-finite (in process: every float column of the
     log; from BIN: every CSV).
 
-Writes DIR/runs.csv (one row per run: what was drawn, how it ended, seconds)
-and DIR/table.md (counts of exit statuses and terminations by controller),
+Writes DIR/runs.csv (one row per run: what was drawn, how it ended, its
+unsolved QPs and fallbacks, seconds) and DIR/table.md (counts of exit
+statuses and terminations by controller, and of unsolved QPs by QP solver:
+reported, not failures; the controller falls back),
 prints the table and exits 1 if any run failed (the failing runs are listed
 with the `fmpc run` command line that repeats them).
 """
@@ -157,8 +159,14 @@ def check_metrics(metrics):
     return "", completed, termination
 
 
-def check_results(folder):
-    """(problem or "", completed, termination) of a results folder of `fmpc run`."""
+def controller_counts(metrics):
+    """The row's QP failures and fallbacks of one run's parsed metrics."""
+    return {key: metrics.get(key, "") for key in ("qp_failures", "fallbacks")}
+
+
+def check_results(folder, row):
+    """(problem or "", completed, termination) of a results folder of `fmpc run`;
+    the metrics' QP failures and fallbacks into row."""
     try:
         with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
             summary = json.load(f, parse_constant=reject_constant)
@@ -167,7 +175,9 @@ def check_results(folder):
     runs = summary.get("runs", [])
     if len(runs) != 1:
         return f"summary.json: {len(runs)} runs, expected 1", None, None
-    problem, completed, termination = check_metrics(runs[0].get("metrics", {}))
+    metrics = runs[0].get("metrics", {})
+    row.update(controller_counts(metrics))
+    problem, completed, termination = check_metrics(metrics)
     if problem:
         return "summary.json: " + problem, completed, termination
     for name in sorted(os.listdir(folder)):
@@ -195,8 +205,10 @@ def new_row(args, index):
     command = command_line(args.fmpc or args.repeat_with, scenario, controller, sets, folder)
     row = {"run": index, "scenario": scenario, "controller": controller,
            "plant": sets["sim.plant"], "duration": sets["sim.duration"],
-           "mu": sets["road.mu"], "e0": sets["initial.e"], "status": "", "termination": "",
-           "completed": "", "seconds": 0.0, "problem": "", "command": " ".join(command)}
+           "mu": sets["road.mu"], "e0": sets["initial.e"],
+           "solver": sets.get("controller.qp.solver", ""), "status": "", "termination": "",
+           "completed": "", "qp_failures": "", "fallbacks": "", "seconds": 0.0, "problem": "",
+           "command": " ".join(command)}
     return row, (scenario, controller, sets, folder, command)
 
 
@@ -219,6 +231,7 @@ def run_in_process(args, index):
         return row
     row["seconds"] = round(time.monotonic() - start, 3)
     row["status"] = 0
+    row.update(controller_counts(metrics))
     problem, completed, termination = check_metrics(metrics)
     if not problem:
         bad = [k for k, v in log.items() if v.dtype.kind == "f" and not np.isfinite(v).all()]
@@ -252,7 +265,7 @@ def run_process(args, index):
     elif done.returncode != 0:
         row["problem"] = f"exit {done.returncode}: {stderr[:200]!r}"
     else:
-        problem, completed, termination = check_results(folder)
+        problem, completed, termination = check_results(folder, row)
         row.update(problem=problem, termination=termination or "",
                    completed=completed if completed is not None else "")
     if not row["problem"] and not args.keep:
@@ -310,6 +323,19 @@ def write_table(args, rows, seconds):
         lines.append(f"| {end} | " + " | ".join(map(str, counts)) + f" | {sum(counts)} |")
     totals = [sum(by_controller[c].values()) for c in controllers]
     lines.append("| **all** | " + " | ".join(map(str, totals)) + f" | {sum(totals)} |")
+    # Unsolved QPs are no failure of a run (the controller falls back, the run
+    # goes on) but are what a solver or controller defect shows first.
+    by_solver = collections.defaultdict(lambda: [0, 0, 0])  # MPC runs, with a failed QP, QPs
+    for row in rows:
+        if row["solver"] and isinstance(row["qp_failures"], int):
+            counts = by_solver[row["solver"]]
+            counts[0] += 1
+            counts[1] += row["qp_failures"] > 0
+            counts[2] += row["qp_failures"]
+    if by_solver:
+        lines += ["", "| QP solver | MPC runs | runs with an unsolved QP | unsolved QPs |",
+                  "|---|---|---|---|"]
+        lines += [f"| {k} | {v[0]} | {v[1]} | {v[2]} |" for k, v in sorted(by_solver.items())]
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, "table.md"), "w", encoding="utf-8") as f:
         f.write(text)

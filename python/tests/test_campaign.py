@@ -34,6 +34,10 @@ def test_in_process_and_one_process_per_draw_end_alike(tmp_path):
         assert row["termination"] in ("finished", "duration_before_laps"), row
         assert (row["controller"], row["termination"], row["completed"]) == \
             (outside[i]["controller"], outside[i]["termination"], outside[i]["completed"])
+        # the unsolved QPs and fallbacks are counted alike (a number for every run)
+        assert (row["qp_failures"], row["fallbacks"]) == \
+            (outside[i]["qp_failures"], outside[i]["fallbacks"]), row
+        assert row["qp_failures"].isdigit() and row["fallbacks"].isdigit(), row
     # every drawn controller is one of the factory's (no "bad input" by a stale name)
     assert {r["controller"] for r in inside.values()} <= set(fmpc.controllers()) | {"open-loop"}
 
