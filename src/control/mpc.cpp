@@ -416,8 +416,8 @@ bool Mpc<X, U>::RealTimeIteration() const noexcept {
 
 template <class X, class U>
 bool Mpc<X, U>::StartSample(const Measurement& m, MpcData& data) const noexcept {
-  const bool repeat = RealTimeIteration() && data.have_sample && m.t == data.t_sample &&
-                      m.age == data.age_sample;
+  const bool repeat =
+      RealTimeIteration() && data.have_sample && m.t == data.t_sample && m.age == data.age_sample;
   if (repeat) {
     data.history = data.sample_start;
   } else {

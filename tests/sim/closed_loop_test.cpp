@@ -261,8 +261,8 @@ TEST(ClosedLoop, InteriorPointSolvesThePaperRunAsGoldfarbIdnani) {
     EXPECT_TRUE(b.completed) << controller;
     EXPECT_NEAR(b.closed_loop_cost, a.closed_loop_cost, 1e-6 * a.closed_loop_cost) << controller;
     EXPECT_NEAR(b.max_lateral_error_m, a.max_lateral_error_m, 1e-6) << controller;
-    std::printf("paper %s: interior point - GI: cost %.3g (relative), max |e| %.3g m\n",
-                controller, (b.closed_loop_cost - a.closed_loop_cost) / a.closed_loop_cost,
+    std::printf("paper %s: interior point - GI: cost %.3g (relative), max |e| %.3g m\n", controller,
+                (b.closed_loop_cost - a.closed_loop_cost) / a.closed_loop_cost,
                 b.max_lateral_error_m - a.max_lateral_error_m);
   }
 }
