@@ -33,6 +33,13 @@ model::Reference CurveReference() {
   return testing::SegmentReference({geometry::Line(40.0), geometry::Arc(0.02, 300.0)}, kSpeed, 0.1);
 }
 
+// Taken at time t on the arc (station 70 m), off the reference in every state.
+Measurement OffsetMeasurement(const model::Reference& ref, double t) {
+  model::State x;
+  x << 0.5, 0.05, 0.8, 0.3, kSpeed * 0.02 + 0.05;
+  return {t, model::MeasurementFromState(x, ref.At(70.0))};
+}
+
 // nmpc_rti's options without the features that add terms to the cost
 // (offset-free target correction, force-rate slacks): H_c = H_p = hp.
 ControllerOptions RtiOptions(int hp) {
@@ -147,9 +154,7 @@ TEST(NmpcRti, IteratingAtAFixedStateConvergesToAStationaryPoint) {
   const ControllerOptions o = RtiOptions(hp);
   const model::Reference ref = CurveReference();
   LtvController c(o, ref, 1.0, {}, "nmpc_rti");
-  model::State x;
-  x << 0.5, 0.05, 0.8, 0.3, kSpeed * 0.02 + 0.05;
-  const Measurement m{1.0, model::MeasurementFromState(x, ref.At(70.0))};
+  const Measurement m = OffsetMeasurement(ref, 1.0);
   c.Reset(m);
   std::vector<double> steps;
   Eigen::VectorXd z_prev;
@@ -218,9 +223,7 @@ TEST(NmpcRti, AComputationDelaysSecondSampleIsANewSample) {
   o.delay_compensation = true;
   const model::Reference ref = CurveReference();
   LtvController c(o, ref, 1.0, {}, "nmpc_rti");
-  model::State x;
-  x << 0.5, 0.05, 0.8, 0.3, kSpeed * 0.02 + 0.05;
-  const Measurement m0{0.0, model::MeasurementFromState(x, ref.At(70.0))};
+  const Measurement m0 = OffsetMeasurement(ref, 0.0);
   c.Reset(m0);
   const Eigen::Vector3d held = model::ReferenceInput(ref.At(c.data().s_prev), ref.params());
   ASSERT_GT(held.norm(), 1.0);  // on the arc: the reference's lateral force
