@@ -203,7 +203,7 @@ QpSolver::Workspace* QpSolver::Workspace::Create(std::byte* block, std::size_t o
   return ws;
 }
 
-void QpSolver::WorkspaceDeleter::operator()(Workspace* ws) const noexcept {
+void QpSolver::FreeWorkspace(Workspace* ws) noexcept {
   const std::size_t units = ws->owned_units;
   ws->~Workspace();
   if (units > 0) {

@@ -400,7 +400,7 @@ struct QpSolver::Workspace {
   /// Constructs the workspace of a new solver (H = 0, A = 0, no bounds) at
   /// the start of block (BlockBytes, kArenaAlign-aligned). owned_units > 0:
   /// the block is that many ArenaUnits from std::allocator, which
-  /// QpSolver::WorkspaceDeleter frees; 0: the caller's memory, never freed.
+  /// QpSolver::FreeWorkspace frees; 0: the caller's memory, never freed.
   [[nodiscard]] static Workspace* Create(std::byte* block, std::size_t owned_units, int n, int m,
                                          const QpSettings& s) noexcept;
 
@@ -423,7 +423,7 @@ struct QpSolver::Workspace {
   bool warm_pending = false;               ///< WarmStart() was called since
 
  private:
-  friend struct QpSolver::WorkspaceDeleter;                     // reads owned_units
+  friend void QpSolver::FreeWorkspace(Workspace* ws) noexcept;  // reads owned_units
   Workspace(int n_in, int m_in, const QpSettings& s) noexcept;  ///< every view empty
   /// Places every view in the arena with its initial value (both passes).
   void Place(internal::Arena& arena) noexcept;

@@ -297,8 +297,9 @@ class QpSolver {
 
  private:
   /// Destroys the workspace and frees its block when the solver owns it.
+  static void FreeWorkspace(Workspace* ws) noexcept;
   struct WorkspaceDeleter {
-    void operator()(Workspace* ws) const noexcept;
+    void operator()(Workspace* ws) const noexcept { FreeWorkspace(ws); }
   };
   std::unique_ptr<Workspace, WorkspaceDeleter> ws_;
 };
