@@ -166,11 +166,7 @@ struct InputHistory {
   /// before the first: Mpc::Reset's start, with the input that keeps the
   /// reference. (Eigen's vectors are not zeroed by `{}`: every entry is set.)
   static InputHistory Held(const Eigen::Vector3d& held) noexcept {
-    InputHistory h;
-    h.applied.fill(held);
-    h.lag_applied.fill(held);
-    h.lag_state = held;
-    return h;
+    return {.applied = Filled(held), .lag_applied = Filled(held), .lag_state = held};
   }
   /// Decision inputs applied: [0] the last sample's, [j] j samples earlier,
   /// and the lag state when each began (zero until Mpc::Reset).
