@@ -28,6 +28,10 @@ constexpr int kCleanAfterChanges = 8;
 // J and R are rebuilt from L⁻ᵀ after this many Givens updates (warm starts
 // carry them over solves; round-off in the rotations accumulates otherwise).
 constexpr int kRefreshUpdates = 200;
+// Every this many proximal outer iterations without convergence the weights
+// of the variables without curvature are lowered (LowerProxWeights). The
+// shipped scenarios' QPs take at most 3 (the paper's at most 1).
+constexpr int kLowerProxEvery = 10;
 
 using GiResult = InnerResult;
 
@@ -580,6 +584,20 @@ KktCheck WorkingSetKkt(const Wset& w, const ProblemData& p, const HessianFactor&
   return k;
 }
 
+// The working set's factors on the factor of new proximal weights: J and R
+// from L⁻ᵀ (GI), or the dual method's LDLᵀ and cached columns.
+void RebuildOnNewWeights(Ws& ws) {
+  Wset& w = ws.active_set;
+  if (ws.settings.solver == QpSolverKind::kDualActiveSet) {
+    ws.dual.ForgetFactor();
+    w.jr_valid = false;
+    PrepareDual(ws);
+    return;
+  }
+  w.j_current = w.jr_valid = false;
+  RebuildFactor(w, ws.problem, ws.factor, ws.gi.jt_normal);
+}
+
 // Proximal outer iterations (one when E = 0) of GI solves from the current
 // working set, starting at the centre v.centre; returns the status, with v.x,
 // y (m) the last iterate (y: the certificate on kPrimalInfeasible) and
@@ -626,8 +644,8 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
       break;
     }
     v.outer_step = v.x - v.centre;
-    if (outer >= 2 &&
-        IsUnboundedDirection(p, settings.infeasibility_tol, v.outer_step, ws.products)) {
+    if (outer >= 2 && IsUnboundedDirection(p, settings.infeasibility_tol, v.outer_step,
+                                           v.x.lpNorm<Eigen::Infinity>(), ws.products)) {
       status = QpStatus::kDualInfeasible;
       diverged = true;
       break;
@@ -636,6 +654,7 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
       status = QpStatus::kMaxIterations;
       break;
     }
+    if (outer % kLowerProxEvery == 0 && ws.factor.LowerProxWeights(p)) RebuildOnNewWeights(ws);
     v.centre = v.x;
   }
 

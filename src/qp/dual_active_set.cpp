@@ -52,9 +52,6 @@ constexpr double kSkipCorrection = 1e-4;
 // The column cache (DualState::columns) holds n·m doubles; above this many
 // (8 MB) it is not kept and every column is formed when it is used.
 constexpr std::int64_t kColumnCacheMaxEntries = std::int64_t{1} << 20;
-// The proximal weight e_j of a variable without curvature is at least this
-// times |g_j| (RaiseProxWeights).
-constexpr double kProxPerGradient = 1e-7;
 
 // Up to this n the solves with a lower L are LowerSolve and
 // LowerTransposedSolve (measured faster than Eigen's for n = 15–150); above
@@ -664,13 +661,8 @@ bool RaiseProxWeights(HessianFactor& f, const ProblemData& p) noexcept {
   bool raised = false;
   for (int j = 0; j < p.n(); ++j) {
     const double need = kProxPerGradient * std::abs(p.g(j));
-    // the row too: L's row j comes from H's lower triangle (UpdateHessianFactored
-    // stores H as given, symmetric by precondition only)
-    if (f.e(j) == 0.0 || !(need > f.e(j)) || !p.h.col(j).isZero(0.0) || !p.h.row(j).isZero(0.0)) {
-      continue;
-    }
-    f.e(j) = need;
-    f.lower(j, j) = std::sqrt(need);  // L_jj² = H_jj + e_j, H_jj = 0
+    if (f.e(j) == 0.0 || !(need > f.e(j)) || !p.WithoutCurvature(j)) continue;
+    f.SetWeightWithoutCurvature(j, need);
     raised = true;
   }
   return raised;

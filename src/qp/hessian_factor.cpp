@@ -11,16 +11,29 @@
 namespace fmpc::qp::internal {
 namespace {
 
-// A pivot |d_j| ≤ kPivotTol·max_i H_ii counts as zero: H is singular there and
-// the pivot receives the proximal weight σ (PSD up to round-off: the Schur
-// complement of an exactly singular PSD matrix is O(n·eps·‖H‖)).
+// A pivot |d_j| ≤ max(kPivotTol·H_jj, kZeroDiagonalTol·max_i H_ii) counts as
+// zero: H is singular there and the pivot receives the proximal weight σ.
+// Relative to H_jj because that bounds the round-off of the pivot of a PSD H
+// (d_j = H_jj − Σ_k L_jk², each L_jk² ≤ H_jj: the error is O(n·eps·H_jj)),
+// whatever the other variables' scales; the floor catches a zero column. A
+// threshold relative to max H_ii alone (1e-10, before) took a real curvature
+// of 4e-4 beside one of 2e7 for zero and gave it σ = 19: its proximal loop
+// converged at the rate σ/(σ + 4e-4) (docs/reliability.md).
 constexpr double kPivotTol = 1e-10;
+constexpr double kZeroDiagonalTol = 1e-14;
 // From this size on the positive definite case goes to Eigen's blocked
 // (cache-friendly) Cholesky first; below it the column code is as fast.
 constexpr Eigen::Index kBlockedMinSize = 128;
 // Factor by which the uniform shift τ grows between attempts when H has a
 // (slightly) negative eigenvalue.
 constexpr double kShiftGrowth = 2.0;
+// LowerProxWeights divides a weight by this, and not below kProxFloor·σ
+// (nor kProxPerGradient·|g_j|): at most two lowerings from σ.
+constexpr double kProxLowering = 100.0;
+constexpr double kProxFloor = 1e-4;
+
+// The zero-pivot threshold of column j (kPivotTol): floor = kZeroDiagonalTol·max H_ii.
+double ZeroPivot(double h_jj, double floor) noexcept { return std::max(floor, kPivotTol * h_jj); }
 
 // The pivot rule of one diagonal entry: d + shift, or + sigma when it is
 // numerically zero; false when it is clearly negative. e_out: the added weight.
@@ -60,7 +73,7 @@ void SubtractUpdate(const Matrix& lo, Eigen::Index j, double* col) noexcept {
 // L Lᵀ = H + shift·I + diag(extra), extra_j = sigma on deficient pivots
 // (left-looking column Cholesky, the pivot rule needs each pivot in turn).
 // Returns false when a pivot is clearly negative.
-bool TryFactorize(const Matrix& h, double shift, double sigma, double zero_pivot,
+bool TryFactorize(const Matrix& h, double shift, double sigma, double zero_floor,
                   HessianFactor& f) noexcept {
   const Eigen::Index n = h.rows();
   Matrix& lo = f.lower;
@@ -73,7 +86,7 @@ bool TryFactorize(const Matrix& h, double shift, double sigma, double zero_pivot
       col.noalias() -= lo.block(j, 0, n - j, j) * lo.row(j).head(j).transpose();
     }
     double pivot = 0.0;
-    if (!Pivot(col(0), shift, sigma, zero_pivot, pivot, f.e(j))) return false;
+    if (!Pivot(col(0), shift, sigma, ZeroPivot(h(j, j), zero_floor), pivot, f.e(j))) return false;
     const double root = std::sqrt(pivot);
     col(0) = root;
     col.tail(n - j - 1) /= root;
@@ -82,11 +95,11 @@ bool TryFactorize(const Matrix& h, double shift, double sigma, double zero_pivot
 }
 
 // Diagonal H: L = diag(√pivot), O(n).
-bool TryFactorizeDiagonal(const Matrix& h, double shift, double sigma, double zero_pivot,
+bool TryFactorizeDiagonal(const Matrix& h, double shift, double sigma, double zero_floor,
                           HessianFactor& f) noexcept {
   for (Eigen::Index j = 0; j < h.rows(); ++j) {
     double pivot = 0.0;
-    if (!Pivot(h(j, j), shift, sigma, zero_pivot, pivot, f.e(j))) return false;
+    if (!Pivot(h(j, j), shift, sigma, ZeroPivot(h(j, j), zero_floor), pivot, f.e(j))) return false;
     f.lower(j, j) = std::sqrt(pivot);
   }
   return true;
@@ -95,11 +108,13 @@ bool TryFactorizeDiagonal(const Matrix& h, double shift, double sigma, double ze
 // Blocked (cache-friendly) Cholesky in place when H is safely positive
 // definite: every pivot above the zero threshold. False otherwise (the
 // column code with the pivot rule then runs).
-bool TryBlockedCholesky(const Matrix& h, double zero_pivot, HessianFactor& f) noexcept {
+bool TryBlockedCholesky(const Matrix& h, double zero_floor, HessianFactor& f) noexcept {
   f.lower.triangularView<Eigen::Lower>() = h;
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(f.lower);
   if (llt.info() != Eigen::Success) return false;
-  if (f.lower.diagonal().cwiseAbs2().minCoeff() <= zero_pivot) return false;
+  for (Eigen::Index j = 0; j < h.rows(); ++j) {
+    if (f.lower(j, j) * f.lower(j, j) <= ZeroPivot(h(j, j), zero_floor)) return false;
+  }
   f.e.setZero();
   return true;
 }
@@ -149,7 +164,7 @@ void HessianFactor::Factorize(const Matrix& h, const QpSettings& settings) noexc
   const Eigen::Index n = h.rows();
   const double max_diag = n > 0 ? h.diagonal().cwiseAbs().maxCoeff() : 0.0;
   const double scale = max_diag > 0.0 ? max_diag : 1.0;
-  const double zero_pivot = kPivotTol * scale;
+  const double zero_floor = kZeroDiagonalTol * scale;
   sigma = settings.prox_sigma * scale;
   shift = 0.0;
   nonconvex = false;
@@ -157,9 +172,9 @@ void HessianFactor::Factorize(const Matrix& h, const QpSettings& settings) noexc
   upper = false;
   diagonal = IsDiagonal(h);
   auto attempt = [&](double tau) {
-    if (diagonal) return TryFactorizeDiagonal(h, tau, sigma, zero_pivot, *this);
-    if (tau == 0.0 && n >= kBlockedMinSize && TryBlockedCholesky(h, zero_pivot, *this)) return true;
-    return TryFactorize(h, tau, sigma, zero_pivot, *this);
+    if (diagonal) return TryFactorizeDiagonal(h, tau, sigma, zero_floor, *this);
+    if (tau == 0.0 && n >= kBlockedMinSize && TryBlockedCholesky(h, zero_floor, *this)) return true;
+    return TryFactorize(h, tau, sigma, zero_floor, *this);
   };
   bool ok = attempt(0.0);
   if (!ok) {
@@ -184,8 +199,11 @@ bool HessianFactor::SetUpperFactor(const Matrix& h, const Eigen::Ref<const Eigen
   const Eigen::Index n = h.rows(), k = f.rows(), tail = n - k;
   const double max_diag = n > 0 ? h.diagonal().cwiseAbs().maxCoeff() : 0.0;
   const double scale = max_diag > 0.0 ? max_diag : 1.0;
-  const double zero_pivot = kPivotTol * scale;
-  if (k == 0 || (f.diagonal().array().square() <= zero_pivot).any()) return false;
+  const double zero_floor = kZeroDiagonalTol * scale;
+  if (k == 0) return false;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    if (f(j, j) * f(j, j) <= ZeroPivot(h(j, j), zero_floor)) return false;
+  }
   if (tail > 0 && !h.rightCols(tail).isZero(0.0)) return false;  // h symmetric: the rows too
   sigma = settings.prox_sigma * scale;
   shift = 0.0;
@@ -201,6 +219,31 @@ bool HessianFactor::SetUpperFactor(const Matrix& h, const Eigen::Ref<const Eigen
   e.tail(tail).setConstant(sigma);
   has_prox = tail > 0;
   return true;
+}
+
+// A proximal loop converges at the rate e_j/(e_j + h) along a variable
+// without curvature whose moves cost the rest of the problem an effective
+// curvature h (through the constraints it enters): σ = prox_sigma·max H_ii is
+// set by the stiffest variable, and with inputs whose curvatures span 4e-4
+// to 2e7 (a campaign QP of the real-time iteration, docs/reliability.md) the
+// loop took 2 137 outer iterations. Each weight of such a variable is divided
+// by kProxLowering, not below max(kProxFloor·σ, kProxPerGradient·|g_j|) (the
+// round-off of x_j, dual_active_set.cpp). Only the diagonal of L changes
+// (SetWeightWithoutCurvature); J and the working set's factors are then stale.
+// The fixed point is the same KKT point: E only scales the steps. The weights
+// stay lowered until the next factorisation.
+bool HessianFactor::LowerProxWeights(const ProblemData& p) noexcept {
+  if (!has_prox) return false;
+  bool lowered = false;
+  for (int j = 0; j < p.n(); ++j) {
+    if (e(j) == 0.0 || !p.WithoutCurvature(j)) continue;
+    const double floor = std::max(kProxFloor * sigma, kProxPerGradient * std::abs(p.g(j)));
+    const double weight = std::max(e(j) / kProxLowering, floor);
+    if (!(weight < e(j))) continue;
+    SetWeightWithoutCurvature(j, weight);
+    lowered = true;
+  }
+  return lowered;
 }
 
 void HessianFactor::Solve(Vector& v) const noexcept {

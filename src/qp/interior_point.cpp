@@ -418,7 +418,8 @@ QpStatus Iterate(Ws& ws, const NewtonSystem& sys, const Factoring& fa, int& iter
     if (iter > 0 && IsInfeasibilityCertificate(pd, inf_tol, ipm.dy, ws.products)) {
       return QpStatus::kPrimalInfeasible;
     }
-    if (iter > 0 && IsUnboundedDirection(pd, inf_tol, ipm.dir.x, ws.products)) {
+    if (iter > 0 && IsUnboundedDirection(pd, inf_tol, ipm.dir.x,
+                                         ipm.point.x.lpNorm<Eigen::Infinity>(), ws.products)) {
       return QpStatus::kDualInfeasible;
     }
     if (iter >= cap) return QpStatus::kMaxIterations;

@@ -50,17 +50,22 @@ KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& s, const Vect
   return k;
 }
 
-bool IsUnboundedDirection(const ProblemData& p, double tol, const Vector& d,
+bool IsUnboundedDirection(const ProblemData& p, double tol, const Vector& d, double x_norm,
                           KktProducts& products) noexcept {
   Vector& hd = products.hx;
   Vector& ad = products.ax;
   const double nd = d.lpNorm<Eigen::Infinity>();
   if (!(nd > 0.0) || !std::isfinite(nd)) return false;
   const double g_norm = p.g.lpNorm<Eigen::Infinity>();
-  if (!(p.g.dot(d) < -tol * nd * g_norm)) return false;
+  const double gd = p.g.dot(d);
+  if (!(gd < -tol * nd * g_norm)) return false;
   hd.noalias() = p.h * d;
   const double max_diag = p.h.diagonal().cwiseAbs().maxCoeff();
   if (hd.lpNorm<Eigen::Infinity>() > tol * nd * max_diag) return false;
+  // The objective along t·d/nd has its minimum at t* = nd·|gᵀd|/dᵀHd:
+  // bounded unless t* ≥ max(1, ‖x‖∞)/tol. ‖Hd‖ alone, relative to max H_ii,
+  // takes a small curvature beside a large one (4e-4 beside 2e7) for none.
+  if (d.dot(hd) * std::max(1.0, x_norm) > tol * nd * -gd) return false;
   ad.noalias() = p.at.transpose() * d;
   for (int i = 0; i < p.m(); ++i) {
     const double slack = tol * nd * p.row_norm(i);

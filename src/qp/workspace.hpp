@@ -96,6 +96,13 @@ class Arena {
   std::size_t used_ = 0;
 };
 
+struct ProblemData;
+
+/// A variable without curvature has a proximal weight e_j of at least this
+/// times |g_j| in the dual method (RaiseProxWeights, dual_active_set.cpp), and
+/// no method lowers it below that (HessianFactor::LowerProxWeights).
+inline constexpr double kProxPerGradient = 1e-7;
+
 /// L Lᵀ = H + diag(e). e is the proximal diagonal: zero when H is safely
 /// positive definite, σ on the pivots that were numerically zero, or a uniform
 /// shift τ when H had (slightly) negative curvature. See docs/qp.md. No inverse
@@ -131,6 +138,15 @@ struct HessianFactor {
   /// Factorize. No heap use.
   [[nodiscard]] bool SetUpperFactor(const Matrix& h, const Eigen::Ref<const Eigen::MatrixXd>& f,
                                     const QpSettings& settings) noexcept;
+  /// e_j ← weight for a variable j without curvature (H's row and column j
+  /// zero: L's row and column j hold √e_j alone, in every form of the factor).
+  void SetWeightWithoutCurvature(int j, double weight) noexcept {
+    e(j) = weight;
+    lower(j, j) = std::sqrt(weight);
+  }
+  /// Lowers the proximal weights of the variables without curvature (see
+  /// hessian_factor.cpp) after a proximal loop stalled; true when one changed.
+  bool LowerProxWeights(const ProblemData& p) noexcept;
   /// v (n) ← (L Lᵀ)⁻¹v by two triangular solves (no heap).
   void Solve(Vector& v) const noexcept;
   /// j (n×n) ← L⁻ᵀ (upper triangular; F⁻ᵀ, lower, when `upper`) by a
@@ -175,6 +191,12 @@ struct ProblemData {
   bool bounds_crossed = false;  ///< some l_i > u_i passed to Solve(g,l,u)
   [[nodiscard]] int n() const noexcept { return static_cast<int>(g.size()); }
   [[nodiscard]] int m() const noexcept { return static_cast<int>(l.size()); }
+  /// Variable j has no curvature: H's column and row j are zero (the row
+  /// too: L's row j comes from H's lower triangle, and UpdateHessianFactored
+  /// stores H as given, symmetric by precondition only).
+  [[nodiscard]] bool WithoutCurvature(int j) const noexcept {
+    return h.col(j).isZero(0.0) && h.row(j).isZero(0.0);
+  }
   /// a_iᵀx of a simple-bound row i (bound_var[i] ≥ 0): a_ij·x_j.
   [[nodiscard]] double BoundRowDot(int i, const Vector& x) const noexcept {
     return bound_coef(i) * x(bound_var[static_cast<std::size_t>(i)]);
@@ -438,9 +460,11 @@ namespace internal {
 KktCheck EvaluateKkt(const ProblemData& problem, const QpSettings& settings, const Vector& x,
                      const Vector& y, KktProducts& products) noexcept;
 
-/// Tests d (n) as a dual-infeasibility certificate: Hd ≈ 0, gᵀd < 0, Ad in the
-/// recession cone of [l, u], relative tolerance tol. Overwrites products.hx, .ax.
-bool IsUnboundedDirection(const ProblemData& problem, double tol, const Vector& d,
+/// Tests d (n) as a dual-infeasibility certificate: Hd ≈ 0, gᵀd < 0, the
+/// minimum along d (if dᵀHd > 0) beyond max(1, x_norm)/tol (x_norm: ‖x‖∞ of
+/// the iterate), Ad in the recession cone of [l, u], relative tolerance tol.
+/// Overwrites products.hx, .ax.
+bool IsUnboundedDirection(const ProblemData& problem, double tol, const Vector& d, double x_norm,
                           KktProducts& products) noexcept;
 
 /// Tests dy (m) as a Farkas certificate of primal infeasibility: Aᵀdy ≈ 0 and

@@ -292,6 +292,62 @@ TEST_P(ClosedForm, L1SoftConstraintWithZeroHessianBlock) {
   EXPECT_NEAR(qp.y()(1), 1.25, 1e3 * XTol());
 }
 
+TEST_P(ClosedForm, ASmallCurvatureBesideALargeOneIsCurvature) {
+  // min ½(4e-4·x1² + 2e7·x2²) − x1 − 4e7·x2, no constraints: x = (2500, 2).
+  // A pivot threshold relative to max H_ii alone (1e-10·2e7 = 2e-3) took
+  // 4e-4 for zero: proximal iterations at the rate 1/(1 + 4e-4/σ), σ = 20,
+  // that ran out of outer iterations.
+  const Eigen::MatrixXd H = Vec({4e-4, 2e7}).asDiagonal();
+  for (const bool coupled : {false, true}) {
+    Eigen::MatrixXd h = H;
+    if (coupled) h(0, 1) = h(1, 0) = 1e-3;  // not diagonal: the column Cholesky
+    const Eigen::VectorXd g = Vec({-1.0, -4e7});
+    const Eigen::VectorXd x = h.ldlt().solve(-g);
+    QpSolver qp(2, 1, settings());
+    Eigen::MatrixXd A(1, 2);
+    A << 1, 0;
+    const QpSummary s = Solve(qp, h, g, A, Vec({-kInf}), Vec({kInf}));
+    ASSERT_EQ(s.status, QpStatus::kSolved) << coupled;
+    EXPECT_EQ(s.outer_iterations, 1) << coupled;
+    EXPECT_NEAR(qp.x()(1), x(1), XTol()) << coupled;
+    // The interior point stops at the tolerances of §2, relative to the
+    // largest term (‖g‖∞ = 4e7), which allow 4e-4·|δx1| ≈ 0.04 (measured 98
+    // in x1); the active-set solutions are exact.
+    if (GetParam() != QpSolverKind::kInteriorPoint) {
+      EXPECT_NEAR(qp.x()(0), x(0), 1e-9 * x(0)) << coupled;
+    }
+  }
+}
+
+TEST_P(ClosedForm, SoftConstraintBesideAStiffVariable) {
+  // min ½(4e-4·x1² + 2e7·x2²) − x1 + 0.5·s  s.t. x1 − s ≤ 0, s ≥ 0.
+  // The slack pays: y = ρ = 0.5 on the first row, 4e-4·x1 = 1 − 0.5, so
+  // x1 = s = 1250, x2 = 0. The proximal weight σ = 1e-6·2e7 of s against the
+  // curvature 4e-4 its moves cost x1 made the loop contract by 1/(1 + 2e-5)
+  // per outer iteration (kMaxIterations), until the weight is lowered after
+  // 10 of them; and ‖Hd‖ ≤ ε‖d‖·max H_ii took the outer step d = (1, 0, 1)
+  // for a direction of unboundedness (kDualInfeasible), until the minimum
+  // along d, at t* = 1250, is tested too. (A campaign QP of the real-time
+  // iteration had both scales: docs/reliability.md.)
+  if (GetParam() == QpSolverKind::kInteriorPoint) {
+    // Its regularisation δ = 1e-9·max H_ii = 0.02 against the curvature 4e-4:
+    // the refinement stalls (kNumericalFailure at x1 = 1249.88; docs/qp.md §9).
+    GTEST_SKIP() << "the interior point's uniform regularisation (docs/qp.md §9)";
+  }
+  const Eigen::MatrixXd H = Vec({4e-4, 2e7, 0.0}).asDiagonal();
+  Eigen::MatrixXd A(2, 3);
+  A << 1, 0, -1, 0, 0, 1;
+  QpSolver qp(3, 2, settings());
+  const QpSummary s = Solve(qp, H, Vec({-1.0, 0.0, 0.5}), A, Vec({-kInf, 0}), Vec({0, kInf}));
+  ASSERT_EQ(s.status, QpStatus::kSolved);
+  EXPECT_LE(s.outer_iterations, 200);
+  // The dual tolerance, 1e-9 of ‖g‖∞ = 1, allows 4e-4·|δx1| ≈ 2e-9.
+  EXPECT_NEAR(qp.x()(0), 1250.0, 2e-5);
+  EXPECT_NEAR(qp.x()(1), 0.0, 1e-12);
+  EXPECT_NEAR(qp.x()(2), 1250.0, 2e-5);
+  EXPECT_NEAR(qp.y()(0), 0.5, 1e-8);
+}
+
 // One slack s shared by many rows, as the MPCs' soft-constraint families, with
 // a large penalty ρ against a small curvature h of the other variables (the
 // LTV MPC: h ≈ 0.03, ρ = 1e6 by default, up to 1e12). The multipliers of the

@@ -90,7 +90,9 @@ struct QpSettings {
   /// stops after min(max_iterations, max_ipm_iterations) steps (kMaxIterations).
   int max_ipm_iterations = 200;
   int max_outer_iterations = 1000;  ///< cap on proximal outer iterations per Solve (singular H)
-  double prox_sigma = 1e-6;         ///< proximal weight, relative to max_i H_ii (1 if H = 0) [-]
+  /// Proximal weight, relative to max_i H_ii (1 if H = 0) [-]; the weights of
+  /// variables without curvature are lowered when the loop stalls (docs/qp.md §3).
+  double prox_sigma = 1e-6;
   double nonconvex_tol = 1e-4;  ///< eigenvalue below −nonconvex_tol·max_i H_ii => non-convex [-]
   double symmetry_tol = 1e-10;  ///< accepted |H_ij − H_ji| relative to max |H| [-]
   double infeasibility_tol = 1e-9;  ///< relative tolerance of the infeasibility certificates [-]
@@ -126,7 +128,10 @@ struct QpSettings {
     v.Field("max_outer_iterations", self.max_outer_iterations,
             {.doc = "cap on proximal outer iterations per solve", .min = 1, .max = 1e8});
     v.Field("prox_sigma", self.prox_sigma,
-            {.unit = "-", .doc = "proximal weight relative to max H_ii", .min = 1e-14, .max = 1});
+            {.unit = "-",
+             .doc = "proximal weight relative to max H_ii (lowered on a stall)",
+             .min = 1e-14,
+             .max = 1});
     v.Field("nonconvex_tol", self.nonconvex_tol,
             {.unit = "-",
              .doc = "relative negative curvature reported as non-convex",
