@@ -32,6 +32,11 @@ constexpr int kRefreshUpdates = 200;
 // of the variables without curvature are lowered (LowerProxWeights). The
 // shipped scenarios' QPs take at most 3 (the paper's at most 1).
 constexpr int kLowerProxEvery = 10;
+// A solve from a non-empty working set (carried over or given) that needs more
+// than this many changes per variable and row restarts from the empty set:
+// the dual method cycled from sets carried over in the campaign, where the
+// same QPs solved cold take 69–93 changes for n + m = 227 (docs/reliability.md).
+constexpr int kWarmChangesPerRow = 2;
 
 using GiResult = InnerResult;
 
@@ -404,7 +409,7 @@ struct AddRowScratch {
 };
 GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
                 int row, int side, Vector& x, const AddRowScratch& scratch, Vector& dy,
-                KktProducts& products, int& iterations) {
+                KktProducts& products, int cap, int& iterations) {
   const int n = p.n();
   const double bound = BoundOf(p, row, side);
   const bool equality = IsEquality(p, row);
@@ -413,7 +418,7 @@ GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpS
   Vector& z = scratch.primal_dir;
   double u_p = 0.0;
   for (;;) {
-    if (iterations >= settings.max_iterations) return GiResult::kMaxIterations;
+    if (iterations >= cap) return GiResult::kMaxIterations;
     const int q = w.q;
     EnsureJ(w, f);
     NormalProduct(w.j, p, row, side, d);
@@ -481,12 +486,13 @@ GiResult AddRow(Wset& w, const ProblemData& p, const HessianFactor& f, const QpS
 // On kOptimal v.ax = A·v.x (the last SelectRow). After kCleanAfterChanges or
 // more additions the final (x, u) is recomputed from the factors once (no
 // drift of the incremental steps; O(n² + nm), the order of one change) and
-// checked again; after fewer, the incremental (x, u) is kept.
+// checked again; after fewer, the incremental (x, u) is kept. cap: on the
+// changes counted in iterations (kMaxIterations).
 GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSettings& settings,
                bool discard_if_poor, ActiveSetVectors& v, Vector& dy, KktProducts& products,
-               int& iterations) {
+               int cap, int& iterations) {
   std::fill(w.redundant.begin(), w.redundant.end(), std::int8_t{0});
-  if (!RestoreDualFeasibility(w, p, f, settings.max_iterations, discard_if_poor, v, iterations)) {
+  if (!RestoreDualFeasibility(w, p, f, cap, discard_if_poor, v, iterations)) {
     return GiResult::kMaxIterations;
   }
   const AddRowScratch scratch{v.ax, v.jt_normal, v.dual_dir, v.primal_dir};
@@ -502,7 +508,7 @@ GiResult RunGi(Wset& w, const ProblemData& p, const HessianFactor& f, const QpSe
       continue;
     }
     const GiResult res =
-        AddRow(w, p, f, settings, row, side, v.x, scratch, dy, products, iterations);
+        AddRow(w, p, f, settings, row, side, v.x, scratch, dy, products, cap, iterations);
     if (res != GiResult::kOptimal) return res;
     if (!Finite(v.x)) return GiResult::kNumerical;
     clean = ++changes < kCleanAfterChanges;
@@ -616,9 +622,10 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
     outer_iterations = outer;
     SetEffectiveGradient(p, f, v);
     const bool discard = discard_if_poor && outer == 1;
-    const GiResult res = ws.settings.solver == QpSolverKind::kDualActiveSet
-                             ? RunDualInner(ws, discard, y, iterations)
-                             : RunGi(w, p, f, settings, discard, v, y, ws.products, iterations);
+    const GiResult res =
+        ws.settings.solver == QpSolverKind::kDualActiveSet
+            ? RunDualInner(ws, discard, y, iterations)
+            : RunGi(w, p, f, settings, discard, v, y, ws.products, ws.iteration_cap, iterations);
     if (res == GiResult::kInfeasible) {
       status = QpStatus::kPrimalInfeasible;  // y holds the certificate
       break;
@@ -686,6 +693,10 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   KktCheck kkt;
   QpStatus status = QpStatus::kNumericalFailure;
   bool diverged = false;
+  // From a non-empty working set, a lower cap first (kWarmChangesPerRow);
+  // reached, the solve restarts from the empty set with the rest of the cap.
+  const int cap = ws.settings.max_iterations;
+  ws.iteration_cap = w.q > 0 ? std::min(cap, kWarmChangesPerRow * (ws.n + ws.m)) : cap;
   // A second attempt from freshly rebuilt factors when the first ends without
   // meeting the tolerances on factors carried over from earlier solves.
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -706,6 +717,13 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
     }
     status =
         RunOuter(ws, attempt == 0 && carried, iterations, summary.outer_iterations, kkt, diverged);
+    if (status == QpStatus::kMaxIterations && iterations >= ws.iteration_cap &&
+        ws.iteration_cap < cap) {
+      ClearActiveSet(w);
+      ws.iteration_cap = cap;
+      v.centre.setZero();
+      status = RunOuter(ws, false, iterations, summary.outer_iterations, kkt, diverged);
+    }
     if (status != QpStatus::kNumericalFailure || fresh) break;
     w.j_current = w.jr_valid = false;
   }

@@ -496,7 +496,7 @@ InnerResult AddRow(Ws& ws, int row, int side, Vector& dy, int& iterations, bool&
       appended = true;
       return InnerResult::kOptimal;
     }
-    if (iterations >= s.max_iterations) return InnerResult::kMaxIterations;
+    if (iterations >= ws.iteration_cap) return InnerResult::kMaxIterations;
     w.w_u.head(q) += t * dir.head(q);
     lambda += t;
     w.w_u(block) = 0.0;
@@ -731,7 +731,7 @@ InnerResult RunDualInner(Ws& ws, bool discard_if_poor, Vector& dy, int& iteratio
         block = k;
       }
     }
-    if (iterations >= ws.settings.max_iterations) return InnerResult::kMaxIterations;
+    if (iterations >= ws.iteration_cap) return InnerResult::kMaxIterations;
     if (block >= 0) {
       w.w_u.head(w.q) += t * d.dir.head(w.q);
       w.w_u(block) = 0.0;

@@ -443,6 +443,9 @@ struct QpSolver::Workspace {
   std::span<std::int8_t> active;           ///< m, −1 / 0 / +1 per row
   bool have_solution = false;              ///< x, y, W come from a previous solve
   bool warm_pending = false;               ///< WarmStart() was called since
+  /// Cap on the active-set changes of the current attempt (SolveActiveSet):
+  /// settings.max_iterations, or lower from a non-empty working set.
+  int iteration_cap = 0;
 
  private:
   friend void QpSolver::FreeWorkspace(Workspace* ws) noexcept;  // reads owned_units
@@ -521,7 +524,8 @@ bool CarriedSetIsPoor(const ActiveSetState& w, const ProblemData& p, const Vecto
 /// s.t. l ≤ Ax ≤ u from ws.active_set with λ = ws.active_set.w_u: reads
 /// ws.gi.g_eff; writes ws.gi.x, ws.gi.ax (= A·x on kOptimal), w_u; dy (m): the
 /// Farkas certificate on kInfeasible. discard_if_poor: a carried-over set
-/// whose λ* is mostly negative is discarded first.
+/// whose λ* is mostly negative is discarded first. kMaxIterations once
+/// iterations reaches ws.iteration_cap.
 InnerResult RunDualInner(QpSolver::Workspace& ws, bool discard_if_poor, Vector& dy,
                          int& iterations) noexcept;
 

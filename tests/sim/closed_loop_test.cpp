@@ -245,6 +245,63 @@ TEST(ClosedLoop, DualActiveSetSolvesWhereGoldfarbIdnaniSolves) {
   }
 }
 
+// Two draws of the randomized campaign (seed 11, docs/reliability.md) with
+// the real-time iteration, where an active-set method left a QP unsolved:
+// run 169 (step steer, input curvatures 4e-4 to 1.9e7, slacks at ρ = 1e6)
+// stopped both at 1000 proximal outer iterations (now 21: the zero-pivot
+// test relative to H_jj and the lowered weights, docs/qp.md §3), and run 214
+// (low-μ curve, one sample of computation delay) made the dual method cycle
+// to its 10 000-change cap from the working set carried over (now restarted
+// from the empty set after 2(n + m) changes). Every QP solved is the
+// assertion: the two methods' closed loops on run 169 differ by more than
+// round-off (max |e| 3.5 m with GI, 0.32 m with the dual method, as before
+// the change; its QPs meet the tolerances of §2, relative to gradients of
+// 1e10, that leave the small-curvature inputs loose).
+TEST(ClosedLoop, CampaignDrawsOfTheRealTimeIterationSolveEveryQp) {
+  const std::vector<std::string> run169 = {"sim.duration=2.958",
+                                           "sim.plant=twin_track",
+                                           "road.mu=0.878",
+                                           "initial.heading_error=0.012",
+                                           "initial.vy=-0.108",
+                                           "initial.yaw_rate=-0.071",
+                                           "sim.computation_delay=false",
+                                           "sim.noise.seed=1277350179",
+                                           "initial.e=-0.324",
+                                           "sim.noise.position=0.0267",
+                                           "sim.noise.heading=0.00829",
+                                           "sim.noise.velocity=0.0679",
+                                           "sim.noise.yaw_rate=0.00573",
+                                           "speed.v0=10.57",
+                                           "initial.vx=26.07",
+                                           "controller.horizon.prediction_steps=28",
+                                           "controller.horizon.control_steps=4",
+                                           "controller.horizon.sample_time=0.05"};
+  const std::vector<std::string> run214 = {"sim.duration=1.551",
+                                           "sim.plant=twin_track",
+                                           "road.mu=0.315",
+                                           "initial.heading_error=0.0815",
+                                           "initial.vy=-0.217",
+                                           "initial.yaw_rate=-0.022",
+                                           "sim.computation_delay=true",
+                                           "sim.noise.seed=431200610",
+                                           "initial.e=2.536",
+                                           "speed.v0=29.46",
+                                           "controller.horizon.prediction_steps=21",
+                                           "controller.horizon.control_steps=4",
+                                           "controller.horizon.sample_time=0.01"};
+  for (const char* solver : {"active_set", "dual_active_set"}) {
+    for (const auto& [scenario, sets] :
+         {std::pair{"step_steer", run169}, std::pair{"low_mu_curve", run214}}) {
+      std::vector<std::string> with = sets;
+      with.push_back(std::string("controller.qp.solver=") + solver);
+      const Metrics m = ScenarioRunner(io::LoadScenario(scenario, with)).Run("nmpc_rti").metrics;
+      EXPECT_EQ(m.qp_failures, 0) << scenario << " " << solver;
+      EXPECT_EQ(m.fallbacks, 0) << scenario << " " << solver;
+      EXPECT_TRUE(m.completed) << scenario << " " << solver;
+    }
+  }
+}
+
 // The interior point solves the MPCs' QPs from its cold starting point every
 // sample (docs/qp.md §5), to the same tolerances as GI, so the closed loops
 // agree (measured: within 1.3e-7 of the cost and 1e-9 m; asserted: 1e-6).
