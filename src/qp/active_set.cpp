@@ -694,12 +694,13 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   QpStatus status = QpStatus::kNumericalFailure;
   bool diverged = false;
   // From a non-empty working set, a lower cap first (kWarmChangesPerRow);
-  // reached, the solve restarts from the empty set with the rest of the cap.
+  // reached, the solve starts again from the empty set with the rest of the
+  // cap. And a second attempt from freshly rebuilt factors when one ends
+  // without meeting the tolerances on factors carried over from earlier solves.
   const int cap = ws.settings.max_iterations;
   ws.iteration_cap = w.q > 0 ? std::min(cap, kWarmChangesPerRow * (ws.n + ws.m)) : cap;
-  // A second attempt from freshly rebuilt factors when the first ends without
-  // meeting the tolerances on factors carried over from earlier solves.
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  bool retried = false;
+  for (;;) {
     bool fresh = !w.j_current;  // J formed as L⁻ᵀ in this attempt
     if (dual) {
       fresh = PrepareDual(ws);
@@ -715,16 +716,15 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
     } else {
       v.centre.setZero();
     }
-    status =
-        RunOuter(ws, attempt == 0 && carried, iterations, summary.outer_iterations, kkt, diverged);
+    status = RunOuter(ws, carried && !retried, iterations, summary.outer_iterations, kkt, diverged);
     if (status == QpStatus::kMaxIterations && iterations >= ws.iteration_cap &&
         ws.iteration_cap < cap) {
       ClearActiveSet(w);
       ws.iteration_cap = cap;
-      v.centre.setZero();
-      status = RunOuter(ws, false, iterations, summary.outer_iterations, kkt, diverged);
+      continue;
     }
-    if (status != QpStatus::kNumericalFailure || fresh) break;
+    if (status != QpStatus::kNumericalFailure || fresh || retried) break;
+    retried = true;
     w.j_current = w.jr_valid = false;
   }
 
