@@ -29,8 +29,8 @@ constexpr int kCleanAfterChanges = 8;
 // carry them over solves; round-off in the rotations accumulates otherwise).
 constexpr int kRefreshUpdates = 200;
 // Every this many proximal outer iterations without convergence the weights
-// of the variables without curvature are lowered (LowerProxWeights). The
-// shipped scenarios' QPs take at most 3 (the paper's at most 1).
+// of the variables without curvature are lowered (LowerProxWeights). No QP of
+// the shipped scenarios reaches it (docs/qp.md §3).
 constexpr int kLowerProxEvery = 10;
 // A solve from a non-empty working set (carried over or given) that needs more
 // than this many changes per variable and row restarts from the empty set:
