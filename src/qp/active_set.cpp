@@ -35,7 +35,8 @@ constexpr int kLowerProxEvery = 10;
 // A solve from a non-empty working set (carried over or given) that needs more
 // than this many changes per variable and row restarts from the empty set:
 // the dual method cycled from sets carried over in the campaign, where the
-// same QPs solved cold take 69–93 changes for n + m = 227 (docs/reliability.md).
+// same QPs solved cold take 69–93 changes for n + m = 194 and 227
+// (docs/reliability.md).
 constexpr int kWarmChangesPerRow = 2;
 
 using GiResult = InnerResult;
