@@ -36,7 +36,8 @@ constexpr int kLowerProxEvery = 10;
 // than this many changes per variable and row restarts from the empty set:
 // the dual method cycled from sets carried over in the campaign, where the
 // same QPs solved cold take 69–93 changes for n + m = 194 and 227
-// (docs/reliability.md).
+// (docs/reliability.md). It restarts too when its outer iterations reach a
+// fixed point that misses the tolerances (RunOuter's `stalled`).
 constexpr int kWarmChangesPerRow = 2;
 
 using GiResult = InnerResult;
@@ -605,13 +606,34 @@ void RebuildOnNewWeights(Ws& ws) {
   RebuildFactor(w, ws.problem, ws.factor, ws.gi.jt_normal);
 }
 
+// Before the next outer iteration of one that missed the tolerances: the
+// weights lowered every kLowerProxEvery iterations, and at once when the
+// outer step was exactly zero (a fixed point: the next inner solve has the
+// same centre, set and data, so it would repeat this one). True when stalled:
+// a zero step and no weight left to lower. Out of line: RunOuter, which the
+// solve inlines with WorkingSetKkt, stays small (inlined, this cost the cold
+// HS21 solve 55 more instructions, WorkingSetKkt no longer inlined).
+[[gnu::noinline]] bool LowerWeightsOrStall(Ws& ws, int outer) {
+  const bool fixed_point = ws.gi.outer_step.cwiseAbs().maxCoeff() == 0.0;
+  if (!fixed_point && outer % kLowerProxEvery != 0) return false;
+  if (ws.factor.LowerProxWeights(ws.problem)) {
+    RebuildOnNewWeights(ws);
+    return false;
+  }
+  return fixed_point;
+}
+
 // Proximal outer iterations (one when E = 0) of GI solves from the current
 // working set, starting at the centre v.centre; returns the status, with v.x,
 // y (m) the last iterate (y: the certificate on kPrimalInfeasible) and
 // v.outer_step the recession direction when `diverged`.
 // discard_if_poor: the first GI solve may discard a poor carried-over set.
+// A fixed point that misses the tolerances (LowerWeightsOrStall) ends it with
+// kNumericalFailure and `stalled` (the dual method's multipliers of 1e6 on
+// nearly dependent rows left a bound of W off by 6e-5 in the campaign,
+// docs/reliability.md).
 QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iterations,
-                  KktCheck& kkt, bool& diverged) {
+                  KktCheck& kkt, bool& diverged, bool& stalled) {
   Vector& y = ws.y;
   const ProblemData& p = ws.problem;
   const HessianFactor& f = ws.factor;
@@ -662,7 +684,11 @@ QpStatus RunOuter(Ws& ws, bool discard_if_poor, int& iterations, int& outer_iter
       status = QpStatus::kMaxIterations;
       break;
     }
-    if (outer % kLowerProxEvery == 0 && ws.factor.LowerProxWeights(p)) RebuildOnNewWeights(ws);
+    if (LowerWeightsOrStall(ws, outer)) {
+      status = QpStatus::kNumericalFailure;
+      stalled = true;
+      break;
+    }
     v.centre = v.x;
   }
 
@@ -695,11 +721,13 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
   QpStatus status = QpStatus::kNumericalFailure;
   bool diverged = false;
   // From a non-empty working set, a lower cap first (kWarmChangesPerRow);
-  // reached, the solve starts again from the empty set with the rest of the
-  // cap. And a second attempt from freshly rebuilt factors when one ends
-  // without meeting the tolerances on factors carried over from earlier solves.
+  // reached, or the outer iterations stalled, the solve starts again from the
+  // empty set with the rest of the cap. And a second attempt from freshly
+  // rebuilt factors when one ends without meeting the tolerances on factors
+  // carried over from earlier solves.
   const int cap = ws.settings.max_iterations;
-  ws.iteration_cap = w.q > 0 ? std::min(cap, kWarmChangesPerRow * (ws.n + ws.m)) : cap;
+  bool from_set = w.q > 0;
+  ws.iteration_cap = from_set ? std::min(cap, kWarmChangesPerRow * (ws.n + ws.m)) : cap;
   bool retried = false;
   for (;;) {
     bool fresh = !w.j_current;  // J formed as L⁻ᵀ in this attempt
@@ -717,11 +745,14 @@ QpSummary SolveActiveSet(Ws& ws) noexcept {
     } else {
       v.centre.setZero();
     }
-    status = RunOuter(ws, carried && !retried, iterations, summary.outer_iterations, kkt, diverged);
-    if (status == QpStatus::kMaxIterations && iterations >= ws.iteration_cap &&
-        ws.iteration_cap < cap) {
+    bool stalled = false;
+    status = RunOuter(ws, carried && !retried, iterations, summary.outer_iterations, kkt, diverged,
+                      stalled);
+    if (from_set && (stalled || (status == QpStatus::kMaxIterations &&
+                                 iterations >= ws.iteration_cap && ws.iteration_cap < cap))) {
       ClearActiveSet(w);
       ws.iteration_cap = cap;
+      from_set = false;
       continue;
     }
     if (status != QpStatus::kNumericalFailure || fresh || retried) break;

@@ -245,14 +245,17 @@ TEST(ClosedLoop, DualActiveSetSolvesWhereGoldfarbIdnaniSolves) {
   }
 }
 
-// Two draws of the randomized campaign (seed 11, docs/reliability.md) with
-// the real-time iteration, where an active-set method left a QP unsolved:
-// run 169 (step steer, input curvatures 4e-4 to 1.9e7, slacks at ρ = 1e6)
-// stopped both at 1000 proximal outer iterations (now 21: the zero-pivot
-// test relative to H_jj and the lowered weights, docs/qp.md §3), and run 214
-// (low-μ curve, one sample of computation delay) made the dual method cycle
-// to its 10 000-change cap from the working set carried over (now restarted
-// from the empty set after 2(n + m) changes). Every QP solved is the
+// Three draws of the randomized campaign (docs/reliability.md) with the
+// real-time iteration, where an active-set method left a QP unsolved:
+// seed 11 run 169 (step steer, input curvatures 4e-4 to 1.9e7, slacks at
+// ρ = 1e6) stopped both at 1000 proximal outer iterations (now 21: the
+// zero-pivot test relative to H_jj and the lowered weights, docs/qp.md §3);
+// seed 11 run 214 (low-μ curve, one sample of computation delay) made the
+// dual method cycle to its 10 000-change cap from the working set carried
+// over (now restarted from the empty set after 2(n + m) changes); and in
+// seed 7 run 398 the dual method's outer iterations from the carried set
+// stood still at a point 6e-5 off a bound of W for 1000 iterations (now
+// restarted from the empty set at the first zero step). Every QP solved is the
 // assertion: the two methods' closed loops on run 169 differ by more than
 // round-off (max |e| 3.5 m with GI, 0.32 m with the dual method, as before
 // the change; its QPs meet the tolerances of §2, relative to gradients of
@@ -289,15 +292,36 @@ TEST(ClosedLoop, CampaignDrawsOfTheRealTimeIterationSolveEveryQp) {
                                            "controller.horizon.prediction_steps=21",
                                            "controller.horizon.control_steps=4",
                                            "controller.horizon.sample_time=0.01"};
+  const std::vector<std::string> run398 = {"sim.duration=2.878",
+                                           "sim.plant=kinodynamic",
+                                           "road.mu=0.359",
+                                           "initial.heading_error=-0.0294",
+                                           "initial.vy=-0.272",
+                                           "initial.yaw_rate=-0.032",
+                                           "sim.computation_delay=true",
+                                           "sim.noise.seed=543086013",
+                                           "initial.e=-1.138",
+                                           "speed.v0=24.41",
+                                           "controller.horizon.prediction_steps=24",
+                                           "controller.horizon.control_steps=5",
+                                           "controller.horizon.sample_time=0.01"};
+  struct Draw {
+    const char* scenario;
+    const std::vector<std::string>& sets;
+    Termination termination;  // run 398 slides out of its corridor at μ = 0.36 with either
+  };
   for (const char* solver : {"active_set", "dual_active_set"}) {
-    for (const auto& [scenario, sets] :
-         {std::pair{"step_steer", run169}, std::pair{"low_mu_curve", run214}}) {
-      std::vector<std::string> with = sets;
+    for (const Draw& draw : {Draw{"step_steer", run169, Termination::kFinished},
+                             Draw{"low_mu_curve", run214, Termination::kFinished},
+                             Draw{"low_mu_curve", run398, Termination::kLeftCorridor}}) {
+      std::vector<std::string> with = draw.sets;
       with.push_back(std::string("controller.qp.solver=") + solver);
-      const Metrics m = ScenarioRunner(io::LoadScenario(scenario, with)).Run("nmpc_rti").metrics;
-      EXPECT_EQ(m.qp_failures, 0) << scenario << " " << solver;
-      EXPECT_EQ(m.fallbacks, 0) << scenario << " " << solver;
-      EXPECT_TRUE(m.completed) << scenario << " " << solver;
+      const Metrics m =
+          ScenarioRunner(io::LoadScenario(draw.scenario, with)).Run("nmpc_rti").metrics;
+      const std::string what = std::string(draw.scenario) + " " + solver;
+      EXPECT_EQ(m.qp_failures, 0) << what;
+      EXPECT_EQ(m.fallbacks, 0) << what;
+      EXPECT_EQ(m.termination, draw.termination) << what;
     }
   }
 }
