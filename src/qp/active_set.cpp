@@ -610,10 +610,10 @@ void RebuildOnNewWeights(Ws& ws) {
 // weights lowered every kLowerProxEvery iterations, and at once when the
 // outer step was exactly zero (a fixed point: the next inner solve has the
 // same centre, set and data, so it would repeat this one). True when stalled:
-// a zero step and no weight left to lower. Out of line: RunOuter, which the
-// solve inlines with WorkingSetKkt, stays small (inlined, this cost the cold
-// HS21 solve 55 more instructions, WorkingSetKkt no longer inlined).
-[[gnu::noinline]] bool LowerWeightsOrStall(Ws& ws, int outer) {
+// a zero step and no weight left to lower. Cold, so out of line: RunOuter,
+// which the solve inlines with WorkingSetKkt, stays small (inlined, this cost
+// the cold HS21 solve 55 more instructions, WorkingSetKkt no longer inlined).
+[[gnu::cold]] bool LowerWeightsOrStall(Ws& ws, int outer) {
   const bool fixed_point = ws.gi.outer_step.cwiseAbs().maxCoeff() == 0.0;
   if (!fixed_point && outer % kLowerProxEvery != 0) return false;
   if (ws.factor.LowerProxWeights(ws.problem)) {
